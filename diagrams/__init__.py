@@ -1,0 +1,12 @@
+"""Diagrams: the thesis's Simulink models, wired by signal name with
+``control.interconnect``. Wiring only; every equation lives in :mod:`blocks`.
+"""
+
+
+def merge_params(params, *defaults):
+    """The ``defaults`` mappings, in order, overridden by ``params``."""
+    merged = {}
+    for mapping in defaults:
+        merged.update(mapping)
+    merged.update(params or {})
+    return merged

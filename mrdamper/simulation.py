@@ -1,0 +1,188 @@
+"""One entry point to simulate a diagram under a scenario.
+
+Solver choice, from evidence (``tests/test_simulation.py`` and the
+``convergence`` entry of ``results.json`` repeat the check): the hysteresis
+equation is stiff on loading (about -1530 1/s at 1 m/s for the Bouc-Wen
+column). Against a DOP853 reference at rtol = atol = 1e-12 over Table 4.1's
+runs (10 s, x = sin(t) m, 0-5 A), the largest force error anywhere on the
+trace and the right-hand-side calls were:
+
+=========================================  ============  ===========
+solver (restarted at velocity reversals)    trace error   RHS calls
+=========================================  ============  ===========
+RK45   rtol = atol = 1e-8, max_step 0.01    1.2e-3 N      14,200
+Radau  rtol = atol = 1e-8                   1.8e-3 N       6,900
+BDF    rtol = atol = 1e-8                   5.8e-2 N       2,500
+LSODA  rtol = atol = 1e-8,  max_step 0.01   3.4e-2 N       2,400
+LSODA  rtol = atol = 1e-10, max_step 0.01   4.8e-5 N       3,000
+=========================================  ============  ===========
+
+so the default is LSODA with rtol = atol = 1e-10 and max_step = 0.01 s.
+LSODA without a bounded step can step over a velocity reversal while z sits
+on its flat branch; here the integration is also restarted at every
+velocity reversal of the excitation and at every input edge a scenario
+declares, so no solver steps across one.
+"""
+
+from dataclasses import dataclass, field, replace
+from typing import Mapping
+
+import numpy as np
+import control as ct
+
+from blocks.sources import velocity_reversals
+from mrdamper.thesis import DURATION_S, EXCITATION
+
+
+class SimulationError(RuntimeError):
+    """A simulation that did not finish, or finished with non-finite values."""
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The ODE solver and its tolerances (see the module docstring)."""
+    method: str = "LSODA"
+    rtol: float = 1e-10
+    atol: float = 1e-10
+    max_step: float = 0.01
+
+    def tightened(self, factor=100.0):
+        """The same solver with tolerances and step bound ``factor`` smaller
+        (the step bound by sqrt(factor)), for a convergence check."""
+        return replace(self, rtol=self.rtol / factor, atol=self.atol / factor,
+                       max_step=self.max_step / np.sqrt(factor))
+
+    def as_dict(self):
+        return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
+                "max_step": self.max_step}
+
+
+DEFAULT_SOLVER = Solver()
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What to simulate: inputs, excitation, duration, output times, solver.
+
+    Parameters
+    ----------
+    name : str
+        Identifies the run in results, traces and error messages.
+    model : str
+        Key of the damper diagram (``"bw"`` or ``"mbw"``), see
+        :data:`diagrams.models.MODELS`.
+    inputs : mapping
+        Constant value of each named diagram input, e.g. ``{"i": 1.0}``.
+    amplitude, omega : float
+        Excitation x = amplitude sin(omega t) (m, rad/s).
+    duration : float
+        Simulated time (s), from t = 0.
+    samples_per_second : int
+        Output times: uniform, this many per second, both ends included.
+    params : mapping
+        Overrides of the diagram's parameters (Table 3.1 by default).
+    edges : tuple of float
+        Times of input discontinuities; the integration restarts there.
+    solver : Solver
+    """
+    name: str
+    model: str = "bw"
+    inputs: Mapping[str, float] = field(default_factory=lambda: {"i": 0.0})
+    amplitude: float = EXCITATION["X"]
+    omega: float = EXCITATION["omega"]
+    duration: float = DURATION_S
+    samples_per_second: int = 1000
+    params: Mapping[str, float] = field(default_factory=dict)
+    edges: tuple = ()
+    solver: Solver = DEFAULT_SOLVER
+
+    def system_params(self):
+        """Parameters handed to the diagram: overrides plus the excitation."""
+        return {**self.params, "X": self.amplitude, "omega": self.omega}
+
+    def times(self):
+        """The output times."""
+        count = int(round(self.duration * self.samples_per_second)) + 1
+        return np.linspace(0.0, self.duration, max(count, 2))
+
+    def breakpoints(self):
+        """Velocity reversals and input edges inside (0, duration), sorted."""
+        points = np.concatenate([velocity_reversals(self.omega, self.duration),
+                                 np.asarray(self.edges, dtype=float)])
+        points = points[(points > 0) & (points < self.duration)]
+        return np.unique(points)
+
+
+def simulate(system, scenario, initial_state=None):
+    """Simulate ``system`` under ``scenario``.
+
+    The integration runs segment by segment between the scenario's
+    breakpoints (velocity reversals and input edges), each segment a
+    ``control.input_output_response`` from the state where the previous
+    one ended, so no solver step crosses a reversal or an edge.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        A diagram (or block) with named inputs, as in :mod:`diagrams`.
+    scenario : Scenario
+    initial_state : array_like, optional
+        Defaults to all zeros (the damper at rest, z = 0, u = 0).
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs, states and inputs at ``scenario.times()``, with the
+        system's signal names.
+
+    Raises
+    ------
+    SimulationError
+        If the solver fails or any output or state is not finite.
+    """
+    unknown = set(scenario.inputs) - set(system.input_labels)
+    if unknown:
+        raise ValueError(f"scenario {scenario.name!r}: inputs {sorted(unknown)}"
+                         f" are not inputs of {system.name}")
+    u = np.array([float(scenario.inputs.get(label, 0.0))
+                  for label in system.input_labels])
+    times = scenario.times()
+    state = (np.zeros(system.nstates) if initial_state is None
+             else np.asarray(initial_state, dtype=float))
+    bounds = np.concatenate([[0.0], scenario.breakpoints(), [scenario.duration]])
+    solver = scenario.solver
+    kwargs = {"rtol": solver.rtol, "atol": solver.atol,
+              "max_step": solver.max_step}
+    params = scenario.system_params()
+
+    pieces = []
+    for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
+        last = k == len(bounds) - 2
+        inside = (times >= start) & ((times <= stop) if last else (times < stop))
+        t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
+        try:
+            segment = ct.input_output_response(
+                system, [start, stop], np.tile(u[:, None], (1, 2)), state,
+                params=params, t_eval=t_eval, solve_ivp_method=solver.method,
+                solve_ivp_kwargs=kwargs)
+        except RuntimeError as err:
+            raise SimulationError(
+                f"scenario {scenario.name!r}: {err} in [{start:g}, {stop:g}] s"
+            ) from err
+        keep = np.isin(segment.time, times[inside])
+        state = segment.states[:, -1]
+        pieces.append((segment.time[keep], segment.outputs[:, keep],
+                       segment.states[:, keep], segment.inputs[:, keep]))
+
+    t, y, x, w = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+    for what, values in (("outputs", y), ("states", x)):
+        if not np.all(np.isfinite(values)):
+            bad = np.argwhere(~np.isfinite(values))[0]
+            raise SimulationError(
+                f"scenario {scenario.name!r}: non-finite {what} at t = "
+                f"{t[bad[1]]:g} s")
+    return ct.TimeResponseData(
+        t, y, x, w, output_labels=system.output_labels,
+        state_labels=system.state_labels, input_labels=system.input_labels,
+        sysname=system.name, params=params, issiso=False,
+        title=f"{scenario.name}: {system.name}")
