@@ -61,6 +61,14 @@ def hysteresis(velocity="xdot", params=None, name="hysteresis"):
                     name=name)
 
 
+def hysteresis_bound(params):
+    """z_max = (A / (beta + gamma))^(1/n), the bound of |z| from rest (Eq 2.2).
+
+    On a loading branch dz/dt -> 0 as |z| -> z_max, so z saturates there.
+    """
+    return (params["A"] / (params["beta"] + params["gamma"])) ** (1.0 / params["n"])
+
+
 def internal_displacement(params=None, name="internal_displacement"):
     """Internal displacement y of the modified Bouc-Wen model, Eq 2.7 (Fig 3.17).
 

@@ -112,3 +112,19 @@ APPENDIX_TRIALS = MappingProxyType({
         (10, 0.0009, -0.173),
     ),
 })
+
+#: Chapter 4 figure captions, as printed.
+FIGURE_CAPTIONS = MappingProxyType({
+    "4.1": "Graph of Force (N) against Time (s) for BW and MBW model",
+    "4.2": "Graph of Force (N) against Velocity (m/s) for BW and MBW",
+    "4.3": "Graph of Force (N) against Displacement (m) for BW and MBW",
+    "4.4": "Graph of Force (N) against Displacement (m) for different "
+           "magnitude of current",
+    "4.5": "Graph of Force (N) against Velocity (m/s) for different "
+           "magnitude of current",
+    "4.6": "Graph of Force (N) against Time (s) for different magnitude "
+           "of current",
+    "4.7": "Sinusoidal function",
+    "4.8": "Square function",
+    "4.9": "Sawtooth function",
+})

@@ -1,0 +1,205 @@
+"""``mrdamper reproduce``: every Chapter 4 result beside the thesis's number."""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from blocks.dynamics import hysteresis_bound
+from diagrams.models import MODELS
+from mrdamper import scenarios
+from mrdamper.files import write_text
+from mrdamper.simulation import DEFAULT_SOLVER, simulate
+from mrdamper.thesis import (BOUC_WEN, FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N)
+from reports.figures import DAMPER_FIGURES, force_figure, save_figure
+
+#: Deviation (relative) below which a thesis number counts as reproduced:
+#: the thesis prints four significant figures.
+REPRODUCED_WITHIN = 0.0005
+
+
+def run(scenario):
+    """Simulate one scenario on its model's complete diagram."""
+    return simulate(MODELS[scenario.model](), scenario)
+
+
+def peak_force(response):
+    """The largest force of a run (N)."""
+    return float(np.max(response.outputs["F"]))
+
+
+def compare(thesis, ours):
+    """A thesis value beside ours, with the deviation and a verdict."""
+    deviation = ours - thesis
+    pct = 100.0 * deviation / thesis
+    return {"thesis": thesis, "ours": _round(ours),
+            "deviation": _round(deviation), "deviation_pct": _round(pct),
+            "verdict": ("reproduced" if abs(pct) <= 100 * REPRODUCED_WITHIN
+                        else "not reproduced")}
+
+
+def _round(value, digits=6):
+    return float(round(float(value), digits))
+
+
+class Progress:
+    """Per-scenario progress lines on stderr."""
+
+    def __init__(self, total, stream=sys.stderr):
+        self.total, self.done, self.stream = total, 0, stream
+
+    def __call__(self, scenario):
+        start = time.perf_counter()
+        response = run(scenario)
+        self.done += 1
+        print(f"[{self.done}/{self.total}] {scenario.name}: "
+              f"{time.perf_counter() - start:.1f} s", file=self.stream,
+              flush=True)
+        return response
+
+
+def saturated_peak(params, current, velocity):
+    """Peak force the Bouc-Wen equations give on the saturated branch at a
+    converged constant current: alpha(I) z_max + c0(I) * velocity (Eqs
+    2.1-2.3, x = 0 at peak velocity)."""
+    return ((params["alpha_a"] + params["alpha_b"] * current)
+            * hysteresis_bound(params)
+            + (params["c0a"] + params["c0b"] * current) * velocity)
+
+
+def table_4_1(responses):
+    """Table 4.1 rows and the analysis of the thesis's 1-5 A column."""
+    rows = []
+    for current, thesis in TABLE_4_1_PEAK_N.items():
+        scenario = scenarios.TABLE_4_1[current]
+        ours = peak_force(responses[scenario.name])
+        c = compare(thesis, ours)
+        rows.append({
+            "current_A": current, "thesis_peak_N": thesis, "peak_N": c["ours"],
+            "deviation_N": c["deviation"], "deviation_pct": c["deviation_pct"],
+            "saturated_branch_N": _round(saturated_peak(
+                BOUC_WEN, current, scenario.amplitude * scenario.omega)),
+            "verdict": c["verdict"]})
+    currents = np.array(list(TABLE_4_1_PEAK_N), dtype=float)
+    thesis = np.array(list(TABLE_4_1_PEAK_N.values()))
+    ours = np.array([r["peak_N"] for r in rows])
+    thesis_slope = np.polyfit(currents[:5], thesis[:5], 1)[0]
+    our_slope = np.polyfit(currents, ours, 1)[0]
+    steps = np.diff(thesis)
+    analysis = {
+        "thesis_slope_0_to_4A_N_per_A": _round(thesis_slope, 3),
+        "our_slope_N_per_A": _round(our_slope, 3),
+        "slope_ratio": _round(thesis_slope / our_slope, 4),
+        "one_minus_exp_minus_half_pi": _round(1 - np.exp(-np.pi / 2), 4),
+        "thesis_steps_N_per_A": [_round(s, 1) for s in steps],
+        "thesis_steps_convex": bool(np.all(np.diff(steps) >= -1.0)),
+        "our_steps_N_per_A": [_round(s, 3) for s in np.diff(ours)],
+    }
+    return rows, analysis
+
+
+def bw_vs_mbw(responses):
+    """Figs 4.1-4.3 in numbers: the two models at 0 A."""
+    bw = responses[scenarios.BW_VS_MBW["bw"].name]
+    mbw = responses[scenarios.BW_VS_MBW["mbw"].name]
+    diff = bw.outputs["F"] - mbw.outputs["F"]
+    low, high = FIG_4_1_FORCE_RANGE_N
+    peaks = (peak_force(bw), peak_force(mbw))
+    return {
+        "bw_peak_N": _round(peaks[0]), "mbw_peak_N": _round(peaks[1]),
+        "rms_difference_N": _round(np.sqrt(np.mean(diff ** 2))),
+        "max_difference_N": _round(np.max(np.abs(diff))),
+        "thesis_force_range_N": list(FIG_4_1_FORCE_RANGE_N),
+        "peaks_within_thesis_range": all(low <= p <= high for p in peaks),
+    }
+
+
+def convergence(responses, progress):
+    """Table 4.1 again with a tightened solver: how much the peaks move."""
+    tight = DEFAULT_SOLVER.tightened()
+    peak_changes, trace_changes = [], []
+    for scenario in scenarios.TABLE_4_1.values():
+        again = progress(_with_solver(scenario, tight))
+        base = responses[scenario.name]
+        peak_changes.append(abs(peak_force(again) - peak_force(base)))
+        trace_changes.append(float(np.max(np.abs(
+            again.outputs["F"] - base.outputs["F"]))))
+    return {"tightened_solver": tight.as_dict(),
+            "scenarios": [s.name for s in scenarios.TABLE_4_1.values()],
+            "max_peak_change_N": float(f"{max(peak_changes):.3g}"),
+            "max_trace_change_N": float(f"{max(trace_changes):.3g}")}
+
+
+def _with_solver(scenario, solver):
+    from dataclasses import replace
+    return replace(scenario, name=scenario.name + "/tightened", solver=solver)
+
+
+NOTES = [
+    "Units: Table 3.1's numbers are simulated as they stand in N, m, s "
+    "(the printed kN units are not what the thesis simulated), with "
+    "x = sin(t) m; this gives Table 4.1's 0 A row exactly.",
+    "Eq 2.2 is implemented as dz/dt = -gamma |xdot| z |z|^(n-1) "
+    "- beta xdot |z|^n + A xdot (the thesis prints beta x |z|^n).",
+    "Eq 2.5 is implemented in Spencer's form F = c1 ydot + k1 (x - x0) with "
+    "x0 = 0; by Eq 2.7 this equals the printed sum with its last term read "
+    "as k1 (x - x0).",
+    "Table 4.1, 1-5 A: with constant current the filtered current converges "
+    "within 0.05 s (eta = 100 1/s), so each peak is alpha(I) z_max + c0(I) "
+    "on the saturated branch (saturated_branch_N), 175.9 + 210.5 I N. The "
+    "thesis's 0-4 A rows rise by about 166.8 N per A instead, 0.792 of the "
+    "equations' slope (0.792 = 1 - exp(-pi/2)); the model is not tuned to "
+    "match them.",
+    "Table 4.1, 5 A: the peak force at fixed excitation is a maximum of "
+    "functions affine in the current, hence convex in the current; the "
+    "thesis's steps per A (thesis_steps_N_per_A) fall from about 167 to "
+    "116.7 N at 5 A, which no constant-current run of these equations can "
+    "give.",
+]
+
+
+def reproduce(out_dir, stream=sys.stderr):
+    """Run every scenario, write ``results.json`` and the figures.
+
+    Every result is computed before any file is written; each file is then
+    written to a temporary name and renamed.
+    """
+    started = time.perf_counter()
+    out_dir = Path(out_dir)
+    all_scenarios = list(scenarios.BW_VS_MBW.values()) + list(
+        scenarios.TABLE_4_1.values())
+    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1), stream)
+    responses = {s.name: progress(s) for s in all_scenarios}
+
+    rows, analysis = table_4_1(responses)
+    results = {
+        "solver": {**DEFAULT_SOLVER.as_dict(),
+                   "restarts": "at every velocity reversal and input edge"},
+        "convergence": convergence(responses, progress),
+        "table_4_1": rows,
+        "table_4_1_analysis": analysis,
+        "bw_vs_mbw": bw_vs_mbw(responses),
+        "notes": NOTES,
+    }
+
+    curves = {
+        "bw_vs_mbw": [("BW", responses[scenarios.BW_VS_MBW["bw"].name]),
+                      ("MBW", responses[scenarios.BW_VS_MBW["mbw"].name])],
+        "currents": [(f"{current} A", responses[s.name])
+                     for current, s in scenarios.TABLE_4_1.items()],
+    }
+    figures = {}
+    for number, (abscissa, which) in DAMPER_FIGURES.items():
+        stem = "fig" + number.replace(".", "_")
+        paths = save_figure(force_figure(number, curves[which], abscissa),
+                            out_dir / "figures", stem)
+        figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
+                           "built_by": "reports.figures.force_figure"}
+    results["figures"] = figures
+    write_text(out_dir / "results.json", json.dumps(results, indent=2) + "\n")
+    print(f"reproduce: wrote {out_dir}/results.json and {2 * len(figures)} "
+          f"figure files in {time.perf_counter() - started:.1f} s",
+          file=stream)
+    return results
