@@ -161,11 +161,12 @@ def simulate(system, scenario, initial_state=None):
         inside = (times >= start) & ((times <= stop) if last else (times < stop))
         t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
         try:
-            segment = ct.input_output_response(
-                system, [start, stop], np.tile(u[:, None], (1, 2)), state,
-                params=params, t_eval=t_eval, solve_ivp_method=solver.method,
-                solve_ivp_kwargs=kwargs)
-        except RuntimeError as err:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                segment = ct.input_output_response(
+                    system, [start, stop], np.tile(u[:, None], (1, 2)), state,
+                    params=params, t_eval=t_eval,
+                    solve_ivp_method=solver.method, solve_ivp_kwargs=kwargs)
+        except (RuntimeError, FloatingPointError) as err:
             raise SimulationError(
                 f"scenario {scenario.name!r}: {err} in [{start:g}, {stop:g}] s"
             ) from err

@@ -1,0 +1,84 @@
+"""Independent flat right-hand sides of both damper models, for the tests.
+
+Written from the thesis's equations (Eqs 2.1-2.8, with the misprints read as
+in the README) without importing ``blocks`` or ``diagrams``, and integrated
+with SciPy's DOP853 at tight tolerances, restarting at every velocity
+reversal.
+"""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+# Table 3.1 retyped here, on purpose not imported from the project.
+BW = dict(alpha_a=26.0, alpha_b=29.1, c0a=105.4, c0b=131.6, k0a=0.0014,
+          k0b=0.001, x0=0.0, gamma=141.0, beta=141.0, A=2074.5, n=2.0,
+          eta=100.0)
+MBW = dict(alpha_a=46.2, alpha_b=41.2, c0a=110.0, c0b=114.3, c1a=8359.2,
+           c1b=7482.9, k0=0.002, k1=0.0097, x0=0.0, gamma=164.0, beta=164.0,
+           A=1107.2, n=2.0, eta=100.0)
+
+
+def zdot(p, v, z):
+    return (-p["gamma"] * abs(v) * z * abs(z) ** (p["n"] - 1)
+            - p["beta"] * v * abs(z) ** p["n"] + p["A"] * v)
+
+
+def bw_rhs(t, s, p, current, X, w):
+    u, z = s
+    v = X * w * np.cos(w * t)
+    return [-p["eta"] * (u - current), zdot(p, v, z)]
+
+
+def bw_force(t, s, p, X, w):
+    u, z = s
+    x, v = X * np.sin(w * t), X * w * np.cos(w * t)
+    return ((p["alpha_a"] + p["alpha_b"] * u) * z
+            + (p["c0a"] + p["c0b"] * u) * v
+            + (p["k0a"] + p["k0b"] * u) * (x - p["x0"]))
+
+
+def mbw_ydot(t, s, p, X, w):
+    u, z, y = s
+    x, v = X * np.sin(w * t), X * w * np.cos(w * t)
+    alpha = p["alpha_a"] + p["alpha_b"] * u
+    c0 = p["c0a"] + p["c0b"] * u
+    c1 = p["c1a"] + p["c1b"] * u
+    return (alpha * z + c0 * v + p["k0"] * (x - y)) / (c0 + c1)
+
+
+def mbw_rhs(t, s, p, current, X, w):
+    u, z, y = s
+    v = X * w * np.cos(w * t)
+    yd = mbw_ydot(t, s, p, X, w)
+    return [-p["eta"] * (u - current), zdot(p, v - yd, z), yd]
+
+
+def mbw_force(t, s, p, X, w):
+    u, z, y = s
+    x = X * np.sin(w * t)
+    c1 = p["c1a"] + p["c1b"] * u
+    return c1 * mbw_ydot(t, s, p, X, w) + p["k1"] * (x - p["x0"])
+
+
+MODELS = {"bw": (BW, bw_rhs, bw_force, 2), "mbw": (MBW, mbw_rhs, mbw_force, 3)}
+
+
+def flat_force(model, current, X, w, times, params=None, rtol=1e-12,
+               atol=1e-12):
+    """Force of ``model`` at ``times`` from rest, by the flat equations,
+    with Table 3.1's column overridden by ``params``."""
+    p, rhs, force, nstates = MODELS[model]
+    p = {**p, **(params or {})}
+    reversals = (np.pi / 2 + np.pi * np.arange(0, int(times[-1] * w / np.pi) + 2)) / w
+    bounds = np.concatenate([[times[0]], reversals[reversals < times[-1]],
+                             [times[-1]]])
+    state = np.zeros(nstates)
+    F = np.empty_like(times)
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        mask = (times >= a) & (times <= b)
+        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
+                        atol=atol, dense_output=True,
+                        args=(p, current, X, w))
+        state = sol.y[:, -1]
+        F[mask] = [force(t, sol.sol(t), p, X, w) for t in times[mask]]
+    return F

@@ -1,0 +1,59 @@
+"""The simulation entry point: convergence, reversals, failures."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from diagrams.models import MODELS
+from mrdamper import scenarios
+from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
+                                 Solver, simulate)
+from flat_models import flat_force
+
+
+def test_tightening_the_default_solver_moves_no_table_4_1_peak():
+    tight = DEFAULT_SOLVER.tightened()
+    assert tight.rtol < DEFAULT_SOLVER.rtol and tight.max_step < DEFAULT_SOLVER.max_step
+    for scenario in scenarios.TABLE_4_1.values():
+        base = simulate(MODELS["bw"](), scenario)
+        again = simulate(MODELS["bw"](), replace(scenario, solver=tight))
+        assert abs(base.outputs["F"].max() - again.outputs["F"].max()) <= 0.01
+        assert np.max(np.abs(base.outputs["F"] - again.outputs["F"])) <= 0.01
+
+
+@pytest.mark.parametrize("method", ["LSODA", "BDF"])
+def test_no_solver_steps_over_a_reversal(method):
+    """Even with no step bound, the restarts at the velocity reversals keep
+    z on the right branch: the whole trace matches the flat reference."""
+    scenario = Scenario("unbounded", model="bw", inputs={"i": 2.0},
+                        solver=Solver(method, 1e-8, 1e-8, np.inf))
+    assert len(scenario.breakpoints()) == 3
+    r = simulate(MODELS["bw"](), scenario)
+    reference = flat_force("bw", 2.0, 1.0, 1.0, r.time)
+    assert np.max(np.abs(r.outputs["F"] - reference)) < 1.0
+    assert r.outputs["z"][-1] == pytest.approx(-2.7123, abs=1e-3)
+
+
+def test_edges_are_breakpoints():
+    scenario = Scenario("edges", edges=(0.5, 2.0, 20.0), duration=3.0)
+    assert list(scenario.breakpoints()) == pytest.approx([0.5, np.pi / 2, 2.0])
+
+
+def test_output_times_are_the_requested_grid():
+    scenario = Scenario("grid", duration=2.5, samples_per_second=400)
+    r = simulate(MODELS["bw"](), scenario)
+    assert np.array_equal(r.time, np.linspace(0, 2.5, 1001))
+    assert r.outputs.shape == (len(MODELS["bw"]().output_labels), 1001)
+
+
+def test_a_diverging_run_is_an_error_naming_the_scenario():
+    scenario = Scenario("runaway", inputs={"i": 1.0}, duration=1.0,
+                        params={"eta": -2000.0})
+    with pytest.raises(SimulationError, match="runaway"):
+        simulate(MODELS["bw"](), scenario)
+
+
+def test_unknown_input_is_refused():
+    with pytest.raises(ValueError, match="current"):
+        simulate(MODELS["bw"](), Scenario("bad", inputs={"current": 1.0}))
