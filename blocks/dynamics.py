@@ -23,7 +23,8 @@ def current_filter(params=None, name="current_filter"):
     def update(t, u, i, p):
         return -p["eta"] * (u - i)
 
-    return ct.nlsys(update, lambda t, u, i, p: u, inputs=["i"],
+    # No output function: the output is the state (no direct feedthrough).
+    return ct.nlsys(update, None, inputs=["i"],
                     outputs=["u"], states=["u"], params=dict(params or {}),
                     name=name)
 
@@ -56,7 +57,8 @@ def hysteresis(velocity="xdot", params=None, name="hysteresis"):
         return np.array([-p["gamma"] * abs(v) * zz * az ** (p["n"] - 1)
                          - p["beta"] * v * az ** p["n"] + p["A"] * v])
 
-    return ct.nlsys(update, lambda t, z, v, p: z, inputs=[velocity],
+    # No output function: the output is the state (no direct feedthrough).
+    return ct.nlsys(update, None, inputs=[velocity],
                     outputs=["z"], states=["z"], params=dict(params or {}),
                     name=name)
 

@@ -4,42 +4,16 @@ Bad input exits with status 2 and one line on stderr naming the option;
 no output file is written then.
 """
 
-import argparse
-import math
 import sys
 
 import numpy as np
 
 from diagrams.models import MODELS
 from mrdamper.files import atomic_path
+from mrdamper.options import NON_NEGATIVE, POSITIVE, Parser
 from mrdamper.simulation import Scenario, SimulationError, simulate
 from mrdamper.thesis import DURATION_S, EXCITATION
 
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _number(low, strict, what):
-    """An argparse type: a finite float >= low (> low if strict)."""
-    def parse(text):
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{text!r} is not a number; expected {what}") from None
-        if not math.isfinite(value) or value < low or (strict and value == low):
-            raise argparse.ArgumentTypeError(f"{text} is outside the allowed "
-                                             f"range: expected {what}")
-        return value
-    return parse
-
-
-NON_NEGATIVE = _number(0.0, False, "a finite number >= 0")
-POSITIVE = _number(0.0, True, "a finite number > 0")
 
 #: CSV columns of ``simulate``, by model.
 SIMULATE_COLUMNS = {"bw": ["t", "x", "xdot", "u", "z", "F"],
@@ -75,11 +49,7 @@ def cmd_reproduce(args):
     return 0
 
 
-def build_parser():
-    parser = _Parser(prog="mrdamper", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True,
-                                parser_class=_Parser)
-
+def add_simulate(sub):
     sim = sub.add_parser("simulate", help="simulate one damper model")
     sim.add_argument("--model", choices=sorted(MODELS), default="bw",
                      help="bw: Bouc-Wen (Fig 3.11); mbw: modified (Fig 3.19)")
@@ -95,9 +65,24 @@ def build_parser():
     sim.add_argument("--csv", help="write t,x,xdot,u,z,F (and y) to this file")
     sim.set_defaults(func=cmd_simulate)
 
+
+def add_reproduce(sub):
     rep = sub.add_parser("reproduce", help="reproduce every Chapter 4 result")
     rep.add_argument("--out", default="out", help="output folder (default out/)")
     rep.set_defaults(func=cmd_reproduce)
+
+
+#: Each subcommand: a function that adds its parser (with ``func`` set) to
+#: the subparsers. A command defined elsewhere adds its own function here.
+COMMANDS = [add_simulate, add_reproduce]
+
+
+def build_parser():
+    parser = Parser(prog="mrdamper", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True,
+                                parser_class=Parser)
+    for add in COMMANDS:
+        add(sub)
     return parser
 
 
