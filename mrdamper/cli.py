@@ -10,9 +10,11 @@ import numpy as np
 
 from diagrams.models import MODELS
 from mrdamper.files import atomic_path
-from mrdamper.options import NON_NEGATIVE, POSITIVE, Parser
+from mrdamper.options import FINITE, NON_NEGATIVE, POSITIVE, Parser
 from mrdamper.simulation import Scenario, SimulationError, simulate
-from mrdamper.thesis import DURATION_S, EXCITATION
+from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
+                             DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
+                             EXCITATION, TRACKING)
 
 
 #: CSV columns of ``simulate``, by model.
@@ -49,6 +51,114 @@ def cmd_reproduce(args):
     return 0
 
 
+#: CSV columns of ``track``.
+TRACK_COLUMNS = ["t", "x", "xdot", "Fc", "F", "i", "u", "z"]
+
+
+def _tracking_options(parser, with_gains):
+    """Options shared by ``track`` and ``tune``."""
+    parser.add_argument("--waveform", required=True, choices=sorted(TRACKING),
+                        help="desired force waveform (Figs 4.7-4.9)")
+    if with_gains:
+        parser.add_argument("--gain-b", type=FINITE, default=None,
+                            help="proportional gain B, A/N (default: "
+                                 "Section 4.3's for the waveform)")
+        parser.add_argument("--gain-g", type=FINITE, default=None,
+                            help="feedback gain G (default: Section 4.3's)")
+    parser.add_argument("--amplitude", type=POSITIVE,
+                        default=DESIRED_FORCE_AMPLITUDE_N,
+                        help="desired force amplitude, N (default 950)")
+    parser.add_argument("--period", type=POSITIVE, default=None,
+                        help="desired force period, s (default: the "
+                             "excitation's, 2 pi)")
+    parser.add_argument("--model", choices=sorted(MODELS), default="bw",
+                        help="damper inside the loop (default bw)")
+    parser.add_argument("--duration", type=POSITIVE, default=DURATION_S,
+                        help="simulated time, s (default 10)")
+    parser.add_argument("--i-min", type=FINITE, default=CURRENT_MIN_A,
+                        help="lowest current Imin, A (default 0)")
+    parser.add_argument("--i-max", type=FINITE, default=CURRENT_MAX_A,
+                        help="highest current Imax, A (default 5)")
+
+
+def _tracking_scenario(args, parser, **gains):
+    if args.i_min > args.i_max:
+        parser.error(f"argument --i-min: {args.i_min:g} exceeds --i-max "
+                     f"{args.i_max:g}; expected --i-min <= --i-max")
+    period = args.period or 2 * np.pi
+    if args.duration <= period:
+        parser.error(f"argument --duration: {args.duration:g} s must exceed "
+                     f"the desired force's period ({period:g} s), which the "
+                     f"score skips")
+    from mrdamper.tracking import tracking_scenario
+    return tracking_scenario(
+        args.waveform, amplitude=args.amplitude, model=args.model,
+        duration=args.duration, i_min=args.i_min, i_max=args.i_max,
+        period=args.period, name=f"track/{args.waveform}", **gains)
+
+
+def _print_score(label, gain_b, gain_g, score):
+    print(f"{label:>14s}: B = {gain_b:<12.6g} G = {gain_g:<10.6g} RMS error "
+          f"{score.rms_error_N:8.1f} N ({100 * score.relative_rms_error:5.1f}"
+          f" % of desired RMS), peaks desired {score.desired_peak_N:.1f} N, "
+          f"actual {score.actual_peak_N:.1f} N")
+
+
+def cmd_track(args):
+    from mrdamper.tracking import run_tracking, tracking_score
+    scenario = _tracking_scenario(args, args.parser, gain_b=args.gain_b,
+                                  gain_g=args.gain_g)
+    response = run_tracking(scenario)
+    score = tracking_score(response, scenario)
+    p = scenario.params
+    _print_score(args.waveform, p["gain_b"], p["gain_g"], score)
+    print(f"score window: t >= {score.window_start_s:.3f} s; at Imax "
+          f"{100 * score.time_at_imax:.1f} % of it")
+    if args.csv:
+        write_csv(args.csv, response, TRACK_COLUMNS)
+        print(f"wrote {args.csv}")
+    return 0
+
+
+def cmd_tune(args):
+    from mrdamper.tracking import best_trial, tune
+    base = _tracking_scenario(args, args.parser)
+    options = {"amplitude": args.amplitude, "model": args.model,
+               "duration": args.duration, "i_min": args.i_min,
+               "i_max": args.i_max, "period": args.period}
+    tuned = tune(args.waveform, seed=args.seed,
+                 global_points=args.global_points,
+                 local_evaluations=args.local_evaluations,
+                 progress=lambda line: print(line, file=sys.stderr, flush=True),
+                 **options)
+    (no, b, g, score), _ = best_trial(args.waveform, **options)
+    print(f"score window: t >= {tuned['score'].window_start_s:.3f} s "
+          f"({base.name})")
+    _print_score("tuned", tuned["gain_b"], tuned["gain_g"], tuned["score"])
+    _print_score(f"best trial {no}", b, g, score)
+    return 0
+
+
+def add_track(sub):
+    track = sub.add_parser("track", help="force tracking (Eq 3.1, Fig 3.21)")
+    _tracking_options(track, with_gains=True)
+    track.add_argument("--csv", help="write t,x,xdot,Fc,F,i,u,z to this file")
+    track.set_defaults(func=cmd_track, parser=track)
+
+
+def add_tune(sub):
+    tune = sub.add_parser("tune", help="find gains B, G minimising the RMS "
+                                       "tracking error")
+    _tracking_options(tune, with_gains=False)
+    tune.add_argument("--seed", type=int, default=0,
+                      help="seed of the global stage (default 0)")
+    tune.add_argument("--global-points", type=int, default=16,
+                      help="runs in the seeded global stage (default 16)")
+    tune.add_argument("--local-evaluations", type=int, default=40,
+                      help="runs at most in the local stage (default 40)")
+    tune.set_defaults(func=cmd_tune, parser=tune)
+
+
 def add_simulate(sub):
     sim = sub.add_parser("simulate", help="simulate one damper model")
     sim.add_argument("--model", choices=sorted(MODELS), default="bw",
@@ -74,7 +184,7 @@ def add_reproduce(sub):
 
 #: Each subcommand: a function that adds its parser (with ``func`` set) to
 #: the subparsers. A command defined elsewhere adds its own function here.
-COMMANDS = [add_simulate, add_reproduce]
+COMMANDS = [add_simulate, add_reproduce, add_track, add_tune]
 
 
 def build_parser():

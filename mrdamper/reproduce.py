@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from blocks.dynamics import hysteresis_bound
-from diagrams.models import MODELS
+from diagrams.models import diagram_for
 from mrdamper import scenarios
 from mrdamper.files import write_text
 from mrdamper.simulation import DEFAULT_SOLVER, simulate
@@ -21,8 +21,8 @@ REPRODUCED_WITHIN = 0.0005
 
 
 def run(scenario):
-    """Simulate one scenario on its model's complete diagram."""
-    return simulate(MODELS[scenario.model](), scenario)
+    """Simulate one scenario on its complete diagram."""
+    return simulate(diagram_for(scenario.model, scenario.waveform), scenario)
 
 
 def peak_force(response):

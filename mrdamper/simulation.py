@@ -59,6 +59,9 @@ class Solver:
 
 DEFAULT_SOLVER = Solver()
 
+#: Breakpoints closer than this (s) are one breakpoint.
+BREAKPOINT_TOLERANCE_S = 1e-9
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -84,6 +87,9 @@ class Scenario:
     edges : tuple of float
         Times of input discontinuities; the integration restarts there.
     solver : Solver
+    waveform : str, optional
+        For a force-tracking run (Fig 3.21), the desired force's waveform;
+        None for the open-loop damper (Fig 3.11 or 3.19).
     """
     name: str
     model: str = "bw"
@@ -95,6 +101,7 @@ class Scenario:
     params: Mapping[str, float] = field(default_factory=dict)
     edges: tuple = ()
     solver: Solver = DEFAULT_SOLVER
+    waveform: str | None = None
 
     def system_params(self):
         """Parameters handed to the diagram: overrides plus the excitation."""
@@ -109,8 +116,11 @@ class Scenario:
         """Velocity reversals and input edges inside (0, duration), sorted."""
         points = np.concatenate([velocity_reversals(self.omega, self.duration),
                                  np.asarray(self.edges, dtype=float)])
-        points = points[(points > 0) & (points < self.duration)]
-        return np.unique(points)
+        points = np.sort(points[(points > 0) & (points < self.duration)])
+        # A jump at a reversal (the square and sawtooth desired forces jump
+        # there) appears twice, a rounding error apart: keep one.
+        distinct = np.diff(points, prepend=-np.inf) > BREAKPOINT_TOLERANCE_S
+        return points[distinct]
 
 
 def simulate(system, scenario, initial_state=None):

@@ -1,0 +1,174 @@
+"""Force tracking (Section 4.3): scenarios, scores, the appendix trials and
+automatic tuning of the gains B and G of Eq 3.1."""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+from scipy.stats import qmc
+
+from blocks.sources import SIGN_MATCHING_PHASE, desired_force_edges
+from diagrams.models import diagram_for
+from mrdamper.simulation import Scenario, simulate
+from mrdamper.sweep import sweep
+from mrdamper.thesis import (APPENDIX_TRIALS, CURRENT_MAX_A, CURRENT_MIN_A,
+                             DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
+                             EXCITATION, TRACKING)
+
+#: Bounds of the tuning search: B in A/N, G dimensionless. B = 0.02 A/N
+#: already commands 19 A at the 950 N desired peak, four times Imax.
+TUNING_BOUNDS = {"gain_b": (-0.02, 0.02), "gain_g": (-2.0, 2.0)}
+
+
+def tracking_scenario(waveform, gain_b=None, gain_g=None,
+                      amplitude=DESIRED_FORCE_AMPLITUDE_N, model="bw",
+                      duration=DURATION_S, i_min=CURRENT_MIN_A,
+                      i_max=CURRENT_MAX_A, name=None, samples_per_second=1000,
+                      omega=EXCITATION["omega"], period=None):
+    """A run of the loop of Fig 3.21 under x = sin(omega t) m.
+
+    The desired force has the excitation's period (unless ``period`` is
+    given) and the sign-matching phase of
+    :data:`blocks.sources.SIGN_MATCHING_PHASE`; the gains default
+    to Section 4.3's for the waveform. The desired force's jumps are
+    declared as edges, so the integration restarts at each.
+    """
+    gains = TRACKING[waveform]
+    gain_b = gains["gain_b"] if gain_b is None else gain_b
+    gain_g = gains["gain_g"] if gain_g is None else gain_g
+    if not i_min <= i_max:
+        raise ValueError(f"i_min ({i_min} A) must not exceed i_max ({i_max} A)")
+    period = 2 * np.pi / omega if period is None else period
+    phase = SIGN_MATCHING_PHASE[waveform]
+    params = {"gain_b": gain_b, "gain_g": gain_g, "i_min": i_min,
+              "i_max": i_max, "Fc_amplitude": amplitude, "Fc_period": period,
+              "Fc_phase": phase}
+    return Scenario(
+        name or f"tracking/{waveform}", model=model, inputs={}, omega=omega,
+        duration=duration, samples_per_second=samples_per_second,
+        params=params, waveform=waveform,
+        edges=tuple(desired_force_edges(waveform, period, phase, duration)))
+
+
+def run_tracking(scenario):
+    """Simulate a force-tracking scenario on its loop."""
+    return simulate(diagram_for(scenario.model, scenario.waveform), scenario)
+
+
+@dataclass(frozen=True)
+class TrackingScore:
+    """How well the damper force F followed the desired force Fc over the
+    window t >= ``window_start_s`` (the first period is skipped)."""
+    window_start_s: float
+    desired_peak_N: float
+    actual_peak_N: float
+    rms_error_N: float
+    relative_rms_error: float
+    time_at_imax: float
+
+    def as_dict(self):
+        return {k: float(round(v, 6)) for k, v in self.__dict__.items()}
+
+
+def tracking_score(response, scenario):
+    """Score a tracking run: peaks, RMS error (N) and RMS error relative to
+    the desired force's RMS, over the window that skips the first period;
+    also the fraction of the window spent at Imax."""
+    start = scenario.params["Fc_period"]
+    window = response.time >= start
+    if not np.any(window):
+        raise ValueError(f"scenario {scenario.name!r}: duration "
+                         f"{scenario.duration} s is not longer than the first "
+                         f"period ({start:.3f} s) that the score skips")
+    desired = response.outputs["Fc"][window]
+    actual = response.outputs["F"][window]
+    current = response.outputs["i"][window]
+    error = actual - desired
+    rms_error = float(np.sqrt(np.mean(error ** 2)))
+    return TrackingScore(
+        window_start_s=float(start),
+        desired_peak_N=float(np.max(desired)),
+        actual_peak_N=float(np.max(actual)),
+        rms_error_N=rms_error,
+        relative_rms_error=rms_error / float(np.sqrt(np.mean(desired ** 2))),
+        time_at_imax=float(np.mean(current >= scenario.params["i_max"]
+                                   - 1e-9)))
+
+
+def score_scenario(scenario):
+    """Simulate and score (a module-level function, so sweeps can pickle it)."""
+    return tracking_score(run_tracking(scenario), scenario)
+
+
+def best_trial(waveform, **options):
+    """The appendix row with the lowest RMS error, and every row's score."""
+    scenarios = trial_scenarios(waveform, **options)
+    scores = sweep(score_scenario, scenarios)
+    rows = [(no, b, g, score) for (no, b, g), score
+            in zip(APPENDIX_TRIALS[waveform], scores)]
+    return min(rows, key=lambda row: row[3].rms_error_N), rows
+
+
+def trial_scenarios(waveform, **options):
+    """One scenario per numbered (B, G) row of the appendix's table."""
+    return [tracking_scenario(waveform, b, g,
+                              name=f"trials/{waveform}/no_{no}", **options)
+            for no, b, g in APPENDIX_TRIALS[waveform]]
+
+
+def _with_gains(base, gains):
+    from dataclasses import replace
+    return replace(base, params={**base.params, "gain_b": float(gains[0]),
+                                 "gain_g": float(gains[1])},
+                   name=f"{base.name}/B={gains[0]:.6g},G={gains[1]:.6g}")
+
+
+def tune(waveform, seed=0, global_points=16, local_evaluations=40,
+         executor=None, workers=None, progress=None, **options):
+    """Gains B, G that minimise the RMS tracking error for ``waveform``.
+
+    A seeded Latin-hypercube global stage over :data:`TUNING_BOUNDS`
+    (evaluated in parallel through :func:`mrdamper.sweep.sweep`), then a
+    bounded Nelder-Mead refinement from the best point.
+
+    Returns
+    -------
+    dict
+        ``gain_b``, ``gain_g``, the winning :class:`TrackingScore` as
+        ``score``, and ``evaluations``.
+    """
+    base = tracking_scenario(waveform, name=f"tuning/{waveform}", **options)
+    bounds = np.array([TUNING_BOUNDS["gain_b"], TUNING_BOUNDS["gain_g"]])
+    sampler = qmc.LatinHypercube(d=2, seed=seed)
+    points = qmc.scale(sampler.random(global_points), bounds[:, 0], bounds[:, 1])
+    scores = sweep(score_scenario, [_with_gains(base, p) for p in points],
+                   executor=executor, workers=workers)
+    evaluations = len(points)
+    if progress:
+        progress(f"tune {waveform}: global stage, {len(points)} runs, best "
+                 f"RMS error {min(s.rms_error_N for s in scores):.1f} N")
+    cache = {tuple(p): s for p, s in zip(map(tuple, points), scores)}
+
+    def objective(gains):
+        key = tuple(np.clip(gains, bounds[:, 0], bounds[:, 1]))
+        if key not in cache:
+            cache[key] = score_scenario(_with_gains(base, key))
+        return cache[key].rms_error_N
+
+    start = points[int(np.argmin([s.rms_error_N for s in scores]))]
+    scale = bounds[:, 1] - bounds[:, 0]
+    simplex = np.array([start, start + [0.05 * scale[0], 0],
+                        start + [0, 0.05 * scale[1]]])
+    simplex = np.clip(simplex, bounds[:, 0], bounds[:, 1])
+    result = optimize.minimize(
+        objective, start, method="Nelder-Mead", bounds=bounds,
+        options={"maxfev": local_evaluations, "initial_simplex": simplex,
+                 "xatol": 1e-7, "fatol": 1e-3})
+    best = min(cache, key=lambda k: cache[k].rms_error_N)
+    evaluations = len(cache)
+    if progress:
+        progress(f"tune {waveform}: local stage, {evaluations} runs in all, "
+                 f"RMS error {cache[best].rms_error_N:.1f} N")
+    return {"gain_b": float(best[0]), "gain_g": float(best[1]),
+            "score": cache[best], "evaluations": evaluations,
+            "converged": bool(result.success)}
