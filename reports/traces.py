@@ -1,0 +1,393 @@
+"""Rerun traces of simulated runs: one ``.rrd`` file, opened with
+``rerun FILE``, with a default blueprint of the thesis's figures.
+
+Layout of the recording:
+
+- ``/<scenario name>/<signal>``: every signal of every run, a scalar series
+  against the timeline ``time`` (seconds), e.g. ``/table_4_1/current_3A/F``.
+  Signals: ``F`` force (N), ``x`` displacement (m), ``xdot`` velocity (m/s),
+  ``i`` commanded current (A), ``u`` filtered current (A), ``z`` hysteretic
+  variable (-), ``y`` internal displacement (m), ``Fc`` desired force (N),
+  each logged when the run has it.
+- ``/<scenario name>/F_vs_<abscissa>``: the force against velocity
+  (``xdot``) or displacement (``x``) as one 2D line strip in N and m/s or m,
+  for the force-velocity and force-displacement views, and below it
+  ``.../now``, the point of that curve at the time cursor.
+
+Rerun has no x-y plot view, so the force-velocity and force-displacement
+figures are 2D spatial views. Those draw the y axis downwards and with equal
+scales; each ``F_vs_...`` entity therefore carries a transform that flips
+the force axis up and scales it so that the loop fills a landscape view.
+The logged points stay in SI units.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from mrdamper.files import atomic_path
+
+#: Name of the time index (a duration, seconds from the start of a run).
+TIMELINE = "time"
+
+#: Signals logged when a run has them: name -> (description, unit).
+SIGNALS = {
+    "F": ("damper force", "N"),
+    "Fc": ("desired force", "N"),
+    "x": ("displacement", "m"),
+    "xdot": ("velocity", "m/s"),
+    "i": ("commanded current", "A"),
+    "u": ("filtered current", "A"),
+    "z": ("hysteretic variable", "-"),
+    "y": ("internal displacement", "m"),
+}
+
+#: Axis label of each abscissa of a figure view.
+ABSCISSAE = {"t": "time (s)", "xdot": "velocity (m/s)",
+             "x": "displacement (m)"}
+
+#: Matplotlib's default colour cycle (tab10), so that a run has the same
+#: colour in the viewer as in the report's figures.
+PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40),
+           (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127),
+           (188, 189, 34), (23, 190, 207)]
+
+#: Colour of the desired force, the reference every actual force is read
+#: against.
+DESIRED_COLOUR = (160, 160, 160)
+
+#: Height of a force-velocity or force-displacement view relative to its
+#: width.
+XY_ASPECT = 0.6
+
+
+@dataclass(frozen=True)
+class Run:
+    """A simulated run to log.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name, e.g. ``table_4_1/current_3A``; the run's entity
+        paths start with it.
+    label : str
+        Short name in legends, e.g. ``3 A`` or ``BW``.
+    response : control.TimeResponseData
+        The simulation result.
+    colour : tuple of int
+        RGB of the run's series.
+    """
+    name: str
+    label: str
+    response: object
+    colour: tuple = PALETTE[0]
+
+
+@dataclass(frozen=True)
+class View:
+    """One view of the blueprint, usually one thesis figure.
+
+    ``abscissa`` is ``"t"`` (a time-series view of ``ordinates``) or a
+    signal name, ``"xdot"`` or ``"x"`` (the force against it, as 2D
+    curves). ``runs`` are the runs' names.
+    """
+    title: str
+    abscissa: str
+    runs: tuple
+    ordinates: tuple = ("F",)
+    group: str = ""
+
+
+@dataclass
+class Traces:
+    """What :func:`write_traces` logged: entity path -> signal arrays, for
+    callers and tests that want to know where a signal went."""
+    series: dict = field(default_factory=dict)
+    curves: dict = field(default_factory=dict)
+
+
+def signal_values(response, name):
+    """Signal ``name`` of ``response`` at every output time (outputs first,
+    then inputs, a constant input broadcast); ``None`` if it has none."""
+    for labels, values in ((response.output_labels, response.outputs),
+                           (response.input_labels, response.inputs)):
+        if name in (labels or ()):
+            data = np.asarray(values[name], dtype=float).ravel()
+            return np.broadcast_to(data, response.time.shape).copy() \
+                if data.size == 1 else data
+    return None
+
+
+def entity_path(run_name, leaf):
+    """``/<run name>/<leaf>``, each part escaped as Rerun needs."""
+    parts = [p for p in run_name.split("/") if p] + [leaf]
+    return "/" + "/".join(rr.escape_entity_path_part(p) for p in parts)
+
+
+def curve_path(run_name, abscissa, ordinate="F"):
+    """Entity of the 2D curve ``ordinate`` against ``abscissa``."""
+    return entity_path(run_name, f"{ordinate}_vs_{abscissa}")
+
+
+def series_name(run, signal):
+    """Legend entry of a series, e.g. ``3 A: F (N)``."""
+    unit = SIGNALS[signal][1]
+    return f"{run.label}: {signal}" + ("" if unit == "-" else f" ({unit})")
+
+
+def _log_series(rec, run, traces):
+    time = rr.TimeColumn(TIMELINE, duration=run.response.time)
+    for signal in SIGNALS:
+        values = signal_values(run.response, signal)
+        if values is None:
+            continue
+        path = entity_path(run.name, signal)
+        colour = DESIRED_COLOUR if signal == "Fc" else run.colour
+        rec.log(path, rr.SeriesLines(names=series_name(run, signal),
+                                     colors=[colour], widths=1.5),
+                static=True, strict=True)
+        rec.send_columns(path, indexes=[time],
+                         columns=rr.Scalars.columns(scalars=values),
+                         strict=True)
+        traces.series[path] = values
+
+
+def _xy_extent(runs, view):
+    """Largest |abscissa| and |F| of a 2D view's runs."""
+    span = max(np.max(np.abs(signal_values(r.response, view.abscissa)))
+               for r in runs)
+    force = max(np.max(np.abs(signal_values(r.response, "F"))) for r in runs)
+    return float(span) or 1.0, float(force) or 1.0
+
+
+def _xy_scale(runs, view):
+    """Force-axis scale of a 2D view: the largest force maps to
+    XY_ASPECT times the largest abscissa magnitude."""
+    span, force = _xy_extent(runs, view)
+    return XY_ASPECT * span / force
+
+
+def _log_curves(rec, view, runs, traces):
+    scale = _xy_scale(runs, view)
+    for run in runs:
+        path = curve_path(run.name, view.abscissa)
+        if path in traces.curves:
+            raise ValueError(f"two views draw {path}")
+        points = np.column_stack([signal_values(run.response, view.abscissa),
+                                  signal_values(run.response, "F")])
+        # Flip the force axis up (2D views draw y downwards) and scale it.
+        rec.log(path, rr.Transform3D(scale=[1.0, -scale, 1.0]), static=True,
+                strict=True)
+        rec.log(path, rr.LineStrips2D([points], colors=[run.colour],
+                                      radii=rr.Radius.ui_points(1.5),
+                                      labels=[run.label], show_labels=False),
+                static=True, strict=True)
+        rec.send_columns(
+            path + "/now",
+            indexes=[rr.TimeColumn(TIMELINE, duration=run.response.time)],
+            columns=rr.Points2D.columns(positions=points).partition(
+                np.ones(len(points), dtype=int)),
+            strict=True)
+        rec.log(path + "/now", rr.Points2D.from_fields(
+            colors=[run.colour], radii=rr.Radius.ui_points(5.0)),
+            static=True, strict=True)
+        traces.curves[path] = points
+
+
+def _blueprint_view(view, runs_by_name):
+    runs = [runs_by_name[name] for name in view.runs]
+    if view.abscissa == "t":
+        contents = [entity_path(r.name, s) for r in runs
+                    for s in view.ordinates
+                    if signal_values(r.response, s) is not None]
+        return rrb.TimeSeriesView(
+            name=view.title, origin="/", contents=contents,
+            plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True))
+    contents = [curve_path(r.name, view.abscissa) + "/**" for r in runs]
+    span, _ = _xy_extent(runs, view)
+    margin = 1.08
+    return rrb.Spatial2DView(
+        name=view.title, origin="/", contents=contents,
+        visual_bounds=rrb.VisualBounds2D(
+            x_range=[-margin * span, margin * span],
+            y_range=[-margin * XY_ASPECT * span, margin * XY_ASPECT * span]))
+
+
+def blueprint(views, runs, active_tab=None):
+    """One tab per group of views (a thesis figure each), then a tab with one
+    time-series view per logged signal, then the about text."""
+    runs_by_name = {r.name: r for r in runs}
+    groups = {}
+    for view in views:
+        groups.setdefault(view.group or view.title, []).append(
+            _blueprint_view(view, runs_by_name))
+    tabs = [rrb.Grid(*members, name=name, grid_columns=min(3, len(members)))
+            for name, members in groups.items()]
+    signal_views = []
+    for signal, (what, unit) in SIGNALS.items():
+        contents = [entity_path(r.name, signal) for r in runs
+                    if signal_values(r.response, signal) is not None]
+        if contents:
+            signal_views.append(rrb.TimeSeriesView(
+                name=f"{signal}: {what} ({unit})", origin="/",
+                contents=contents))
+    if signal_views:
+        tabs.append(rrb.Grid(*signal_views, name="all signals against time"))
+    tabs.append(rrb.TextDocumentView(name="about", origin="/about"))
+    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=active_tab),
+                         collapse_panels=False)
+
+
+def about_text(views, runs, title):
+    """The markdown shown in the ``about`` tab."""
+    lines = [f"# {title}", "",
+             "Every signal is logged at `/<scenario>/<signal>` against the "
+             f"timeline `{TIMELINE}` (s). Units: " + ", ".join(
+                 f"`{s}` {what} ({unit})" for s, (what, unit)
+                 in SIGNALS.items()) + ".", "",
+             "Force-velocity and force-displacement views are 2D views of "
+             "`/<scenario>/F_vs_xdot` and `F_vs_x` (points in SI units; the "
+             "view scales the force axis to fit). The dot `.../now` marks "
+             "the state at the time cursor.", "", "## Views", ""]
+    lines += [f"- {v.title}: " + ", ".join(f"`{name}`" for name in v.runs)
+              for v in views]
+    lines += ["", "## Runs", ""]
+    lines += [f"- `{r.name}` ({r.label}): {len(r.response.time)} samples, "
+              f"{r.response.time[0]:g} to {r.response.time[-1]:g} s"
+              for r in runs]
+    return "\n".join(lines) + "\n"
+
+
+def write_traces(path, runs, views, title="mrdamper traces"):
+    """Log ``runs`` to the Rerun file ``path`` with a blueprint of ``views``.
+
+    The file is written to a temporary name beside ``path`` and renamed when
+    complete, so ``path`` is never a partial recording.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.rrd`` file.
+    runs : list of Run
+    views : list of View
+        Each view's ``runs`` must name runs in ``runs``; a force-velocity or
+        force-displacement curve of a run may appear in one view only.
+    title : str
+        Heading of the about text.
+
+    Returns
+    -------
+    Traces
+        Entity path -> the arrays logged there.
+    """
+    names = [r.name for r in runs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"run names must be unique: {names}")
+    runs_by_name = dict(zip(names, runs))
+    for view in views:
+        missing = set(view.runs) - set(runs_by_name)
+        if missing:
+            raise ValueError(f"view {view.title!r}: no runs {sorted(missing)}")
+    traces = Traces()
+    with atomic_path(path) as tmp:
+        rec = rr.RecordingStream("mrdamper")
+        try:
+            rec.save(tmp, default_blueprint=blueprint(views, runs))
+            rec.log("/about", rr.TextDocument(
+                about_text(views, runs, title), media_type="text/markdown"),
+                static=True, strict=True)
+            for run in runs:
+                _log_series(rec, run, traces)
+            for view in views:
+                if view.abscissa != "t":
+                    _log_curves(rec, view, [runs_by_name[n] for n in view.runs],
+                                traces)
+            rec.flush()
+        finally:
+            rec.disconnect()
+    return traces
+
+
+def run_views(runs, group=""):
+    """The default views of a few runs (``simulate``, ``track``): force
+    against time (with the desired force where a run has one), against
+    velocity and against displacement."""
+    names = tuple(r.name for r in runs)
+    label = ", ".join(r.label for r in runs)
+    return [View(f"force against time ({label})", "t", names,
+                 ordinates=("Fc", "F"), group=group),
+            View(f"force against velocity ({label})", "xdot", names,
+                 group=group),
+            View(f"force against displacement ({label})", "x", names,
+                 group=group)]
+
+
+def write_run_traces(path, scenario_responses, title="mrdamper traces"):
+    """Log a few runs with the default views: what ``mrdamper simulate
+    --rrd`` and ``mrdamper track --rrd`` write.
+
+    Parameters
+    ----------
+    path : path-like
+    scenario_responses : list of (Scenario, TimeResponseData)
+        The scenario names the entity paths (``/<scenario.name>/F``) and the
+        legends.
+    """
+    runs = [Run(s.name, s.name, r, PALETTE[k % len(PALETTE)])
+            for k, (s, r) in enumerate(scenario_responses)]
+    return write_traces(path, runs, run_views(runs, group="runs"), title)
+
+
+def thesis_views(responses):
+    """The runs of Chapter 4 present in ``responses`` (scenario name ->
+    response) and one view per thesis figure: Figs 4.1-4.6 (force against
+    time, velocity, displacement) and Figs 4.7-4.9 (desired and actual force
+    against time) when the force-tracking runs are there."""
+    from mrdamper import scenarios
+    from mrdamper.thesis import FIGURE_CAPTIONS, TRACKING
+    from reports.figures import DAMPER_FIGURES
+
+    groups = {
+        "bw_vs_mbw": [(s, label) for s, label in
+                      ((scenarios.BW_VS_MBW["bw"], "BW"),
+                       (scenarios.BW_VS_MBW["mbw"], "MBW"))],
+        "currents": [(s, f"{current} A")
+                     for current, s in scenarios.TABLE_4_1.items()],
+    }
+    titles = {"bw_vs_mbw": "Figs 4.1-4.3: BW and MBW at 0 A",
+              "currents": "Figs 4.4-4.6: Bouc-Wen at 0-5 A"}
+    runs, views = [], []
+    for group, members in groups.items():
+        present = [(s, label) for s, label in members if s.name in responses]
+        runs += [Run(s.name, label, responses[s.name], PALETTE[k])
+                 for k, (s, label) in enumerate(present)]
+        names = tuple(s.name for s, _ in present)
+        views += [View(f"Fig {number} {FIGURE_CAPTIONS[number]}", abscissa,
+                       names, group=titles[group])
+                  for number, (abscissa, which) in DAMPER_FIGURES.items()
+                  if which == group and names]
+    tracking = getattr(scenarios, "TRACKING", {})
+    for waveform, reported in TRACKING.items():
+        candidates = [f"tracking/{waveform}"]
+        if waveform in tracking:
+            candidates.insert(0, tracking[waveform].name)
+        name = next((n for n in candidates if n in responses), None)
+        if name is None:
+            continue
+        runs.append(Run(name, waveform, responses[name], PALETTE[0]))
+        number = reported["figure"]
+        views.append(View(
+            f"Fig {number} {FIGURE_CAPTIONS[number]}: desired and actual "
+            "force", "t", (name,), ordinates=("Fc", "F"),
+            group="Figs 4.7-4.9: force tracking"))
+    return runs, views
+
+
+def write_reproduction_traces(path, responses):
+    """``DIR/traces.rrd`` of ``mrdamper reproduce``: every Chapter 4 run,
+    with a view per thesis figure (:func:`thesis_views`)."""
+    runs, views = thesis_views(responses)
+    return write_traces(path, runs, views,
+                        title="mrdamper: the thesis's Chapter 4 runs")

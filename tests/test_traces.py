@@ -1,0 +1,151 @@
+"""Rerun traces: what the .rrd file holds is what was simulated, the viewer's
+own verifier accepts the file, and a failure leaves no partial file."""
+
+import shutil
+import subprocess
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+from diagrams.models import MODELS
+from mrdamper.simulation import Scenario, simulate
+from reports import traces
+
+
+def read_rrd(path):
+    """Entity path -> {"time": seconds, "scalars": values} for temporal scalar
+    series, and entity path -> (n, 2) points for static 2D line strips."""
+    series, strips = {}, {}
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        if not chunk.is_static and "Scalars:scalars" in names:
+            t = batch.column("time").cast("int64").to_numpy() * 1e-9
+            values = np.array([v[0] for v in
+                               batch.column("Scalars:scalars").to_pylist()])
+            entry = series.setdefault(chunk.entity_path,
+                                      {"time": [], "scalars": []})
+            entry["time"].append(t)
+            entry["scalars"].append(values)
+        if chunk.is_static and "LineStrips2D:strips" in names:
+            strip = batch.column("LineStrips2D:strips").to_pylist()[-1][0]
+            strips[chunk.entity_path] = np.array(strip)
+    for entry in series.values():
+        t = np.concatenate(entry["time"])
+        order = np.argsort(t, kind="stable")
+        entry["time"] = t[order]
+        entry["scalars"] = np.concatenate(entry["scalars"])[order]
+    return series, strips
+
+
+@pytest.fixture(scope="module")
+def short_runs():
+    """A Bouc-Wen run at 2 A and a modified Bouc-Wen run at 0 A, 2 s each."""
+    runs = []
+    for model, current in (("bw", 2.0), ("mbw", 0.0)):
+        scenario = Scenario(f"short/{model}_{current:g}A", model=model,
+                            inputs={"i": current}, duration=2.0)
+        runs.append((scenario, simulate(MODELS[model](), scenario)))
+    return runs
+
+
+@pytest.fixture(scope="module")
+def short_rrd(short_runs, tmp_path_factory):
+    path = tmp_path_factory.mktemp("traces") / "short.rrd"
+    traces.write_run_traces(path, short_runs)
+    return path
+
+
+def test_every_signal_reads_back_equal_to_the_simulation(short_runs, short_rrd):
+    series, _ = read_rrd(short_rrd)
+    for scenario, response in short_runs:
+        model_signals = ["F", "x", "xdot", "i", "u", "z"] + (
+            ["y"] if scenario.model == "mbw" else [])
+        for signal in model_signals:
+            entry = series[f"/{scenario.name}/{signal}"]
+            np.testing.assert_allclose(entry["time"], response.time,
+                                       rtol=0, atol=1e-9)
+            if signal == "i":
+                expected = np.full(response.time.shape, scenario.inputs["i"])
+            else:
+                expected = response.outputs[signal]
+            np.testing.assert_array_equal(entry["scalars"], expected)
+        # The Bouc-Wen model has no internal displacement y, no run here a
+        # desired force Fc.
+        assert f"/{scenario.name}/Fc" not in series
+        if scenario.model == "bw":
+            assert f"/{scenario.name}/y" not in series
+
+
+def test_logged_excitation_is_the_sine_wave(short_runs, short_rrd):
+    series, _ = read_rrd(short_rrd)
+    for scenario, _ in short_runs:
+        x = series[f"/{scenario.name}/x"]
+        xdot = series[f"/{scenario.name}/xdot"]
+        np.testing.assert_allclose(x["scalars"], np.sin(x["time"]), atol=1e-12)
+        np.testing.assert_allclose(xdot["scalars"], np.cos(xdot["time"]),
+                                   atol=1e-12)
+
+
+def test_force_velocity_and_displacement_curves(short_runs, short_rrd):
+    _, strips = read_rrd(short_rrd)
+    for scenario, response in short_runs:
+        for abscissa in ("xdot", "x"):
+            points = strips[f"/{scenario.name}/F_vs_{abscissa}"]
+            expected = np.column_stack([response.outputs[abscissa],
+                                        response.outputs["F"]])
+            # Rerun stores 2D positions as float32.
+            np.testing.assert_allclose(points, expected, rtol=1e-6, atol=1e-6)
+
+
+def test_file_carries_a_blueprint_with_a_view_per_figure(short_rrd):
+    reader = RrdReader(short_rrd)
+    assert len(reader.recordings()) == 1
+    assert len(reader.blueprints()) == 1
+
+
+def test_rerun_verifies_the_file(short_rrd):
+    rerun = shutil.which("rerun")
+    assert rerun, "the rerun CLI comes with rerun-sdk"
+    done = subprocess.run([rerun, "rrd", "verify", str(short_rrd)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    # And it is not a verifier that accepts anything.
+    broken = short_rrd.with_name("broken.rrd")
+    broken.write_bytes(short_rrd.read_bytes()[: short_rrd.stat().st_size // 2])
+    done = subprocess.run([rerun, "rrd", "verify", str(broken)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0
+
+
+def test_a_failure_leaves_the_previous_file_and_no_temporary(
+        short_runs, tmp_path, monkeypatch):
+    path = tmp_path / "runs.rrd"
+    path.write_bytes(b"previous")
+
+    def fail(*args, **kwargs):
+        raise RuntimeError("logging failed")
+
+    monkeypatch.setattr(traces, "_log_curves", fail)
+    with pytest.raises(RuntimeError, match="logging failed"):
+        traces.write_run_traces(path, short_runs)
+    assert path.read_bytes() == b"previous"
+    assert [p.name for p in tmp_path.iterdir()] == ["runs.rrd"]
+
+
+def test_tracking_runs_log_the_desired_force(tmp_path):
+    from mrdamper.tracking import run_tracking, tracking_scenario
+    scenario = replace(tracking_scenario("sine", duration=1.0), name="t/sine")
+    response = run_tracking(scenario)
+    path = tmp_path / "track.rrd"
+    traces.write_run_traces(path, [(scenario, response)])
+    series, _ = read_rrd(path)
+    for signal in ("Fc", "F", "i", "u", "z", "x", "xdot"):
+        np.testing.assert_array_equal(series[f"/t/sine/{signal}"]["scalars"],
+                                      response.outputs[signal])
+    # The desired force is 950 sin(t + pi/2) N (Fig 3.20, sine).
+    fc = series["/t/sine/Fc"]
+    np.testing.assert_allclose(fc["scalars"], 950.0 * np.cos(fc["time"]),
+                               atol=1e-9)
