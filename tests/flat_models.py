@@ -82,3 +82,72 @@ def flat_force(model, current, X, w, times, params=None, rtol=1e-12,
         state = sol.y[:, -1]
         F[mask] = [force(t, sol.sol(t), p, X, w) for t in times[mask]]
     return F
+
+
+# Closed loop of Fig 3.21 around the Bouc-Wen damper, written flat.
+
+def flat_wave(waveform, theta):
+    """Unit waveforms written out (not scipy.signal): period 2 pi."""
+    phase = np.mod(theta, 2 * np.pi)
+    if waveform == "sine":
+        return np.sin(theta)
+    if waveform == "square":
+        return 1.0 if phase < np.pi else -1.0
+    return phase / np.pi - 1.0       # sawtooth rising from -1 to 1
+
+
+PHASES = {"sine": np.pi / 2, "square": np.pi / 2, "sawtooth": 3 * np.pi / 2}
+
+
+def flat_current(Fc, F, B, G, i_min, i_max):
+    command = B * (Fc - G * F) * np.sign(F)
+    return min(max(command, i_min), i_max)
+
+
+def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
+                  i_max=5.0, period=2 * np.pi, params=None, rtol=1e-12,
+                  atol=1e-12):
+    """Fc, F and i of the Bouc-Wen force-tracking loop under x = sin(t) m,
+    the integration restarted at every velocity reversal and at every jump
+    of the desired force (theta = 2 pi t / period + phase crossing a
+    multiple of pi for the square wave, of 2 pi for the sawtooth)."""
+    p = {**BW, **(params or {})}
+    phase = PHASES[waveform]
+
+    def desired(t):
+        return amplitude * flat_wave(waveform, 2 * np.pi * t / period + phase)
+
+    def current(t, s):
+        return flat_current(desired(t), bw_force(t, s, p, 1.0, 1.0), B, G,
+                            i_min, i_max)
+
+    def rhs(t, s):
+        u, z = s
+        return [-p["eta"] * (u - current(t, s)), zdot(p, np.cos(t), z)]
+
+    end = times[-1]
+    cuts = list(np.pi / 2 + np.pi * np.arange(0, int(end / np.pi) + 2))
+    jump = {"sine": None, "square": np.pi, "sawtooth": 2 * np.pi}[waveform]
+    if jump:
+        k = np.arange(-2, int(2 * np.pi * end / period / jump) + 3)
+        cuts += list((k * jump - phase) * period / (2 * np.pi))
+    cuts = sorted(c for c in cuts if 0 < c < end)
+    bounds = [times[0]]
+    for c in cuts:
+        if c - bounds[-1] > 1e-9:
+            bounds.append(c)
+    bounds.append(end)
+    state = np.zeros(2)
+    out = np.empty((3, len(times)))
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        mask = (times >= a) & (times <= b)
+        # evaluate the desired force inside the segment, never on its edge
+        sol = solve_ivp(lambda t, s: rhs(min(max(t, a + 1e-12), b - 1e-12), s),
+                        (a, b), state, method="DOP853", rtol=rtol, atol=atol,
+                        dense_output=True)
+        state = sol.y[:, -1]
+        for k in np.flatnonzero(mask):
+            t = times[k]
+            s = sol.sol(t)
+            out[:, k] = desired(t), bw_force(t, s, p, 1.0, 1.0), current(t, s)
+    return out

@@ -1,0 +1,91 @@
+"""The force-tracking loop of Fig 3.21 against an independent flat loop."""
+
+import numpy as np
+import pytest
+
+from blocks.sources import desired_force, desired_force_edges
+from diagrams.force_tracking import force_tracking_loop
+from mrdamper.thesis import TRACKING
+from mrdamper.tracking import (run_tracking, tracking_scenario,
+                               tracking_score)
+from flat_models import PHASES, flat_tracking, flat_wave
+
+CASES = [(w, TRACKING[w]["gain_b"], TRACKING[w]["gain_g"]) for w in TRACKING]
+CASES += [("sine", 0.004, 0.2), ("sawtooth", 0.006, 0.5), ("square", 0.003, -0.1)]
+
+
+@pytest.mark.parametrize("waveform, B, G", CASES)
+def test_loop_matches_flat_closed_loop(waveform, B, G):
+    scenario = tracking_scenario(waveform, B, G, duration=8.0)
+    r = run_tracking(scenario)
+    Fc, F, i = flat_tracking(waveform, B, G, r.time)
+    assert np.max(np.abs(r.outputs["Fc"] - Fc)) <= 1e-9 * 950
+    assert np.max(np.abs(r.outputs["F"] - F)) <= 1e-6 * np.max(np.abs(F))
+
+
+@pytest.mark.parametrize("waveform", ["square", "sawtooth"])
+def test_edges_off_the_reversals_are_not_smeared(waveform):
+    """A period of 3 s puts the jumps away from the velocity reversals; the
+    response still matches a reference restarted at every jump."""
+    scenario = tracking_scenario(waveform, 0.004, 0.2, duration=7.0, period=3.0)
+    assert len(scenario.edges) >= 3
+    assert all(abs(np.cos(t)) > 0.1 for t in scenario.edges)
+    r = run_tracking(scenario)
+    Fc, F, i = flat_tracking(waveform, 0.004, 0.2, r.time, period=3.0)
+    assert np.max(np.abs(r.outputs["F"] - F)) <= 1e-6 * np.max(np.abs(F))
+    # and each declared edge is a jump of the desired force, from +1 to -1
+    # (or back) times the amplitude
+    for t in scenario.edges:
+        before = flat_wave(waveform, 2 * np.pi * (t - 1e-7) / 3.0 + PHASES[waveform])
+        after = flat_wave(waveform, 2 * np.pi * (t + 1e-7) / 3.0 + PHASES[waveform])
+        assert abs(after - before) == pytest.approx(2.0, abs=1e-5)
+
+
+@pytest.mark.parametrize("waveform", ["sine", "square", "sawtooth"])
+def test_desired_force_sign_follows_the_velocity(waveform):
+    block = desired_force(waveform)
+    p = {"Fc_amplitude": 950.0, "Fc_period": 2 * np.pi,
+         "Fc_phase": PHASES[waveform]}
+    t = np.linspace(0.01, 12.5, 2000)
+    t = t[np.abs(np.cos(t)) > 1e-6]
+    Fc = np.array([block.output(s, [], [], params=p)[0] for s in t])
+    assert np.all(np.sign(Fc) == np.sign(np.cos(t)))
+    assert np.max(np.abs(Fc)) == pytest.approx(950.0, rel=1e-3)
+
+
+def test_edges_of_the_desired_force():
+    edges = desired_force_edges("square", 2 * np.pi, np.pi / 2, 10.0)
+    assert edges == pytest.approx([np.pi / 2, 3 * np.pi / 2, 5 * np.pi / 2])
+    assert desired_force_edges("sine", 1.0, 0.0, 10.0).size == 0
+    saw = desired_force_edges("sawtooth", 2.0, 0.0, 7.0)
+    assert saw == pytest.approx([2.0, 4.0, 6.0])
+
+
+def test_loop_accepts_the_modified_model():
+    loop = force_tracking_loop("sine", model="mbw")
+    assert "y" in loop.output_labels
+    scenario = tracking_scenario("sine", 0.004, 0.2, model="mbw", duration=7.0)
+    score = tracking_score(run_tracking(scenario), scenario)
+    assert 0 < score.rms_error_N < 950
+
+
+def test_square_wave_gains_saturate_the_current():
+    """Section 4.3's square-wave gains (B = -10, G = 100) command Imax nearly
+    always, so Fig 4.8 shows the maximum-current force."""
+    scenario = tracking_scenario("square")
+    score = tracking_score(run_tracking(scenario), scenario)
+    assert score.time_at_imax > 0.95
+    # the maximum-current peak of the open-loop model: alpha(5) z_max + c0(5)
+    assert score.actual_peak_N == pytest.approx(1228.55, abs=0.1)
+
+
+def test_score_window_and_errors():
+    scenario = tracking_scenario("sine", 0.004, 0.2, duration=8.0)
+    r = run_tracking(scenario)
+    s = tracking_score(r, scenario)
+    w = r.time >= 2 * np.pi
+    err = r.outputs["F"][w] - r.outputs["Fc"][w]
+    assert s.rms_error_N == pytest.approx(np.sqrt(np.mean(err ** 2)))
+    assert s.relative_rms_error == pytest.approx(
+        s.rms_error_N / np.sqrt(np.mean(r.outputs["Fc"][w] ** 2)))
+    assert s.window_start_s == pytest.approx(2 * np.pi)
