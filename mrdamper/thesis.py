@@ -128,3 +128,24 @@ FIGURE_CAPTIONS = MappingProxyType({
     "4.8": "Square function",
     "4.9": "Sawtooth function",
 })
+
+#: Chapter 3 figure captions (the Simulink subsystems and diagrams), as
+#: printed.
+CHAPTER_3_CAPTIONS = MappingProxyType({
+    "3.6": "Subsystem for applied current, v for Bouc-Wen model",
+    "3.7": "Subsystem of parameter a for Bouc-Wen model",
+    "3.8": "Subsystem of parameter k0 for Bouc-Wen model",
+    "3.9": "Subsystem of parameter c0 for Bouc-Wen model",
+    "3.10": "Subsystem of hysteresis, z for Bouc-Wen model",
+    "3.11": "Complete set of Bouc-Wen Simulink model",
+    "3.12": "Subsystem for applied current, v for Modified Bouc-Wen model",
+    "3.13": "Subsystem of parameter c0 for Modified Bouc-Wen model",
+    "3.14": "Subsystem of parameter c1a and c1b for Modified Bouc-Wen model",
+    "3.15": "Subsystem of parameter aa and ab for Modified Bouc-Wen model",
+    "3.16": "Subsystem for Modified Bouc-Wen model hysteresis",
+    "3.17": "Subsystem of displacement, y for Modified Bouc-Wen model.",
+    "3.18": "Subsytem of damping force, F for Modified Bouc-Wen model",
+    "3.19": "Complete set of Modified Bouc-Wen model simulation",
+    "3.20": "Flow chart of force tracking control of MR damper",
+    "3.21": "Force tracking control of MR damper",
+})
