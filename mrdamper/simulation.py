@@ -29,8 +29,10 @@ from typing import Mapping
 
 import numpy as np
 import control as ct
+from scipy.integrate import solve_ivp
 
 from blocks.sources import velocity_reversals
+from mrdamper.fastpath import compile_system
 from mrdamper.thesis import DURATION_S, EXCITATION
 
 
@@ -123,13 +125,21 @@ class Scenario:
         return points[distinct]
 
 
-def simulate(system, scenario, initial_state=None):
+def simulate(system, scenario, initial_state=None, fast=True):
     """Simulate ``system`` under ``scenario``.
 
     The integration runs segment by segment between the scenario's
     breakpoints (velocity reversals and input edges), each segment a
-    ``control.input_output_response`` from the state where the previous
-    one ended, so no solver step crosses a reversal or an edge.
+    ``scipy.integrate.solve_ivp`` from the state where the previous one
+    ended, so no solver step crosses a reversal or an edge.
+
+    With ``fast`` (the default) the diagram is compiled once by
+    :func:`mrdamper.fastpath.compile_system` (each block evaluated once per
+    right-hand-side call, parameters resolved once) and the outputs are
+    evaluated at the output times only, after the integration. With
+    ``fast=False`` each segment is a plain
+    ``control.input_output_response`` of the interconnect, for comparison;
+    both give the same states and outputs (``tests/test_fastpath.py``).
 
     Parameters
     ----------
@@ -138,6 +148,8 @@ def simulate(system, scenario, initial_state=None):
     scenario : Scenario
     initial_state : array_like, optional
         Defaults to all zeros (the damper at rest, z = 0, u = 0).
+    fast : bool
+        Compile the diagram (default) or run python-control's interconnect.
 
     Returns
     -------
@@ -164,6 +176,9 @@ def simulate(system, scenario, initial_state=None):
     kwargs = {"rtol": solver.rtol, "atol": solver.atol,
               "max_step": solver.max_step}
     params = scenario.system_params()
+    if fast:
+        bound = compile_system(system).bind(params)
+        bound.set_inputs(u)
 
     pieces = []
     for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
@@ -172,28 +187,58 @@ def simulate(system, scenario, initial_state=None):
         t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
-                segment = ct.input_output_response(
-                    system, [start, stop], np.tile(u[:, None], (1, 2)), state,
-                    params=params, t_eval=t_eval,
-                    solve_ivp_method=solver.method, solve_ivp_kwargs=kwargs)
+                if fast:
+                    segment = solve_ivp(bound.rhs, (start, stop), state,
+                                        method=solver.method, t_eval=t_eval,
+                                        **kwargs)
+                    if segment.status != 0:
+                        raise RuntimeError("solve_ivp failed: "
+                                           + segment.message)
+                else:
+                    segment = ct.input_output_response(
+                        system, [start, stop], np.tile(u[:, None], (1, 2)),
+                        state, params=params, t_eval=t_eval,
+                        solve_ivp_method=solver.method,
+                        solve_ivp_kwargs=kwargs)
         except (RuntimeError, FloatingPointError) as err:
             raise SimulationError(
                 f"scenario {scenario.name!r}: {err} in [{start:g}, {stop:g}] s"
             ) from err
-        keep = np.isin(segment.time, times[inside])
-        state = segment.states[:, -1]
-        pieces.append((segment.time[keep], segment.outputs[:, keep],
-                       segment.states[:, keep], segment.inputs[:, keep]))
+        if fast:
+            keep = np.isin(segment.t, times[inside])
+            state = segment.y[:, -1]
+            pieces.append((segment.t[keep], segment.y[:, keep]))
+        else:
+            keep = np.isin(segment.time, times[inside])
+            state = segment.states[:, -1]
+            pieces.append((segment.time[keep], segment.states[:, keep],
+                           segment.outputs[:, keep], segment.inputs[:, keep]))
 
-    t, y, x, w = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+    t, x, *rest = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+    if fast:
+        _check_finite(scenario, "states", t, x)
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                y = bound.outputs(t, x)
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} while "
+                                  f"evaluating the outputs") from err
+        w = np.tile(u[:, None], (1, len(t)))
+    else:
+        y, w = rest
     for what, values in (("outputs", y), ("states", x)):
-        if not np.all(np.isfinite(values)):
-            bad = np.argwhere(~np.isfinite(values))[0]
-            raise SimulationError(
-                f"scenario {scenario.name!r}: non-finite {what} at t = "
-                f"{t[bad[1]]:g} s")
+        _check_finite(scenario, what, t, values)
     return ct.TimeResponseData(
         t, y, x, w, output_labels=system.output_labels,
         state_labels=system.state_labels, input_labels=system.input_labels,
         sysname=system.name, params=params, issiso=False,
         title=f"{scenario.name}: {system.name}")
+
+
+def _check_finite(scenario, what, t, values):
+    """SimulationError naming the first time where ``values`` is not finite."""
+    if not np.all(np.isfinite(values)):
+        bad = np.argwhere(~np.isfinite(values))[0]
+        raise SimulationError(
+            f"scenario {scenario.name!r}: non-finite {what} at t = "
+            f"{t[bad[1]]:g} s")

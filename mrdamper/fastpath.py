@@ -1,0 +1,615 @@
+"""Block diagrams compiled to one right-hand side, blocks evaluated once.
+
+python-control's ``InterconnectedSystem`` finds its internal signals by
+fixed-point iteration: every call of its right-hand side evaluates every
+block's output function up to ``len(syslist) + 1`` times (about twenty
+times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`compile_system`
+reads the interconnect's own connection data once (``syslist``,
+``connect_map``, ``input_map``, ``output_map``, ``input_offset``,
+``output_offset``, ``state_offset``, nested interconnects included) and
+returns a :class:`CompiledSystem`, which evaluates each leaf block's output
+function at most once per call, in dependency order, by calling the
+block's own ``outfcn`` and ``updfcn``: no equation is written here.
+
+Which blocks feed their input through to their output (the dependency
+order) is decided per leaf:
+
+- a leaf without states (``nstates == 0``) feeds through;
+- a leaf whose ``outfcn`` is None outputs its state and does not feed
+  through (the current filter of Eq 2.4 and the hysteresis of Eq 2.2/2.6
+  are built this way, which is what breaks the loops of Figs 3.19 and
+  3.21);
+- a linear ``StateSpace`` leaf feeds through when its D matrix is nonzero;
+- any other leaf with states is assumed to feed through.
+
+A diagram whose feed-through blocks form a cycle has an algebraic loop;
+:func:`compile_system` refuses it with :class:`AlgebraicLoopError`, naming
+the blocks of each loop.
+
+Parameters follow python-control exactly: for an interconnect, each
+subsystem sees ``sub.params`` updated with the interconnect's ``params``
+updated with the parameters passed at simulation time, level by level
+(``InterconnectedSystem._update_params``). :meth:`CompiledSystem.bind`
+resolves them once per simulation.
+
+A compiled system holds the blocks' functions, which are closures, so it
+cannot be pickled; to run simulations in worker processes
+(:mod:`mrdamper.sweep`), pass what builds the diagram (a model key and a
+scenario) and compile in the worker.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import control as ct
+
+
+class AlgebraicLoopError(ValueError):
+    """A diagram whose feed-through blocks form a cycle."""
+
+    def __init__(self, system_name, loops):
+        self.loops = [list(loop) for loop in loops]
+        described = "; ".join(" -> ".join(loop + [loop[0]])
+                              for loop in self.loops)
+        super().__init__(
+            f"algebraic loop in {system_name}: {described} (each of these "
+            f"blocks feeds its input through to its output)")
+
+
+def _is_interconnect(system):
+    return isinstance(system, ct.InterconnectedSystem)
+
+
+def feeds_through(leaf):
+    """Whether a leaf block's output depends on its input at the same time.
+
+    See the module docstring for the rule.
+    """
+    if leaf.nstates == 0:
+        return True
+    if leaf.outfcn is None:
+        return False
+    if isinstance(leaf, ct.StateSpace):
+        return bool(np.any(leaf.D != 0))
+    return True
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """One leaf block of a compiled diagram.
+
+    Attributes
+    ----------
+    path : str
+        Dotted subsystem names from the top diagram down, e.g.
+        ``"bouc_wen_damper.hysteresis"``.
+    system : control.NonlinearIOSystem
+        The block itself; its ``updfcn`` and ``outfcn`` are what is called.
+    states : slice
+        Its states within the diagram's state vector.
+    outputs : ndarray of int
+        Where its outputs sit in the signal vector (its states, when it
+        has no output function).
+    feedthrough : bool
+        See :func:`feeds_through`.
+    """
+    path: str
+    system: object
+    states: slice
+    outputs: np.ndarray
+    feedthrough: bool
+
+
+class _Wiring:
+    """Every internal signal of a (nested) interconnect as a linear
+    combination of the base signals: the diagram's inputs, the leaves'
+    states and the outputs of the leaves that have an output function.
+
+    The signal vector is laid out as [inputs | states | leaf outputs]."""
+
+    def __init__(self, top):
+        self.top = top
+        self.leaves = []          # (path, system, state offset, output slots)
+        self.leaf_inputs = []     # per leaf: list of signal nodes
+        self.nslots = 0
+        self._definitions = {}    # derived node -> [(gain, node)]
+        self._combos = {}
+        ninputs, nstates = top.ninputs, top.nstates
+        self.nsignals_fixed = ninputs + nstates
+        base_inputs = [("base", k) for k in range(ninputs)]
+        if _is_interconnect(top):
+            self.outputs = self._walk(top, (), 0, base_inputs)
+        else:
+            self.outputs = self._leaf(top, (top.name,), 0, base_inputs)
+
+    # -- structure -------------------------------------------------------
+    def _leaf(self, system, path, state_offset, inputs):
+        if system.nstates and system.outfcn is None:
+            slots = [self.top.ninputs + state_offset + k
+                     for k in range(system.noutputs)]
+        else:
+            slots = [None] * system.noutputs   # filled in after the walk
+        self.leaves.append((".".join(path), system, state_offset, slots))
+        self.leaf_inputs.append(inputs)
+        return [("slot", len(self.leaves) - 1, k)
+                for k in range(system.noutputs)]
+
+    def _walk(self, system, path, state_offset, ext):
+        """Register the leaves under ``system`` and the definitions of its
+        internal signals; return its outputs as signal nodes."""
+        if not system.isctime():
+            raise ValueError(f"{system.name}: only continuous-time diagrams "
+                             f"can be compiled")
+        names = {index: name for name, index in system.syslist_index.items()}
+        key = ("ic", path, id(system))
+        sub_outputs = []          # node of each stacked subsystem output
+        for j, sub in enumerate(system.syslist):
+            sub_path = path + (names.get(j, sub.name),)
+            inputs = [("in", key, system.input_offset[j] + k)
+                      for k in range(sub.ninputs)]
+            offset = state_offset + system.state_offset[j]
+            if _is_interconnect(sub):
+                sub_outputs += self._walk(sub, sub_path, offset, inputs)
+            else:
+                if not sub.isctime():
+                    raise ValueError(f"{'.'.join(sub_path)}: only "
+                                     f"continuous-time blocks can be compiled")
+                sub_outputs += self._leaf(sub, sub_path, offset, inputs)
+        nin = system.connect_map.shape[0]
+        nout = len(sub_outputs)
+        for r in range(nin):
+            terms = [(g, sub_outputs[c])
+                     for c, g in enumerate(system.connect_map[r]) if g != 0]
+            terms += [(g, ext[m])
+                      for m, g in enumerate(system.input_map[r]) if g != 0]
+            self._definitions[("in", key, r)] = terms
+        outputs = []
+        for o in range(system.noutputs):
+            row = system.output_map[o]
+            terms = [(row[c], sub_outputs[c]) for c in range(nout) if row[c] != 0]
+            terms += [(row[nout + r], ("in", key, r)) for r in range(nin)
+                      if row[nout + r] != 0]
+            node = ("out", key, o)
+            self._definitions[node] = terms
+            outputs.append(node)
+        return outputs
+
+    def allocate(self):
+        """Give the output of every leaf with an output function a slot."""
+        nslots = self.nsignals_fixed
+        for _, system, _, slots in self.leaves:
+            for k, slot in enumerate(slots):
+                if slot is None:
+                    slots[k] = nslots
+                    nslots += 1
+        self.nsignals = nslots
+
+    # -- linear combinations ----------------------------------------------
+    def combo(self, node, visiting=()):
+        """``node`` as {signal index: gain}."""
+        if node in self._combos:
+            return self._combos[node]
+        if node[0] == "base":
+            result = {node[1]: 1.0}
+        elif node[0] == "slot":
+            result = {self.leaves[node[1]][3][node[2]]: 1.0}
+        else:
+            if node in visiting:
+                raise AlgebraicLoopError(
+                    self.top.name, [["signals wired to themselves without "
+                                     "any block in between"]])
+            result = {}
+            for gain, term in self._definitions[node]:
+                for index, g in self.combo(term, visiting + (node,)).items():
+                    result[index] = result.get(index, 0.0) + gain * g
+            result = {i: g for i, g in result.items() if g != 0}
+        self._combos[node] = result
+        return result
+
+
+class _Gather:
+    """How one block's input vector is taken from the signal vector.
+
+    ``kind`` is ``"view"`` when the inputs are consecutive signals with
+    gain 1 (the block is handed a view, as python-control hands it a slice
+    of its input list), ``"index"`` when each input is one signal with gain
+    1, else ``"matrix"`` (a product with the gains)."""
+
+    def __init__(self, combos, nsignals):
+        single = all(len(c) == 1 and next(iter(c.values())) == 1.0
+                     for c in combos)
+        index = [next(iter(c)) for c in combos] if single else []
+        self.matrix = None
+        if single and (not index or index == list(range(index[0],
+                                                         index[0] + len(index)))):
+            self.kind = "view"
+            first = index[0] if index else 0
+            self.rows = slice(first, first + len(index))
+        elif single:
+            self.kind = "index"
+            self.rows = np.array(index, dtype=int)
+        else:
+            self.kind = "matrix"
+            self.rows = None
+            self.matrix = np.zeros((len(combos), nsignals))
+            for r, c in enumerate(combos):
+                for i, g in c.items():
+                    self.matrix[r, i] = g
+
+    def sources(self):
+        """Indices of the signals read."""
+        if self.kind == "view":
+            return set(range(self.rows.start, self.rows.stop))
+        if self.kind == "index":
+            return set(self.rows.tolist())
+        return set(np.nonzero(self.matrix.any(axis=0))[0].tolist())
+
+    def __call__(self, signals):
+        """The inputs from ``signals`` (a vector, or one column per time)."""
+        if self.kind == "matrix":
+            return self.matrix @ signals
+        return signals[self.rows]
+
+
+class CompiledSystem:
+    """A diagram compiled for fast simulation; see :func:`compile_system`.
+
+    Attributes
+    ----------
+    name : str
+    input_labels, output_labels, state_labels : list of str
+        Those of the diagram it was compiled from, in the same order.
+    ninputs, noutputs, nstates : int
+    leaves : tuple of Leaf
+        Every leaf block, in the diagram's stacking order.
+    order : tuple of int
+        Indices into ``leaves`` of the blocks with an output function, in
+        the order their outputs are evaluated (every input a block feeds
+        through is computed before it).
+    rhs_order : tuple of int
+        The part of ``order`` the state derivatives depend on: the blocks
+        whose outputs :meth:`BoundSystem.rhs` evaluates, once each.
+    """
+
+    def __init__(self, system):
+        wiring = _Wiring(system)
+        wiring.allocate()
+        self.system = system
+        self.name = system.name
+        self.input_labels = list(system.input_labels)
+        self.output_labels = list(system.output_labels)
+        self.state_labels = list(system.state_labels)
+        self.ninputs, self.noutputs = system.ninputs, system.noutputs
+        self.nstates = system.nstates
+        self.nsignals = wiring.nsignals
+        leaves, gathers = [], []
+        for (path, leaf, offset, slots), inputs in zip(wiring.leaves,
+                                                       wiring.leaf_inputs):
+            leaves.append(Leaf(path, leaf, slice(offset, offset + leaf.nstates),
+                               np.array(slots, dtype=int), feeds_through(leaf)))
+            gathers.append(_Gather([wiring.combo(n) for n in inputs],
+                                   wiring.nsignals))
+        self.leaves = tuple(leaves)
+        self._gathers = tuple(gathers)
+        self._output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
+                                      wiring.nsignals)
+        self.order = self._evaluation_order()
+        self.rhs_order = self._needed_for_rhs()
+
+    # -- dependency order ------------------------------------------------
+    def _producers(self):
+        """Signal slot -> index of the leaf whose output function writes it."""
+        owner = {}
+        for k, leaf in enumerate(self.leaves):
+            if self._evaluated(leaf):
+                for slot in leaf.outputs:
+                    owner[int(slot)] = k
+        return owner
+
+    @staticmethod
+    def _evaluated(leaf):
+        """Whether a leaf's outputs come from its output function (rather
+        than being its state)."""
+        return leaf.system.noutputs > 0 and not (
+            leaf.system.nstates and leaf.system.outfcn is None)
+
+    def _inputs_from(self, k, owner):
+        """Leaves whose evaluated outputs leaf ``k``'s inputs read."""
+        return sorted({owner[s] for s in self._gathers[k].sources()
+                       if s in owner})
+
+    def _evaluation_order(self):
+        owner = self._producers()
+        evaluated = [k for k, leaf in enumerate(self.leaves)
+                     if self._evaluated(leaf)]
+        # Edges j -> k: k feeds through and reads an output of j.
+        needs = {k: (self._inputs_from(k, owner)
+                     if self.leaves[k].feedthrough else [])
+                 for k in evaluated}
+        loops = _cycles(evaluated, needs)
+        if loops:
+            raise AlgebraicLoopError(
+                self.name, [[self.leaves[k].path for k in loop]
+                            for loop in loops])
+        order, done = [], set()
+
+        def visit(k):
+            if k in done:
+                return
+            done.add(k)
+            for j in needs[k]:
+                visit(j)
+            order.append(k)
+
+        for k in evaluated:
+            visit(k)
+        return tuple(order)
+
+    def _needed_for_rhs(self):
+        owner = self._producers()
+        needed, stack = set(), []
+        for k, leaf in enumerate(self.leaves):
+            if leaf.system.nstates:
+                stack += self._inputs_from(k, owner)
+        while stack:
+            k = stack.pop()
+            if k in needed:
+                continue
+            needed.add(k)
+            if self.leaves[k].feedthrough:
+                stack += self._inputs_from(k, owner)
+            elif self.leaves[k].system.nstates:
+                pass   # its update is needed anyway; its output reads no input
+        return tuple(k for k in self.order if k in needed)
+
+    # -- parameters -------------------------------------------------------
+    def resolve_params(self, params=None):
+        """Each leaf's parameter dict, as python-control would pass it.
+
+        Parameters
+        ----------
+        params : mapping, optional
+            The parameters passed at simulation time (the ``params`` of
+            ``control.input_output_response``).
+
+        Returns
+        -------
+        list of dict
+            One per leaf, in the order of :attr:`leaves`.
+        """
+        resolved = []
+        _resolve(self.system, dict(params or {}), resolved)
+        return resolved
+
+    def bind(self, params=None):
+        """A :class:`BoundSystem`: this diagram with its parameters resolved
+        once, ready to integrate."""
+        return BoundSystem(self, self.resolve_params(params))
+
+    def __getstate__(self):
+        raise TypeError(
+            f"a compiled {self.name} holds its blocks' closures and cannot be "
+            f"pickled; send what builds the diagram to the worker and compile "
+            f"there")
+
+    def __repr__(self):
+        return (f"<CompiledSystem {self.name}: {len(self.leaves)} leaves, "
+                f"{len(self.rhs_order)} of {len(self.order)} outputs per rhs>")
+
+
+def _resolve(system, passed, out):
+    """python-control's ``_update_params``: a leaf's current parameters are
+    its own updated with what its interconnect passes down, and an
+    interconnect passes each subsystem ``sub.params | self.params | passed``."""
+    if _is_interconnect(system):
+        for sub in system.syslist:
+            local = dict(sub.params)
+            local.update(system.params)
+            local.update(passed)
+            _resolve(sub, local, out)
+    else:
+        local = dict(system.params)
+        local.update(passed)
+        out.append(local)
+
+
+def _cycles(nodes, needs):
+    """The strongly connected components of ``needs`` that are loops
+    (more than one node, or a node that needs itself), in ``nodes`` order.
+    Tarjan's algorithm."""
+    index, low, on_stack, stack, result = {}, {}, set(), [], []
+    counter = [0]
+
+    def connect(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in needs[v]:
+            if w not in index:
+                connect(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1 or v in needs[v]:
+                result.append(sorted(component))
+    for v in nodes:
+        if v not in index:
+            connect(v)
+    return sorted(result)
+
+
+class BoundSystem:
+    """A compiled diagram with its parameters resolved, ready to integrate.
+
+    ``rhs(t, x)`` is the state derivative and ``output(t, x)`` the output
+    vector, for the inputs last given to :meth:`set_inputs` (or passed as
+    ``u``); ``outputs(times, states)`` evaluates the outputs at many times.
+    Both ``rhs`` and ``output`` are straight-line Python generated from the
+    evaluation order (:attr:`source` shows it): each block's function is
+    called once, its inputs read from one signal vector laid out as
+    [inputs | states | block outputs], its outputs written back into it.
+    Not thread-safe: it keeps that one vector.
+    """
+
+    def __init__(self, compiled, params):
+        self.compiled = compiled
+        self.params = params
+        n_in, n_x = compiled.ninputs, compiled.nstates
+        self._signals = signals = np.zeros(compiled.nsignals)
+        self._vectorizes = {}
+        namespace = {"s": signals, "empty": np.empty}
+        lines = []
+
+        def call(k, function, where):
+            leaf, gather = compiled.leaves[k], compiled._gathers[k]
+            namespace[f"f{where}{k}"] = function
+            namespace[f"p{k}"] = params[k]
+            namespace[f"x{k}"] = signals[n_in + leaf.states.start:
+                                         n_in + leaf.states.stop]
+            if gather.kind == "view":
+                namespace[f"w{k}"] = signals[gather.rows]
+                inputs = f"w{k}"
+            elif gather.kind == "index":
+                namespace[f"g{k}"] = gather.rows
+                inputs = f"s[g{k}]"
+            else:
+                namespace[f"m{k}"] = gather.matrix
+                inputs = f"(m{k} @ s)"
+            return f"f{where}{k}(t, x{k}, {inputs}, p{k})"
+
+        def header(name):
+            lines.append(f"def {name}(t, x, u=None):")
+            if n_in:
+                lines.append(f"    if u is not None: s[:{n_in}] = u")
+            if n_x:
+                lines.append(f"    s[{n_in}:{n_in + n_x}] = x")
+
+        def evaluate(order):
+            for k in order:
+                slots = compiled.leaves[k].outputs
+                lines.append(f"    s[{slots[0]}:{slots[-1] + 1}] = "
+                             + call(k, compiled.leaves[k].system.outfcn, "o"))
+
+        header("rhs")
+        evaluate(compiled.rhs_order)
+        lines.append(f"    dx = empty({n_x})")
+        for k, leaf in enumerate(compiled.leaves):
+            if leaf.system.nstates:
+                lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
+                             f" = " + call(k, leaf.system.updfcn, "u"))
+        lines.append("    return dx")
+        header("output")
+        evaluate(compiled.order)
+        out = compiled._output_gather
+        if out.kind == "matrix":
+            namespace["m_out"] = out.matrix
+            lines.append("    return m_out @ s")
+        elif out.kind == "index":
+            namespace["g_out"] = out.rows
+            lines.append("    return s[g_out]")
+        else:
+            lines.append(f"    return s[{out.rows.start}:{out.rows.stop}].copy()")
+        #: The generated source of ``rhs`` and ``output``.
+        self.source = "\n".join(lines) + "\n"
+        exec(compile(self.source, f"<compiled {compiled.name}>", "exec"),
+             namespace)
+        self.rhs = namespace["rhs"]
+        self.output = namespace["output"]
+
+    def set_inputs(self, u):
+        """Fix the diagram's input vector for the following calls."""
+        self._signals[:self.compiled.ninputs] = np.asarray(
+            u, dtype=float).reshape(-1)
+
+    def outputs(self, times, states, u=None, vectorize=True):
+        """The diagram's outputs at each of ``times``.
+
+        Parameters
+        ----------
+        times : array_like, shape (T,)
+        states : array_like, shape (nstates, T)
+        u : array_like, shape (ninputs,) or (ninputs, T), optional
+            Defaults to the inputs given to :meth:`set_inputs`.
+        vectorize : bool
+            Call each block's output function once with all the times (one
+            column per time) where that gives the block's own per-time
+            values: the result must have one column per time, and three of
+            its columns (first, middle, last) are checked against per-time
+            calls to within 1e-12 of the row's largest value. Blocks that
+            fail (raise, e.g. on ``if`` or ``float()`` of an array, or give
+            another shape or other values) are called once per time.
+
+        Returns
+        -------
+        ndarray, shape (noutputs, T)
+        """
+        compiled = self.compiled
+        times = np.asarray(times, dtype=float)
+        n_in, n_x, count = compiled.ninputs, compiled.nstates, len(times)
+        signals = np.empty((compiled.nsignals, count))
+        if n_in:
+            inputs = self._signals[:n_in] if u is None else np.asarray(u, float)
+            signals[:n_in] = inputs.reshape(n_in, -1)
+        signals[n_in:n_in + n_x] = np.asarray(states, float).reshape(n_x, count)
+        for k in compiled.order:
+            leaf, gather = compiled.leaves[k], compiled._gathers[k]
+            x = signals[n_in + leaf.states.start:n_in + leaf.states.stop]
+            w = gather(signals)
+            y = None
+            if vectorize and self._vectorizes.get(k, True):
+                y = self._vectorized(k, times, x, w)
+                self._vectorizes[k] = y is not None
+            if y is None:
+                outfcn, p = leaf.system.outfcn, self.params[k]
+                y = np.empty((leaf.system.noutputs, count))
+                for j in range(count):
+                    y[:, j] = outfcn(times[j], x[:, j], w[:, j], p)
+            signals[leaf.outputs[0]:leaf.outputs[-1] + 1] = y
+        return compiled._output_gather(signals)
+
+    def _vectorized(self, k, times, x, w):
+        """Block ``k``'s outputs at all ``times`` from one call, or None."""
+        leaf = self.compiled.leaves[k]
+        outfcn, p, n = leaf.system.outfcn, self.params[k], leaf.system.noutputs
+        try:
+            y = np.asarray(outfcn(times, x, w, p), dtype=float)
+            if y.shape != (n, len(times)):
+                return None
+            scale = np.max(np.abs(y), axis=1) if len(times) else 0.0
+            for j in sorted({0, len(times) // 2, len(times) - 1}):
+                single = np.asarray(outfcn(times[j], x[:, j], w[:, j], p),
+                                    dtype=float).reshape(-1)
+                if not np.all(np.abs(y[:, j] - single) <= 1e-12 * scale):
+                    return None
+        except Exception:       # any failure: the block is called per time
+            return None
+        return y
+
+
+def compile_system(system):
+    """Compile a python-control diagram (or a single block) for simulation.
+
+    Parameters
+    ----------
+    system : control.InterconnectedSystem or control.NonlinearIOSystem
+        Continuous time; interconnects may contain interconnects.
+
+    Returns
+    -------
+    CompiledSystem
+
+    Raises
+    ------
+    AlgebraicLoopError
+        If the diagram's feed-through blocks form a cycle.
+    """
+    return CompiledSystem(system)
