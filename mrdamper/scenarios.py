@@ -6,7 +6,8 @@ reports.
 """
 
 from mrdamper.simulation import Scenario
-from mrdamper.thesis import TABLE_4_1_PEAK_N
+from mrdamper.thesis import APPENDIX_TRIALS, TABLE_4_1_PEAK_N, TRACKING
+from mrdamper.tracking import tracking_scenario, trial_scenarios
 
 #: Figs 4.1-4.3: Bouc-Wen against modified Bouc-Wen at 0 A, x = sin(t) m.
 BW_VS_MBW = {
@@ -20,3 +21,17 @@ TABLE_4_1 = {
                       inputs={"i": float(current)})
     for current in TABLE_4_1_PEAK_N
 }
+
+#: Figs 4.7-4.9: the loop of Fig 3.21 with Section 4.3's gains.
+TRACKING_RUNS = {w: tracking_scenario(w) for w in TRACKING}
+
+#: The same runs with B and G exchanged: Section 3.2 names the feedback
+#: gain B and the proportional gain G, the reverse of Section 3.6 and Eq 3.1.
+SWAPPED_GAIN_RUNS = {
+    w: tracking_scenario(w, TRACKING[w]["gain_g"], TRACKING[w]["gain_b"],
+                         name=f"tracking_swapped_gains/{w}")
+    for w in TRACKING
+}
+
+#: The appendix's trial-and-error rows, by waveform.
+TRIALS = {w: trial_scenarios(w) for w in APPENDIX_TRIALS}

@@ -62,3 +62,18 @@ def save_figure(fig, directory, stem):
         paths.append(path)
     plt.close(fig)
     return paths
+
+
+def tracking_figure(number, response):
+    """Desired and actual force against time (Figs 4.7-4.9)."""
+    fig, ax = plt.subplots()
+    ax.plot(response.time, response.outputs["Fc"], label="Desired force",
+            linewidth=1.2)
+    ax.plot(response.time, response.outputs["F"], label="Actual force",
+            linewidth=1.2)
+    ax.set_xlabel(ABSCISSAE["t"])
+    ax.set_ylabel("Force (N)")
+    ax.set_title(f"Figure {number} {FIGURE_CAPTIONS[number]}", fontsize=10)
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,69 @@
+"""``mrdamper track`` and ``mrdamper tune`` as a user meets them."""
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from flat_models import flat_tracking
+
+
+def mrdamper(*args):
+    return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
+                          capture_output=True, text=True, timeout=900)
+
+
+def test_track_writes_the_csv(tmp_path):
+    path = tmp_path / "track.csv"
+    done = mrdamper("track", "--waveform", "sawtooth", "--gain-b", "0.004",
+                    "--gain-g", "0.2", "--duration", "7", "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == ["t", "x", "xdot", "Fc", "F", "i", "u", "z"]
+    data = np.array(rows[1:], dtype=float)
+    assert len(data) >= 7000
+    Fc, F, i = flat_tracking("sawtooth", 0.004, 0.2, data[:, 0])
+    assert np.allclose(data[:, 3], Fc, atol=1e-6)
+    assert np.allclose(data[:, 4], F, atol=1e-6 * np.abs(F).max())
+    assert "RMS error" in done.stdout
+
+
+def test_track_defaults_to_the_thesis_gains():
+    done = mrdamper("track", "--waveform", "square")
+    assert done.returncode == 0, done.stderr
+    assert "B = -10" in done.stdout and "G = 100" in done.stdout
+
+
+GAINS = [
+    (["--waveform", "sine", "--gain-b", "nan"], "--gain-b"),
+    (["--waveform", "sine", "--gain-g", "inf"], "--gain-g"),
+    (["--waveform", "sine", "--gain-b", "x"], "--gain-b"),
+]
+
+BAD = [
+    (["--waveform", "triangle"], "--waveform"),
+    ([], "--waveform"),
+    (["--waveform", "sine", "--i-min", "3", "--i-max", "1"], "--i-min"),
+    (["--waveform", "sine", "--i-max", "nan"], "--i-max"),
+    (["--waveform", "sine", "--amplitude", "0"], "--amplitude"),
+    (["--waveform", "sine", "--amplitude", "-950"], "--amplitude"),
+    (["--waveform", "sine", "--period", "0"], "--period"),
+    (["--waveform", "sine", "--period", "-6"], "--period"),
+    (["--waveform", "sine", "--model", "lugre"], "--model"),
+    (["--waveform", "sine", "--duration", "3"], "--duration"),
+]
+
+
+@pytest.mark.parametrize("command, args, option",
+                         [("track", a, o) for a, o in BAD + GAINS]
+                         + [("tune", a, o) for a, o in BAD])
+def test_bad_input_exits_2_naming_the_option(tmp_path, command, args, option):
+    extra = ["--csv", str(tmp_path / "out.csv")] if command == "track" else []
+    done = mrdamper(command, *args, *extra)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0], done.stderr
+    assert list(tmp_path.iterdir()) == []
