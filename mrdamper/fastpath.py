@@ -45,15 +45,17 @@ import control as ct
 
 
 class AlgebraicLoopError(ValueError):
-    """A diagram whose feed-through blocks form a cycle."""
+    """A diagram whose feed-through blocks form a cycle.
 
-    def __init__(self, system_name, loops):
+    ``loops`` lists, per loop, the dotted paths of its blocks."""
+
+    def __init__(self, system_name, loops, message=None):
         self.loops = [list(loop) for loop in loops]
         described = "; ".join(" -> ".join(loop + [loop[0]])
                               for loop in self.loops)
-        super().__init__(
+        super().__init__(message or (
             f"algebraic loop in {system_name}: {described} (each of these "
-            f"blocks feeds its input through to its output)")
+            f"blocks feeds its input through to its output)"))
 
 
 def _is_interconnect(system):
@@ -111,7 +113,6 @@ class _Wiring:
         self.top = top
         self.leaves = []          # (path, system, state offset, output slots)
         self.leaf_inputs = []     # per leaf: list of signal nodes
-        self.nslots = 0
         self._definitions = {}    # derived node -> [(gain, node)]
         self._combos = {}
         ninputs, nstates = top.ninputs, top.nstates
@@ -196,8 +197,10 @@ class _Wiring:
         else:
             if node in visiting:
                 raise AlgebraicLoopError(
-                    self.top.name, [["signals wired to themselves without "
-                                     "any block in between"]])
+                    self.top.name, [], f"algebraic loop in {self.top.name}: "
+                    f"a signal is wired back to itself through "
+                    f"{node[1][1] and '.'.join(node[1][1]) or self.top.name}"
+                    f" without any block in between")
             result = {}
             for gain, term in self._definitions[node]:
                 for index, g in self.combo(term, visiting + (node,)).items():
@@ -358,8 +361,6 @@ class CompiledSystem:
             needed.add(k)
             if self.leaves[k].feedthrough:
                 stack += self._inputs_from(k, owner)
-            elif self.leaves[k].system.nstates:
-                pass   # its update is needed anyway; its output reads no input
         return tuple(k for k in self.order if k in needed)
 
     # -- parameters -------------------------------------------------------
@@ -497,7 +498,8 @@ class BoundSystem:
             for k in order:
                 slots = compiled.leaves[k].outputs
                 lines.append(f"    s[{slots[0]}:{slots[-1] + 1}] = "
-                             + call(k, compiled.leaves[k].system.outfcn, "o"))
+                             + call(k, compiled.leaves[k].system.outfcn, "o")
+                             + f"  # {compiled.leaves[k].path}")
 
         header("rhs")
         evaluate(compiled.rhs_order)
@@ -505,7 +507,8 @@ class BoundSystem:
         for k, leaf in enumerate(compiled.leaves):
             if leaf.system.nstates:
                 lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
-                             f" = " + call(k, leaf.system.updfcn, "u"))
+                             f" = " + call(k, leaf.system.updfcn, "u")
+                             + f"  # {leaf.path}")
         lines.append("    return dx")
         header("output")
         evaluate(compiled.order)
@@ -555,7 +558,7 @@ class BoundSystem:
         compiled = self.compiled
         times = np.asarray(times, dtype=float)
         n_in, n_x, count = compiled.ninputs, compiled.nstates, len(times)
-        signals = np.empty((compiled.nsignals, count))
+        signals = np.zeros((compiled.nsignals, count))
         if n_in:
             inputs = self._signals[:n_in] if u is None else np.asarray(u, float)
             signals[:n_in] = inputs.reshape(n_in, -1)
