@@ -125,6 +125,29 @@ class Scenario:
         return points[distinct]
 
 
+def segments(scenario):
+    """The integration segments of ``scenario``, between its breakpoints.
+
+    Yields
+    ------
+    start, stop : float
+        The segment; no solver step crosses either end.
+    t_eval : ndarray
+        The times the solver reports: ``start``, the output times inside
+        and ``stop`` (so the next segment starts from the state at ``stop``).
+    wanted : ndarray
+        The output times of :meth:`Scenario.times` that this segment gives
+        (each output time belongs to one segment; the last includes its end).
+    """
+    times = scenario.times()
+    bounds = np.concatenate([[0.0], scenario.breakpoints(), [scenario.duration]])
+    for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
+        last = k == len(bounds) - 2
+        inside = (times >= start) & ((times <= stop) if last else (times < stop))
+        t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
+        yield start, stop, t_eval, times[inside]
+
+
 def simulate(system, scenario, initial_state=None, fast=True):
     """Simulate ``system`` under ``scenario``.
 
@@ -168,10 +191,8 @@ def simulate(system, scenario, initial_state=None, fast=True):
                          f" are not inputs of {system.name}")
     u = np.array([float(scenario.inputs.get(label, 0.0))
                   for label in system.input_labels])
-    times = scenario.times()
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
-    bounds = np.concatenate([[0.0], scenario.breakpoints(), [scenario.duration]])
     solver = scenario.solver
     kwargs = {"rtol": solver.rtol, "atol": solver.atol,
               "max_step": solver.max_step}
@@ -181,10 +202,7 @@ def simulate(system, scenario, initial_state=None, fast=True):
         bound.set_inputs(u)
 
     pieces = []
-    for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
-        last = k == len(bounds) - 2
-        inside = (times >= start) & ((times <= stop) if last else (times < stop))
-        t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
+    for start, stop, t_eval, wanted in segments(scenario):
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 if fast:
@@ -205,11 +223,11 @@ def simulate(system, scenario, initial_state=None, fast=True):
                 f"scenario {scenario.name!r}: {err} in [{start:g}, {stop:g}] s"
             ) from err
         if fast:
-            keep = np.isin(segment.t, times[inside])
+            keep = np.isin(segment.t, wanted)
             state = segment.y[:, -1]
             pieces.append((segment.t[keep], segment.y[:, keep]))
         else:
-            keep = np.isin(segment.time, times[inside])
+            keep = np.isin(segment.time, wanted)
             state = segment.states[:, -1]
             pieces.append((segment.time[keep], segment.states[:, keep],
                            segment.outputs[:, keep], segment.inputs[:, keep]))
