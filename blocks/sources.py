@@ -2,7 +2,6 @@
 
 import numpy as np
 import control as ct
-from scipy import signal
 
 from mrdamper.thesis import EXCITATION
 
@@ -60,13 +59,23 @@ def velocity_reversals(omega, duration):
     return times[(times > 0) & (times < duration)]
 
 
+def _square(theta):
+    """scipy.signal.square(theta): +1 on [0, pi), -1 on [pi, 2 pi)."""
+    return 1.0 if theta % (2 * np.pi) < np.pi else -1.0
+
+
+def _sawtooth(theta):
+    """scipy.signal.sawtooth(theta): rising from -1 to 1 over [0, 2 pi)."""
+    return (theta % (2 * np.pi)) / np.pi - 1.0
+
+
 #: Waveforms of the desired force (Fig 3.20), each a function of the phase
-#: angle theta with period 2 pi and values in [-1, 1].
-WAVEFORMS = {
-    "sine": np.sin,
-    "square": lambda theta: signal.square(theta),
-    "sawtooth": lambda theta: signal.sawtooth(theta),
-}
+#: angle theta with period 2 pi and values in [-1, 1]. The square and
+#: sawtooth are ``scipy.signal.square`` and ``scipy.signal.sawtooth`` in
+#: closed form (a test checks them against SciPy): SciPy's array functions
+#: cost about 30 microseconds a scalar call, the whole right-hand side's
+#: budget.
+WAVEFORMS = {"sine": np.sin, "square": _square, "sawtooth": _sawtooth}
 
 #: Phase (rad) that puts each waveform's sign on the sign of the excitation
 #: velocity xdot = X omega cos(omega t) when the period is the excitation's:
@@ -92,7 +101,7 @@ def desired_force(waveform, params=None, name="desired_force"):
     --------
     Fc = Fc_amplitude * w(2 pi t / Fc_period + Fc_phase), with w the sine,
     the square wave (``scipy.signal.square``) or the rising sawtooth
-    (``scipy.signal.sawtooth``).
+    (``scipy.signal.sawtooth``), see :data:`WAVEFORMS`.
 
     The square and sawtooth waves jump at :func:`desired_force_edges`;
     a simulation restarts its integration there.

@@ -1,7 +1,7 @@
 """Force tracking (Section 4.3): scenarios, scores, the appendix trials and
 automatic tuning of the gains B and G of Eq 3.1."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import optimize
@@ -9,15 +9,26 @@ from scipy.stats import qmc
 
 from blocks.sources import SIGN_MATCHING_PHASE, desired_force_edges
 from diagrams.models import diagram_for
-from mrdamper.simulation import Scenario, simulate
+from mrdamper.simulation import Scenario, Solver, simulate
 from mrdamper.sweep import sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
                              EXCITATION, TRACKING)
 
-#: Bounds of the tuning search: B in A/N, G dimensionless. B = 0.02 A/N
-#: already commands 19 A at the 950 N desired peak, four times Imax.
-TUNING_BOUNDS = {"gain_b": (-0.02, 0.02), "gain_g": (-2.0, 2.0)}
+#: Bounds of the tuning search: log10 of B (A/N) and G (-). B from 1e-5 A/N
+#: (1 A takes 1e5 N of error: off) to 0.1 A/N (5 A for 50 N of error; above
+#: it the law chatters between Imin and Imax, costs many solver steps, and
+#: gains under 2 N of RMS error, measured); G from -1 to 2 (G = 1 asks for
+#: F = Fc in the high-gain limit).
+TUNING_BOUNDS = {"log10_gain_b": (-5.0, -1.0), "gain_g": (-1.0, 2.0)}
+
+
+#: Solver of the tuning runs. Over the closed loops of the tuning range the
+#: RMS error it gives differs from the default solver's (rtol = atol =
+#: 1e-10) by under 1e-6 N, at a third of the time (measured: sawtooth
+#: B = 0.087, G = 0.95: 0.14 s against 0.66 s); the winner is scored again
+#: with the default solver.
+TUNING_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-8, max_step=0.01)
 
 
 def tracking_scenario(waveform, gain_b=None, gain_g=None,
@@ -117,58 +128,68 @@ def trial_scenarios(waveform, **options):
 
 
 def _with_gains(base, gains):
-    from dataclasses import replace
-    return replace(base, params={**base.params, "gain_b": float(gains[0]),
-                                 "gain_g": float(gains[1])},
-                   name=f"{base.name}/B={gains[0]:.6g},G={gains[1]:.6g}")
+    gain_b, gain_g = float(gains[0]), float(gains[1])
+    return replace(base, params={**base.params, "gain_b": gain_b,
+                                 "gain_g": gain_g},
+                   name=f"{base.name}/B={gain_b:.6g},G={gain_g:.6g}")
 
 
-def tune(waveform, seed=0, global_points=16, local_evaluations=40,
+def tune(waveform, seed=0, global_points=16, local_evaluations=24,
          executor=None, workers=None, progress=None, **options):
     """Gains B, G that minimise the RMS tracking error for ``waveform``.
 
-    A seeded Latin-hypercube global stage over :data:`TUNING_BOUNDS`
-    (evaluated in parallel through :func:`mrdamper.sweep.sweep`), then a
-    bounded Nelder-Mead refinement from the best point.
+    The search runs over (log10 B, G) inside :data:`TUNING_BOUNDS`: a seeded
+    Latin-hypercube global stage (evaluated in parallel through
+    :func:`mrdamper.sweep.sweep`), then a bounded Nelder-Mead refinement from
+    the best point. ``options`` go to :func:`tracking_scenario`.
 
     Returns
     -------
     dict
         ``gain_b``, ``gain_g``, the winning :class:`TrackingScore` as
-        ``score``, and ``evaluations``.
+        ``score``, ``evaluations`` and whether Nelder-Mead ``converged``.
     """
-    base = tracking_scenario(waveform, name=f"tuning/{waveform}", **options)
-    bounds = np.array([TUNING_BOUNDS["gain_b"], TUNING_BOUNDS["gain_g"]])
+    final = tracking_scenario(waveform, name=f"tuning/{waveform}", **options)
+    base = replace(final, solver=TUNING_SOLVER)
+    bounds = np.array([TUNING_BOUNDS["log10_gain_b"], TUNING_BOUNDS["gain_g"]])
+
+    def gains(point):
+        return (10.0 ** point[0], point[1])
+
     sampler = qmc.LatinHypercube(d=2, seed=seed)
     points = qmc.scale(sampler.random(global_points), bounds[:, 0], bounds[:, 1])
-    scores = sweep(score_scenario, [_with_gains(base, p) for p in points],
+    scores = sweep(score_scenario, [_with_gains(base, gains(p)) for p in points],
                    executor=executor, workers=workers)
-    evaluations = len(points)
+    cache = {tuple(p): s for p, s in zip(map(tuple, points), scores)}
     if progress:
         progress(f"tune {waveform}: global stage, {len(points)} runs, best "
                  f"RMS error {min(s.rms_error_N for s in scores):.1f} N")
-    cache = {tuple(p): s for p, s in zip(map(tuple, points), scores)}
 
-    def objective(gains):
-        key = tuple(np.clip(gains, bounds[:, 0], bounds[:, 1]))
+    def objective(point):
+        key = tuple(np.clip(point, bounds[:, 0], bounds[:, 1]))
         if key not in cache:
-            cache[key] = score_scenario(_with_gains(base, key))
+            cache[key] = score_scenario(_with_gains(base, gains(key)))
         return cache[key].rms_error_N
 
     start = points[int(np.argmin([s.rms_error_N for s in scores]))]
-    scale = bounds[:, 1] - bounds[:, 0]
-    simplex = np.array([start, start + [0.05 * scale[0], 0],
-                        start + [0, 0.05 * scale[1]]])
-    simplex = np.clip(simplex, bounds[:, 0], bounds[:, 1])
+    step = 0.05 * (bounds[:, 1] - bounds[:, 0])
+    simplex = np.clip([start, start + [step[0], 0], start + [0, step[1]]],
+                      bounds[:, 0], bounds[:, 1])
     result = optimize.minimize(
         objective, start, method="Nelder-Mead", bounds=bounds,
         options={"maxfev": local_evaluations, "initial_simplex": simplex,
-                 "xatol": 1e-7, "fatol": 1e-3})
+                 "xatol": 1e-4, "fatol": 0.05})
     best = min(cache, key=lambda k: cache[k].rms_error_N)
-    evaluations = len(cache)
     if progress:
-        progress(f"tune {waveform}: local stage, {evaluations} runs in all, "
+        progress(f"tune {waveform}: local stage, {len(cache)} runs in all, "
                  f"RMS error {cache[best].rms_error_N:.1f} N")
-    return {"gain_b": float(best[0]), "gain_g": float(best[1]),
-            "score": cache[best], "evaluations": evaluations,
-            "converged": bool(result.success)}
+    gain_b, gain_g = gains(best)
+    return {"gain_b": float(gain_b), "gain_g": float(gain_g),
+            "score": score_scenario(_with_gains(final, (gain_b, gain_g))),
+            "evaluations": len(cache), "converged": bool(result.success)}
+
+
+def tune_quietly(waveform):
+    """:func:`tune` with its defaults in one process (for a sweep over
+    waveforms)."""
+    return tune(waveform, workers=1)

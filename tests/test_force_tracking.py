@@ -89,3 +89,13 @@ def test_score_window_and_errors():
     assert s.relative_rms_error == pytest.approx(
         s.rms_error_N / np.sqrt(np.mean(r.outputs["Fc"][w] ** 2)))
     assert s.window_start_s == pytest.approx(2 * np.pi)
+
+
+@pytest.mark.parametrize("waveform", ["square", "sawtooth"])
+def test_waveforms_are_scipy_signals(waveform):
+    from scipy import signal
+    from blocks.sources import WAVEFORMS
+    theta = np.linspace(-20, 20, 4001)
+    theta = theta[np.abs(np.mod(theta + 1e-9, np.pi)) > 1e-6]
+    ours = np.array([WAVEFORMS[waveform](th) for th in theta])
+    assert np.allclose(ours, getattr(signal, waveform)(theta), atol=1e-12)
