@@ -4,3 +4,20 @@ from pathlib import Path
 # The tests import the project's packages from the checkout.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import json
+import subprocess
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def reproduced(tmp_path_factory):
+    """One ``mrdamper reproduce`` run for the whole session:
+    (output folder, parsed results.json, the finished process)."""
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "reproduce",
+                           "--out", str(out)], capture_output=True, text=True,
+                          timeout=1800)
+    assert done.returncode == 0, done.stderr
+    return out, json.loads((out / "results.json").read_text()), done

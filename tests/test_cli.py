@@ -1,7 +1,6 @@
 """The command line as a user meets it."""
 
 import csv
-import json
 import shutil
 import subprocess
 import sys
@@ -88,14 +87,6 @@ def test_simulate_refuses_bad_input(tmp_path, args, option):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.fixture(scope="module")
-def reproduced(tmp_path_factory):
-    out = tmp_path_factory.mktemp("repro") / "out"
-    done = mrdamper("reproduce", "--out", str(out))
-    assert done.returncode == 0, done.stderr
-    return out, json.loads((out / "results.json").read_text()), done
-
-
 def test_reproduce_table_4_1(reproduced):
     out, results, _ = reproduced
     rows = {r["current_A"]: r for r in results["table_4_1"]}
@@ -139,3 +130,39 @@ def test_reproduce_figures(reproduced):
                         if t.tag.endswith("text"))
         assert f"Figure 4.{k}" in text and "Force (N)" in text
     assert "[1/" in done.stderr
+
+
+def test_reproduce_tracking(reproduced):
+    out, results, _ = reproduced
+    rows = {r["waveform"]: r for r in results["tracking"]}
+    assert sorted(rows) == ["sawtooth", "sine", "square"]
+    assert rows["sine"]["thesis_actual_peak_N"] == 954.0
+    assert rows["sawtooth"]["thesis_desired_peak_N"] == 942.9
+    # the square-wave gains sit at Imax: the peak is the 5 A open-loop peak
+    assert rows["square"]["time_at_imax"] > 0.95
+    assert rows["square"]["actual_peak_N"] == pytest.approx(1228.55, abs=0.1)
+    for k in (7, 8, 9):
+        assert (out / "figures" / f"fig4_{k}.svg").exists()
+
+
+def test_reproduce_trials_and_tuned_gains(reproduced):
+    out, results, _ = reproduced
+    trials = results["trials"]
+    assert len(trials) == 12 + 20 + 10
+    for row in results["tuned"]:
+        mine = [t["rms_error_N"] for t in trials if t["waveform"] == row["waveform"]]
+        assert row["rms_error_N"] < min(mine)
+        assert row["best_trial_rms_error_N"] == min(mine)
+
+
+def test_tuned_scores_agree_with_the_flat_loop(reproduced):
+    """The reported RMS error of each tuned gain pair, recomputed with the
+    independent flat closed loop over t >= 2 pi."""
+    from flat_models import flat_tracking
+    _, results, _ = reproduced
+    t = np.linspace(0, 10, 10001)
+    window = t >= 2 * np.pi
+    for row in results["tuned"]:
+        Fc, F, i = flat_tracking(row["waveform"], row["gain_b"], row["gain_g"], t)
+        rms = np.sqrt(np.mean((F[window] - Fc[window]) ** 2))
+        assert row["rms_error_N"] == pytest.approx(rms, abs=0.01)
