@@ -487,17 +487,23 @@ class BoundSystem:
                 inputs = f"(m{k} @ s)"
             return f"f{where}{k}(t, x{k}, {inputs}, p{k})"
 
+        # Writing through a view made once is about twice as fast as
+        # writing to a slice of ``s``.
+        namespace["s_u"] = signals[:n_in]
+        namespace["s_x"] = signals[n_in:n_in + n_x]
+
         def header(name):
             lines.append(f"def {name}(t, x, u=None):")
             if n_in:
-                lines.append(f"    if u is not None: s[:{n_in}] = u")
+                lines.append("    if u is not None: s_u[...] = u")
             if n_x:
-                lines.append(f"    s[{n_in}:{n_in + n_x}] = x")
+                lines.append("    s_x[...] = x")
 
         def evaluate(order):
             for k in order:
                 slots = compiled.leaves[k].outputs
-                lines.append(f"    s[{slots[0]}:{slots[-1] + 1}] = "
+                namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
+                lines.append(f"    y{k}[...] = "
                              + call(k, compiled.leaves[k].system.outfcn, "o")
                              + f"  # {compiled.leaves[k].path}")
 
@@ -527,6 +533,34 @@ class BoundSystem:
              namespace)
         self.rhs = namespace["rhs"]
         self.output = namespace["output"]
+
+    def rhs_calls(self, t, x):
+        """The block calls ``rhs(t, x)`` makes, with the arguments it gives
+        them, for measuring what the blocks themselves cost.
+
+        Returns
+        -------
+        list of (str, str, callable)
+            Block path, ``"output"`` or ``"update"``, and a function of no
+            arguments making that call.
+        """
+        compiled = self.compiled
+        self.rhs(t, x)
+        n_in = compiled.ninputs
+        calls = []
+        for k, kind in [(k, "output") for k in compiled.rhs_order] + [
+                (k, "update") for k, leaf in enumerate(compiled.leaves)
+                if leaf.system.nstates]:
+            leaf = compiled.leaves[k]
+            function = (leaf.system.outfcn if kind == "output"
+                        else leaf.system.updfcn)
+            state = self._signals[n_in + leaf.states.start:
+                                  n_in + leaf.states.stop].copy()
+            inputs = compiled._gathers[k](self._signals.copy())
+            calls.append((leaf.path, kind,
+                          lambda f=function, s=state, w=inputs, p=self.params[k]:
+                          f(t, s, w, p)))
+        return calls
 
     def set_inputs(self, u):
         """Fix the diagram's input vector for the following calls."""
@@ -572,12 +606,23 @@ class BoundSystem:
                 y = self._vectorized(k, times, x, w)
                 self._vectorizes[k] = y is not None
             if y is None:
-                outfcn, p = leaf.system.outfcn, self.params[k]
-                y = np.empty((leaf.system.noutputs, count))
-                for j in range(count):
-                    y[:, j] = outfcn(times[j], x[:, j], w[:, j], p)
+                y = self._per_time(k, times, x, w)
             signals[leaf.outputs[0]:leaf.outputs[-1] + 1] = y
         return compiled._output_gather(signals)
+
+    def _per_time(self, k, times, x, w):
+        """Block ``k``'s outputs, one call per time."""
+        leaf = self.compiled.leaves[k]
+        outfcn, p, n = leaf.system.outfcn, self.params[k], leaf.system.noutputs
+        values = [outfcn(t, xj, wj, p) for t, xj, wj in zip(times, x.T, w.T)]
+        try:
+            y = np.array(values, dtype=float)
+            if y.shape == (len(times), n):
+                return y.T
+        except ValueError:      # ragged: some calls gave another shape
+            pass
+        return np.array([np.asarray(v, dtype=float).reshape(-1)
+                         for v in values]).reshape(len(times), n).T
 
     def _vectorized(self, k, times, x, w):
         """Block ``k``'s outputs at all ``times`` from one call, or None."""

@@ -1,0 +1,391 @@
+"""``mrdamper bench``: the plain interconnect, the compiled diagram and a
+hand-written flat right-hand side, timed on the same runs.
+
+Two cases, each 10 s under x = sin(t) m:
+
+- ``open_loop``: the Bouc-Wen model of Fig 3.11 at a constant 1 A;
+- ``closed_loop``: the force-tracking loop of Fig 3.21 around the Bouc-Wen
+  damper, sine desired force, Section 4.3's gains.
+
+Each case is integrated three ways with the same solver, tolerances and
+restarts (:func:`mrdamper.simulation.segments`): ``plain``,
+``simulate(..., fast=False)`` (python-control's interconnect); ``fast``,
+``simulate(...)`` (the diagram compiled by :mod:`mrdamper.fastpath`, all
+outputs evaluated); ``flat``, the equations written out below as one
+function, the force evaluated at the output times. The flat functions
+re-write the model's equations on purpose: they are the reference the
+compiled diagram is measured against, in speed and in value.
+
+``mrdamper bench --solvers`` also prints the solver evidence quoted in
+:mod:`mrdamper.simulation`.
+"""
+
+import json
+import statistics
+import sys
+import time
+import timeit
+from dataclasses import replace
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from diagrams.bouc_wen import bouc_wen_model
+from diagrams.models import diagram_for
+from mrdamper import scenarios
+from mrdamper.fastpath import compile_system
+from mrdamper.files import write_text
+from mrdamper.options import POSITIVE
+from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, Solver, segments,
+                                 simulate)
+from mrdamper.thesis import BOUC_WEN, DURATION_S
+
+#: What the compiled diagram has to show (issue 5).
+TARGETS = {"fast_over_flat_max": 1.5, "plain_over_fast_min": 5.0}
+
+
+# -- hand-written flat right-hand sides (the reference) ----------------------
+
+def flat_open_loop(p, current):
+    """The Bouc-Wen model of Fig 3.11 as one function (Eqs 2.1-2.4).
+
+    State (u, z); x = X sin(omega t). Returns ``rhs(t, s)`` and
+    ``force(t, u, z)`` (vectorised over arrays).
+    """
+    eta, gamma, beta, A, n = p["eta"], p["gamma"], p["beta"], p["A"], p["n"]
+    X, w = p["X"], p["omega"]
+
+    def rhs(t, s):
+        u, z = s
+        xdot = X * w * np.cos(w * t)
+        az = abs(z)
+        return np.array([-eta * (u - current),                      # (2.4)
+                         -gamma * abs(xdot) * z * az ** (n - 1)     # (2.2)
+                         - beta * xdot * az ** n + A * xdot])
+
+    def force(t, u, z):                                     # (2.1), (2.3)
+        return ((p["alpha_a"] + p["alpha_b"] * u) * z
+                + (p["c0a"] + p["c0b"] * u) * X * w * np.cos(w * t)
+                + (p["k0a"] + p["k0b"] * u) * (X * np.sin(w * t) - p["x0"]))
+
+    return rhs, force
+
+
+def flat_closed_loop(p):
+    """The sine force-tracking loop of Fig 3.21 around the Bouc-Wen damper
+    as one function (Eqs 2.1-2.4 and 3.1).
+
+    State (u, z). Returns ``rhs(t, s)`` and ``force(t, u, z)``.
+    """
+    eta, gamma, beta, A, n = p["eta"], p["gamma"], p["beta"], p["A"], p["n"]
+    X, w = p["X"], p["omega"]
+    alpha_a, alpha_b, c0a, c0b = p["alpha_a"], p["alpha_b"], p["c0a"], p["c0b"]
+    k0a, k0b, x0 = p["k0a"], p["k0b"], p["x0"]
+    B, G, i_min, i_max = p["gain_b"], p["gain_g"], p["i_min"], p["i_max"]
+    amplitude, period, phase = p["Fc_amplitude"], p["Fc_period"], p["Fc_phase"]
+
+    def rhs(t, s):
+        u, z = s
+        x, xdot = X * np.sin(w * t), X * w * np.cos(w * t)
+        F = ((alpha_a + alpha_b * u) * z + (c0a + c0b * u) * xdot
+             + (k0a + k0b * u) * (x - x0))                            # (2.1)
+        Fc = amplitude * np.sin(2 * np.pi * t / period + phase)       # Fig 3.20
+        i = min(max(B * (Fc - G * F) * np.sign(F), i_min), i_max)     # (3.1)
+        az = abs(z)
+        return np.array([-eta * (u - i),                              # (2.4)
+                         -gamma * abs(xdot) * z * az ** (n - 1)       # (2.2)
+                         - beta * xdot * az ** n + A * xdot])
+
+    def force(t, u, z):
+        x, xdot = X * np.sin(w * t), X * w * np.cos(w * t)
+        return ((alpha_a + alpha_b * u) * z + (c0a + c0b * u) * xdot
+                + (k0a + k0b * u) * (x - x0))
+
+    return rhs, force
+
+
+def integrate(rhs, scenario, nstates):
+    """Integrate ``rhs`` from rest exactly as :func:`simulate` does (same
+    segments, solver, tolerances and reported times).
+
+    Returns
+    -------
+    times, states, rhs_calls
+    """
+    solver = scenario.solver
+    state = np.zeros(nstates)
+    times, states, calls = [], [], 0
+    for start, stop, t_eval, wanted in segments(scenario):
+        sol = solve_ivp(rhs, (start, stop), state, method=solver.method,
+                        t_eval=t_eval, rtol=solver.rtol, atol=solver.atol,
+                        max_step=solver.max_step)
+        if sol.status != 0:
+            raise RuntimeError(f"{scenario.name}: {sol.message}")
+        state = sol.y[:, -1]
+        keep = np.isin(sol.t, wanted)
+        times.append(sol.t[keep])
+        states.append(sol.y[:, keep])
+        calls += sol.nfev
+    return np.concatenate(times), np.concatenate(states, axis=1), calls
+
+
+# -- the cases ----------------------------------------------------------------
+
+def cases(duration=DURATION_S):
+    """The benchmark's runs: name -> (description, diagram builder,
+    scenario, flat builder)."""
+    open_loop = Scenario("bench/open_loop", model="bw", inputs={"i": 1.0},
+                         duration=duration)
+    closed_loop = replace(scenarios.TRACKING_RUNS["sine"],
+                          name="bench/closed_loop", duration=duration)
+    return {
+        "open_loop": (
+            f"open-loop Bouc-Wen (Fig 3.11), {duration:g} s, 1 A, x = sin(t) m",
+            bouc_wen_model, open_loop,
+            lambda p: flat_open_loop(p, open_loop.inputs["i"])),
+        "closed_loop": (
+            f"closed-loop force tracking (Fig 3.21), Bouc-Wen, sine, "
+            f"{duration:g} s", lambda: diagram_for("bw", "sine"), closed_loop,
+            flat_closed_loop),
+    }
+
+
+def _median_time(function, repeat):
+    times, result = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), times, result
+
+
+def bench_case(description, build, scenario, flat, repeat=5):
+    """Time one case three ways; see the module docstring.
+
+    Returns
+    -------
+    dict
+        Median seconds per way, every run's seconds, the ratios fast/flat
+        and plain/fast, the largest force difference between each pair of
+        ways (N), and whether the targets are met.
+    """
+    diagram = build()
+    params = {**BOUC_WEN, **diagram.params, **scenario.system_params()}
+    rhs, force = flat(params)
+
+    def run_flat():
+        t, s, _ = integrate(rhs, scenario, 2)
+        return force(t, s[0], s[1])
+
+    ways = {
+        "plain": lambda: simulate(diagram, scenario, fast=False).outputs["F"],
+        "fast": lambda: simulate(diagram, scenario).outputs["F"],
+        "flat": run_flat,
+    }
+    medians, runs, forces = {}, {}, {}
+    for way, function in ways.items():
+        medians[way], runs[way], forces[way] = _median_time(function, repeat)
+    costs = rhs_costs(diagram, scenario, rhs, simulate(diagram, scenario))
+    ratios = {"fast_over_flat": medians["fast"] / medians["flat"],
+              "plain_over_fast": medians["plain"] / medians["fast"]}
+    diff = {f"{a}_{b}": float(np.max(np.abs(forces[a] - forces[b])))
+            for a, b in (("plain", "fast"), ("fast", "flat"),
+                         ("plain", "flat"))}
+    return {
+        "description": description, "scenario": scenario.name,
+        "solver": scenario.solver.as_dict(), "repeat": repeat,
+        "samples": int(len(forces["fast"])),
+        "median_s": medians, "runs_s": runs, "ratios": ratios,
+        "max_abs_force_difference_N": diff, "rhs_call": costs,
+        "meets_targets": bool(
+            ratios["fast_over_flat"] <= TARGETS["fast_over_flat_max"]
+            and ratios["plain_over_fast"] >= TARGETS["plain_over_fast_min"]),
+    }
+
+
+def _per_call_us(function, number=2000, repeat=5):
+    return min(timeit.repeat(function, number=number, repeat=repeat)) \
+        / number * 1e6
+
+
+def rhs_costs(diagram, scenario, flat_rhs, response):
+    """Microseconds per right-hand-side call, at the state a third of the way
+    through ``response``: the flat function, the compiled diagram, and the
+    part of the latter spent inside the blocks' own functions (the rest is
+    the compiled diagram's wiring)."""
+    k = len(response.time) // 3
+    t, x = float(response.time[k]), response.states[:, k].copy()
+    bound = compile_system(diagram).bind(scenario.system_params())
+    bound.set_inputs([float(scenario.inputs.get(label, 0.0))
+                      for label in diagram.input_labels])
+    blocks = {f"{path} ({kind})": _per_call_us(call)
+              for path, kind, call in bound.rhs_calls(t, x)}
+    return {"t_s": t, "flat_us": _per_call_us(lambda: flat_rhs(t, x)),
+            "fast_us": _per_call_us(lambda: bound.rhs(t, x)),
+            "blocks_us": sum(blocks.values()), "per_block_us": blocks}
+
+
+def format_case(name, result):
+    """The lines ``mrdamper bench`` prints for one case."""
+    s = result["solver"]
+    m, r, d = result["median_s"], result["ratios"], result[
+        "max_abs_force_difference_N"]
+    c = result["rhs_call"]
+    return "\n".join([
+        f"{name}: {result['description']}",
+        f"  {s['method']} rtol = {s['rtol']:g}, atol = {s['atol']:g}, "
+        f"max_step = {s['max_step']:g} s; median of {result['repeat']} runs",
+        f"  plain interconnect {m['plain']:8.3f} s",
+        f"  fast path          {m['fast']:8.3f} s",
+        f"  flat rhs           {m['flat']:8.3f} s",
+        f"  fast/flat  {r['fast_over_flat']:6.2f}  (target <= "
+        f"{TARGETS['fast_over_flat_max']:g})",
+        f"  plain/fast {r['plain_over_fast']:6.1f}  (target >= "
+        f"{TARGETS['plain_over_fast_min']:g})",
+        f"  max |F difference|: plain-fast {d['plain_fast']:.2e} N, "
+        f"fast-flat {d['fast_flat']:.2e} N, plain-flat {d['plain_flat']:.2e} N",
+        f"  per rhs call: flat {c['flat_us']:.1f} us; fast {c['fast_us']:.1f}"
+        f" us = blocks' own functions {c['blocks_us']:.1f} us + wiring "
+        f"{c['fast_us'] - c['blocks_us']:.1f} us",
+    ])
+
+
+def _bdsim_note():
+    import importlib.util
+    if importlib.util.find_spec("bdsim") is None:
+        return "bdsim is not installed; not timed"
+    return "bdsim is installed, but no bdsim diagram is built here; not timed"
+
+
+# -- solver evidence ------------------------------------------------------------
+
+#: The solvers compared in :func:`solver_evidence`.
+CANDIDATES = (
+    Solver("RK45", 1e-8, 1e-8, 0.01),
+    Solver("DOP853", 1e-10, 1e-10, np.inf),
+    Solver("Radau", 1e-8, 1e-8, np.inf),
+    Solver("BDF", 1e-8, 1e-8, np.inf),
+    Solver("LSODA", 1e-8, 1e-8, 0.01),
+    Solver("LSODA", 1e-10, 1e-10, 0.01),
+    Solver("LSODA", 1e-10, 1e-10, np.inf),
+)
+
+#: The reference the candidates are measured against.
+REFERENCE = Solver("DOP853", 1e-13, 1e-13, np.inf)
+
+
+def _compiled_run(scenario):
+    """Force trace and right-hand-side calls of one run on its compiled
+    diagram."""
+    diagram = diagram_for(scenario.model, scenario.waveform)
+    bound = compile_system(diagram).bind(scenario.system_params())
+    bound.set_inputs([float(scenario.inputs.get(label, 0.0))
+                      for label in diagram.input_labels])
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        t, s, calls = integrate(bound.rhs, scenario, diagram.nstates)
+        y = bound.outputs(t, s)
+    return y[diagram.output_labels.index("F")], calls
+
+
+def solver_evidence(classes=None, candidates=CANDIDATES, stream=None):
+    """For each scenario class, each candidate solver's largest force error
+    anywhere on the traces against :data:`REFERENCE`, its right-hand-side
+    calls and its time on the compiled diagram.
+
+    The classes: ``open_loop``, Table 4.1's six runs and the modified
+    model's run of Figs 4.1-4.3; ``closed_loop``, Section 4.3's three
+    tracking runs (Figs 4.7-4.9).
+    """
+    classes = classes or {
+        "open_loop": list(scenarios.TABLE_4_1.values())
+        + [scenarios.BW_VS_MBW["mbw"]],
+        "closed_loop": list(scenarios.TRACKING_RUNS.values()),
+    }
+    result = {}
+    for name, runs in classes.items():
+        references = {s.name: _compiled_run(replace(s, solver=REFERENCE))[0]
+                      for s in runs}
+        rows = []
+        for solver in candidates:
+            errors, calls, start = {}, 0, time.perf_counter()
+            for s in runs:
+                try:
+                    force, n = _compiled_run(replace(s, solver=solver))
+                    errors[s.name] = float(np.max(np.abs(
+                        force - references[s.name])))
+                    calls += n
+                except (RuntimeError, FloatingPointError) as err:
+                    errors[s.name] = f"failed: {err}"
+            numeric = [e for e in errors.values() if isinstance(e, float)]
+            row = {"solver": solver.as_dict(),
+                   "max_trace_error_N": max(numeric) if len(numeric) == len(
+                       errors) else None,
+                   "trace_error_N": errors,
+                   "rhs_calls_per_run": calls / len(runs),
+                   "seconds": time.perf_counter() - start}
+            rows.append(row)
+            if stream:
+                print(_format_row(name, row), file=stream, flush=True)
+        result[name] = {"runs": [s.name for s in runs],
+                        "reference": REFERENCE.as_dict(), "rows": rows}
+    return result
+
+
+def _format_row(name, row):
+    s = row["solver"]
+    error = row["max_trace_error_N"]
+    return (f"{name:12s} {s['method']:7s} rtol = atol = {s['rtol']:<6g} "
+            f"max_step {s['max_step']:<5g} trace error "
+            f"{'failed' if error is None else f'{error:.1e} N':>10s}  "
+            f"RHS calls/run {row['rhs_calls_per_run']:8.0f}  "
+            f"{row['seconds']:.2f} s")
+
+
+# -- command line ------------------------------------------------------------
+
+def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
+              stream=sys.stdout):
+    """Run every case (and the solver evidence if asked), print the
+    results and write them as JSON to ``json_path`` if given."""
+    results = {"cases": {}, "targets": TARGETS, "bdsim": _bdsim_note()}
+    for name, (description, build, scenario, flat) in cases(duration).items():
+        result = bench_case(description, build, scenario, flat, repeat)
+        results["cases"][name] = result
+        print(format_case(name, result), file=stream, flush=True)
+    print(results["bdsim"], file=stream)
+    if solvers:
+        results["solver_evidence"] = solver_evidence(stream=stream)
+    if json_path:
+        write_text(json_path, json.dumps(results, indent=2) + "\n")
+        print(f"wrote {json_path}", file=stream)
+    return results
+
+
+def _repeat(text):
+    value = int(text) if text.strip().isdigit() else 0
+    if value < 1:
+        import argparse
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a whole number >= 1")
+    return value
+
+
+def cmd_bench(args):
+    run_bench(args.repeat, args.duration, args.json, args.solvers)
+    return 0
+
+
+def add_bench(sub):
+    """Register ``mrdamper bench`` with the command line's subparsers."""
+    bench = sub.add_parser(
+        "bench", help="time the plain interconnect, the compiled diagram and "
+                      "a flat right-hand side")
+    bench.add_argument("--json", help="also write the results to this file")
+    bench.add_argument("--repeat", type=_repeat, default=5,
+                       help="runs per way; the median is reported (default 5)")
+    bench.add_argument("--duration", type=POSITIVE, default=DURATION_S,
+                       help="simulated time per run, s (default 10)")
+    bench.add_argument("--solvers", action="store_true",
+                       help="also compare solvers per scenario class against "
+                            "a DOP853 reference (about a minute)")
+    bench.set_defaults(func=cmd_bench)
