@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from diagrams.models import MODELS
+from mrdamper.bench import add_bench
 from mrdamper.files import atomic_path
 from mrdamper.options import FINITE, NON_NEGATIVE, POSITIVE, Parser
 from mrdamper.simulation import Scenario, SimulationError, simulate
@@ -184,7 +185,7 @@ def add_reproduce(sub):
 
 #: Each subcommand: a function that adds its parser (with ``func`` set) to
 #: the subparsers. A command defined elsewhere adds its own function here.
-COMMANDS = [add_simulate, add_reproduce, add_track, add_tune]
+COMMANDS = [add_simulate, add_reproduce, add_track, add_tune, add_bench]
 
 
 def build_parser():
