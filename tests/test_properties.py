@@ -1,0 +1,96 @@
+"""Physical invariants over random valid parameters and excitations."""
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from blocks.dynamics import hysteresis_bound
+from diagrams.models import MODELS
+from mrdamper.simulation import Scenario, simulate
+from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.validation import validate_params
+
+SETTINGS = settings(max_examples=25, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+@st.composite
+def hysteresis_params(draw):
+    gamma = draw(st.floats(10.0, 500.0))
+    return {
+        "gamma": gamma,
+        "beta": draw(st.floats(-0.9 * gamma, 3.0 * gamma)),
+        "A": draw(st.floats(100.0, 5000.0)),
+        "n": draw(st.sampled_from([1.0, 1.5, 2.0, 3.0])),
+        "eta": draw(st.floats(5.0, 300.0)),
+    }
+
+
+@st.composite
+def bouc_wen_params(draw):
+    p = dict(BOUC_WEN)
+    p.update(draw(hysteresis_params()))
+    # a damper with some hysteretic and viscous force at 0 A (a zero force
+    # dissipates nothing, and a test of "> 0" would be vacuous there)
+    for name in ("alpha_a", "c0a"):
+        p[name] = draw(st.floats(1.0, 300.0))
+    for name in ("alpha_b", "c0b"):
+        p[name] = draw(st.floats(0.0, 300.0))
+    for name in ("k0a", "k0b"):
+        p[name] = draw(st.floats(0.0, 50.0))
+    return validate_params(p)
+
+
+excitation = st.tuples(st.floats(0.01, 1.0), st.floats(0.5, 8.0))
+
+
+@SETTINGS
+@given(bouc_wen_params(), excitation, st.floats(0.0, 5.0),
+       st.floats(-1.5, 1.5))
+def test_z_never_exceeds_its_start_or_z_max(p, exc, current, z0_fraction):
+    X, w = exc
+    z_max = hysteresis_bound(p)
+    z0 = z0_fraction * z_max
+    scenario = Scenario("z", inputs={"i": current}, amplitude=X, omega=w,
+                        duration=2.5 * 2 * np.pi / w, samples_per_second=200,
+                        params=p)
+    r = simulate(MODELS["bw"](), scenario, initial_state=[0.0, z0])
+    assert np.max(np.abs(r.outputs["z"])) <= max(abs(z0), z_max) * (1 + 1e-7)
+
+
+def cycle_energy(model, p, X, w, current):
+    """Energy (J) dissipated over the second full cycle of x = X sin(w t)."""
+    period = 2 * np.pi / w
+    scenario = Scenario("energy", model=model, inputs={"i": current},
+                        amplitude=X, omega=w, duration=2 * period,
+                        samples_per_second=int(4000 * w / (2 * np.pi)) + 400,
+                        params=p)
+    r = simulate(MODELS[model](), scenario)
+    cycle = r.time >= period
+    return np.trapezoid((r.outputs["F"] * r.outputs["xdot"])[cycle],
+                        r.time[cycle])
+
+
+@SETTINGS
+@given(bouc_wen_params(), excitation, st.floats(0.0, 5.0))
+def test_bouc_wen_dissipates_energy_over_a_cycle(p, exc, current):
+    assert cycle_energy("bw", p, *exc, current) > 0
+
+
+@SETTINGS
+@given(hysteresis_params(), excitation, st.floats(0.0, 5.0))
+def test_modified_bouc_wen_dissipates_energy_over_a_cycle(h, exc, current):
+    p = validate_params({**MODIFIED_BOUC_WEN, **h})
+    assert cycle_energy("mbw", p, *exc, current) > 0
+
+
+@SETTINGS
+@given(bouc_wen_params(), excitation, st.floats(0.0, 4.0), st.floats(0.1, 1.0))
+def test_bouc_wen_peak_force_grows_with_current(p, exc, low, step):
+    X, w = exc
+    peaks = []
+    for current in (low, low + step):
+        scenario = Scenario("peak", inputs={"i": current}, amplitude=X,
+                            omega=w, duration=2 * 2 * np.pi / w,
+                            samples_per_second=int(2000 * w) + 200, params=p)
+        peaks.append(simulate(MODELS["bw"](), scenario).outputs["F"].max())
+    assert peaks[1] >= peaks[0] - 1e-9 * abs(peaks[0])
