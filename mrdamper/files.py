@@ -2,6 +2,7 @@
 
 import contextlib
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -18,6 +19,8 @@ def atomic_path(path):
     os.close(fd)
     try:
         yield Path(tmp)
+        # mkstemp makes the file private; give it the usual permissions.
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -29,3 +32,60 @@ def write_text(path, text):
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+@contextlib.contextmanager
+def staged_directory(path, owned):
+    """Yield a new empty folder beside ``path`` to build an output in; when
+    the block succeeds, move the result into ``path``; on any error remove
+    it and leave ``path`` as it was.
+
+    ``owned`` names the entries the output consists of (e.g.
+    ``results.json``, ``figures``). If ``path`` does not exist or holds
+    nothing but owned entries, the built folder replaces it whole (stale
+    files of an earlier run go with it); otherwise only the owned entries
+    in ``path`` are replaced, one rename each, and nothing else in it is
+    touched.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    build = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp",
+                                  dir=path.parent))
+    try:
+        yield build
+    except BaseException:
+        shutil.rmtree(build, ignore_errors=True)
+        raise
+    os.chmod(build, 0o777 & ~_umask())
+    if not path.exists() or set(os.listdir(path)) <= set(owned):
+        old = None
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old",
+                                        dir=path.parent))
+            os.replace(path, old / path.name)
+        os.replace(build, path)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        return
+    try:
+        for name in sorted(os.listdir(build)):
+            target = path / name
+            if (build / name).is_dir():
+                if target.exists():
+                    trash = Path(tempfile.mkdtemp(prefix=f".{name}.",
+                                                  suffix=".old", dir=path))
+                    os.replace(target, trash / name)
+                    os.replace(build / name, target)
+                    shutil.rmtree(trash, ignore_errors=True)
+                else:
+                    os.replace(build / name, target)
+            else:
+                os.replace(build / name, target)
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -368,7 +368,7 @@ def thesis_views(responses):
                        names, group=titles[group])
                   for number, (abscissa, which) in DAMPER_FIGURES.items()
                   if which == group and names]
-    tracking = getattr(scenarios, "TRACKING", {})
+    tracking = getattr(scenarios, "TRACKING_RUNS", {})
     for waveform, reported in TRACKING.items():
         candidates = [f"tracking/{waveform}"]
         if waveform in tracking:

@@ -1,0 +1,246 @@
+"""The reproduction report: ``report.html`` (one self-contained file) and
+``report.pdf``, both from the Jinja2 template ``templates/report.html.j2``.
+
+Everything shown comes from ``results.json`` (as :func:`mrdamper.reproduce.
+reproduce` computes it), the figures it wrote, Table 3.1 in
+:mod:`mrdamper.thesis`, the README's list of misprints, and drawings of the
+Chapter 3 diagrams generated from the interconnect objects
+(:mod:`reports.block_diagrams`). Figures are inline SVG, so their text is
+text in the HTML page and vectors in the PDF (WeasyPrint).
+"""
+
+import datetime
+import importlib.metadata
+import platform
+import re
+import time
+from pathlib import Path
+
+import jinja2
+
+from mrdamper.files import atomic_path
+from mrdamper.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
+                             MODIFIED_BOUC_WEN)
+from reports import block_diagrams
+
+TEMPLATES = Path(__file__).with_name("templates")
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+#: Table 3.1's parameters: symbol, unit as simulated (SI), unit as printed.
+PARAMETERS = [
+    ("alpha_a", "α<sub>a</sub>", "N", "kN/m"),
+    ("alpha_b", "α<sub>b</sub>", "N/A", "kN/m/V"),
+    ("c0a", "c<sub>0a</sub>", "N s/m", "kN s/m"),
+    ("c0b", "c<sub>0b</sub>", "N s/m/A", "kN s/m/V"),
+    ("c1a", "c<sub>1a</sub>", "N s/m", "kN s/m"),
+    ("c1b", "c<sub>1b</sub>", "N s/m/A", "kN s/m/V"),
+    ("k0", "k<sub>0</sub>", "N/m", "kN/m"),
+    ("k0a", "k<sub>0a</sub>", "N/m", "kN s/m"),
+    ("k0b", "k<sub>0b</sub>", "N/m/A", "kN s/m/V"),
+    ("k1", "k<sub>1</sub>", "N/m", "kN/m"),
+    ("x0", "x<sub>0</sub>", "m", "(not given)"),
+    ("gamma", "γ", "1/m²", "m⁻²"),
+    ("beta", "β", "1/m²", "m⁻²"),
+    ("A", "A", "–", "–"),
+    ("n", "n", "–", "–"),
+    ("eta", "η", "1/s", "s⁻¹"),
+]
+
+#: Libraries whose versions the report lists.
+LIBRARIES = ["mrdamper", "control", "numpy", "scipy", "matplotlib",
+             "rerun-sdk", "jinja2", "weasyprint", "graphviz"]
+
+
+def inline_svg(text, prefix):
+    """An SVG document as an element to inline in HTML: the XML prolog
+    dropped and every id (and reference to one) prefixed, so several
+    drawings on one page cannot share an id."""
+    svg = text[text.index("<svg"):]
+    svg = re.sub(r'\bid="([^"]+)"', rf'id="{prefix}-\1"', svg)
+    svg = re.sub(r"url\(#([^)]+)\)", rf"url(#{prefix}-\1)", svg)
+    svg = re.sub(r'href="#([^"]+)"', rf'href="#{prefix}-\1"', svg)
+    return svg
+
+
+def _figure_id(number):
+    return "fig" + number.replace(".", "-")
+
+
+def diagram_figures():
+    """Figs 3.6-3.21 as drawn from the interconnect objects."""
+    figures = []
+    for figure in block_diagrams.available_figures():
+        svg, built_by = block_diagrams.figure_svg(figure)
+        figures.append({
+            "id": _figure_id(figure.number), "number": figure.number,
+            "caption": CHAPTER_3_CAPTIONS[figure.number],
+            "built_by": built_by, "svg": inline_svg(svg, _figure_id(
+                figure.number)),
+            "wide": _svg_width_pt(svg) > 800})
+    return figures
+
+
+def _svg_width_pt(svg):
+    match = re.search(r'<svg[^>]*\bwidth="([\d.]+)pt"', svg)
+    return float(match.group(1)) if match else 0.0
+
+
+def result_figures(out_dir, results):
+    """The Chapter 4 figures ``reproduce`` wrote, in thesis order."""
+    figures = []
+    for number, entry in sorted(results.get("figures", {}).items(),
+                                key=lambda kv: [int(p) for p in
+                                                kv[0].split(".")]):
+        svg_file = next(f for f in entry["files"] if f.endswith(".svg"))
+        text = (Path(out_dir) / svg_file).read_text(encoding="utf-8")
+        figures.append({
+            "id": _figure_id(number), "number": number,
+            "caption": FIGURE_CAPTIONS.get(number, ""),
+            "built_by": entry.get("built_by", ""), "file": svg_file,
+            "svg": inline_svg(text, _figure_id(number))})
+    return figures
+
+
+def parameter_rows():
+    """Table 3.1 as simulated: one row per parameter, both columns."""
+    rows = []
+    for key, symbol, unit, printed in PARAMETERS:
+        rows.append({"key": key, "symbol": symbol, "unit": unit,
+                     "printed": printed, "bw": BOUC_WEN.get(key),
+                     "mbw": MODIFIED_BOUC_WEN.get(key)})
+    return rows
+
+
+def readme_misprints(readme=README):
+    """The bullets of the README's "Known misprints" section (markdown
+    source), or an empty list when the README is not there."""
+    if not Path(readme).exists():
+        return []
+    text = Path(readme).read_text(encoding="utf-8")
+    match = re.search(r"^## Known misprints[^\n]*\n(.*?)(?=^## |\Z)", text,
+                      flags=re.S | re.M)
+    if not match:
+        return []
+    bullets, current = [], None
+    for line in match.group(1).splitlines():
+        if line.startswith("- "):
+            current = [line[2:].strip()]
+            bullets.append(current)
+        elif line.strip() and current is not None:
+            current.append(line.strip())
+        elif not line.strip():
+            current = None
+    return [" ".join(parts) for parts in bullets]
+
+
+def inline_markdown(text):
+    """HTML of a line of markdown with only `code` spans."""
+    escaped = (text.replace("&", "&amp;").replace("<", "&lt;")
+               .replace(">", "&gt;"))
+    return jinja2.utils.markupsafe.Markup(
+        re.sub(r"`([^`]+)`", r"<code>\1</code>", escaped))
+
+
+def versions():
+    """Python, the libraries and Graphviz's ``dot``, as used for this run."""
+    found = [("Python", platform.python_version())]
+    for name in LIBRARIES:
+        try:
+            found.append((name, importlib.metadata.version(name)))
+        except importlib.metadata.PackageNotFoundError:
+            found.append((name, "not installed"))
+    try:
+        import graphviz
+        found.append(("Graphviz dot",
+                      ".".join(str(v) for v in graphviz.version())))
+    except Exception as err:  # noqa: BLE001 - reported, not raised
+        found.append(("Graphviz dot", f"unavailable ({err})"))
+    found.append(("platform", platform.platform()))
+    return found
+
+
+def context(out_dir, results, generated=None):
+    """Everything the template shows."""
+    generated = generated or datetime.datetime.now(datetime.timezone.utc)
+    return {
+        "generated": generated.strftime("%Y-%m-%d %H:%M UTC"),
+        "results": results,
+        "parameters": parameter_rows(),
+        "diagrams": diagram_figures(),
+        "figures": result_figures(out_dir, results),
+        "misprints": readme_misprints(),
+        "versions": versions(),
+    }
+
+
+def _number(value, digits=None):
+    """A number for a table: integers plain, others with ``digits``
+    decimals, or 6 significant figures."""
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_number(v, digits) for v in value)
+    if not isinstance(value, (int, float)):
+        return str(value)
+    if digits is not None:
+        return f"{value:.{digits}f}"
+    if float(value).is_integer() and abs(value) < 1e15:
+        return f"{int(value)}"
+    return f"{value:.6g}"
+
+
+def environment():
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        undefined=jinja2.StrictUndefined, trim_blocks=True,
+        lstrip_blocks=True)
+    env.filters["num"] = _number
+    env.filters["md"] = inline_markdown
+    env.filters["safe_svg"] = jinja2.utils.markupsafe.Markup
+    return env
+
+
+def render_html(ctx):
+    """The report page as one HTML string (CSS and SVG inline)."""
+    return environment().get_template("report.html.j2").render(**ctx)
+
+
+def write_pdf(html, path):
+    """Typeset ``html`` to the PDF ``path`` (atomically) with WeasyPrint."""
+    import weasyprint
+    with atomic_path(path) as tmp:
+        weasyprint.HTML(string=html, base_url=str(TEMPLATES)).write_pdf(
+            str(tmp))
+
+
+def write_report(out_dir, results, stream=None):
+    """Write ``out_dir/report.html`` and ``out_dir/report.pdf``, each to a
+    temporary name first and renamed when complete.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        The folder ``reproduce`` writes to; its ``figures/`` must hold the
+        SVG files that ``results["figures"]`` names.
+    results : dict
+        What ``reproduce`` wrote to ``results.json``.
+    stream : file, optional
+        Where to print a progress line per stage.
+    """
+    out_dir = Path(out_dir)
+    started = time.perf_counter()
+    html = render_html(context(out_dir, results))
+    with atomic_path(out_dir / "report.html") as tmp:
+        tmp.write_text(html, encoding="utf-8")
+    if stream:
+        print(f"report: report.html in {time.perf_counter() - started:.1f} s",
+              file=stream, flush=True)
+    started = time.perf_counter()
+    write_pdf(html, out_dir / "report.pdf")
+    if stream:
+        print(f"report: report.pdf in {time.perf_counter() - started:.1f} s",
+              file=stream, flush=True)
+    return out_dir / "report.html", out_dir / "report.pdf"

@@ -1,0 +1,448 @@
+"""The built outputs of ``mrdamper reproduce``, checked as a reader uses
+them: the HTML page in headless Chromium, the PDF with poppler's tools,
+the traces with Rerun's reader and verifier.
+
+The numbers the page must show are computed here independently (Table
+4.1's saturated-branch formula from Table 3.1, force-tracking peaks from
+fresh runs), never read back from ``results.json``.
+"""
+
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from mrdamper import cli, scenarios
+from mrdamper.files import staged_directory
+from mrdamper.reproduce import OUTPUTS
+from mrdamper.simulation import SimulationError
+from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
+                             MODIFIED_BOUC_WEN, TABLE_4_1_PEAK_N, TRACKING)
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu",
+                  "--disable-quic", "--no-first-run",
+                  "--disable-background-networking",
+                  "--disable-component-update", "--disable-sync"]
+
+
+def tool(name):
+    """Path of a command-line tool that ``.ci/setup`` installs."""
+    path = shutil.which(name)
+    assert path, f"{name} is missing: run `bash .ci/setup` (Debian packages)"
+    return path
+
+
+@pytest.fixture(scope="module")
+def built(reproduced):
+    """``mrdamper reproduce`` run once, as a user runs it (the session's
+    run, ``conftest.reproduced``)."""
+    out, results, done = reproduced
+    return {"out": out, "results": results, "stderr": done.stderr}
+
+
+def chromium(*args, timeout=180):
+    with tempfile.TemporaryDirectory() as profile:
+        return subprocess.run(
+            [tool("chromium"), *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+             *args], capture_output=True, text=True, timeout=timeout)
+
+
+PROBE = """<script>
+(function () {
+  var figures = Array.prototype.map.call(
+    document.querySelectorAll("figure"), function (f) {
+      var svg = f.querySelector("svg");
+      var box = svg ? svg.getBoundingClientRect() : {width: 0, height: 0};
+      var texts = svg ? Array.prototype.map.call(svg.querySelectorAll("text"),
+        function (t) { return t.textContent; }) : [];
+      return {id: f.id, svg: !!svg, width: box.width, height: box.height,
+              texts: texts, caption: (f.querySelector("figcaption") || {}).textContent};
+    });
+  var images = Array.prototype.map.call(document.images, function (i) {
+    return {src: i.src, loaded: i.complete && i.naturalWidth > 0}; });
+  var tables = {};
+  Array.prototype.forEach.call(document.querySelectorAll("table[id]"), function (t) {
+    tables[t.id] = Array.prototype.map.call(t.querySelectorAll("tbody tr"), function (r) {
+      return Array.prototype.map.call(r.cells, function (c) { return c.textContent.trim(); });
+    });
+  });
+  var pre = document.createElement("pre");
+  pre.id = "probe";
+  pre.textContent = JSON.stringify({figures: figures, images: images,
+    tables: tables, text: document.body.innerText});
+  document.body.appendChild(pre);
+})();
+</script>"""
+
+
+@pytest.fixture(scope="module")
+def page(built, tmp_path_factory):
+    """What Chromium made of report.html: its figures, tables and text
+    (through a probe script added to a copy), and a screenshot."""
+    source = (built["out"] / "report.html").read_text(encoding="utf-8")
+    work = tmp_path_factory.mktemp("page")
+    probe = work / "probe.html"
+    probe.write_text(source.replace("</body>", PROBE + "</body>"),
+                     encoding="utf-8")
+    done = chromium("--dump-dom", probe.as_uri())
+    assert done.returncode == 0, done.stderr[-2000:]
+    match = re.search(r'<pre id="probe">(.*?)</pre>', done.stdout, re.S)
+    assert match, "the probe script did not run"
+    state = json.loads(html.unescape(match.group(1)))
+    shot = work / "screenshot.png"
+    done = chromium(f"--screenshot={shot}", "--window-size=1280,2400",
+                    (built["out"] / "report.html").as_uri())
+    assert shot.exists(), done.stderr[-2000:]
+    state["screenshot"] = shot
+    return state
+
+
+@pytest.fixture(scope="module")
+def pdf_text(built):
+    done = subprocess.run([tool("pdftotext"), "-layout",
+                           str(built["out"] / "report.pdf"), "-"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def saturated_peak(current):
+    """Peak force of the Bouc-Wen equations at a converged constant current
+    under x = sin(t) m: alpha(I) z_max + c0(I) * 1 m/s, z_max from Eq 2.2."""
+    p = BOUC_WEN
+    z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
+    return ((p["alpha_a"] + p["alpha_b"] * current) * z_max
+            + (p["c0a"] + p["c0b"] * current))
+
+
+@pytest.fixture(scope="module")
+def tracking_peaks():
+    """Section 4.3's runs simulated here, their peaks over t >= one period."""
+    from mrdamper.tracking import run_tracking, tracking_scenario
+    peaks = {}
+    for waveform in TRACKING:
+        scenario = tracking_scenario(waveform)
+        response = run_tracking(scenario)
+        window = response.time >= 2 * np.pi
+        peaks[waveform] = (float(np.max(response.outputs["Fc"][window])),
+                           float(np.max(response.outputs["F"][window])))
+    return peaks
+
+
+# -- the folder -------------------------------------------------------------
+
+def test_reproduce_writes_every_output_and_nothing_else(built):
+    out = built["out"]
+    assert sorted(os.listdir(out)) == sorted(OUTPUTS)
+    assert os.listdir(out.parent) == ["out"], "a temporary folder was left"
+    for name in ("traces.rrd", "report.html", "report.pdf"):
+        assert (out / name).stat().st_size > 10_000
+
+
+def test_progress_lines_per_scenario_and_per_stage(built):
+    lines = built["stderr"].splitlines()
+    counted = [line for line in lines if re.match(r"\[\d+/\d+\] ", line)]
+    names = {s.name for s in list(scenarios.BW_VS_MBW.values())
+             + list(scenarios.TABLE_4_1.values())}
+    for name in names:
+        assert any(f"] {name}: " in line for line in counted), name
+    for stage in ("traces: traces.rrd", "report: report.html",
+                  "report: report.pdf"):
+        assert any(line.startswith(stage) for line in lines), stage
+
+
+# -- the HTML page ----------------------------------------------------------
+
+def test_html_is_self_contained(built):
+    text = (built["out"] / "report.html").read_text(encoding="utf-8")
+    for pattern in (r"<link\b", r"<img\b", r"<script\b", r"<iframe\b",
+                    r"\bsrc\s*=", r"url\(\s*['\"]?(https?:|file:|//)",
+                    r"@import"):
+        assert not re.search(pattern, text, re.I), pattern
+
+
+def test_screenshot_is_not_blank(page):
+    image = np.asarray(Image.open(page["screenshot"]).convert("RGB"),
+                       dtype=int)
+    ink = np.any(image < 200, axis=2)
+    assert ink.mean() > 0.01, "the page is (nearly) blank"
+    # Text and figures, not one block of colour.
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 50
+    rows_with_ink = np.flatnonzero(ink.any(axis=1))
+    assert rows_with_ink.max() - rows_with_ink.min() > 1000
+
+
+def _texts(figure):
+    """A figure's SVG text elements, spaces normalised (Graphviz writes
+    runs of spaces as no-break spaces)."""
+    return [" ".join(t.replace("\xa0", " ").split()) for t in figure["texts"]]
+
+
+def test_every_figure_is_drawn_with_selectable_text(built, page):
+    figures = {f["id"]: dict(f, texts=_texts(f)) for f in page["figures"]}
+    expected = [f"fig3-{k}" for k in range(6, 20)]
+    if Path(__file__).resolve().parents[1].joinpath(
+            "diagrams", "force_tracking.py").exists():
+        expected += ["fig3-20", "fig3-21"]
+    expected += ["fig" + n.replace(".", "-") for n in built["results"]["figures"]]
+    assert len(expected) == len(set(expected)) == len(figures)
+    for fid in expected:
+        figure = figures[fid]
+        assert figure["svg"], fid
+        assert figure["width"] > 200 and figure["height"] > 50, fid
+        assert any(t.strip() for t in figure["texts"]), f"{fid}: no text"
+    assert all(image["loaded"] for image in page["images"])
+    # Chapter 3 drawings are the simulated blocks, equations included.
+    assert "du/dt = -eta (u - i) (2.4)" in figures["fig3-6"]["texts"]
+    assert "eta = 100" in figures["fig3-6"]["texts"]
+    assert "alpha(u) = alpha_a + alpha_b u (2.3), (2.8)" in \
+        figures["fig3-7"]["texts"]
+    # Chapter 4 figures are matplotlib's text, not pictures of it.
+    abscissae = {"4.1": "Time (s)", "4.2": "Velocity (m/s)",
+                 "4.3": "Displacement (m)", "4.4": "Displacement (m)",
+                 "4.5": "Velocity (m/s)", "4.6": "Time (s)"}
+    for number, abscissa in abscissae.items():
+        texts = figures["fig" + number.replace(".", "-")]["texts"]
+        assert "Force (N)" in texts and abscissa in texts, number
+
+
+def test_figure_captions_name_the_thesis_figure_and_the_builder(page):
+    figures = {f["id"]: f for f in page["figures"]}
+    for number, caption in CHAPTER_3_CAPTIONS.items():
+        fid = "fig" + number.replace(".", "-")
+        if fid not in figures:
+            continue
+        text = " ".join(figures[fid]["caption"].split())
+        assert text.startswith(f"Figure {number} {caption}")
+        assert "built by" in text
+    assert "blocks.dynamics.current_filter" in figures["fig3-6"]["caption"]
+    assert "diagrams.bouc_wen.bouc_wen_model" in figures["fig3-11"]["caption"]
+    assert "diagrams.modified_bouc_wen.modified_bouc_wen_model" in \
+        figures["fig3-19"]["caption"]
+
+
+def _float(cell):
+    return float(cell.replace("−", "-").replace("%", "").strip())
+
+
+def test_table_4_1_on_the_page(page):
+    rows = page["tables"]["table-4-1"]
+    assert [int(r[0]) for r in rows] == list(TABLE_4_1_PEAK_N)
+    for row, (current, thesis) in zip(rows, TABLE_4_1_PEAK_N.items()):
+        ours = saturated_peak(current)
+        assert _float(row[1]) == pytest.approx(thesis, abs=0.05)
+        assert _float(row[2]) == pytest.approx(ours, abs=0.05)
+        assert _float(row[3]) == pytest.approx(ours - thesis, abs=0.05)
+        assert _float(row[4]) == pytest.approx(
+            100 * (ours - thesis) / thesis, abs=0.01)
+        verdict = ("reproduced" if abs(ours - thesis) / thesis <= 5e-4
+                   else "not reproduced")
+        assert row[6] == verdict
+    # 0 A is the one row the equations give.
+    assert [r[6] for r in rows].count("reproduced") == 1
+
+
+def test_table_3_1_on_the_page(page):
+    rows = {r[1]: r for r in page["tables"]["table-3-1"]}
+    for key, value in BOUC_WEN.items():
+        assert _float(rows[key][4]) == pytest.approx(value), key
+    for key, value in MODIFIED_BOUC_WEN.items():
+        assert _float(rows[key][5]) == pytest.approx(value), key
+    assert rows["alpha_a"][2] == "N" and rows["c0a"][2] == "N s/m"
+    assert rows["k0a"][2] == "N/m" and rows["k0a"][3] == "kN s/m"
+
+
+def test_tracking_tables_on_the_page(page, tracking_peaks):
+    rows = {r[0]: r for r in page["tables"]["tracking-peaks"]}
+    assert set(rows) == set(TRACKING)
+    for waveform, thesis in TRACKING.items():
+        row = rows[waveform]
+        desired, actual = tracking_peaks[waveform]
+        assert row[1] == thesis["figure"]
+        assert _float(row[2]) == pytest.approx(thesis["gain_b"])
+        assert _float(row[3]) == pytest.approx(thesis["gain_g"])
+        assert _float(row[4]) == pytest.approx(thesis["desired_peak_N"])
+        assert _float(row[5]) == pytest.approx(desired, abs=0.05)
+        assert _float(row[7]) == pytest.approx(thesis["actual_peak_N"])
+        assert _float(row[8]) == pytest.approx(actual, abs=0.05)
+        off = abs(actual - thesis["actual_peak_N"]) / thesis["actual_peak_N"]
+        assert row[10] == ("reproduced" if off <= 5e-4 else "not reproduced")
+
+
+def test_trials_and_tuned_tables_on_the_page(page):
+    trials = page["tables"]["trials"]
+    printed = {(w, no): (b, g) for w, rows in APPENDIX_TRIALS.items()
+               for no, b, g in rows}
+    assert len(trials) == len(printed)
+    for row in trials:
+        b, g = printed[(row[0], int(row[1]))]
+        assert _float(row[2]) == pytest.approx(b)
+        assert _float(row[3]) == pytest.approx(g)
+        assert _float(row[4]) > 0
+    tuned = {r[0]: r for r in page["tables"]["tuned"]}
+    assert set(tuned) == set(TRACKING)
+    for row in tuned.values():
+        better = _float(row[3]) < _float(row[6])
+        assert row[9] == ("better than the thesis's gains" if better
+                          else "no better than the thesis's gains")
+
+
+def test_page_text_holds_errata_solver_and_versions(page):
+    text = page["text"]
+    assert "beta xdot |z|^n" in text           # the Eq 2.2 misprint
+    assert "< Imin" in text                    # the Eq 3.1 misprint
+    assert "1 - exp(-pi/2)" in text            # Table 4.1 evidence
+    assert "LSODA" in text and "max_step" in text
+    assert "largest change of a peak (N)" in text
+    import control
+    import rerun
+    assert f"control\t{control.__version__}" in text
+    assert f"rerun-sdk\t{rerun.__version__}" in text
+
+
+# -- the PDF ----------------------------------------------------------------
+
+def test_pdf_pages_render(built, tmp_path):
+    pdf = built["out"] / "report.pdf"
+    info = subprocess.run([tool("pdfinfo"), str(pdf)], capture_output=True,
+                          text=True, timeout=60)
+    assert info.returncode == 0, info.stderr
+    pages = int(re.search(r"^Pages:\s+(\d+)", info.stdout, re.M).group(1))
+    assert pages >= 10
+    done = subprocess.run([tool("pdftoppm"), "-r", "30", "-png", str(pdf),
+                           str(tmp_path / "page")], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    images = sorted(tmp_path.glob("page-*.png"))
+    assert len(images) == pages
+    for image in images:
+        pixels = np.asarray(Image.open(image).convert("L"))
+        assert (pixels < 160).mean() > 0.001, f"{image.name} is blank"
+
+
+def test_pdf_figures_are_vectors(built):
+    done = subprocess.run([tool("pdfimages"), "-list",
+                           str(built["out"] / "report.pdf")],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    # The header and its rule only: no raster image anywhere.
+    assert len(done.stdout.strip().splitlines()) == 2, done.stdout
+
+
+def test_pdf_text_holds_every_table(pdf_text, tracking_peaks):
+    text = " ".join(pdf_text.split())
+    for current, thesis in TABLE_4_1_PEAK_N.items():
+        assert f"{thesis:.1f}" in text
+        assert f"{saturated_peak(current):.2f}" in text
+    for key, value in BOUC_WEN.items():
+        assert f"{value:g}" in text, key
+    for waveform, thesis in TRACKING.items():
+        desired, actual = tracking_peaks[waveform]
+        assert f"{thesis['actual_peak_N']:.1f}" in text
+        assert f"{actual:.1f}" in text and f"{desired:.1f}" in text
+    for rows in APPENDIX_TRIALS.values():
+        for no, b, g in rows:
+            assert f"{b:g}" in text and f"{g:g}" in text
+    assert "du/dt = -eta (u - i)" in text      # diagram text is text
+    assert "Errata" in text and "Solver and convergence" in text
+
+
+# -- traces of the reproduction --------------------------------------------
+
+def test_reproduction_traces_hold_every_run(built):
+    from rerun.chunk import RrdReader
+    from test_traces import read_rrd
+    from mrdamper.reproduce import run
+
+    path = built["out"] / "traces.rrd"
+    done = subprocess.run([tool("rerun"), "rrd", "verify", str(path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert len(RrdReader(path).blueprints()) == 1
+    series, strips = read_rrd(path)
+    names = [s.name for s in list(scenarios.BW_VS_MBW.values())
+             + list(scenarios.TABLE_4_1.values())]
+    for name in names:
+        for signal in ("F", "x", "xdot", "i", "u", "z"):
+            assert f"/{name}/{signal}" in series, (name, signal)
+    # The runs are the thesis's: a fresh run of 3 A, and the saturated peak.
+    fresh = run(scenarios.TABLE_4_1[3])
+    logged = series["/table_4_1/current_3A/F"]["scalars"]
+    np.testing.assert_allclose(logged, fresh.outputs["F"], rtol=0, atol=1e-9)
+    assert logged.max() == pytest.approx(saturated_peak(3), abs=0.05)
+    for waveform in TRACKING:
+        assert f"/tracking/{waveform}/Fc" in series
+    # One force-velocity and one force-displacement curve per run of
+    # Figs 4.1-4.6.
+    for name in names:
+        assert f"/{name}/F_vs_xdot" in strips and f"/{name}/F_vs_x" in strips
+
+
+# -- failures leave no half-written output ----------------------------------
+
+def test_a_failing_scenario_exits_non_zero_and_keeps_the_old_folder(
+        tmp_path, monkeypatch, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.json").write_text("previous")
+    import mrdamper.reproduce as reproduce_module
+    real_run, calls = reproduce_module.run, []
+
+    def failing(scenario):
+        calls.append(scenario.name)
+        if len(calls) == 3:
+            raise SimulationError(f"scenario {scenario.name!r}: forced")
+        return real_run(scenario)
+
+    monkeypatch.setattr(reproduce_module, "run", failing)
+    status = cli.main(["reproduce", "--out", str(out)])
+    assert status == 1
+    assert "forced" in capsys.readouterr().err
+    assert os.listdir(out) == ["results.json"]
+    assert (out / "results.json").read_text() == "previous"
+    assert os.listdir(tmp_path) == ["out"]
+
+
+def test_staged_folder_replaces_only_on_success(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.json").write_text("old")
+    (out / "figures").mkdir()
+    (out / "figures" / "stale.svg").write_text("stale")
+    with pytest.raises(RuntimeError):
+        with staged_directory(out, OUTPUTS) as build:
+            (build / "results.json").write_text("new")
+            raise RuntimeError("stage failed")
+    assert (out / "results.json").read_text() == "old"
+    assert os.listdir(tmp_path) == ["out"]
+    with staged_directory(out, OUTPUTS) as build:
+        (build / "results.json").write_text("new")
+        (build / "figures").mkdir()
+    assert (out / "results.json").read_text() == "new"
+    assert os.listdir(out / "figures") == []          # stale files gone
+    assert os.listdir(tmp_path) == ["out"]
+
+
+def test_staged_folder_keeps_files_it_does_not_own(tmp_path):
+    out = tmp_path / "work"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    (out / "results.json").write_text("old")
+    with staged_directory(out, OUTPUTS) as build:
+        (build / "results.json").write_text("new")
+        (build / "figures").mkdir()
+        (build / "figures" / "fig4_1.svg").write_text("<svg/>")
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "results.json").read_text() == "new"
+    assert (out / "figures" / "fig4_1.svg").exists()
+    assert sorted(os.listdir(tmp_path)) == ["work"]
+    assert sorted(os.listdir(out)) == ["figures", "notes.txt", "results.json"]
