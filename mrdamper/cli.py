@@ -43,6 +43,11 @@ def cmd_simulate(args):
     if args.csv:
         write_csv(args.csv, response, SIMULATE_COLUMNS[args.model])
         print(f"wrote {args.csv}")
+    if args.rrd:
+        from reports.traces import write_run_traces
+        write_run_traces(args.rrd, [(scenario, response)],
+                         title=f"mrdamper simulate --model {args.model}")
+        print(f"wrote {args.rrd} (open it with: rerun {args.rrd})")
     return 0
 
 
@@ -155,8 +160,8 @@ def add_tune(sub):
                       help="seed of the global stage (default 0)")
     tune.add_argument("--global-points", type=int, default=16,
                       help="runs in the seeded global stage (default 16)")
-    tune.add_argument("--local-evaluations", type=int, default=40,
-                      help="runs at most in the local stage (default 40)")
+    tune.add_argument("--local-evaluations", type=int, default=24,
+                      help="runs at most in the local stage (default 24)")
     tune.set_defaults(func=cmd_tune, parser=tune)
 
 
@@ -174,6 +179,7 @@ def add_simulate(sub):
     sim.add_argument("--duration", type=POSITIVE, default=DURATION_S,
                      help="simulated time, s")
     sim.add_argument("--csv", help="write t,x,xdot,u,z,F (and y) to this file")
+    sim.add_argument("--rrd", help="write the run's traces to this Rerun file")
     sim.set_defaults(func=cmd_simulate)
 
 

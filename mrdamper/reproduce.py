@@ -10,10 +10,15 @@ import numpy as np
 from blocks.dynamics import hysteresis_bound
 from diagrams.models import diagram_for
 from mrdamper import scenarios
-from mrdamper.files import write_text
+from mrdamper.files import staged_directory, write_text
 from mrdamper.simulation import DEFAULT_SOLVER, simulate
-from mrdamper.thesis import (BOUC_WEN, FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N)
-from reports.figures import DAMPER_FIGURES, force_figure, save_figure
+from mrdamper.sweep import sweep
+from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, FIG_4_1_FORCE_RANGE_N,
+                             TABLE_4_1_PEAK_N, TRACKING)
+from mrdamper.tracking import (TUNING_BOUNDS, score_scenario,
+                               tracking_score, tune_quietly)
+from reports.figures import (DAMPER_FIGURES, force_figure, save_figure,
+                             tracking_figure)
 
 #: Deviation (relative) below which a thesis number counts as reproduced:
 #: the thesis prints four significant figures.
@@ -160,8 +165,93 @@ NOTES = [
 ]
 
 
-def reproduce(out_dir, stream=sys.stderr):
-    """Run every scenario, write ``results.json`` and the figures.
+TRACKING_NOTES = [
+    "Force tracking (Figs 4.7-4.9): desired force of the excitation's period "
+    "with the phase that keeps its sign on the velocity's (sine and square "
+    "+pi/2, sawtooth +3pi/2); scores over t >= one period (2 pi s).",
+    "Square wave, B = -10, G = 100: B (Fc - G F) sign(F) = 1000 |F| - "
+    "10 Fc sign(F) is far above Imax almost everywhere (time_at_imax), so "
+    "Fig 4.8 shows the maximum-current force, whose peak is the 5 A open-loop "
+    "peak, not a tracked 948 N.",
+    "Sine, B = 0.0009, G = -0.173: the command stays near 1 A at the peak "
+    "(0.0009 (950 + 0.173 F)), far from the 3.7 A a 950 N peak needs; the "
+    "reported 954 N actual peak does not follow from Eq 3.1 with these gains, "
+    "nor with B and G exchanged (swapped_gains).",
+]
+
+
+def tracking_results(progress, stream):
+    """Section 4.3 with the thesis's gains (and exchanged), the appendix
+    trials, and tuned gains; returns the results and the Figs 4.7-4.9 runs."""
+    responses = {s.name: progress(s)
+                 for s in scenarios.TRACKING_RUNS.values()}
+    swapped = dict(zip(scenarios.SWAPPED_GAIN_RUNS, sweep(
+        score_scenario, scenarios.SWAPPED_GAIN_RUNS.values())))
+    rows = []
+    for waveform, scenario in scenarios.TRACKING_RUNS.items():
+        score = tracking_score(responses[scenario.name], scenario)
+        thesis = TRACKING[waveform]
+        desired = compare(thesis["desired_peak_N"], score.desired_peak_N)
+        actual = compare(thesis["actual_peak_N"], score.actual_peak_N)
+        rows.append({
+            "waveform": waveform, "figure": thesis["figure"],
+            "gain_b": thesis["gain_b"], "gain_g": thesis["gain_g"],
+            "thesis_desired_peak_N": thesis["desired_peak_N"],
+            "thesis_actual_peak_N": thesis["actual_peak_N"],
+            "desired_peak_N": desired["ours"], "actual_peak_N": actual["ours"],
+            "desired_peak_deviation_pct": desired["deviation_pct"],
+            "actual_peak_deviation_pct": actual["deviation_pct"],
+            "rms_error_N": _round(score.rms_error_N),
+            "relative_rms_error": _round(score.relative_rms_error),
+            "time_at_imax": _round(score.time_at_imax),
+            "score_window_start_s": _round(score.window_start_s),
+            "verdict": actual["verdict"],
+            "swapped_gains_actual_peak_N": _round(
+                swapped[waveform].actual_peak_N),
+        })
+
+    trial_list = [s for runs in scenarios.TRIALS.values() for s in runs]
+    print(f"trials: {len(trial_list)} runs of the appendix table",
+          file=stream, flush=True)
+    trial_scores = dict(zip((s.name for s in trial_list),
+                            sweep(score_scenario, trial_list)))
+    trials = []
+    for waveform, runs in scenarios.TRIALS.items():
+        for (no, b, g), s in zip(APPENDIX_TRIALS[waveform], runs):
+            score = trial_scores[s.name]
+            trials.append({
+                "waveform": waveform, "no": no, "gain_b": b, "gain_g": g,
+                "rms_error_N": _round(score.rms_error_N),
+                "relative_rms_error": _round(score.relative_rms_error),
+                "actual_peak_N": _round(score.actual_peak_N),
+                "time_at_imax": _round(score.time_at_imax)})
+
+    print(f"tune: {len(TRACKING)} waveforms", file=stream, flush=True)
+    tuned = []
+    for waveform, result in zip(TRACKING, sweep(tune_quietly, TRACKING)):
+        best = min((t for t in trials if t["waveform"] == waveform),
+                   key=lambda t: t["rms_error_N"])
+        thesis_row = next(r for r in rows if r["waveform"] == waveform)
+        tuned.append({
+            "waveform": waveform, "gain_b": _round(result["gain_b"], 9),
+            "gain_g": _round(result["gain_g"], 9),
+            "rms_error_N": _round(result["score"].rms_error_N),
+            "relative_rms_error": _round(result["score"].relative_rms_error),
+            "actual_peak_N": _round(result["score"].actual_peak_N),
+            "best_trial_no": best["no"],
+            "best_trial_rms_error_N": best["rms_error_N"],
+            "thesis_gains_rms_error_N": thesis_row["rms_error_N"],
+            "evaluations": result["evaluations"],
+            "method": "seeded Latin hypercube over (log10 B, G) then bounded "
+                      "Nelder-Mead; bounds " + json.dumps(TUNING_BOUNDS)})
+    return {"tracking": rows, "trials": trials, "tuned": tuned,
+            "tracking_notes": TRACKING_NOTES}, responses
+
+
+def write_results(out_dir, stream=sys.stderr):
+    """Run every scenario, write ``results.json`` and the figures into
+    ``out_dir``; return the results and every run's response by scenario
+    name.
 
     Every result is computed before any file is written; each file is then
     written to a temporary name and renamed.
@@ -170,10 +260,12 @@ def reproduce(out_dir, stream=sys.stderr):
     out_dir = Path(out_dir)
     all_scenarios = list(scenarios.BW_VS_MBW.values()) + list(
         scenarios.TABLE_4_1.values())
-    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1), stream)
+    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1)
+                        + len(scenarios.TRACKING_RUNS), stream)
     responses = {s.name: progress(s) for s in all_scenarios}
 
     rows, analysis = table_4_1(responses)
+    tracking, tracking_responses = tracking_results(progress, stream)
     results = {
         "solver": {**DEFAULT_SOLVER.as_dict(),
                    "restarts": "at every velocity reversal and input edge"},
@@ -182,6 +274,7 @@ def reproduce(out_dir, stream=sys.stderr):
         "table_4_1_analysis": analysis,
         "bw_vs_mbw": bw_vs_mbw(responses),
         "notes": NOTES,
+        **tracking,
     }
 
     curves = {
@@ -197,9 +290,47 @@ def reproduce(out_dir, stream=sys.stderr):
                             out_dir / "figures", stem)
         figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
                            "built_by": "reports.figures.force_figure"}
+    for waveform, scenario in scenarios.TRACKING_RUNS.items():
+        number = TRACKING[waveform]["figure"]
+        stem = "fig" + number.replace(".", "_")
+        paths = save_figure(
+            tracking_figure(number, tracking_responses[scenario.name]),
+            out_dir / "figures", stem)
+        figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
+                           "built_by": "reports.figures.tracking_figure"}
     results["figures"] = figures
     write_text(out_dir / "results.json", json.dumps(results, indent=2) + "\n")
-    print(f"reproduce: wrote {out_dir}/results.json and {2 * len(figures)} "
-          f"figure files in {time.perf_counter() - started:.1f} s",
-          file=stream)
+    print(f"reproduce: results.json and {2 * len(figures)} figure files in "
+          f"{time.perf_counter() - started:.1f} s", file=stream, flush=True)
+    return results, {**responses, **tracking_responses}
+
+
+#: What ``reproduce`` writes into its folder.
+OUTPUTS = ("results.json", "figures", "traces.rrd", "report.html",
+           "report.pdf")
+
+
+def reproduce(out_dir, stream=sys.stderr):
+    """Run every scenario and write ``results.json``, ``figures/``,
+    ``traces.rrd`` (Rerun), ``report.html`` and ``report.pdf`` in
+    ``out_dir``.
+
+    The whole output is built in a temporary folder beside ``out_dir`` and
+    moved in only once every file of it is complete
+    (:func:`mrdamper.files.staged_directory`): if a scenario or a stage
+    fails, ``out_dir`` is left as it was and the error propagates.
+    """
+    from reports.report import write_report
+    from reports.traces import write_reproduction_traces
+
+    out_dir = Path(out_dir)
+    with staged_directory(out_dir, OUTPUTS) as build:
+        results, responses = write_results(build, stream)
+        started = time.perf_counter()
+        write_reproduction_traces(build / "traces.rrd", responses)
+        print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
+              file=stream, flush=True)
+        write_report(build, results, stream=stream)
+    print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
+          flush=True)
     return results
