@@ -142,7 +142,8 @@ def block_equation(block):
                 continue
             if isinstance(value, str):
                 names[var] = value
-    lines = [line.replace("``", "") for line in equation_of(builder)]
+    lines = [re.sub(r":\w+:`~?([^`]+)`", r"\1", line).replace("``", "")
+             for line in equation_of(builder)]
     # A builder argument that names the block's single output (e.g. the
     # ``coefficient`` of a scheduled coefficient) is the output's label.
     arguments = set(inspect.signature(resolve(builder)).parameters)

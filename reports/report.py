@@ -162,14 +162,16 @@ def versions():
 def context(out_dir, results, generated=None):
     """Everything the template shows."""
     generated = generated or datetime.datetime.now(datetime.timezone.utc)
+    found = versions()
     return {
         "generated": generated.strftime("%Y-%m-%d %H:%M UTC"),
+        "mrdamper_version": dict(found).get("mrdamper", "unknown"),
         "results": results,
         "parameters": parameter_rows(),
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
         "misprints": readme_misprints(),
-        "versions": versions(),
+        "versions": found,
     }
 
 

@@ -149,3 +149,32 @@ def test_tracking_runs_log_the_desired_force(tmp_path):
     fc = series["/t/sine/Fc"]
     np.testing.assert_allclose(fc["scalars"], 950.0 * np.cos(fc["time"]),
                                atol=1e-9)
+
+
+def test_simulate_rrd_writes_the_run(tmp_path):
+    import subprocess
+    import sys
+    path = tmp_path / "run.rrd"
+    done = subprocess.run(
+        [sys.executable, "-m", "mrdamper.cli", "simulate", "--model", "mbw",
+         "--current", "1", "--duration", "2", "--rrd", str(path)],
+        capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    series, strips = read_rrd(path)
+    # Independent of the command: the same run simulated here.
+    scenario = Scenario("simulate", model="mbw", inputs={"i": 1.0},
+                        duration=2.0)
+    response = simulate(MODELS["mbw"](), scenario)
+    for signal in ("F", "x", "xdot", "u", "z", "y"):
+        np.testing.assert_allclose(series[f"/simulate/{signal}"]["scalars"],
+                                   response.outputs[signal], rtol=0,
+                                   atol=1e-9)
+    assert np.all(series["/simulate/i"]["scalars"] == 1.0)
+    assert "/simulate/F_vs_xdot" in strips
+    # A refused option writes no file.
+    bad = tmp_path / "bad.rrd"
+    done = subprocess.run(
+        [sys.executable, "-m", "mrdamper.cli", "simulate", "--current", "-1",
+         "--rrd", str(bad)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and not bad.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.rrd"]
