@@ -230,9 +230,12 @@ def blueprint(views, runs, active_tab=None):
         contents = [entity_path(r.name, signal) for r in runs
                     if signal_values(r.response, signal) is not None]
         if contents:
+            # Many series: hovering names them; a legend would cover them.
             signal_views.append(rrb.TimeSeriesView(
                 name=f"{signal}: {what} ({unit})", origin="/",
-                contents=contents))
+                contents=contents,
+                plot_legend=rrb.PlotLegend(corner="RightBottom",
+                                           visible=len(contents) <= 3)))
     if signal_views:
         tabs.append(rrb.Grid(*signal_views, name="all signals against time"))
     tabs.append(rrb.TextDocumentView(name="about", origin="/about"))
@@ -369,6 +372,9 @@ def thesis_views(responses):
                   for number, (abscissa, which) in DAMPER_FIGURES.items()
                   if which == group and names]
     tracking = getattr(scenarios, "TRACKING_RUNS", {})
+    # Colours not used by the other groups (and not the desired force's
+    # grey), so that the tracking runs stand apart in the all-signals views.
+    colours = iter([PALETTE[6], PALETTE[8], PALETTE[9]] + PALETTE[:6])
     for waveform, reported in TRACKING.items():
         candidates = [f"tracking/{waveform}"]
         if waveform in tracking:
@@ -376,7 +382,7 @@ def thesis_views(responses):
         name = next((n for n in candidates if n in responses), None)
         if name is None:
             continue
-        runs.append(Run(name, waveform, responses[name], PALETTE[0]))
+        runs.append(Run(name, waveform, responses[name], next(colours)))
         number = reported["figure"]
         views.append(View(
             f"Fig {number} {FIGURE_CAPTIONS[number]}: desired and actual "
