@@ -13,6 +13,7 @@ from mrdamper.bench import add_bench
 from mrdamper.files import atomic_path
 from mrdamper.options import FINITE, NON_NEGATIVE, POSITIVE, Parser
 from mrdamper.simulation import Scenario, SimulationError, simulate
+from mrdamper.validation import ParameterError
 from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
                              EXCITATION, TRACKING)
@@ -207,6 +208,9 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except ParameterError as err:
+        print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
+        return 2
     except SimulationError as err:
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 1
