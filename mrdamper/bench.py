@@ -36,8 +36,8 @@ from mrdamper import scenarios
 from mrdamper.fastpath import compile_system
 from mrdamper.files import write_text
 from mrdamper.options import POSITIVE
-from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, Solver, segments,
-                                 simulate)
+from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver,
+                                 segments, simulate)
 from mrdamper.thesis import BOUC_WEN, DURATION_S
 
 #: What the compiled diagram has to show (issue 5).
@@ -137,7 +137,8 @@ def cases(duration=DURATION_S):
     open_loop = Scenario("bench/open_loop", model="bw", inputs={"i": 1.0},
                          duration=duration)
     closed_loop = replace(scenarios.TRACKING_RUNS["sine"],
-                          name="bench/closed_loop", duration=duration)
+                          name="bench/closed_loop", duration=duration,
+                          solver=CLOSED_LOOP_SOLVER)
     return {
         "open_loop": (
             f"open-loop Bouc-Wen (Fig 3.11), {duration:g} s, 1 A, x = sin(t) m",
@@ -259,7 +260,7 @@ def _bdsim_note():
 
 # -- solver evidence ------------------------------------------------------------
 
-#: The solvers compared in :func:`solver_evidence`.
+#: The solvers compared in :func:`solver_evidence`, for every class.
 CANDIDATES = (
     Solver("RK45", 1e-8, 1e-8, 0.01),
     Solver("DOP853", 1e-10, 1e-10, np.inf),
@@ -270,8 +271,38 @@ CANDIDATES = (
     Solver("LSODA", 1e-10, 1e-10, np.inf),
 )
 
-#: The reference the candidates are measured against.
-REFERENCE = Solver("DOP853", 1e-13, 1e-13, np.inf)
+#: Tighter step bounds, compared for the closed loop only.
+CLOSED_LOOP_CANDIDATES = (
+    Solver("LSODA", 1e-10, 1e-10, 2e-3),
+    Solver("LSODA", 1e-10, 1e-10, 1e-3),
+    Solver("LSODA", 1e-10, 1e-10, 5e-4),
+)
+
+
+def scenario_classes():
+    """Scenario class -> (runs, reference solver, candidate solvers).
+
+    ``open_loop``: Table 4.1's six runs and the modified model's run of
+    Figs 4.1-4.3, against DOP853 at rtol = atol = 1e-13 (nothing switches
+    there, and the restarts keep every step off a reversal).
+    ``closed_loop``: every force-tracking run (Section 4.3's three, the same
+    with B and G swapped, the 42 appendix trials), against LSODA at
+    rtol = atol = 1e-10 with steps of at most 0.1 ms: Eq 3.1 switches the
+    current to Imin for windows as short as 0.55 ms after each zero crossing
+    of the force, and a solver that takes no step inside such a window
+    never sees it, so the reference must step more finely than any window.
+    """
+    return {
+        "open_loop": (list(scenarios.TABLE_4_1.values())
+                      + [scenarios.BW_VS_MBW["mbw"]],
+                      Solver("DOP853", 1e-13, 1e-13, np.inf), CANDIDATES),
+        "closed_loop": (list(scenarios.TRACKING_RUNS.values())
+                        + list(scenarios.SWAPPED_GAIN_RUNS.values())
+                        + [s for runs in scenarios.TRIALS.values()
+                           for s in runs],
+                        Solver("LSODA", 1e-10, 1e-10, 1e-4),
+                        CANDIDATES + CLOSED_LOOP_CANDIDATES),
+    }
 
 
 def _compiled_run(scenario):
@@ -287,23 +318,15 @@ def _compiled_run(scenario):
     return y[diagram.output_labels.index("F")], calls
 
 
-def solver_evidence(classes=None, candidates=CANDIDATES, stream=None):
+def solver_evidence(classes=None, stream=None):
     """For each scenario class, each candidate solver's largest force error
-    anywhere on the traces against :data:`REFERENCE`, its right-hand-side
-    calls and its time on the compiled diagram.
-
-    The classes: ``open_loop``, Table 4.1's six runs and the modified
-    model's run of Figs 4.1-4.3; ``closed_loop``, Section 4.3's three
-    tracking runs (Figs 4.7-4.9).
-    """
-    classes = classes or {
-        "open_loop": list(scenarios.TABLE_4_1.values())
-        + [scenarios.BW_VS_MBW["mbw"]],
-        "closed_loop": list(scenarios.TRACKING_RUNS.values()),
-    }
+    anywhere on any of the class's traces against the class's reference,
+    its right-hand-side calls per run and its time on the compiled
+    diagram (see :func:`scenario_classes`; a few minutes in all)."""
     result = {}
-    for name, runs in classes.items():
-        references = {s.name: _compiled_run(replace(s, solver=REFERENCE))[0]
+    for name, (runs, reference, candidates) in (
+            classes or scenario_classes()).items():
+        references = {s.name: _compiled_run(replace(s, solver=reference))[0]
                       for s in runs}
         rows = []
         for solver in candidates:
@@ -317,9 +340,12 @@ def solver_evidence(classes=None, candidates=CANDIDATES, stream=None):
                 except (RuntimeError, FloatingPointError) as err:
                     errors[s.name] = f"failed: {err}"
             numeric = [e for e in errors.values() if isinstance(e, float)]
+            worst = max(errors, key=lambda k: errors[k] if isinstance(
+                errors[k], float) else np.inf)
             row = {"solver": solver.as_dict(),
                    "max_trace_error_N": max(numeric) if len(numeric) == len(
                        errors) else None,
+                   "worst_run": worst,
                    "trace_error_N": errors,
                    "rhs_calls_per_run": calls / len(runs),
                    "seconds": time.perf_counter() - start}
@@ -327,7 +353,7 @@ def solver_evidence(classes=None, candidates=CANDIDATES, stream=None):
             if stream:
                 print(_format_row(name, row), file=stream, flush=True)
         result[name] = {"runs": [s.name for s in runs],
-                        "reference": REFERENCE.as_dict(), "rows": rows}
+                        "reference": reference.as_dict(), "rows": rows}
     return result
 
 
@@ -338,7 +364,7 @@ def _format_row(name, row):
             f"max_step {s['max_step']:<5g} trace error "
             f"{'failed' if error is None else f'{error:.1e} N':>10s}  "
             f"RHS calls/run {row['rhs_calls_per_run']:8.0f}  "
-            f"{row['seconds']:.2f} s")
+            f"{row['seconds']:6.2f} s  worst: {row['worst_run']}")
 
 
 # -- command line ------------------------------------------------------------
@@ -387,5 +413,5 @@ def add_bench(sub):
                        help="simulated time per run, s (default 10)")
     bench.add_argument("--solvers", action="store_true",
                        help="also compare solvers per scenario class against "
-                            "a DOP853 reference (about a minute)")
+                            "a fine reference (several minutes)")
     bench.set_defaults(func=cmd_bench)

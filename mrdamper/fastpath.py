@@ -9,7 +9,12 @@ reads the interconnect's own connection data once (``syslist``,
 ``output_offset``, ``state_offset``, nested interconnects included) and
 returns a :class:`CompiledSystem`, which evaluates each leaf block's output
 function at most once per call, in dependency order, by calling the
-block's own ``outfcn`` and ``updfcn``: no equation is written here.
+block's own ``outfcn`` and ``updfcn``: no equation is written here. The
+right-hand side evaluates only the outputs some state derivative depends
+on (in the open-loop diagram of Fig 3.11, only the excitation's: the
+scheduled coefficients and the force feed no state); the diagram's
+outputs are evaluated separately, at the output times only, every block
+once per time (or once for all times, when its function takes arrays).
 
 Which blocks feed their input through to their output (the dependency
 order) is decided per leaf:

@@ -61,6 +61,11 @@ class Solver:
 
 DEFAULT_SOLVER = Solver()
 
+#: For the force-tracking loop of Fig 3.21 (see the module docstring): the
+#: same solver with steps of at most 0.5 ms, shorter than the shortest
+#: window in which Eq 3.1 commands Imin in any of the project's runs.
+CLOSED_LOOP_SOLVER = Solver(max_step=5e-4)
+
 #: Breakpoints closer than this (s) are one breakpoint.
 BREAKPOINT_TOLERANCE_S = 1e-9
 

@@ -351,3 +351,15 @@ def test_sweeps_over_processes_use_the_fast_path():
     for scenario, response in zip(runs, parallel):
         diagram = diagram_for(scenario.model, scenario.waveform)
         assert_same_response(response, simulate(diagram, scenario, fast=False))
+
+
+def test_a_single_block_compiles_too():
+    from blocks.dynamics import hysteresis
+    from mrdamper.thesis import BOUC_WEN
+    block = hysteresis(params=dict(BOUC_WEN))
+    bound = compile_system(block).bind({"A": 1000.0})
+    for z, v in [(0.5, 1.0), (-2.0, 0.3), (3.0, -1.0)]:
+        np.testing.assert_allclose(
+            bound.rhs(0.0, np.array([z]), np.array([v])),
+            block.dynamics(0.0, [z], [v], {"A": 1000.0}), rtol=1e-15)
+        assert bound.output(0.0, np.array([z]), np.array([v])) == [z]
