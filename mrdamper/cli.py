@@ -5,12 +5,14 @@ no output file is written then.
 """
 
 import sys
+from dataclasses import replace
 
 import numpy as np
 
 from diagrams.models import MODELS
 from mrdamper.bench import add_bench
 from mrdamper.files import atomic_path
+from mrdamper.identify import ParamsFileError, add_identify, read_params
 from mrdamper.options import FINITE, NON_NEGATIVE, POSITIVE, Parser
 from mrdamper.simulation import Scenario, SimulationError, simulate
 from mrdamper.validation import ParameterError
@@ -33,10 +35,27 @@ def write_csv(path, response, columns):
                    comments="", fmt="%.10g")
 
 
+def _params_option(args):
+    """The model and parameters of ``--params`` (a file as ``identify``
+    writes it): (model, params), or (None, None) after printing the error
+    (one line naming the file and the key)."""
+    if not args.params:
+        return args.model or "bw", {}
+    try:
+        return read_params(args.params, args.model)
+    except ParamsFileError as err:
+        print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
+        return None, None
+
+
 def cmd_simulate(args):
+    args.model, params = _params_option(args)
+    if args.model is None:
+        return 2
     scenario = Scenario("simulate", model=args.model,
                         inputs={"i": args.current}, amplitude=args.amplitude,
-                        omega=args.omega, duration=args.duration)
+                        omega=args.omega, duration=args.duration,
+                        params=params)
     response = simulate(MODELS[args.model](), scenario)
     force = response.outputs["F"]
     print(f"{args.model}: {len(response.time)} samples over {args.duration:g} s,"
@@ -113,8 +132,12 @@ def _print_score(label, gain_b, gain_g, score):
 
 def cmd_track(args):
     from mrdamper.tracking import run_tracking, tracking_score
+    model, params = _params_option(args)
+    if model is None:
+        return 2
     scenario = _tracking_scenario(args, args.parser, gain_b=args.gain_b,
                                   gain_g=args.gain_g)
+    scenario = replace(scenario, params={**params, **scenario.params})
     response = run_tracking(scenario)
     score = tracking_score(response, scenario)
     p = scenario.params
@@ -150,6 +173,9 @@ def add_track(sub):
     track = sub.add_parser("track", help="force tracking (Eq 3.1, Fig 3.21)")
     _tracking_options(track, with_gains=True)
     track.add_argument("--csv", help="write t,x,xdot,Fc,F,i,u,z to this file")
+    track.add_argument("--params", help="the damper's parameters from this "
+                                        "JSON file (as identify writes it; "
+                                        "its model must be --model's)")
     track.set_defaults(func=cmd_track, parser=track)
 
 
@@ -168,8 +194,9 @@ def add_tune(sub):
 
 def add_simulate(sub):
     sim = sub.add_parser("simulate", help="simulate one damper model")
-    sim.add_argument("--model", choices=sorted(MODELS), default="bw",
-                     help="bw: Bouc-Wen (Fig 3.11); mbw: modified (Fig 3.19)")
+    sim.add_argument("--model", choices=sorted(MODELS), default=None,
+                     help="bw: Bouc-Wen (Fig 3.11); mbw: modified (Fig 3.19)"
+                          " (default bw, or the --params file's model)")
     sim.add_argument("--current", type=NON_NEGATIVE, default=0.0,
                      help="constant commanded current, A (default 0)")
     sim.add_argument("--amplitude", type=NON_NEGATIVE,
@@ -181,6 +208,9 @@ def add_simulate(sub):
                      help="simulated time, s")
     sim.add_argument("--csv", help="write t,x,xdot,u,z,F (and y) to this file")
     sim.add_argument("--rrd", help="write the run's traces to this Rerun file")
+    sim.add_argument("--params", help="simulate the parameters of this JSON "
+                                      "file ({\"model\": ..., \"params\": "
+                                      "{...}}, as identify writes it)")
     sim.set_defaults(func=cmd_simulate)
 
 
@@ -192,7 +222,8 @@ def add_reproduce(sub):
 
 #: Each subcommand: a function that adds its parser (with ``func`` set) to
 #: the subparsers. A command defined elsewhere adds its own function here.
-COMMANDS = [add_simulate, add_reproduce, add_track, add_tune, add_bench]
+COMMANDS = [add_simulate, add_reproduce, add_track, add_tune, add_bench,
+            add_identify]
 
 
 def build_parser():
