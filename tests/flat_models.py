@@ -18,46 +18,56 @@ MBW = dict(alpha_a=46.2, alpha_b=41.2, c0a=110.0, c0b=114.3, c1a=8359.2,
            A=1107.2, n=2.0, eta=100.0)
 
 
+def sine(X, w):
+    """The motion x = X sin(w t): t -> (x, v)."""
+    return lambda t: (X * np.sin(w * t), X * w * np.cos(w * t))
+
+
+def _value(current, t):
+    """A constant current, or a function of time."""
+    return current(t) if callable(current) else current
+
+
 def zdot(p, v, z):
     return (-p["gamma"] * abs(v) * z * abs(z) ** (p["n"] - 1)
             - p["beta"] * v * abs(z) ** p["n"] + p["A"] * v)
 
 
-def bw_rhs(t, s, p, current, X, w):
+def bw_rhs(t, s, p, current, motion):
     u, z = s
-    v = X * w * np.cos(w * t)
-    return [-p["eta"] * (u - current), zdot(p, v, z)]
+    v = motion(t)[1]
+    return [-p["eta"] * (u - _value(current, t)), zdot(p, v, z)]
 
 
-def bw_force(t, s, p, X, w):
+def bw_force(t, s, p, motion):
     u, z = s
-    x, v = X * np.sin(w * t), X * w * np.cos(w * t)
+    x, v = motion(t)
     return ((p["alpha_a"] + p["alpha_b"] * u) * z
             + (p["c0a"] + p["c0b"] * u) * v
             + (p["k0a"] + p["k0b"] * u) * (x - p["x0"]))
 
 
-def mbw_ydot(t, s, p, X, w):
+def mbw_ydot(t, s, p, motion):
     u, z, y = s
-    x, v = X * np.sin(w * t), X * w * np.cos(w * t)
+    x, v = motion(t)
     alpha = p["alpha_a"] + p["alpha_b"] * u
     c0 = p["c0a"] + p["c0b"] * u
     c1 = p["c1a"] + p["c1b"] * u
     return (alpha * z + c0 * v + p["k0"] * (x - y)) / (c0 + c1)
 
 
-def mbw_rhs(t, s, p, current, X, w):
+def mbw_rhs(t, s, p, current, motion):
     u, z, y = s
-    v = X * w * np.cos(w * t)
-    yd = mbw_ydot(t, s, p, X, w)
-    return [-p["eta"] * (u - current), zdot(p, v - yd, z), yd]
+    v = motion(t)[1]
+    yd = mbw_ydot(t, s, p, motion)
+    return [-p["eta"] * (u - _value(current, t)), zdot(p, v - yd, z), yd]
 
 
-def mbw_force(t, s, p, X, w):
+def mbw_force(t, s, p, motion):
     u, z, y = s
-    x = X * np.sin(w * t)
+    x = motion(t)[0]
     c1 = p["c1a"] + p["c1b"] * u
-    return c1 * mbw_ydot(t, s, p, X, w) + p["k1"] * (x - p["x0"])
+    return c1 * mbw_ydot(t, s, p, motion) + p["k1"] * (x - p["x0"])
 
 
 MODELS = {"bw": (BW, bw_rhs, bw_force, 2), "mbw": (MBW, mbw_rhs, mbw_force, 3)}
@@ -67,20 +77,34 @@ def flat_force(model, current, X, w, times, params=None, rtol=1e-12,
                atol=1e-12):
     """Force of ``model`` at ``times`` from rest, by the flat equations,
     with Table 3.1's column overridden by ``params``."""
+    reversals = (np.pi / 2 + np.pi * np.arange(0, int(times[-1] * w / np.pi) + 2)) / w
+    return flat_driven_force(model, times, sine(X, w), current, reversals,
+                             params, rtol=rtol, atol=atol)
+
+
+def flat_driven_force(model, times, motion, current, cuts, params=None,
+                      rtol=1e-12, atol=1e-12, method="DOP853"):
+    """Force of ``model`` at ``times`` from rest under any ``motion``
+    (t -> (x, v)) and ``current`` (a number or a function of t), the
+    integration restarted at each of ``cuts`` (the velocity reversals and
+    the current's kinks), with Table 3.1's column overridden by
+    ``params``."""
     p, rhs, force, nstates = MODELS[model]
     p = {**p, **(params or {})}
-    reversals = (np.pi / 2 + np.pi * np.arange(0, int(times[-1] * w / np.pi) + 2)) / w
-    bounds = np.concatenate([[times[0]], reversals[reversals < times[-1]],
+    cuts = np.asarray(cuts, dtype=float)
+    bounds = np.concatenate([[times[0]],
+                             np.sort(cuts[(cuts > times[0])
+                                          & (cuts < times[-1])]),
                              [times[-1]]])
     state = np.zeros(nstates)
     F = np.empty_like(times)
     for a, b in zip(bounds[:-1], bounds[1:]):
         mask = (times >= a) & (times <= b)
-        sol = solve_ivp(rhs, (a, b), state, method="DOP853", rtol=rtol,
+        sol = solve_ivp(rhs, (a, b), state, method=method, rtol=rtol,
                         atol=atol, dense_output=True,
-                        args=(p, current, X, w))
+                        args=(p, current, motion))
         state = sol.y[:, -1]
-        F[mask] = [force(t, sol.sol(t), p, X, w) for t in times[mask]]
+        F[mask] = [force(t, sol.sol(t), p, motion) for t in times[mask]]
     return F
 
 
@@ -118,8 +142,8 @@ def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
         return amplitude * flat_wave(waveform, 2 * np.pi * t / period + phase)
 
     def current(t, s):
-        return flat_current(desired(t), bw_force(t, s, p, 1.0, 1.0), B, G,
-                            i_min, i_max)
+        return flat_current(desired(t), bw_force(t, s, p, sine(1.0, 1.0)),
+                            B, G, i_min, i_max)
 
     def rhs(t, s):
         u, z = s
@@ -149,5 +173,6 @@ def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
         for k in np.flatnonzero(mask):
             t = times[k]
             s = sol.sol(t)
-            out[:, k] = desired(t), bw_force(t, s, p, 1.0, 1.0), current(t, s)
+            out[:, k] = (desired(t), bw_force(t, s, p, sine(1.0, 1.0)),
+                         current(t, s))
     return out

@@ -87,3 +87,344 @@ def test_recorded_damper_matches_the_flat_equations(model):
                        atol=1e-5 * np.abs(reference).max())
     assert np.allclose(response.outputs["x"], X * np.sin(omega * t),
                        atol=1e-12)
+
+
+# -- traces from known parameter sets (not Table 3.1), by the flat equations --
+
+import json
+import subprocess
+import sys
+
+from scipy.optimize import brentq
+
+from flat_models import flat_driven_force
+from mrdamper.cli import main
+from mrdamper.identify import Trace, identify
+from mrdamper.thesis import TABLE_3_1
+
+#: Two Bouc-Wen sets and a modified Bouc-Wen set, each far from Table 3.1's
+#: column and from each other (P2 has beta > gamma; every coefficient moves
+#: the force by a few N at least, so every one is identifiable).
+P1 = dict(alpha_a=60.0, alpha_b=35.0, c0a=300.0, c0b=90.0, k0a=800.0,
+          k0b=250.0, x0=0.0, gamma=300.0, beta=120.0, A=900.0, n=2.0,
+          eta=45.0)
+P2 = dict(alpha_a=15.0, alpha_b=45.0, c0a=150.0, c0b=200.0, k0a=300.0,
+          k0b=500.0, x0=0.0, gamma=80.0, beta=200.0, A=3000.0, n=2.0,
+          eta=150.0)
+P3 = dict(alpha_a=80.0, alpha_b=60.0, c0a=200.0, c0b=150.0, c1a=3000.0,
+          c1b=2500.0, k0=400.0, k1=300.0, x0=0.0, gamma=250.0, beta=150.0,
+          A=700.0, n=2.0, eta=60.0)
+
+#: The excitation: three sines in x (m, Hz, rad) and a current stepped
+#: through these levels (A), each held 0.4 s, sampled at 1 kHz.
+AMPLITUDES = np.array([0.015, 0.006, 0.002])
+OMEGAS = 2 * np.pi * np.array([0.5, 1.7, 3.1])
+PHASES = np.array([0.3, 1.1, 2.0])
+LEVELS = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 0.5, 2.5, 4.5, 1.5, 3.5]
+RATE = 1000
+
+
+def motion(t):
+    return (float(np.sum(AMPLITUDES * np.sin(OMEGAS * t + PHASES))),
+            float(np.sum(AMPLITUDES * OMEGAS * np.cos(OMEGAS * t + PHASES))))
+
+
+def make_trace(model, params, duration, noise=0.0, seed=0, levels=LEVELS):
+    """Samples of t, x, xdot, i and the flat equations' force (plus white
+    noise of ``noise`` N RMS). Between samples the current is joined
+    linearly, as a recorded trace is played back."""
+    t = np.arange(int(round(duration * RATE)) + 1) / RATE
+    x, v = np.array([motion(s) for s in t]).T
+    i = np.array([levels[int(k * 1000 // (400 * RATE)) % len(levels)]
+                  for k in range(len(t))], dtype=float)
+    reversals = [brentq(lambda s: motion(s)[1], t[k], t[k + 1], xtol=1e-14)
+                 for k in np.flatnonzero(v[:-1] * v[1:] < 0)]
+    jumps = np.flatnonzero(np.diff(i) != 0)
+    cuts = np.concatenate([reversals, t[jumps], t[jumps + 1]])
+    F = flat_driven_force(model, t, motion, lambda s: np.interp(s, t, i),
+                          cuts, params)
+    F = F + np.random.default_rng(seed).normal(0.0, noise, len(t))
+    return {"t": t, "x": x, "xdot": v, "i": i, "F": F}
+
+
+def truth_invariants(p):
+    """The scale-free combinations, written out from the true set."""
+    z_max = np.sqrt(p["A"] / (p["beta"] + p["gamma"]))        # n = 2
+    return {"alpha_a*z_max": p["alpha_a"] * z_max,
+            "alpha_b*z_max": p["alpha_b"] * z_max,
+            "alpha_a*A": p["alpha_a"] * p["A"],
+            "alpha_b*A": p["alpha_b"] * p["A"],
+            "beta/gamma": p["beta"] / p["gamma"],
+            "A^(n-1)*(beta+gamma)": p["A"] * (p["beta"] + p["gamma"])}
+
+
+#: Parameters that do not depend on the scale of z, by model.
+SCALE_FREE = {"bw": ["c0a", "c0b", "k0a", "k0b", "eta"],
+              "mbw": ["c0a", "c0b", "c1a", "c1b", "k0", "k1", "eta"]}
+
+
+def assert_recovered(fit, truth, model, rel):
+    """Every invariant combination and scale-free parameter within ``rel``
+    of the truth, and the rescaled alpha, beta, gamma too."""
+    expected = truth_invariants(truth)
+    for name, value in expected.items():
+        assert fit.invariants[name] == pytest.approx(value, rel=rel), name
+    for name in SCALE_FREE[model]:
+        assert fit.params[name] == pytest.approx(truth[name], rel=rel), name
+    # At the truth's A the representative is the truth itself.
+    s = truth["A"] / fit.params["A"]
+    for name in ("alpha_a", "alpha_b"):
+        assert fit.params[name] / s == pytest.approx(truth[name], rel=rel)
+    for name in ("beta", "gamma"):
+        assert fit.params[name] / s == pytest.approx(truth[name], rel=rel)
+
+
+def write_trace_csv(path, data, columns=("t", "x", "i", "F")):
+    np.savetxt(path, np.column_stack([data[c] for c in columns]),
+               delimiter=",", header=",".join(columns), comments="",
+               fmt="%.12g")
+
+
+def test_bw_noise_free_through_the_command_line(tmp_path):
+    """identify --out on a noise-free trace of P1: every invariant and
+    scale-free parameter within 2 %, A held at Table 3.1's value, no
+    warning; the JSON simulates (simulate --params) to the true force."""
+    data = make_trace("bw", P1, duration=6.0)
+    csv_path, out = tmp_path / "p1.csv", tmp_path / "p1.json"
+    write_trace_csv(csv_path, data)
+    done = subprocess.run(
+        [sys.executable, "-m", "mrdamper.cli", "identify", "--model", "bw",
+         "--csv", str(csv_path), "--out", str(out), "--budget", "240"],
+        capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "identify bw: global stage" in done.stderr      # progress
+    assert "RMS error of the fit" in done.stdout
+    assert "warnings: none" in done.stdout
+    saved = json.loads(out.read_text())
+    assert saved["model"] == "bw"
+    assert set(saved["params"]) == set(TABLE_3_1["bw"])
+    assert saved["params"]["A"] == TABLE_3_1["bw"]["A"]
+    assert "A is held at" in saved["fit"]["scale"]
+    z_max = np.sqrt(saved["params"]["A"] / (saved["params"]["beta"]
+                                            + saved["params"]["gamma"]))
+    fitted = {**saved["params"]}
+    expected = truth_invariants(P1)
+    assert fitted["alpha_a"] * z_max == pytest.approx(
+        expected["alpha_a*z_max"], rel=0.02)
+    assert fitted["alpha_b"] * fitted["A"] == pytest.approx(
+        expected["alpha_b*A"], rel=0.02)
+    assert fitted["beta"] / fitted["gamma"] == pytest.approx(
+        expected["beta/gamma"], rel=0.02)
+    assert fitted["A"] * (fitted["beta"] + fitted["gamma"]) == pytest.approx(
+        expected["A^(n-1)*(beta+gamma)"], rel=0.02)
+    for name in SCALE_FREE["bw"]:
+        assert fitted[name] == pytest.approx(P1[name], rel=0.02), name
+    for name, value in saved["fit"]["invariants"].items():
+        assert value == pytest.approx(expected[name], rel=0.02), name
+
+    # The fitted set, rescaled, gives the true force under another motion.
+    run = tmp_path / "run.csv"
+    assert main(["simulate", "--params", str(out), "--current", "1.5",
+                 "--amplitude", "0.02", "--omega", "5", "--duration", "2",
+                 "--csv", str(run)]) == 0
+    simulated = np.loadtxt(run, delimiter=",", skiprows=1)
+    reference = flat_force("bw", 1.5, 0.02, 5.0, simulated[:, 0], P1)
+    assert np.allclose(simulated[:, -1], reference, rtol=0,
+                       atol=2e-3 * np.abs(reference).max())
+
+
+def test_bw_with_noise_is_within_its_confidence():
+    """P2 with 0.5 N of white noise: the RMS error is the noise's, and
+    every invariant and scale-free parameter is within four standard errors
+    (and 3 %) of the truth."""
+    noise = 0.5
+    data = make_trace("bw", P2, duration=6.0, noise=noise, seed=7)
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "p2")
+    fit = identify(trace, "bw", budget_s=240)
+    assert fit.rms_error_N == pytest.approx(noise, rel=0.05)
+    assert fit.warnings == []
+    expected = truth_invariants(P2)
+    for name, value in expected.items():
+        error = abs(fit.invariants[name] - value)
+        assert error <= 4 * fit.invariants_std[name], name
+        assert error <= 0.03 * abs(value), name
+    for name in SCALE_FREE["bw"]:
+        error = abs(fit.params[name] - P2[name])
+        assert error <= 4 * fit.std[name], name
+        assert error <= 0.03 * abs(P2[name]), name
+
+
+def test_mbw_noise_free():
+    """P3, noise-free: every invariant and scale-free parameter of the
+    modified model within 2 % from a cold start."""
+    data = make_trace("mbw", P3, duration=5.0)
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "p3")
+    fit = identify(trace, "mbw", budget_s=400, scale_A=P3["A"])
+    assert fit.params["A"] == P3["A"]
+    assert_recovered(fit, P3, "mbw", rel=0.02)
+    assert fit.warnings == []
+    assert fit.rms_error_N < 1e-3 * fit.rms_force_N
+
+
+def test_one_constant_current_determines_the_coefficients_at_it():
+    """At 2 A throughout, only the start-up transient of the current filter
+    separates alpha_a from alpha_b (c0a from c0b, k0a from k0b): a warning
+    says so, and the coefficients at 2 A are reported and recovered."""
+    data = make_trace("bw", P1, duration=3.0, levels=[2.0])
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "constant")
+    fit = identify(trace, "bw", budget_s=240, starts=1)
+    assert any("alpha_a + alpha_b * 2" in w and "2 A throughout" in w
+               for w in fit.warnings), fit.warnings
+    expected = truth_invariants(P1)
+    assert fit.invariants["(alpha_a+alpha_b*2)*z_max"] == pytest.approx(
+        expected["alpha_a*z_max"] + 2 * expected["alpha_b*z_max"], rel=0.02)
+    for offset, slope in (("c0a", "c0b"), ("k0a", "k0b")):
+        assert fit.invariants[f"{offset}+{slope}*2"] == pytest.approx(
+            P1[offset] + 2 * P1[slope], rel=0.02)
+
+
+def test_zero_current_holds_the_slopes_and_eta():
+    data = make_trace("bw", P1, duration=2.0, levels=[0.0])
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "zero")
+    fit = identify(trace, "bw", budget_s=240, starts=1, global_points=8)
+    assert {"alpha_b", "c0b", "k0b", "eta"} <= set(fit.held)
+    assert fit.params["alpha_b"] == fit.params["c0b"] == 0.0
+    assert fit.params["eta"] == TABLE_3_1["bw"]["eta"]
+    assert any("current is 0 throughout" in w for w in fit.warnings)
+    assert fit.invariants["alpha_a*z_max"] == pytest.approx(
+        truth_invariants(P1)["alpha_a*z_max"], rel=0.02)
+    assert fit.params["c0a"] == pytest.approx(P1["c0a"], rel=0.02)
+
+
+def test_the_budget_bounds_the_run_time():
+    data = make_trace("bw", P2, duration=3.0)
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "budget")
+    lines = []
+    fit = identify(trace, "bw", budget_s=1.0, progress=lines.append)
+    assert not fit.converged
+    assert any("budget" in w for w in fit.warnings)
+    assert any("stopped by the budget" in line for line in lines)
+    assert fit.elapsed_s < 6.0
+
+
+# -- bad input on the command line --------------------------------------------
+
+def good_rows(count=200):
+    t = np.arange(count) / 1000.0
+    return [["t", "x", "i", "F"]] + [
+        [f"{s:.4f}", f"{0.01 * np.sin(6 * s):.6f}", "1", f"{50 * s:.4f}"]
+        for s in t]
+
+
+def write_rows(path, rows):
+    path.write_text("\n".join(",".join(r) for r in rows) + "\n")
+
+
+def _changed(row, column, value):
+    def change(rows):
+        rows[row][["t", "x", "i", "F"].index(column)] = value
+        return rows
+    return change
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda rows: [r[:2] + r[3:] for r in rows], ["column 'i'"]),
+    (_changed(5, "x", "abc"), ["row 5", "column 'x'", "'abc'"]),
+    (_changed(10, "t", "0.0080"), ["row 10", "column 't'"]),
+    (_changed(7, "F", "nan"), ["row 7", "column 'F'"]),
+    (_changed(3, "i", ""), ["row 3", "column 'i'"]),
+    (lambda rows: rows[:11], ["10 data rows"]),
+    (_changed(20, "t", "0.0195"), ["row 20", "column 't'", "uniformly"]),
+    (lambda rows: rows[:1], ["0 data rows"]),
+    (lambda rows: [], ["empty"]),
+])
+def test_bad_csv_exits_2_naming_the_row_or_column(tmp_path, capsys, change,
+                                                  words):
+    path, out = tmp_path / "bad.csv", tmp_path / "fit.json"
+    write_rows(path, change(good_rows()))
+    assert main(["identify", "--model", "bw", "--csv", str(path), "--out",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert str(path) in err
+    for word in words:
+        assert word in err, (word, err)
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == [path]
+
+
+def test_bad_options_exit_2(tmp_path, capsys):
+    path = tmp_path / "trace.csv"
+    write_rows(path, good_rows())
+    for args in (["--model", "xyz"], ["--model", "bw", "--budget", "0"],
+                 ["--model", "bw", "--budget", "-5"]):
+        with pytest.raises(SystemExit) as exit_:
+            main(["identify", "--csv", str(path), *args])
+        assert exit_.value.code == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+# -- parameter files ------------------------------------------------------------
+
+@pytest.mark.parametrize("content, key", [
+    ({"model": "bw", "params": {"k0a": -1.0}}, "params.k0a"),
+    ({"model": "bw", "params": {"c1a": 5.0}}, "params.c1a"),
+    ({"model": "bw", "params": {"eta": "fast"}}, "params.eta"),
+    ({"model": "bw", "params": {"beta": -200.0}}, "params"),
+    ({"model": "xyz", "params": {}}, "'model'"),
+    ({"params": {}}, "'model'"),
+    ({"model": "bw", "params": [1, 2]}, "'params'"),
+    ({"model": "mbw", "params": {}}, "'model'"),     # simulate --model bw
+    ("{not json", "not valid JSON"),
+    ([1, 2, 3], "'model'"),
+])
+def test_bad_params_file_exits_2_naming_the_file_and_key(tmp_path, capsys,
+                                                         content, key):
+    path, run = tmp_path / "params.json", tmp_path / "run.csv"
+    path.write_text(content if isinstance(content, str)
+                    else json.dumps(content))
+    assert main(["simulate", "--model", "bw", "--params", str(path),
+                 "--duration", "0.5", "--csv", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert str(path) in err and key in err, err
+    assert not run.exists()
+
+
+def test_params_file_takes_the_model_and_partial_sets(tmp_path, capsys):
+    """A file naming only some parameters keeps Table 3.1's others; without
+    --model, simulate uses the file's model."""
+    path, run = tmp_path / "params.json", tmp_path / "run.csv"
+    changed = {"c0a": 250.0, "c1a": 4000.0}
+    path.write_text(json.dumps({"model": "mbw", "params": changed}))
+    assert main(["simulate", "--params", str(path), "--current", "1",
+                 "--amplitude", "0.5", "--omega", "2", "--duration", "2",
+                 "--csv", str(run)]) == 0
+    data = np.loadtxt(run, delimiter=",", skiprows=1)
+    assert data.shape[1] == 7                                   # mbw columns
+    reference = flat_force("mbw", 1.0, 0.5, 2.0, data[:, 0], changed)
+    assert np.allclose(data[:, -1], reference, rtol=0,
+                       atol=1e-6 * np.abs(reference).max())
+
+
+def test_track_reads_a_params_file(tmp_path):
+    """track --params simulates the loop of Fig 3.21 around the file's
+    damper (against the flat closed loop with the same parameters)."""
+    from flat_models import flat_tracking
+    path, run = tmp_path / "p1.json", tmp_path / "track.csv"
+    path.write_text(json.dumps({"model": "bw", "params": P1}))
+    assert main(["track", "--waveform", "sine", "--params", str(path),
+                 "--duration", "7", "--amplitude", "300", "--csv",
+                 str(run)]) == 0
+    with open(run) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(run, delimiter=",", skiprows=1)
+    Fc, F, i = flat_tracking("sine", 0.0009, -0.173, data[:, 0],
+                             amplitude=300.0, params=P1)
+    assert np.allclose(data[:, header.index("F")], F, rtol=0,
+                       atol=1e-4 * np.abs(F).max())
