@@ -11,6 +11,7 @@ from blocks.dynamics import hysteresis_bound
 from diagrams.models import diagram_for
 from mrdamper import scenarios
 from mrdamper.files import staged_directory, write_text
+from mrdamper.identify import identification_results
 from mrdamper.simulation import DEFAULT_SOLVER, simulate
 from mrdamper.sweep import sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, FIG_4_1_FORCE_RANGE_N,
@@ -276,6 +277,7 @@ def write_results(out_dir, stream=sys.stderr):
         "notes": NOTES,
         **tracking,
     }
+    results["identification"] = identification_results(stream)
 
     curves = {
         "bw_vs_mbw": [("BW", responses[scenarios.BW_VS_MBW["bw"].name]),
