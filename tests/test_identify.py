@@ -428,3 +428,45 @@ def test_track_reads_a_params_file(tmp_path):
                              amplitude=300.0, params=P1)
     assert np.allclose(data[:, header.index("F")], F, rtol=0,
                        atol=1e-4 * np.abs(F).max())
+
+
+# -- the report's section -------------------------------------------------------
+
+def test_reproduce_reports_identification(reproduced):
+    """results.json's identification: Table 3.1's Bouc-Wen column (retyped
+    in flat_models, not imported) recovered from a noisy trace, the
+    spring rates it cannot see flagged, and the Bouc-Wen model fitted to
+    the modified model's output, checked against the flat equations."""
+    from flat_models import BW, MBW
+    out, results, _ = reproduced
+    ident = results["identification"]
+    rec = ident["bw_from_table_3_1"]
+    rows = {r["parameter"]: r for r in rec["parameters"]}
+    assert set(rows) == set(BW) - {"x0"}
+    for name, row in rows.items():
+        assert row["true"] == BW[name], name
+    for name in ("alpha_a", "alpha_b", "c0a", "c0b", "gamma", "beta", "eta"):
+        assert rows[name]["determined"] is True, name
+        assert rows[name]["recovered"] == pytest.approx(BW[name], rel=0.02)
+    # k0a, k0b (0.0014 and 0.001 N/m) move the force by micro-newtons.
+    assert rows["k0a"]["determined"] is False
+    assert rows["k0b"]["determined"] is False
+    for row in rec["invariants"]:
+        truth = truth_invariants(BW)[row["parameter"]]
+        assert row["true"] == pytest.approx(truth, rel=1e-12)
+        assert row["recovered"] == pytest.approx(truth, rel=0.02)
+    assert rec["rms_error_N"] == pytest.approx(rec["noise_N"], rel=0.1)
+
+    close = ident["bw_fitted_to_mbw"]
+    fitted = {r["parameter"]: r["fitted"] for r in close["parameters"]}
+    t = np.linspace(0.0, 10.0, 10001)
+    difference = (flat_force("bw", 0.0, 1.0, 1.0, t, fitted)
+                  - flat_force("mbw", 0.0, 1.0, 1.0, t))
+    assert close["sine_0A_fitted_rms_difference_N"] == pytest.approx(
+        np.sqrt(np.mean(difference ** 2)), abs=1e-3)
+    table = flat_force("bw", 0.0, 1.0, 1.0, t) - flat_force("mbw", 0.0, 1.0,
+                                                            1.0, t)
+    assert close["sine_0A_table_columns_rms_difference_N"] == pytest.approx(
+        np.sqrt(np.mean(table ** 2)), abs=1e-3)
+    assert close["rms_error_N"] < 0.1 * close["table_columns_rms_difference_N"]
+    assert 'id="identification-bw"' in (out / "report.html").read_text()
