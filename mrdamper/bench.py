@@ -5,7 +5,9 @@ Two cases, each 10 s under x = sin(t) m:
 
 - ``open_loop``: the Bouc-Wen model of Fig 3.11 at a constant 1 A;
 - ``closed_loop``: the force-tracking loop of Fig 3.21 around the Bouc-Wen
-  damper, sine desired force, Section 4.3's gains.
+  damper, sine desired force, Section 4.3's gains, integrated with
+  :data:`mrdamper.simulation.CLOSED_LOOP_SOLVER` (the open loop with the
+  default solver).
 
 Each case is integrated three ways with the same solver, tolerances and
 restarts (:func:`mrdamper.simulation.segments`): ``plain``,
