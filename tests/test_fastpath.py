@@ -90,6 +90,24 @@ def test_loop_around_the_modified_model_agrees(waveform):
                          simulate(diagram, scenario, fast=False))
 
 
+@pytest.mark.parametrize("model", ["bw", "mbw"])
+def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
+    """The identification's diagram: the damper fed recorded i, x, xdot
+    (the playback block vectorises its output over many times)."""
+    from blocks.sources import sampled_reversals, sampled_steps
+    from diagrams.recorded import recorded_damper
+    times = np.linspace(0.0, 2.0, 401)
+    signals = {"x": 0.5 * np.sin(3 * times), "xdot": 1.5 * np.cos(3 * times),
+               "i": np.where(times < 1.0, 0.0, 2.0)}
+    diagram = recorded_damper(model, times, signals)
+    edges = np.concatenate([sampled_reversals(times, signals["xdot"], True),
+                            sampled_steps(times, signals["i"])])
+    scenario = Scenario("recorded", model=model, inputs={}, duration=2.0,
+                        samples_per_second=200, edges=tuple(edges))
+    assert_same_response(simulate(diagram, scenario),
+                         simulate(diagram, scenario, fast=False))
+
+
 def _diagrams():
     return ([MODELS[m]() for m in MODELS] + [DAMPERS[m]() for m in DAMPERS]
             + [nested_damper(m) for m in MODELS]
