@@ -149,13 +149,14 @@ def make_trace(model, params, duration, noise=0.0, seed=0, levels=LEVELS):
 
 def truth_invariants(p):
     """The scale-free combinations, written out from the true set."""
-    z_max = np.sqrt(p["A"] / (p["beta"] + p["gamma"]))        # n = 2
+    z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
     return {"alpha_a*z_max": p["alpha_a"] * z_max,
             "alpha_b*z_max": p["alpha_b"] * z_max,
             "alpha_a*A": p["alpha_a"] * p["A"],
             "alpha_b*A": p["alpha_b"] * p["A"],
             "beta/gamma": p["beta"] / p["gamma"],
-            "A^(n-1)*(beta+gamma)": p["A"] * (p["beta"] + p["gamma"])}
+            "A^(n-1)*(beta+gamma)": p["A"] ** (p["n"] - 1) * (p["beta"]
+                                                              + p["gamma"])}
 
 
 #: Parameters that do not depend on the scale of z, by model.
@@ -171,12 +172,13 @@ def assert_recovered(fit, truth, model, rel):
         assert fit.invariants[name] == pytest.approx(value, rel=rel), name
     for name in SCALE_FREE[model]:
         assert fit.params[name] == pytest.approx(truth[name], rel=rel), name
-    # At the truth's A the representative is the truth itself.
+    # Rescaled to the truth's A (z -> s z), the representative is the truth.
     s = truth["A"] / fit.params["A"]
     for name in ("alpha_a", "alpha_b"):
         assert fit.params[name] / s == pytest.approx(truth[name], rel=rel)
     for name in ("beta", "gamma"):
-        assert fit.params[name] / s == pytest.approx(truth[name], rel=rel)
+        assert fit.params[name] * s ** (1 - truth["n"]) == pytest.approx(
+            truth[name], rel=rel)
 
 
 def write_trace_csv(path, data, columns=("t", "x", "i", "F")):
@@ -266,6 +268,19 @@ def test_mbw_noise_free():
     assert_recovered(fit, P3, "mbw", rel=0.02)
     assert fit.warnings == []
     assert fit.rms_error_N < 1e-3 * fit.rms_force_N
+
+
+def test_fit_n():
+    """With --fit-n the exponent is fitted too: P1 with n = 1.5."""
+    truth = {**P1, "n": 1.5}
+    data = make_trace("bw", truth, duration=4.0)
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "n")
+    fit = identify(trace, "bw", fit_n=True, budget_s=240, starts=1,
+                   global_points=32)
+    assert "n" in fit.fitted
+    assert fit.params["n"] == pytest.approx(1.5, rel=0.02)
+    assert_recovered(fit, truth, "bw", rel=0.02)
 
 
 def test_one_constant_current_determines_the_coefficients_at_it():
@@ -437,7 +452,7 @@ def test_reproduce_reports_identification(reproduced):
     in flat_models, not imported) recovered from a noisy trace, the
     spring rates it cannot see flagged, and the Bouc-Wen model fitted to
     the modified model's output, checked against the flat equations."""
-    from flat_models import BW, MBW
+    from flat_models import BW
     out, results, _ = reproduced
     ident = results["identification"]
     rec = ident["bw_from_table_3_1"]
