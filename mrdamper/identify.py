@@ -146,9 +146,13 @@ BOX = {
 MBW_RATIOS = ("alpha_a", "alpha_b", "c0a", "c0b", "c1b", "k0")
 
 #: Finite-difference step of each nonlinear parameter (log10 units, or
-#: absolute for n): large against the solver's error, small against the
-#: curvature.
-FD_STEP = 1e-3
+#: absolute for n): large against the solver's error (rtol 1e-8), small
+#: against the curvature. Measured on the modified model fitted to a noisy
+#: trace of Table 3.1's column: with 1e-3 the local fit stalls (xtol) at
+#: an RMS error 6e-4 N above the true parameters' (c1a 3.8 standard errors
+#: off); with 1e-4 it ends below theirs, every parameter within 2 standard
+#: errors.
+FD_STEP = 1e-4
 
 
 class TraceError(ValueError):
@@ -795,8 +799,8 @@ class _Search:
     def elapsed(self):
         return time.perf_counter() - self.started
 
-    def check(self, share=1.0):
-        if self.elapsed() > share * self.budget_s:
+    def check(self):
+        if self.elapsed() > self.budget_s:
             raise _OutOfTime
 
     def map(self, function, points):
@@ -814,8 +818,9 @@ class _Search:
 
     # -- global stage --------------------------------------------------------
     def global_stage(self, points, share):
-        """Evaluate ``points`` in batches (one per worker each) until done
-        or ``share`` of the budget is spent; returns [(rms, q)] sorted."""
+        """Evaluate ``points`` in batches (two per worker) until done or
+        ``share`` of the budget is spent (at least one batch runs); returns
+        [(rms, q)] sorted by cost."""
         results = []
         batch = max(1, self.workers) * 2
         for start in range(0, len(points), batch):
@@ -947,9 +952,10 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
     fit_n : bool
         Fit the exponent n too (else n = 2).
     budget_s : float
-        Wall-clock budget (s). The global stage stops at 40 % of it (60 %
-        for the Bouc-Wen stage of a modified fit), the local stage when it
-        is spent; the final confidence step (one Jacobian) always runs.
+        Wall-clock budget (s). The global stage stops at 40 % of it (for
+        the modified model: the Bouc-Wen stage at 60 %, the seeds around it
+        at 70 %), the local stage when it is spent; the final confidence
+        step (one Jacobian) always runs.
     seed : int
         Seed of the global stage's Sobol sample.
     progress : callable, optional
