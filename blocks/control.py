@@ -4,6 +4,11 @@ import numpy as np
 import control as ct
 
 
+def linear_command(desired, actual, gain_b, gain_g):
+    """Eq 3.1's law before its limits: B (Fc - G Fd) sign(Fd), sign(0) = 0."""
+    return gain_b * (desired - gain_g * actual) * np.sign(actual)
+
+
 def tracking_current(desired, actual, gain_b, gain_g, i_min, i_max):
     """The command current of Eq 3.1 (elementwise for arrays).
 
@@ -12,8 +17,8 @@ def tracking_current(desired, actual, gain_b, gain_g, i_min, i_max):
     Eq 3.1's second line prints ``> Imin``; the clipping law needs
     ``< Imin``, which is what is computed here.
     """
-    command = gain_b * (desired - gain_g * actual) * np.sign(actual)
-    return np.clip(command, i_min, i_max)
+    return np.clip(linear_command(desired, actual, gain_b, gain_g),
+                   i_min, i_max)
 
 
 def force_tracking_controller(params=None, name="controller"):
@@ -27,7 +32,9 @@ def force_tracking_controller(params=None, name="controller"):
     Signals
     -------
     inputs : ``Fc`` desired force (N), ``F`` actual damper force Fd (N)
-    outputs : ``i`` commanded current (A)
+    outputs : ``i`` commanded current (A); ``force_error`` Fc - G Fd (N),
+        continuous in time: the current jumps where F crosses zero and
+        kinks where B * force_error crosses +-Imin or +-Imax
     params : ``gain_b`` B (A/N), ``gain_g`` G (-), ``i_min``, ``i_max`` (A)
 
     Equation
@@ -37,9 +44,10 @@ def force_tracking_controller(params=None, name="controller"):
     i = B (Fc - G Fd) sign(Fd) otherwise
     """
     def output(t, state, w, p):
-        return np.array([tracking_current(w[0], w[1], p["gain_b"],
-                                          p["gain_g"], p["i_min"],
-                                          p["i_max"])])
+        command = linear_command(w[0], w[1], p["gain_b"], p["gain_g"])
+        return np.array([min(max(command, p["i_min"]), p["i_max"]),
+                         w[0] - p["gain_g"] * w[1]])
 
-    return ct.nlsys(None, output, inputs=["Fc", "F"], outputs=["i"],
+    return ct.nlsys(None, output, inputs=["Fc", "F"],
+                    outputs=["i", "force_error"],
                     params=dict(params or {}), name=name)

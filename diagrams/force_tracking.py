@@ -22,15 +22,15 @@ from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, EXCITATION, TRACKING)
 
 #: Signals the loop exposes (the ``track`` CSV columns, after ``t``).
-OUTPUTS = ["x", "xdot", "Fc", "F", "i", "u", "z"]
+OUTPUTS = ["x", "xdot", "Fc", "F", "i", "u", "z", "force_error"]
 
 
 def force_tracking_loop(waveform="sine", model="bw", params=None,
                         name="force_tracking"):
     """The closed loop of Fig 3.21 around the ``model`` damper.
 
-    No inputs; outputs ``x``, ``xdot``, ``Fc``, ``F``, ``i``, ``u``, ``z``
-    (and ``y`` for the modified model). Parameters: the damper's Table 3.1
+    No inputs; outputs ``x``, ``xdot``, ``Fc``, ``F``, ``i``, ``u``, ``z``,
+    ``force_error`` (Fc - G F) and ``y`` for the modified model. Parameters: the damper's Table 3.1
     column, the excitation's ``X`` and ``omega``, the desired force's
     ``Fc_amplitude``, ``Fc_period``, ``Fc_phase``, and the controller's
     ``gain_b``, ``gain_g``, ``i_min``, ``i_max``. Defaults: Section 4.3's

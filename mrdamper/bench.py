@@ -138,9 +138,11 @@ def cases(duration=DURATION_S):
     scenario, flat builder)."""
     open_loop = Scenario("bench/open_loop", model="bw", inputs={"i": 1.0},
                          duration=duration)
+    # The flat right-hand side has no zero-crossing location, so all three
+    # integrate the loop alike: fine steps, no located switching.
     closed_loop = replace(scenarios.TRACKING_RUNS["sine"],
                           name="bench/closed_loop", duration=duration,
-                          solver=CLOSED_LOOP_SOLVER)
+                          solver=CLOSED_LOOP_SOLVER, zero_crossings=())
     return {
         "open_loop": (
             f"open-loop Bouc-Wen (Fig 3.11), {duration:g} s, 1 A, x = sin(t) m",

@@ -67,12 +67,16 @@ LSODA  rtol = atol = 1e-10, max_step 5e-4   2.6e-7 N      28,800
 The 3.4 N rows step over the 0.55 ms window of Section 4.3's square-wave
 run, the 38 N row over the windows of trials 7-11. Which solver happens to
 land a step inside a window is luck (0.01 s catches the short window and
-misses the long ones, 1 ms the reverse); only a step bound shorter than
-every window guarantees it, so the loop is integrated with LSODA at
-rtol = atol = 1e-10 and max_step = 0.5 ms (:data:`CLOSED_LOOP_SOLVER`),
-seven times the calls. Locating the switching times instead (as Simulink's
-zero-crossing detection does for its Sign and Saturation blocks) would
-remove both the cost and the bound's dependence on the shortest window.
+misses the long ones, 1 ms the reverse); a step bound shorter than every
+window (max_step = 0.5 ms, :data:`CLOSED_LOOP_SOLVER`) gets them all at
+seven times the calls. Instead, as Simulink's zero-crossing detection does
+for its Sign and Saturation blocks, the tracking scenarios declare where
+the current switches (:func:`mrdamper.tracking.switching_surfaces`: F
+through 0, and the force error Fc - G F through 0 and +-Imin/B, +-Imax/B),
+and :func:`simulate` locates each crossing (``solve_ivp`` events) and
+restarts there, with the default solver. Over the same 48 runs this is
+within 8.6e-7 N of LSODA stepping at most 0.1 ms (without located
+crossings), at 0.2-0.5 s a run.
 """
 
 from dataclasses import dataclass, field, replace
@@ -112,9 +116,11 @@ class Solver:
 
 DEFAULT_SOLVER = Solver()
 
-#: For the force-tracking loop of Fig 3.21 (see the module docstring): the
-#: same solver with steps of at most 0.5 ms, shorter than the shortest
-#: window in which Eq 3.1 commands Imin in any of the project's runs.
+#: The force-tracking loop of Fig 3.21 without located switching (see the
+#: module docstring): steps of at most 0.5 ms, shorter than the shortest
+#: window in which Eq 3.1 commands Imin in any of the project's runs. The
+#: benchmark integrates the loop this way, since its flat right-hand side
+#: locates nothing.
 CLOSED_LOOP_SOLVER = Solver(max_step=5e-4)
 
 #: Breakpoints closer than this (s) are one breakpoint.
@@ -145,6 +151,13 @@ class Scenario:
     edges : tuple of float
         Times of input discontinuities; the integration restarts there.
     solver : Solver
+    zero_crossings : tuple of (str, float)
+        Outputs and levels at whose crossings the right-hand side jumps or
+        kinks: for the loop of Fig 3.21 the force ``F`` through 0 (sign(Fd)
+        in Eq 3.1) and the force error through the levels where Eq 3.1
+        meets its limits (:func:`mrdamper.tracking.switching_surfaces`).
+        Each crossing is located and the integration restarts there; the
+        signals must be continuous between breakpoints.
     waveform : str, optional
         For a force-tracking run (Fig 3.21), the desired force's waveform;
         None for the open-loop damper (Fig 3.11 or 3.19).
@@ -159,6 +172,7 @@ class Scenario:
     params: Mapping[str, float] = field(default_factory=dict)
     edges: tuple = ()
     solver: Solver = DEFAULT_SOLVER
+    zero_crossings: tuple = ()
     waveform: str | None = None
 
     def system_params(self):
@@ -210,15 +224,20 @@ def simulate(system, scenario, initial_state=None, fast=True):
     The integration runs segment by segment between the scenario's
     breakpoints (velocity reversals and input edges), each segment a
     ``scipy.integrate.solve_ivp`` from the state where the previous one
-    ended, so no solver step crosses a reversal or an edge.
+    ended, so no solver step crosses a reversal or an edge. Inside a
+    segment, every zero crossing of the outputs the scenario names in
+    ``zero_crossings`` is located (``solve_ivp`` events) and the integration
+    restarts there too, as Simulink's zero-crossing detection does for its
+    Sign block: the controller of Eq 3.1 jumps where the force crosses zero.
 
     With ``fast`` (the default) the diagram is compiled once by
     :func:`mrdamper.fastpath.compile_system` (each block evaluated once per
-    right-hand-side call, parameters resolved once) and the outputs are
-    evaluated at the output times only, after the integration. With
-    ``fast=False`` each segment is a plain
-    ``control.input_output_response`` of the interconnect, for comparison;
-    both give the same states and outputs (``tests/test_fastpath.py``).
+    right-hand-side call, parameters resolved once). With ``fast=False`` the
+    same integration calls the plain interconnect's own right-hand side and
+    output (python-control's ``_rhs`` and ``_out`` after ``_update_params``,
+    as ``control.input_output_response`` does), for comparison; both give
+    the same states and outputs (``tests/test_fastpath.py``). Outputs are
+    evaluated at the output times only, after the integration.
 
     Parameters
     ----------
@@ -239,74 +258,156 @@ def simulate(system, scenario, initial_state=None, fast=True):
     Raises
     ------
     SimulationError
-        If the solver fails or any output or state is not finite.
+        If the solver fails, any output or state is not finite, or a
+        zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`).
     """
     unknown = set(scenario.inputs) - set(system.input_labels)
     if unknown:
         raise ValueError(f"scenario {scenario.name!r}: inputs {sorted(unknown)}"
                          f" are not inputs of {system.name}")
+    missing = {name for name, _ in scenario.zero_crossings} - set(
+        system.output_labels)
+    if missing:
+        raise ValueError(f"scenario {scenario.name!r}: zero crossings of "
+                         f"{sorted(missing)}, which are not outputs of "
+                         f"{system.name}")
     u = np.array([float(scenario.inputs.get(label, 0.0))
                   for label in system.input_labels])
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
     solver = scenario.solver
-    kwargs = {"rtol": solver.rtol, "atol": solver.atol,
-              "max_step": solver.max_step}
+    kwargs = {"method": solver.method, "rtol": solver.rtol,
+              "atol": solver.atol, "max_step": solver.max_step}
     params = scenario.system_params()
     if fast:
         bound = compile_system(system).bind(params)
         bound.set_inputs(u)
+        rhs, output = bound.rhs, bound.output
+    else:
+        system._update_params(params)
+        def rhs(t, x):
+            return system._rhs(t, x, u)
+        def output(t, x):
+            return system._out(t, x, u)
+    crossing = ZeroCrossings(output, [
+        (system.output_labels.index(name), level)
+        for name, level in scenario.zero_crossings])
 
     pieces = []
     for start, stop, t_eval, wanted in segments(scenario):
-        try:
-            with np.errstate(over="raise", invalid="raise", divide="raise"):
-                if fast:
-                    segment = solve_ivp(bound.rhs, (start, stop), state,
-                                        method=solver.method, t_eval=t_eval,
-                                        **kwargs)
-                    if segment.status != 0:
-                        raise RuntimeError("solve_ivp failed: "
-                                           + segment.message)
-                else:
-                    segment = ct.input_output_response(
-                        system, [start, stop], np.tile(u[:, None], (1, 2)),
-                        state, params=params, t_eval=t_eval,
-                        solve_ivp_method=solver.method,
-                        solve_ivp_kwargs=kwargs)
-        except (RuntimeError, FloatingPointError) as err:
-            raise SimulationError(
-                f"scenario {scenario.name!r}: {err} in [{start:g}, {stop:g}] s"
-            ) from err
-        if fast:
-            keep = np.isin(segment.t, wanted)
-            state = segment.y[:, -1]
-            pieces.append((segment.t[keep], segment.y[:, keep]))
+        t0 = start
+        while stop - t0 > BREAKPOINT_TOLERANCE_S:
+            try:
+                with np.errstate(over="raise", invalid="raise",
+                                 divide="raise"):
+                    segment = solve_ivp(
+                        rhs, (t0, stop), state, t_eval=t_eval[t_eval >= t0],
+                        events=crossing.events(t0, state), **kwargs)
+            except FloatingPointError as err:
+                raise SimulationError(f"scenario {scenario.name!r}: {err} in "
+                                      f"[{t0:g}, {stop:g}] s") from err
+            if segment.status == -1:
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: solve_ivp failed: "
+                    f"{segment.message} in [{t0:g}, {stop:g}] s")
+            event = crossing.fired(segment) if segment.status == 1 else None
+            end = stop if event is None else event[0]
+            # a solve stopped by an event before any t_eval point gives lists
+            seg_t = np.asarray(segment.t, dtype=float)
+            seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
+            keep = np.isin(seg_t, wanted) & (seg_t >= t0)
+            if event is not None:
+                keep &= seg_t < end
+            pieces.append((seg_t[keep], seg_y[:, keep]))
+            if event is None:
+                state = seg_y[:, -1]
+                break
+            if crossing.count > MAX_ZERO_CROSSINGS:
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: more than "
+                    f"{MAX_ZERO_CROSSINGS} crossings of "
+                    f"{list(scenario.zero_crossings)} by t = {end:g} s "
+                    f"(chattering)")
+            t0, state = event
         else:
-            keep = np.isin(segment.time, wanted)
-            state = segment.states[:, -1]
-            pieces.append((segment.time[keep], segment.states[:, keep],
-                           segment.outputs[:, keep], segment.inputs[:, keep]))
+            # an event within a rounding error of the segment's end: the
+            # output time there, if any, is the state at the event
+            at_end = wanted[wanted >= t0]
+            pieces.append((at_end, np.tile(state[:, None], (1, len(at_end)))))
 
-    t, x, *rest = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
-    if fast:
-        _check_finite(scenario, "states", t, x)
-        try:
-            with np.errstate(over="raise", invalid="raise", divide="raise"):
+    t, x = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+    _check_finite(scenario, "states", t, x)
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            if fast:
                 y = bound.outputs(t, x)
-        except FloatingPointError as err:
-            raise SimulationError(f"scenario {scenario.name!r}: {err} while "
-                                  f"evaluating the outputs") from err
-        w = np.tile(u[:, None], (1, len(t)))
-    else:
-        y, w = rest
-    for what, values in (("outputs", y), ("states", x)):
-        _check_finite(scenario, what, t, values)
+            else:
+                y = np.column_stack([output(tk, xk) for tk, xk in zip(t, x.T)])
+    except FloatingPointError as err:
+        raise SimulationError(f"scenario {scenario.name!r}: {err} while "
+                              f"evaluating the outputs") from err
+    _check_finite(scenario, "outputs", t, y)
+    w = np.tile(u[:, None], (1, len(t)))
     return ct.TimeResponseData(
         t, y, x, w, output_labels=system.output_labels,
         state_labels=system.state_labels, input_labels=system.input_labels,
         sysname=system.name, params=params, issiso=False,
         title=f"{scenario.name}: {system.name}")
+
+
+#: More zero crossings than this in one run is chattering, an error.
+MAX_ZERO_CROSSINGS = 10_000
+
+
+class ZeroCrossings:
+    """Terminal ``solve_ivp`` events where outputs cross given levels.
+
+    After a crossing the integration restarts on it, where the signal is
+    zero to rounding; each event then watches only the opposite direction,
+    so the restart does not find the same crossing again.
+    """
+
+    def __init__(self, output, signals):
+        self.output = output
+        self.indices = [index for index, _ in signals]
+        self.levels = [level for _, level in signals]
+        self.directions = [0.0] * len(self.indices)
+        self.count = 0
+        self._at, self._x, self._y = None, None, None
+
+    def value(self, t, x):
+        """The outputs at (t, x), computed once for all the events that
+        ``solve_ivp`` evaluates at the same point one after the other."""
+        if t != self._at or not np.array_equal(x, self._x):
+            self._at, self._x = t, np.array(x)
+            self._y = self.output(t, x).copy()
+        return self._y
+
+    def events(self, t0, x0):
+        """The event functions for a solve starting at (t0, x0)."""
+        self.start = (t0, x0)
+        functions = []
+        for j, (index, level) in enumerate(zip(self.indices, self.levels)):
+            def event(t, x, index=index, level=level):
+                return self.value(t, x)[index] - level
+            event.terminal = True
+            event.direction = self.directions[j]
+            functions.append(event)
+        return functions or None
+
+    def fired(self, segment):
+        """(time, state) of the first event of a terminated solve; turns
+        that event's direction around."""
+        j = min((k for k in range(len(self.indices))
+                 if len(segment.t_events[k])),
+                key=lambda k: segment.t_events[k][0])
+        if self.directions[j] == 0.0:
+            before = self.output(*self.start)[self.indices[j]] - self.levels[j]
+            self.directions[j] = float(np.sign(before))
+        else:
+            self.directions[j] = -self.directions[j]
+        self.count += 1
+        return segment.t_events[j][0], segment.y_events[j][0]
 
 
 def _check_finite(scenario, what, t, values):

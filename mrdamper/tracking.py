@@ -23,11 +23,11 @@ from mrdamper.thesis import (APPENDIX_TRIALS, CURRENT_MAX_A, CURRENT_MIN_A,
 TUNING_BOUNDS = {"log10_gain_b": (-5.0, -1.0), "gain_g": (-1.0, 2.0)}
 
 
-#: Solver of the tuning runs. Over the closed loops of the tuning range the
-#: RMS error it gives differs from the default solver's (rtol = atol =
-#: 1e-10) by under 1e-6 N, at a third of the time (measured: sawtooth
-#: B = 0.087, G = 0.95: 0.14 s against 0.66 s); the winner is scored again
-#: with the default solver.
+#: Solver of the tuning runs. With the switching located (see
+#: :func:`switching_surfaces`), the RMS error it gives differs from the
+#: default solver's (rtol = atol = 1e-10) by under 4e-7 N over 15 runs
+#: spread across the tuning range and the three waveforms, at a half to a
+#: sixth of the time; the winner is scored again with the default solver.
 TUNING_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-8, max_step=0.01)
 
 
@@ -42,7 +42,9 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None,
     given) and the sign-matching phase of
     :data:`blocks.sources.SIGN_MATCHING_PHASE`; the gains default
     to Section 4.3's for the waveform. The desired force's jumps are
-    declared as edges, so the integration restarts at each.
+    declared as edges, so the integration restarts at each; and where the
+    current switches (:func:`switching_surfaces`) is located and restarted
+    at.
     """
     gains = TRACKING[waveform]
     gain_b = gains["gain_b"] if gain_b is None else gain_b
@@ -58,7 +60,21 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None,
         name or f"tracking/{waveform}", model=model, inputs={}, omega=omega,
         duration=duration, samples_per_second=samples_per_second,
         params=params, waveform=waveform,
+        zero_crossings=switching_surfaces(gain_b, i_min, i_max),
         edges=tuple(desired_force_edges(waveform, period, phase, duration)))
+
+
+def switching_surfaces(gain_b, i_min, i_max):
+    """Where the current of Eq 3.1 switches, as (signal, level) crossings:
+    F through 0 (sign(Fd) jumps), and the force error Fc - G F through 0 and
+    through +-Imin/B and +-Imax/B (the law B (Fc - G F) sign(F) meets a
+    limit: a kink, a near jump for a large B)."""
+    surfaces = [("F", 0.0), ("force_error", 0.0)]
+    if gain_b != 0:
+        for limit in sorted({abs(i_min), abs(i_max)} - {0.0}):
+            surfaces += [("force_error", limit / abs(gain_b)),
+                         ("force_error", -limit / abs(gain_b))]
+    return tuple(surfaces)
 
 
 def run_tracking(scenario):

@@ -11,7 +11,10 @@ from mrdamper.tracking import (run_tracking, tracking_scenario,
 from flat_models import PHASES, flat_tracking, flat_wave
 
 CASES = [(w, TRACKING[w]["gain_b"], TRACKING[w]["gain_g"]) for w in TRACKING]
-CASES += [("sine", 0.004, 0.2), ("sawtooth", 0.006, 0.5), ("square", 0.003, -0.1)]
+CASES += [("sine", 0.004, 0.2), ("sawtooth", 0.006, 0.5), ("square", 0.003, -0.1),
+          # appendix square trial 7: after each zero crossing of F the law
+          # commands Imin for a 5-10 ms window that a 0.01 s step can miss
+          ("square", 60.0, -6.0), ("square", 100.0, -10.0)]
 
 
 @pytest.mark.parametrize("waveform, B, G", CASES)
