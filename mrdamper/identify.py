@@ -1387,7 +1387,6 @@ def identification_results(stream=None, workers=None, executor=None):
         if stream is not None:
             print(f"identification: {line}", file=stream, flush=True)
 
-    started = time.perf_counter()
     ex = REPORT_EXCITATION
     signals = report_signals()
     fit, best = sweep(report_fit, list(REPORT_FITS), executor=executor,
@@ -1409,7 +1408,7 @@ def identification_results(stream=None, workers=None, executor=None):
                             fit.invariants, fit.invariants_std, INVARIANTS),
         "rms_error_N": fit.rms_error_N, "noise_N": REPORT_NOISE_N,
         "rms_force_N": fit.rms_force_N, "warnings": fit.warnings,
-        "evaluations": fit.evaluations, "elapsed_s": round(fit.elapsed_s, 2),
+        "evaluations": fit.evaluations,
         "converged": fit.converged,
     }
 
@@ -1447,7 +1446,7 @@ def identification_results(stream=None, workers=None, executor=None):
                         "table_mbw": invariants(TABLE_3_1["mbw"])[k]}
                        for k in INVARIANTS],
         "warnings": best.warnings,
-        "evaluations": best.evaluations, "elapsed_s": round(best.elapsed_s, 2),
+        "evaluations": best.evaluations,
     }
     return {
         "method": ("variable projection: the linear coefficients by bounded "
@@ -1465,7 +1464,6 @@ def identification_results(stream=None, workers=None, executor=None):
                            signals["xdot"])))},
         "bw_from_table_3_1": recovery,
         "bw_fitted_to_mbw": closeness,
-        "elapsed_s": round(time.perf_counter() - started, 2),
     }
 
 

@@ -1,6 +1,7 @@
 """``mrdamper reproduce``: every Chapter 4 result beside the thesis's number."""
 
 import json
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import sys
 import time
 from pathlib import Path
@@ -13,7 +14,7 @@ from mrdamper import scenarios
 from mrdamper.files import staged_directory, write_text
 from mrdamper.identify import identification_results
 from mrdamper.simulation import DEFAULT_SOLVER, simulate
-from mrdamper.sweep import sweep
+from mrdamper.sweep import default_workers, sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, FIG_4_1_FORCE_RANGE_N,
                              TABLE_4_1_PEAK_N, TRACKING)
 from mrdamper.tracking import (TUNING_BOUNDS, score_scenario,
@@ -181,13 +182,27 @@ TRACKING_NOTES = [
 ]
 
 
-def tracking_results(progress, stream):
+def submit_tunings(executor):
+    """Start the three tunings (the longest tasks) on ``executor``."""
+    return [executor.submit(tune_quietly, w) for w in TRACKING]
+
+
+def tracking_results(progress, stream, executor=None, tunings=None):
     """Section 4.3 with the thesis's gains (and exchanged), the appendix
-    trials, and tuned gains; returns the results and the Figs 4.7-4.9 runs."""
+    trials, and tuned gains; returns the results and the Figs 4.7-4.9 runs.
+
+    With an ``executor`` the sweeps run on it, and ``tunings`` are futures
+    of :func:`submit_tunings` started on it earlier."""
+    print(f"tune: {len(TRACKING)} waveforms", file=stream, flush=True)
+    if executor is None:
+        tunings = sweep(tune_quietly, TRACKING)
+    trial_list = [s for runs in scenarios.TRIALS.values() for s in runs]
+    mapper = map if executor is None else executor.map   # submits at once
+    swapped_scores = mapper(score_scenario, scenarios.SWAPPED_GAIN_RUNS.values())
+    trial_scores = mapper(score_scenario, trial_list)
     responses = {s.name: progress(s)
                  for s in scenarios.TRACKING_RUNS.values()}
-    swapped = dict(zip(scenarios.SWAPPED_GAIN_RUNS, sweep(
-        score_scenario, scenarios.SWAPPED_GAIN_RUNS.values())))
+    swapped = dict(zip(scenarios.SWAPPED_GAIN_RUNS, swapped_scores))
     rows = []
     for waveform, scenario in scenarios.TRACKING_RUNS.items():
         score = tracking_score(responses[scenario.name], scenario)
@@ -211,11 +226,9 @@ def tracking_results(progress, stream):
                 swapped[waveform].actual_peak_N),
         })
 
-    trial_list = [s for runs in scenarios.TRIALS.values() for s in runs]
+    trial_scores = dict(zip((s.name for s in trial_list), trial_scores))
     print(f"trials: {len(trial_list)} runs of the appendix table",
           file=stream, flush=True)
-    trial_scores = dict(zip((s.name for s in trial_list),
-                            sweep(score_scenario, trial_list)))
     trials = []
     for waveform, runs in scenarios.TRIALS.items():
         for (no, b, g), s in zip(APPENDIX_TRIALS[waveform], runs):
@@ -227,9 +240,10 @@ def tracking_results(progress, stream):
                 "actual_peak_N": _round(score.actual_peak_N),
                 "time_at_imax": _round(score.time_at_imax)})
 
-    print(f"tune: {len(TRACKING)} waveforms", file=stream, flush=True)
     tuned = []
-    for waveform, result in zip(TRACKING, sweep(tune_quietly, TRACKING)):
+    for waveform, result in zip(TRACKING, tunings):
+        if hasattr(result, "result"):
+            result = result.result()
         best = min((t for t in trials if t["waveform"] == waveform),
                    key=lambda t: t["rms_error_N"])
         thesis_row = next(r for r in rows if r["waveform"] == waveform)
@@ -266,18 +280,31 @@ def write_results(out_dir, stream=sys.stderr):
     responses = {s.name: progress(s) for s in all_scenarios}
 
     rows, analysis = table_4_1(responses)
-    tracking, tracking_responses = tracking_results(progress, stream)
+    # One pool for the sweeps, the longest first: the tunings, then the
+    # identification's two fits (submitted from a thread), then the trials.
+    with ProcessPoolExecutor(max_workers=default_workers()) as pool, \
+            ThreadPoolExecutor(max_workers=1) as background:
+        tunings = submit_tunings(pool)
+        identification = background.submit(identification_results, stream,
+                                           executor=pool)
+        tracking, tracking_responses = tracking_results(
+            progress, stream, executor=pool, tunings=tunings)
+        converged = convergence(responses, progress)
+        identified = identification.result()
     results = {
         "solver": {**DEFAULT_SOLVER.as_dict(),
-                   "restarts": "at every velocity reversal and input edge"},
-        "convergence": convergence(responses, progress),
+                   "restarts": "at every velocity reversal and input edge",
+                   "closed_loop": "the switching of Eq 3.1 located and "
+                                  "restarted at (F through 0, the force "
+                                  "error through 0 and +-Imin/B, +-Imax/B)"},
+        "convergence": converged,
         "table_4_1": rows,
         "table_4_1_analysis": analysis,
         "bw_vs_mbw": bw_vs_mbw(responses),
         "notes": NOTES,
         **tracking,
     }
-    results["identification"] = identification_results(stream)
+    results["identification"] = identified
 
     curves = {
         "bw_vs_mbw": [("BW", responses[scenarios.BW_VS_MBW["bw"].name]),
