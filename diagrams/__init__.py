@@ -4,9 +4,12 @@
 
 
 def merge_params(params, *defaults):
-    """The ``defaults`` mappings, in order, overridden by ``params``."""
+    """The ``defaults`` mappings, in order, overridden by ``params``, checked
+    against the physical ranges (:func:`mrdamper.validation.validate_params`
+    raises ``ParameterError`` naming the parameter)."""
+    from mrdamper.validation import validate_params
     merged = {}
     for mapping in defaults:
         merged.update(mapping)
     merged.update(params or {})
-    return merged
+    return validate_params(merged)

@@ -13,7 +13,8 @@ from diagrams.models import MODELS
 from mrdamper.bench import add_bench
 from mrdamper.files import atomic_path
 from mrdamper.identify import ParamsFileError, add_identify, read_params
-from mrdamper.options import FINITE, NON_NEGATIVE, POSITIVE, Parser
+from mrdamper.options import (COUNT, FINITE, NON_NEGATIVE, POSITIVE, SEED,
+                              Parser)
 from mrdamper.simulation import Scenario, SimulationError, simulate
 from mrdamper.validation import ParameterError
 from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
@@ -72,6 +73,10 @@ def cmd_simulate(args):
 
 
 def cmd_reproduce(args):
+    from pathlib import Path
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        args.parser.error(f"argument --out: {args.out} is a file; expected a "
+                          f"folder (new or earlier output of reproduce)")
     from mrdamper.reproduce import reproduce
     reproduce(args.out)
     return 0
@@ -183,11 +188,11 @@ def add_tune(sub):
     tune = sub.add_parser("tune", help="find gains B, G minimising the RMS "
                                        "tracking error")
     _tracking_options(tune, with_gains=False)
-    tune.add_argument("--seed", type=int, default=0,
+    tune.add_argument("--seed", type=SEED, default=0,
                       help="seed of the global stage (default 0)")
-    tune.add_argument("--global-points", type=int, default=16,
+    tune.add_argument("--global-points", type=COUNT, default=16,
                       help="runs in the seeded global stage (default 16)")
-    tune.add_argument("--local-evaluations", type=int, default=24,
+    tune.add_argument("--local-evaluations", type=COUNT, default=24,
                       help="runs at most in the local stage (default 24)")
     tune.set_defaults(func=cmd_tune, parser=tune)
 
@@ -217,7 +222,7 @@ def add_simulate(sub):
 def add_reproduce(sub):
     rep = sub.add_parser("reproduce", help="reproduce every Chapter 4 result")
     rep.add_argument("--out", default="out", help="output folder (default out/)")
-    rep.set_defaults(func=cmd_reproduce)
+    rep.set_defaults(func=cmd_reproduce, parser=rep)
 
 
 #: Each subcommand: a function that adds its parser (with ``func`` set) to

@@ -33,3 +33,22 @@ def number(low=-math.inf, strict=False, what="a finite number"):
 FINITE = number()
 NON_NEGATIVE = number(0.0, False, "a finite number >= 0")
 POSITIVE = number(0.0, True, "a finite number > 0")
+
+
+def integer(low, what):
+    """An argparse type: a whole number >= low."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not a whole number; expected {what}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{text} is outside the allowed "
+                                             f"range: expected {what}")
+        return value
+    return parse
+
+
+COUNT = integer(1, "a whole number >= 1")
+SEED = integer(0, "a whole number >= 0")

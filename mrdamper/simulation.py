@@ -89,6 +89,7 @@ from scipy.integrate import solve_ivp
 from blocks.sources import velocity_reversals
 from mrdamper.fastpath import compile_system
 from mrdamper.thesis import DURATION_S, EXCITATION
+from mrdamper.validation import validate_params
 
 
 class SimulationError(RuntimeError):
@@ -257,6 +258,9 @@ def simulate(system, scenario, initial_state=None, fast=True):
 
     Raises
     ------
+    mrdamper.validation.ParameterError
+        If a parameter of the diagram or the scenario is outside its
+        physical range (checked before anything runs).
     SimulationError
         If the solver fails, any output or state is not finite, or a
         zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`).
@@ -273,12 +277,13 @@ def simulate(system, scenario, initial_state=None, fast=True):
                          f"{system.name}")
     u = np.array([float(scenario.inputs.get(label, 0.0))
                   for label in system.input_labels])
+    params = scenario.system_params()
+    validate_params({**system.params, **params})
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
     solver = scenario.solver
     kwargs = {"method": solver.method, "rtol": solver.rtol,
               "atol": solver.atol, "max_step": solver.max_step}
-    params = scenario.system_params()
     if fast:
         bound = compile_system(system).bind(params)
         bound.set_inputs(u)

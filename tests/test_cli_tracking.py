@@ -67,3 +67,37 @@ def test_bad_input_exits_2_naming_the_option(tmp_path, command, args, option):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], done.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+OTHER_BAD = [
+    (["tune", "--waveform", "sine", "--global-points", "0"], "--global-points"),
+    (["tune", "--waveform", "sine", "--local-evaluations", "-3"],
+     "--local-evaluations"),
+    (["tune", "--waveform", "sine", "--seed", "-1"], "--seed"),
+    (["tune", "--waveform", "sine", "--seed", "1.5"], "--seed"),
+    (["bench", "--repeat", "0"], "--repeat"),
+    (["bench", "--duration", "-1"], "--duration"),
+]
+
+
+@pytest.mark.parametrize("args, option", OTHER_BAD)
+def test_other_bad_options_exit_2(tmp_path, args, option):
+    done = subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
+                          capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0], done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_reproduce_into_a_file_is_refused(tmp_path):
+    target = tmp_path / "results.txt"
+    target.write_text("not a folder\n")
+    done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "reproduce",
+                           "--out", str(target)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 2 and "--out" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert target.read_text() == "not a folder\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.txt"]

@@ -351,10 +351,15 @@ def test_blocks_that_do_not_vectorise_are_called_per_time():
 
 @pytest.mark.parametrize("fast", [True, False])
 def test_a_diverging_run_is_a_simulation_error_on_both_paths(fast):
-    scenario = Scenario("runaway", inputs={"i": 1.0}, duration=1.0,
-                        params={"eta": -2000.0})
+    """The damper diagram fed a current that overflows, i = exp(800 t)."""
+    source = ct.nlsys(None, lambda t, x, u, p: np.array([np.exp(800.0 * t)]),
+                      inputs=0, outputs=["i"], name="blowup")
+    diagram = ct.interconnect([source, MODELS["bw"]()], inplist=[], inputs=[],
+                              outlist=["F"], outputs=["F"], name="runaway",
+                              check_unused=False)
+    scenario = Scenario("runaway", inputs={}, duration=2.0)
     with pytest.raises(SimulationError, match="runaway"):
-        simulate(MODELS["bw"](), scenario, fast=fast)
+        simulate(diagram, scenario, fast=fast)
 
 
 def test_a_compiled_diagram_says_to_compile_in_the_worker():

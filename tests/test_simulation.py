@@ -9,6 +9,7 @@ from diagrams.models import MODELS
 from mrdamper import scenarios
 from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
                                  Solver, simulate)
+from mrdamper.validation import ParameterError
 from flat_models import flat_force
 
 
@@ -48,10 +49,29 @@ def test_output_times_are_the_requested_grid():
 
 
 def test_a_diverging_run_is_an_error_naming_the_scenario():
-    scenario = Scenario("runaway", inputs={"i": 1.0}, duration=1.0,
-                        params={"eta": -2000.0})
+    """dx/dt = x^2 from x = 1 blows up at t = 1: an error, never a result."""
+    import control as ct
+    blowup = ct.nlsys(lambda t, x, u, p: x ** 2, None, inputs=0,
+                      outputs=["x"], states=["x"], name="blowup")
+    scenario = Scenario("runaway", inputs={}, duration=2.0)
     with pytest.raises(SimulationError, match="runaway"):
+        simulate(blowup, scenario, initial_state=[1.0])
+
+
+def test_a_parameter_out_of_range_is_refused_before_running():
+    scenario = Scenario("bad eta", inputs={"i": 1.0}, duration=1.0,
+                        params={"eta": -2000.0})
+    with pytest.raises(ParameterError, match="eta") as err:
         simulate(MODELS["bw"](), scenario)
+    assert err.value.name == "eta" and "> 0" in err.value.allowed
+
+
+def test_diagrams_refuse_parameters_out_of_range():
+    from diagrams.force_tracking import force_tracking_loop
+    with pytest.raises(ParameterError, match="beta \\+ gamma"):
+        MODELS["mbw"](params={"beta": -200.0})
+    with pytest.raises(ParameterError, match="i_min"):
+        force_tracking_loop("sine", params={"i_min": 6.0})
 
 
 def test_unknown_input_is_refused():
