@@ -64,12 +64,12 @@ def velocity_reversals(omega, duration):
 
 def _square(theta):
     """scipy.signal.square(theta): +1 on [0, pi), -1 on [pi, 2 pi)."""
-    return 1.0 if theta % (2 * np.pi) < np.pi else -1.0
+    return np.where(np.mod(theta, 2 * np.pi) < np.pi, 1.0, -1.0)
 
 
 def _sawtooth(theta):
     """scipy.signal.sawtooth(theta): rising from -1 to 1 over [0, 2 pi)."""
-    return (theta % (2 * np.pi)) / np.pi - 1.0
+    return np.mod(theta, 2 * np.pi) / np.pi - 1.0
 
 
 #: Waveforms of the desired force (Fig 3.20), each a function of the phase
@@ -116,7 +116,7 @@ def desired_force(waveform, params=None, name="desired_force"):
 
     def output(t, state, inputs, p):
         theta = 2 * np.pi * t / p["Fc_period"] + p["Fc_phase"]
-        return np.array([p["Fc_amplitude"] * float(wave(theta))])
+        return np.array([p["Fc_amplitude"] * wave(theta)])
 
     return ct.nlsys(None, output, inputs=0, outputs=["Fc"],
                     params=dict(params or {}), name=name)

@@ -133,6 +133,26 @@ def readme_misprints(readme=README):
     return [" ".join(parts) for parts in bullets]
 
 
+def readme_table(heading, readme=README):
+    """The rows (lists of cell texts, markdown source) of the first table
+    under the README's section ``## heading``, header row first; empty
+    when the README is not there."""
+    if not Path(readme).exists():
+        return []
+    text = Path(readme).read_text(encoding="utf-8")
+    match = re.search(rf"^## {re.escape(heading)}[^\n]*\n(.*?)(?=^## |\Z)",
+                      text, flags=re.S | re.M)
+    rows = []
+    for line in (match.group(1).splitlines() if match else []):
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+            if not all(set(c) <= set("-: ") for c in cells):
+                rows.append(cells)
+        elif rows:
+            break
+    return rows
+
+
 def inline_markdown(text):
     """HTML of a line of markdown with only `code` spans."""
     escaped = (text.replace("&", "&amp;").replace("<", "&lt;")
@@ -171,6 +191,7 @@ def context(out_dir, results, generated=None):
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
         "misprints": readme_misprints(),
+        "bad_input": readme_table("Bad input"),
         "versions": found,
     }
 

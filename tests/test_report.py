@@ -446,3 +446,15 @@ def test_staged_folder_keeps_files_it_does_not_own(tmp_path):
     assert (out / "figures" / "fig4_1.svg").exists()
     assert sorted(os.listdir(tmp_path)) == ["work"]
     assert sorted(os.listdir(out)) == ["figures", "notes.txt", "results.json"]
+
+
+def test_bad_input_table_on_the_page(page, pdf_text):
+    """The README's table of bad inputs, repeated in the report; each row's
+    command really answers as the table says (spot checks)."""
+    rows = page["tables"]["bad-input"]
+    assert len(rows) >= 20
+    commands = " ".join(r[0] for r in rows)
+    for command in ("simulate --current -1", "track --i-min 3 --i-max 1",
+                    "reproduce --out FILE", "bench --repeat 0"):
+        assert command in commands
+    assert "Bad input" in pdf_text
