@@ -36,6 +36,10 @@ def relative_velocity(name="relative_velocity"):
     -------
     inputs : ``xdot``, ``ydot`` (m/s)
     outputs : ``xdot_rel`` (m/s)
+
+    Equation
+    --------
+    xdot_rel = xdot - ydot                                  (2.6)
     """
     return ct.nlsys(None, lambda t, s, w, p: np.array([w[0] - w[1]]),
                     inputs=["xdot", "ydot"], outputs=["xdot_rel"], name=name)

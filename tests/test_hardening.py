@@ -1,7 +1,6 @@
 """Determinism and interrupted runs of ``mrdamper reproduce``."""
 
 import hashlib
-import os
 import shutil
 import signal
 import subprocess
@@ -34,29 +33,23 @@ def test_two_runs_give_byte_identical_results(reproduced, tmp_path):
     assert str(tmp_path) not in b.decode() and str(first) not in a.decode()
 
 
-def test_killed_run_leaves_the_previous_output_intact(reproduced, tmp_path):
-    previous, _, _ = reproduced
-    out = tmp_path / "out"
-    shutil.copytree(previous, out)
-    before = digest(out)
-    run = reproduce(out)
-    time.sleep(4.0)                       # midway: simulations, no writing yet
-    assert run.poll() is None, "reproduce finished before it could be killed"
-    run.send_signal(signal.SIGKILL)
-    run.wait(timeout=60)
-    assert digest(out) == before
-
-
-def test_interrupted_run_leaves_the_previous_output_intact(reproduced, tmp_path):
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT],
+                         ids=["killed", "interrupted"])
+def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
+                                                       how):
+    """A reproduce killed (no clean-up possible) or interrupted (Ctrl-C)
+    midway, while it simulates, leaves the earlier output as it was; an
+    interrupted one also removes its staging folder."""
     previous, _, _ = reproduced
     out = tmp_path / "out"
     shutil.copytree(previous, out)
     before = digest(out)
     run = reproduce(out)
     time.sleep(4.0)
-    run.send_signal(signal.SIGINT)        # Ctrl-C
+    assert run.poll() is None, "reproduce finished before it could be stopped"
+    run.send_signal(how)
     run.wait(timeout=60)
     assert run.returncode != 0
     assert digest(out) == before
-    leftovers = [p for p in tmp_path.iterdir() if p.name != "out"]
-    assert leftovers == []
+    if how == signal.SIGINT:
+        assert [p.name for p in tmp_path.iterdir()] == ["out"]
