@@ -6,7 +6,10 @@ import control as ct
 
 def linear_command(desired, actual, gain_b, gain_g):
     """Eq 3.1's law before its limits: B (Fc - G Fd) sign(Fd), sign(0) = 0."""
-    return gain_b * (desired - gain_g * actual) * np.sign(actual)
+    # numpy's sign for arrays; for one Python float, comparisons (faster)
+    sign = (np.sign(actual) if isinstance(actual, (np.ndarray, np.generic))
+            else (actual > 0) - (actual < 0))
+    return gain_b * (desired - gain_g * actual) * sign
 
 
 def tracking_current(desired, actual, gain_b, gain_g, i_min, i_max):
@@ -44,9 +47,10 @@ def force_tracking_controller(params=None, name="controller"):
     i = B (Fc - G Fd) sign(Fd) otherwise
     """
     def output(t, state, w, p):
-        command = linear_command(w[0], w[1], p["gain_b"], p["gain_g"])
-        return np.array([min(max(command, p["i_min"]), p["i_max"]),
-                         w[0] - p["gain_g"] * w[1]])
+        desired, actual = w.tolist()   # Python floats: faster than numpy's
+        command = linear_command(desired, actual, p["gain_b"], p["gain_g"])
+        return [min(max(command, p["i_min"]), p["i_max"]),
+                desired - p["gain_g"] * actual]
 
     return ct.nlsys(None, output, inputs=["Fc", "F"],
                     outputs=["i", "force_error"],

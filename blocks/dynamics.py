@@ -21,7 +21,7 @@ def current_filter(params=None, name="current_filter"):
     A step of height I from u = 0 gives u = I (1 - exp(-eta t)).
     """
     def update(t, u, i, p):
-        return -p["eta"] * (u - i)
+        return [-p["eta"] * (u[0] - i[0])]
 
     # No output function: the output is the state (no direct feedthrough).
     return ct.nlsys(update, None, inputs=["i"],
@@ -52,10 +52,10 @@ def hysteresis(velocity="xdot", params=None, name="hysteresis"):
     From rest, |z| stays below z_max = (A / (beta + gamma))^(1/n).
     """
     def update(t, z, v, p):
-        v, zz = v[0], z[0]
+        (v,), (zz,) = v.tolist(), z.tolist()   # Python floats: faster
         az = abs(zz)
-        return np.array([-p["gamma"] * abs(v) * zz * az ** (p["n"] - 1)
-                         - p["beta"] * v * az ** p["n"] + p["A"] * v])
+        return [-p["gamma"] * abs(v) * zz * az ** (p["n"] - 1)
+                - p["beta"] * v * az ** p["n"] + p["A"] * v]
 
     # No output function: the output is the state (no direct feedthrough).
     return ct.nlsys(update, None, inputs=[velocity],

@@ -28,7 +28,7 @@ def sine_excitation(params=None, name="excitation"):
     """
     def output(t, state, inputs, p):
         X, w = p["X"], p["omega"]
-        return np.array([X * np.sin(w * t), X * w * np.cos(w * t)])
+        return [X * np.sin(w * t), X * w * np.cos(w * t)]
 
     defaults = dict(EXCITATION)
     defaults.update(params or {})
@@ -116,7 +116,7 @@ def desired_force(waveform, params=None, name="desired_force"):
 
     def output(t, state, inputs, p):
         theta = 2 * np.pi * t / p["Fc_period"] + p["Fc_phase"]
-        return np.array([p["Fc_amplitude"] * wave(theta)])
+        return [p["Fc_amplitude"] * wave(theta)]
 
     return ct.nlsys(None, output, inputs=0, outputs=["Fc"],
                     params=dict(params or {}), name=name)

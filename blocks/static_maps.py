@@ -22,7 +22,7 @@ def scheduled_coefficient(coefficient, offset, slope, params=None, name=None):
     coefficient(u) = offset + slope u                       (2.3), (2.8)
     """
     def output(t, state, u, p):
-        return np.array([p[offset] + p[slope] * u[0]])
+        return [p[offset] + p[slope] * u[0]]
 
     return ct.nlsys(None, output, inputs=["u"], outputs=[coefficient],
                     params=dict(params or {}),
@@ -59,8 +59,9 @@ def bouc_wen_force(params=None, name="force"):
     F = alpha z + c0 xdot + k0 (x - x0)                     (2.1)
     """
     def output(t, state, w, p):
-        alpha, c0, k0, z, x, xdot = w
-        return np.array([alpha * z + c0 * xdot + k0 * (x - p["x0"])])
+        # one time: Python floats (faster than numpy scalars); many: rows
+        alpha, c0, k0, z, x, xdot = w.tolist() if w.ndim == 1 else w
+        return [alpha * z + c0 * xdot + k0 * (x - p["x0"])]
 
     return ct.nlsys(None, output,
                     inputs=["alpha", "c0", "k0", "z", "x", "xdot"],
