@@ -3,19 +3,15 @@ reference right-hand sides are right. (No timing is asserted: speed is
 what the benchmark shows, not what a test checks.)"""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from mrdamper import bench
 from flat_models import flat_force, flat_tracking
+from cli_runner import mrdamper
 
 
-def mrdamper(*args):
-    return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
-                          capture_output=True, text=True, timeout=600)
 
 
 def test_bench_prints_and_writes_every_case(tmp_path):

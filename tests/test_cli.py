@@ -2,8 +2,6 @@
 
 import csv
 import shutil
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -11,11 +9,9 @@ import pytest
 
 from blocks.dynamics import hysteresis_bound
 from flat_models import BW, flat_force
+from cli_runner import mrdamper
 
 
-def mrdamper(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
-                          capture_output=True, text=True, cwd=cwd, timeout=600)
 
 
 def test_console_command_is_installed():

@@ -1,18 +1,14 @@
 """``mrdamper track`` and ``mrdamper tune`` as a user meets them."""
 
 import csv
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from flat_models import flat_tracking
+from cli_runner import mrdamper
 
 
-def mrdamper(*args):
-    return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
-                          capture_output=True, text=True, timeout=900)
 
 
 def test_track_writes_the_csv(tmp_path):
@@ -82,9 +78,7 @@ OTHER_BAD = [
 
 @pytest.mark.parametrize("args, option", OTHER_BAD)
 def test_other_bad_options_exit_2(tmp_path, args, option):
-    done = subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
-                          capture_output=True, text=True, timeout=120,
-                          cwd=tmp_path)
+    done = mrdamper(*args, cwd=tmp_path, timeout=120)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], done.stderr
@@ -94,9 +88,7 @@ def test_other_bad_options_exit_2(tmp_path, args, option):
 def test_reproduce_into_a_file_is_refused(tmp_path):
     target = tmp_path / "results.txt"
     target.write_text("not a folder\n")
-    done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                           "--out", str(target)], capture_output=True,
-                          text=True, timeout=120)
+    done = mrdamper("reproduce", "--out", str(target), timeout=120)
     assert done.returncode == 2 and "--out" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
     assert target.read_text() == "not a folder\n"
