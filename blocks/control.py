@@ -1,27 +1,32 @@
 """Control blocks: the force-tracking controller of Eq 3.1 (Fig 3.21)."""
 
-import numpy as np
-import control as ct
+from blocks import Block, Crossing, leaf
 
 
-def linear_command(desired, actual, gain_b, gain_g):
-    """Eq 3.1's law before its limits: B (Fc - G Fd) sign(Fd), sign(0) = 0."""
-    # numpy's sign for arrays; for one Python float, comparisons (faster)
-    sign = (np.sign(actual) if isinstance(actual, (np.ndarray, np.generic))
-            else (actual > 0) - (actual < 0))
-    return gain_b * (desired - gain_g * actual) * sign
+def eq_3_1(desired, actual, gain_b, gain_g, i_min, i_max):
+    """Eq 3.1: the commanded current and the force error Fc - G Fd.
 
-
-def tracking_current(desired, actual, gain_b, gain_g, i_min, i_max):
-    """The command current of Eq 3.1 (elementwise for arrays).
-
-    i = clip(B (Fc - G Fd) sign(Fd), Imin, Imax), with sign(0) = 0.
-
-    Eq 3.1's second line prints ``> Imin``; the clipping law needs
-    ``< Imin``, which is what is computed here.
+    i = clip(B (Fc - G Fd) sign(Fd), Imin, Imax), with sign(0) = 0; Eq 3.1's
+    second line prints ``> Imin``, the clipping law needs ``< Imin``, which
+    is what is computed here.
     """
-    return np.clip(linear_command(desired, actual, gain_b, gain_g),
-                   i_min, i_max)
+    sign = (actual > 0) - (actual < 0)
+    command = gain_b * (desired - gain_g * actual) * sign
+    return min(max(command, i_min), i_max), desired - gain_g * actual
+
+
+def switching_surfaces(gain_b, i_min, i_max):
+    """Where the current of Eq 3.1 switches, as crossings of the
+    controller's signals: ``F`` through 0 (sign(Fd) jumps), and the force
+    error Fc - G F through 0 and through +-Imin/B and +-Imax/B (the law
+    B (Fc - G F) sign(F) meets a limit: a kink, a near jump for a large B).
+    """
+    surfaces = [Crossing("F", 0.0), Crossing("force_error", 0.0)]
+    if gain_b != 0:
+        for limit in sorted({abs(i_min), abs(i_max)} - {0.0}):
+            surfaces += [Crossing("force_error", limit / abs(gain_b)),
+                         Crossing("force_error", -limit / abs(gain_b))]
+    return tuple(surfaces)
 
 
 def force_tracking_controller(params=None, name="controller"):
@@ -38,6 +43,7 @@ def force_tracking_controller(params=None, name="controller"):
     outputs : ``i`` commanded current (A); ``force_error`` Fc - G Fd (N),
         continuous in time: the current jumps where F crosses zero and
         kinks where B * force_error crosses +-Imin or +-Imax
+        (:func:`switching_surfaces`, the block's declared crossings)
     params : ``gain_b`` B (A/N), ``gain_g`` G (-), ``i_min``, ``i_max`` (A)
 
     Equation
@@ -46,12 +52,13 @@ def force_tracking_controller(params=None, name="controller"):
     i = Imin                   if B (Fc - G Fd) sign(Fd) < Imin      (3.1)
     i = B (Fc - G Fd) sign(Fd) otherwise
     """
-    def output(t, state, w, p):
-        desired, actual = w.tolist()   # Python floats: faster than numpy's
-        command = linear_command(desired, actual, p["gain_b"], p["gain_g"])
-        return [min(max(command, p["i_min"]), p["i_max"]),
-                desired - p["gain_g"] * actual]
-
-    return ct.nlsys(None, output, inputs=["Fc", "F"],
-                    outputs=["i", "force_error"],
-                    params=dict(params or {}), name=name)
+    block = Block(
+        "blocks.control.force_tracking_controller",
+        ("i = Imax   if B (Fc - G Fd) sign(Fd) > Imax",
+         "i = Imin   if B (Fc - G Fd) sign(Fd) < Imin   (3.1)",
+         "i = B (Fc - G Fd) sign(Fd)   otherwise"),
+        output=eq_3_1, params=("gain_b", "gain_g", "i_min", "i_max"),
+        crossings=lambda p: switching_surfaces(p["gain_b"], p["i_min"],
+                                               p["i_max"]))
+    return leaf(block, inputs=["Fc", "F"], outputs=["i", "force_error"],
+                params=params, name=name)

@@ -1,7 +1,11 @@
 """Dynamic blocks: the subsystems of Chapter 3 that hold a state."""
 
-import numpy as np
-import control as ct
+from blocks import Block, Crossing, leaf
+
+
+def filter_rate(u, i, eta):
+    """du/dt of the current filter, Eq 2.4."""
+    return -eta * (u - i)
 
 
 def current_filter(params=None, name="current_filter"):
@@ -18,15 +22,22 @@ def current_filter(params=None, name="current_filter"):
     --------
     du/dt = -eta (u - i)                                    (2.4)
 
-    A step of height I from u = 0 gives u = I (1 - exp(-eta t)).
+    A step of height I from u = 0 gives u = I (1 - exp(-eta t)). The
+    output is the state, so a jump of ``i`` only kinks ``u``; the source
+    of the jump declares it.
     """
-    def update(t, u, i, p):
-        return [-p["eta"] * (u[0] - i[0])]
+    block = Block("blocks.dynamics.current_filter",
+                  ("du/dt = -eta (u - i)   (2.4)",),
+                  update=filter_rate, params=("eta",))
+    return leaf(block, inputs=["i"], outputs=["u"], states=["u"],
+                params=params, name=name)
 
-    # No output function: the output is the state (no direct feedthrough).
-    return ct.nlsys(update, None, inputs=["i"],
-                    outputs=["u"], states=["u"], params=dict(params or {}),
-                    name=name)
+
+def hysteresis_rate(z, v, A, beta, gamma, n):
+    """dz/dt of the Bouc-Wen hysteresis, Eq 2.2 and Eq 2.6 (with Eq 2.2's
+    misprinted ``beta x |z|^n`` read as ``beta xdot |z|^n``)."""
+    az = abs(z)
+    return -gamma * abs(v) * z * az ** (n - 1) - beta * v * az ** n + A * v
 
 
 def hysteresis(velocity="xdot", params=None, name="hysteresis"):
@@ -50,17 +61,19 @@ def hysteresis(velocity="xdot", params=None, name="hysteresis"):
     dz/dt = -gamma |v| z |z|^(n-1) - beta v |z|^n + A v     (2.2), (2.6)
 
     From rest, |z| stays below z_max = (A / (beta + gamma))^(1/n).
-    """
-    def update(t, z, v, p):
-        (v,), (zz,) = v.tolist(), z.tolist()   # Python floats: faster
-        az = abs(zz)
-        return [-p["gamma"] * abs(v) * zz * az ** (p["n"] - 1)
-                - p["beta"] * v * az ** p["n"] + p["A"] * v]
 
-    # No output function: the output is the state (no direct feedthrough).
-    return ct.nlsys(update, None, inputs=[velocity],
-                    outputs=["z"], states=["z"], params=dict(params or {}),
-                    name=name)
+    Discontinuity: dz/dt kinks where the velocity changes sign (|v|), and
+    z turns from one flat branch to the other there; a solver must not
+    step across it.
+    """
+    block = Block(
+        "blocks.dynamics.hysteresis",
+        (f"dz/dt = -gamma |{velocity}| z |z|^(n-1) - beta {velocity} |z|^n"
+         f" + A {velocity}   (2.2), (2.6)",),
+        update=hysteresis_rate, params=("A", "beta", "gamma", "n"),
+        crossings=lambda p: (Crossing(velocity, 0.0),))
+    return leaf(block, inputs=[velocity], outputs=["z"], states=["z"],
+                params=params, name=name)
 
 
 def hysteresis_bound(params):
@@ -69,6 +82,25 @@ def hysteresis_bound(params):
     On a loading branch dz/dt -> 0 as |z| -> z_max, so z saturates there.
     """
     return (params["A"] / (params["beta"] + params["gamma"])) ** (1.0 / params["n"])
+
+
+def internal_velocity(y, z, x, xdot, alpha, c0, c1, k0):
+    """dy/dt of the modified model's internal displacement, Eq 2.7.
+
+    c0 + c1 > 0 for every valid parameter set. python-control's plain
+    ``interconnect`` makes its first fixed-point sweep with every internal
+    signal still 0, so c0 + c1 = 0 occurs there only; 0 is returned for that
+    sweep instead of nan, which would poison the sweep's matrix product.
+    """
+    damping = c0 + c1
+    if damping == 0.0:
+        return 0.0
+    return (alpha * z + c0 * xdot + k0 * (x - y)) / damping
+
+
+def internal_displacement_outputs(y, z, x, xdot, alpha, c0, c1, k0):
+    """The outputs y and dy/dt of Eq 2.7's block."""
+    return y, internal_velocity(y, z, x, xdot, alpha, c0, c1, k0)
 
 
 def internal_displacement(params=None, name="internal_displacement"):
@@ -84,22 +116,11 @@ def internal_displacement(params=None, name="internal_displacement"):
     Equation
     --------
     dy/dt = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)   (2.7)
-
-    c0 + c1 > 0 for every valid parameter set. python-control's plain
-    ``interconnect`` makes its first fixed-point sweep with every internal
-    signal still 0, so c0 + c1 = 0 occurs there only; the block returns 0 for
-    that sweep instead of nan, which would poison the sweep's matrix product.
     """
-    def ydot(y, inputs, p):
-        z, x, xdot, alpha, c0, c1 = inputs
-        damping = c0 + c1
-        if damping == 0.0:
-            return 0.0
-        return (alpha * z + c0 * xdot + p["k0"] * (x - y[0])) / damping
-
-    return ct.nlsys(
-        lambda t, y, w, p: np.array([ydot(y, w, p)]),
-        lambda t, y, w, p: np.array([y[0], ydot(y, w, p)]),
-        inputs=["z", "x", "xdot", "alpha", "c0", "c1"],
-        outputs=["y", "ydot"], states=["y"], params=dict(params or {}),
-        name=name)
+    block = Block(
+        "blocks.dynamics.internal_displacement",
+        ("dy/dt = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)   (2.7)",),
+        update=internal_velocity, output=internal_displacement_outputs,
+        params=("k0",))
+    return leaf(block, inputs=["z", "x", "xdot", "alpha", "c0", "c1"],
+                outputs=["y", "ydot"], states=["y"], params=params, name=name)

@@ -1,12 +1,34 @@
-"""Sources: blocks whose outputs depend on time and parameters only."""
+"""Sources: blocks whose outputs depend on time and parameters only.
+
+Each source declares its discontinuities (see :mod:`blocks`): the times
+its outputs jump or kink (``time_events``), and, where it knows them, the
+times an output crosses a level (``crossing_times``), so that a block
+downstream that kinks there (the hysteresis at a velocity reversal) has its
+restarts computed in advance instead of located.
+"""
 
 import bisect
 
 import numpy as np
-import control as ct
 from scipy.interpolate import CubicSpline
 
+from blocks import Block, leaf
 from mrdamper.thesis import EXCITATION
+
+
+def sine_wave(t, X, omega):
+    """x = X sin(omega t) and its derivative xdot."""
+    return X * np.sin(omega * t), X * omega * np.cos(omega * t)
+
+
+def _reversals_of(velocity):
+    """``crossing_times`` of an excitation whose ``velocity`` output
+    changes sign at :func:`velocity_reversals` and nowhere else."""
+    def crossing_times(signal, level, params, duration):
+        if signal == velocity and level == 0.0:
+            return velocity_reversals(params["omega"], duration)
+        return None
+    return crossing_times
 
 
 def sine_excitation(params=None, name="excitation"):
@@ -24,16 +46,134 @@ def sine_excitation(params=None, name="excitation"):
     x = X sin(omega t),  xdot = X omega cos(omega t)
 
     Simulink's default Sine Wave block (amplitude 1, 1 rad/s) is what the
-    thesis used, so the defaults are X = 1 m, omega = 1 rad/s.
+    thesis used, so the defaults are X = 1 m, omega = 1 rad/s. The velocity
+    changes sign at :func:`velocity_reversals`.
     """
-    def output(t, state, inputs, p):
-        X, w = p["X"], p["omega"]
-        return [X * np.sin(w * t), X * w * np.cos(w * t)]
+    block = Block("blocks.sources.sine_excitation",
+                  ("x = X sin(omega t)", "xdot = X omega cos(omega t)"),
+                  output=sine_wave, params=("X", "omega"), time=True,
+                  vectorized=True, crossing_times=_reversals_of("xdot"))
+    return leaf(block, inputs=[], outputs=["x", "xdot"],
+                params={**EXCITATION, **(params or {})}, name=name)
 
-    defaults = dict(EXCITATION)
-    defaults.update(params or {})
-    return ct.nlsys(None, output, inputs=0, outputs=["x", "xdot"],
-                    params=defaults, name=name)
+
+def triangle_wave(t, X, omega):
+    """A triangle wave of peak X and period 2 pi / omega, in phase with
+    X sin(omega t), and its derivative (+-2 X omega / pi)."""
+    theta = omega * t
+    return (X * (2 / np.pi) * np.arcsin(np.sin(theta)),
+            X * omega * (2 / np.pi) * np.sign(np.cos(theta)))
+
+
+def triangle_excitation(params=None, name="excitation"):
+    """Displacement excitation as a triangle wave (constant-speed strokes).
+
+    Signals
+    -------
+    outputs : ``x`` (m), ``xdot`` (m/s)
+    params : ``X`` peak (m), ``omega`` (rad/s): the period is 2 pi / omega
+
+    Equations
+    ---------
+    x = X (2/pi) arcsin(sin(omega t)),  xdot = X omega (2/pi) sign(cos(omega t))
+
+    The velocity jumps between +-2 X omega / pi at the turning points,
+    :func:`velocity_reversals`, which are its time events and its
+    crossings of zero.
+    """
+    block = Block("blocks.sources.triangle_excitation",
+                  ("x = X (2/pi) arcsin(sin(omega t))",
+                   "xdot = X omega (2/pi) sign(cos(omega t))"),
+                  output=triangle_wave, params=("X", "omega"), time=True,
+                  vectorized=True, crossing_times=_reversals_of("xdot"),
+                  time_events=lambda p, duration: velocity_reversals(
+                      p["omega"], duration))
+    return leaf(block, inputs=[], outputs=["x", "xdot"],
+                params={**EXCITATION, **(params or {})}, name=name)
+
+
+def sine_sum(t, amplitudes, omegas, phases):
+    """x = sum_k X_k sin(omega_k t + phi_k) and its derivative."""
+    theta = np.multiply.outer(t, omegas) + phases
+    return (np.sum(amplitudes * np.sin(theta), axis=-1),
+            np.sum(amplitudes * omegas * np.cos(theta), axis=-1))
+
+
+def sum_of_sines_excitation(amplitudes, omegas, phases=None,
+                            name="excitation"):
+    """Displacement excitation as a sum of sines.
+
+    Signals
+    -------
+    outputs : ``x`` (m), ``xdot`` (m/s)
+    params : none (the components are the block's data)
+
+    Equations
+    ---------
+    x = sum_k X_k sin(omega_k t + phi_k),
+    xdot = sum_k X_k omega_k cos(omega_k t + phi_k)
+
+    The velocity's sign changes are not known in advance: a block that
+    kinks there has them located during the integration.
+    """
+    amplitudes = np.asarray(amplitudes, dtype=float).reshape(-1)
+    omegas = np.asarray(omegas, dtype=float).reshape(-1)
+    phases = (np.zeros_like(omegas) if phases is None
+              else np.asarray(phases, dtype=float).reshape(-1))
+    if not len(amplitudes) == len(omegas) == len(phases) >= 1:
+        raise ValueError("sum_of_sines_excitation needs as many amplitudes, "
+                         "angular frequencies and phases, at least one")
+    block = Block("blocks.sources.sum_of_sines_excitation",
+                  ("x = sum_k X_k sin(omega_k t + phi_k)",
+                   "xdot = sum_k X_k omega_k cos(omega_k t + phi_k)"),
+                  output=sine_sum, constants=(amplitudes, omegas, phases),
+                  time=True, vectorized=True)
+    return leaf(block, inputs=[], outputs=["x", "xdot"], name=name)
+
+
+def held_value(t, starts, values):
+    """The value of a piecewise-constant signal at ``t``: ``values[k]``
+    from ``starts[k]`` on (the first value before ``starts[0]``)."""
+    if isinstance(t, np.ndarray):
+        k = np.searchsorted(starts, t, side="right") - 1
+        return np.asarray(values)[np.maximum(k, 0)]
+    return values[max(bisect.bisect_right(starts, t) - 1, 0)]
+
+
+def steps(starts, values, signal="i", name="steps"):
+    """A piecewise-constant signal (a current switched between levels,
+    Simulink's Repeating Sequence Stair or a From Workspace without
+    interpolation).
+
+    Signals
+    -------
+    outputs : ``signal`` (e.g. ``i``, A)
+    params : none (the steps are the block's data)
+
+    Equation
+    --------
+    signal(t) = values[k] for starts[k] <= t < starts[k + 1]
+
+    Its time events are the starts where the value changes.
+    """
+    starts = [float(s) for s in starts]
+    values = [float(v) for v in values]
+    if len(starts) != len(values) or not starts or any(
+            b <= a for a, b in zip(starts, starts[1:])):
+        raise ValueError("steps needs as many values as strictly increasing "
+                         "start times, at least one")
+    changes = np.array([s for s, a, b in zip(starts[1:], values, values[1:])
+                        if a != b])
+
+    def time_events(params, duration):
+        return changes[(changes > 0) & (changes < duration)]
+
+    block = Block("blocks.sources.steps",
+                  (f"{signal}(t) = values[k] for starts[k] <= t < "
+                   f"starts[k + 1]",),
+                  output=held_value, constants=(starts, values), time=True,
+                  vectorized=True, time_events=time_events)
+    return leaf(block, inputs=[], outputs=[signal], name=name)
 
 
 def velocity_reversals(omega, duration):
@@ -91,6 +231,12 @@ SIGN_MATCHING_PHASE = {"sine": np.pi / 2, "square": np.pi / 2,
                        "sawtooth": 3 * np.pi / 2}
 
 
+def desired_force_value(t, Fc_amplitude, Fc_period, Fc_phase, wave):
+    """Fc = Fc_amplitude * wave(2 pi t / Fc_period + Fc_phase), Fig 3.20."""
+    theta = 2 * np.pi * t / Fc_period + Fc_phase
+    return Fc_amplitude * wave(theta)
+
+
 def desired_force(waveform, params=None, name="desired_force"):
     """Desired (target) force Fc for force tracking, Fig 3.20.
 
@@ -106,20 +252,21 @@ def desired_force(waveform, params=None, name="desired_force"):
     the square wave (``scipy.signal.square``) or the rising sawtooth
     (``scipy.signal.sawtooth``), see :data:`WAVEFORMS`.
 
-    The square and sawtooth waves jump at :func:`desired_force_edges`;
-    a simulation restarts its integration there.
+    The square and sawtooth waves jump at :func:`desired_force_edges`,
+    the block's time events.
     """
     if waveform not in WAVEFORMS:
         raise ValueError(f"waveform must be one of {sorted(WAVEFORMS)}, "
                          f"got {waveform!r}")
-    wave = WAVEFORMS[waveform]
-
-    def output(t, state, inputs, p):
-        theta = 2 * np.pi * t / p["Fc_period"] + p["Fc_phase"]
-        return [p["Fc_amplitude"] * wave(theta)]
-
-    return ct.nlsys(None, output, inputs=0, outputs=["Fc"],
-                    params=dict(params or {}), name=name)
+    block = Block(
+        "blocks.sources.desired_force",
+        (f"Fc = Fc_amplitude {waveform}(2 pi t / Fc_period + Fc_phase)",),
+        output=desired_force_value,
+        params=("Fc_amplitude", "Fc_period", "Fc_phase"),
+        constants=(WAVEFORMS[waveform],), time=True, vectorized=True,
+        time_events=lambda p, duration: desired_force_edges(
+            waveform, p["Fc_period"], p["Fc_phase"], duration))
+    return leaf(block, inputs=[], outputs=["Fc"], params=params, name=name)
 
 
 def desired_force_edges(waveform, period, phase, duration):
@@ -133,6 +280,51 @@ def desired_force_edges(waveform, period, phase, duration):
     k = np.arange(np.floor(phase / step), np.ceil(last / step) + 1)
     times = (k * step - phase) * period / (2 * np.pi)
     return times[(times > 0) & (times < duration)]
+
+
+class Samples:
+    """Recorded samples prepared for playback: every signal as a cubic on
+    each sample interval k, in powers of t - t_k (``cubics``, shape
+    (N - 1, 4, signals)), and, for many times at once, the spline and the
+    samples themselves."""
+
+    def __init__(self, times, values, names, cubic):
+        self.times, self.values, self.names = times, values, list(names)
+        self.smooth = [k for k, n in enumerate(names) if n in cubic]
+        self.linear = [k for k, n in enumerate(names) if n not in cubic]
+        self.spline = (CubicSpline(times, values[self.smooth].T)
+                       if self.smooth else None)
+        # (c3, c2, c1, c0): the spline's coefficients, or (0, 0, slope, value)
+        self.cubics = np.zeros((len(times) - 1, 4, len(names)))
+        if self.smooth:
+            self.cubics[:, :, self.smooth] = np.moveaxis(self.spline.c, 1, 0)
+        self.cubics[:, 2, self.linear] = (np.diff(values[self.linear], axis=1)
+                                          / np.diff(times)).T
+        self.cubics[:, 3, self.linear] = values[self.linear, :-1].T
+        self.grid = times.tolist()
+        self.first, self.end = self.grid[0], self.grid[-1]
+        self.last = len(self.grid) - 2
+
+
+def playback(t, samples):
+    """Every recorded signal at one time ``t``: the interval's cubic,
+    each signal held at its first and last sample outside the record."""
+    held = min(max(t, samples.first), samples.end)
+    k = min(bisect.bisect_right(samples.grid, held) - 1, samples.last)
+    dt = held - samples.grid[k]
+    return np.dot((dt * dt * dt, dt * dt, dt, 1.0), samples.cubics[k])
+
+
+def playback_many(t, samples):
+    """:func:`playback` at many times: ``scipy``'s spline for the smooth
+    signals, ``numpy.interp`` for the linear ones (the same polynomials)."""
+    held = np.clip(t, samples.first, samples.end)
+    out = np.empty((len(samples.names), len(t)))
+    if samples.smooth:
+        out[samples.smooth] = samples.spline(held).T
+    for k in samples.linear:
+        out[k] = np.interp(held, samples.times, samples.values[k])
+    return out
 
 
 def sampled_signals(times, values, names, cubic=(), name="recording"):
@@ -161,10 +353,11 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
     continuously differentiable, so the smooth motion signals are given
     as ``cubic`` (measured: a 10 s trace at 1 kHz runs twice as fast and
     six times more accurately at rtol 1e-7). A stepped signal (a commanded
-    current switched between levels) stays linear, so it does not ring;
-    :func:`sampled_steps` gives the kinks of its jumps and
-    :func:`sampled_reversals` the velocity's sign changes, where a solver
-    should restart.
+    current switched between levels) stays linear, so it does not ring.
+    Discontinuities: the two kinks of each jump of a linear signal
+    (:func:`sampled_steps`) are the block's time events, and the zeros of
+    a signal (:func:`sampled_reversals`, a velocity's reversals) its
+    crossing times.
 
     Parameters
     ----------
@@ -186,35 +379,27 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
                          "samples per name")
     if not np.all(np.diff(times) > 0):
         raise ValueError("sampled_signals needs strictly increasing times")
-    smooth = [k for k, n in enumerate(names) if n in cubic]
-    linear = [k for k, n in enumerate(names) if n not in cubic]
-    spline = CubicSpline(times, values[smooth].T) if smooth else None
-    # Every signal as a cubic on each interval k, in powers of t - t_k
-    # (c3, c2, c1, c0): the spline's coefficients, or (0, 0, slope, value).
-    cubics = np.zeros((len(times) - 1, 4, len(names)))
-    if smooth:
-        cubics[:, :, smooth] = np.moveaxis(spline.c, 1, 0)
-    cubics[:, 2, linear] = (np.diff(values[linear], axis=1)
-                            / np.diff(times)).T
-    cubics[:, 3, linear] = values[linear, :-1].T
-    grid = times.tolist()
-    first, end, last = grid[0], grid[-1], len(grid) - 2
+    samples = Samples(times, values, names, cubic)
 
-    def output(t, state, inputs, p):
-        if isinstance(t, np.ndarray) and t.ndim:     # many times at once
-            held = np.clip(t, first, end)
-            out = np.empty((len(names), len(t)))
-            if smooth:
-                out[smooth] = spline(held).T
-            for k in linear:
-                out[k] = np.interp(held, times, values[k])
-            return out
-        held = min(max(t, first), end)
-        k = min(bisect.bisect_right(grid, held) - 1, last)
-        dt = held - grid[k]
-        return np.dot((dt * dt * dt, dt * dt, dt, 1.0), cubics[k])
+    def time_events(params, duration):
+        found = [sampled_steps(times, values[k]) for k in samples.linear]
+        return np.concatenate(found) if found else np.array([])
 
-    return ct.nlsys(None, output, inputs=0, outputs=list(names), name=name)
+    def crossing_times(signal, level, params, duration):
+        if signal not in samples.names:
+            return None
+        k = samples.names.index(signal)
+        row = values[k] if level == 0.0 else values[k] - level
+        return sampled_reversals(times, row, cubic=k in samples.smooth)
+
+    block = Block("blocks.sources.sampled_signals",
+                  ("s(t) = s_k + (t - t_k) (s_(k+1) - s_k) / (t_(k+1) - t_k)"
+                   " (linear)", "s(t) = the not-a-knot cubic spline through "
+                   "the samples (" + ", ".join(cubic) + ")"),
+                  output=playback, array_output=playback_many,
+                  constants=(samples,), time=True, vectorized=True,
+                  time_events=time_events, crossing_times=crossing_times)
+    return leaf(block, inputs=[], outputs=list(names), name=name)
 
 
 def sampled_reversals(times, velocity, cubic=False):

@@ -1,7 +1,11 @@
 """Static maps: memoryless subsystems (scheduling, sums, force equations)."""
 
-import numpy as np
-import control as ct
+from blocks import Block, leaf
+
+
+def scheduled(u, offset, slope):
+    """A coefficient linear in the filtered current, Eq 2.3 and Eq 2.8."""
+    return offset + slope * u
 
 
 def scheduled_coefficient(coefficient, offset, slope, params=None, name=None):
@@ -21,12 +25,16 @@ def scheduled_coefficient(coefficient, offset, slope, params=None, name=None):
     --------
     coefficient(u) = offset + slope u                       (2.3), (2.8)
     """
-    def output(t, state, u, p):
-        return [p[offset] + p[slope] * u[0]]
+    block = Block("blocks.static_maps.scheduled_coefficient",
+                  (f"{coefficient}(u) = {offset} + {slope} u   (2.3), (2.8)",),
+                  output=scheduled, params=(offset, slope), vectorized=True)
+    return leaf(block, inputs=["u"], outputs=[coefficient], params=params,
+                name=name or f"{coefficient}_schedule")
 
-    return ct.nlsys(None, output, inputs=["u"], outputs=[coefficient],
-                    params=dict(params or {}),
-                    name=name or f"{coefficient}_schedule")
+
+def difference(a, b):
+    """a - b."""
+    return a - b
 
 
 def relative_velocity(name="relative_velocity"):
@@ -41,8 +49,16 @@ def relative_velocity(name="relative_velocity"):
     --------
     xdot_rel = xdot - ydot                                  (2.6)
     """
-    return ct.nlsys(None, lambda t, s, w, p: np.array([w[0] - w[1]]),
-                    inputs=["xdot", "ydot"], outputs=["xdot_rel"], name=name)
+    block = Block("blocks.static_maps.relative_velocity",
+                  ("xdot_rel = xdot - ydot   (2.6)",), output=difference,
+                  vectorized=True)
+    return leaf(block, inputs=["xdot", "ydot"], outputs=["xdot_rel"],
+                name=name)
+
+
+def bouc_wen_sum(alpha, c0, k0, z, x, xdot, x0):
+    """The Bouc-Wen damper force, Eq 2.1."""
+    return alpha * z + c0 * xdot + k0 * (x - x0)
 
 
 def bouc_wen_force(params=None, name="force"):
@@ -58,14 +74,16 @@ def bouc_wen_force(params=None, name="force"):
     --------
     F = alpha z + c0 xdot + k0 (x - x0)                     (2.1)
     """
-    def output(t, state, w, p):
-        # one time: Python floats (faster than numpy scalars); many: rows
-        alpha, c0, k0, z, x, xdot = w.tolist() if w.ndim == 1 else w
-        return [alpha * z + c0 * xdot + k0 * (x - p["x0"])]
+    block = Block("blocks.static_maps.bouc_wen_force",
+                  ("F = alpha z + c0 xdot + k0 (x - x0)   (2.1)",),
+                  output=bouc_wen_sum, params=("x0",), vectorized=True)
+    return leaf(block, inputs=["alpha", "c0", "k0", "z", "x", "xdot"],
+                outputs=["F"], params=params, name=name)
 
-    return ct.nlsys(None, output,
-                    inputs=["alpha", "c0", "k0", "z", "x", "xdot"],
-                    outputs=["F"], params=dict(params or {}), name=name)
+
+def spencer_sum(c1, ydot, x, k1, x0):
+    """The modified (Spencer) damper force, Eq 2.5 in Spencer's form."""
+    return c1 * ydot + k1 * (x - x0)
 
 
 def spencer_force(params=None, name="force"):
@@ -86,9 +104,8 @@ def spencer_force(params=None, name="force"):
     --------
     F = c1 ydot + k1 (x - x0)                               (2.5)
     """
-    def output(t, state, w, p):
-        c1, ydot, x = w
-        return np.array([c1 * ydot + p["k1"] * (x - p["x0"])])
-
-    return ct.nlsys(None, output, inputs=["c1", "ydot", "x"], outputs=["F"],
-                    params=dict(params or {}), name=name)
+    block = Block("blocks.static_maps.spencer_force",
+                  ("F = c1 ydot + k1 (x - x0)   (2.5)",), output=spencer_sum,
+                  params=("k1", "x0"), vectorized=True)
+    return leaf(block, inputs=["c1", "ydot", "x"], outputs=["F"],
+                params=params, name=name)

@@ -7,8 +7,10 @@ Reading the picture::
                                                +-------- F ------------|----------+
                                                       [Sine Wave] -----+
 
-The damper is one subsystem: the Bouc-Wen diagram of Fig 3.11 (without its
-source) by default, or the modified model of Fig 3.19.
+The damper is one subsystem, given by the caller: the Bouc-Wen diagram of
+Fig 3.11 without its source (:func:`diagrams.bouc_wen.bouc_wen_damper`), the
+modified model of Fig 3.19, or any diagram with inputs ``i``, ``x``,
+``xdot`` and output ``F``.
 """
 
 import numpy as np
@@ -17,7 +19,6 @@ import control as ct
 from blocks.control import force_tracking_controller
 from blocks.sources import SIGN_MATCHING_PHASE, desired_force, sine_excitation
 from diagrams import merge_params
-from diagrams.models import DAMPERS
 from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, EXCITATION, TRACKING)
 
@@ -25,35 +26,56 @@ from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
 OUTPUTS = ["x", "xdot", "Fc", "F", "i", "u", "z", "force_error"]
 
 
-def force_tracking_loop(waveform="sine", model="bw", params=None,
-                        name="force_tracking"):
-    """The closed loop of Fig 3.21 around the ``model`` damper.
-
-    No inputs; outputs ``x``, ``xdot``, ``Fc``, ``F``, ``i``, ``u``, ``z``,
-    ``force_error`` (Fc - G F) and ``y`` for the modified model. Parameters: the damper's Table 3.1
-    column, the excitation's ``X`` and ``omega``, the desired force's
-    ``Fc_amplitude``, ``Fc_period``, ``Fc_phase``, and the controller's
-    ``gain_b``, ``gain_g``, ``i_min``, ``i_max``. Defaults: Section 4.3's
-    gains for the waveform, 0 A and 5 A, a 950 N desired force with the
-    excitation's period and the phase that keeps its sign on the velocity's
-    (:data:`blocks.sources.SIGN_MATCHING_PHASE`).
+def loop_params(waveform, omega=EXCITATION["omega"], gain_b=None, gain_g=None,
+                amplitude=DESIRED_FORCE_AMPLITUDE_N, period=None,
+                i_min=CURRENT_MIN_A, i_max=CURRENT_MAX_A):
+    """The parameters of the desired force and the controller: Section
+    4.3's gains for the waveform (unless given), a 950 N desired force with
+    the excitation's period 2 pi / omega (unless ``period`` is given) and
+    the phase that keeps its sign on the velocity's
+    (:data:`blocks.sources.SIGN_MATCHING_PHASE`), currents from 0 A to 5 A.
     """
-    damper = DAMPERS[model]()
+    gains = TRACKING[waveform]
+    return {
+        "Fc_amplitude": amplitude,
+        "Fc_period": 2 * np.pi / omega if period is None else period,
+        "Fc_phase": SIGN_MATCHING_PHASE[waveform],
+        "gain_b": gains["gain_b"] if gain_b is None else gain_b,
+        "gain_g": gains["gain_g"] if gain_g is None else gain_g,
+        "i_min": i_min, "i_max": i_max,
+    }
+
+
+def force_tracking_loop(damper, waveform="sine", params=None,
+                        name="force_tracking"):
+    """The closed loop of Fig 3.21 around ``damper``.
+
+    Parameters
+    ----------
+    damper : control.InterconnectedSystem
+        Inputs ``i``, ``x``, ``xdot``; outputs ``F``, ``u``, ``z`` and
+        possibly more (``y`` is exposed when it has one).
+    waveform : str
+        The desired force's, a key of :data:`blocks.sources.WAVEFORMS`.
+    params : mapping, optional
+        Overrides of the damper's parameters, the excitation's ``X`` and
+        ``omega``, and :func:`loop_params`' (the defaults).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        No inputs; outputs ``x``, ``xdot``, ``Fc``, ``F``, ``i``, ``u``,
+        ``z``, ``force_error`` (Fc - G F) and ``y`` for the modified model.
+    """
     outputs = OUTPUTS + (["y"] if "y" in damper.output_labels else [])
     unused = [f"{damper.name}.{s}" for s in damper.output_labels
               if s not in outputs]
-    period = 2 * np.pi / merge_params(params, EXCITATION)["omega"]
-    defaults = {
-        "Fc_amplitude": DESIRED_FORCE_AMPLITUDE_N, "Fc_period": period,
-        "Fc_phase": SIGN_MATCHING_PHASE[waveform],
-        "gain_b": TRACKING[waveform]["gain_b"],
-        "gain_g": TRACKING[waveform]["gain_g"],
-        "i_min": CURRENT_MIN_A, "i_max": CURRENT_MAX_A,
-    }
+    omega = merge_params(params, EXCITATION)["omega"]
     return ct.interconnect(
         [sine_excitation(), desired_force(waveform),
          force_tracking_controller(), damper],
         inplist=[], inputs=[], outlist=outputs, outputs=outputs,
         ignore_outputs=unused,
-        params=merge_params(params, damper.params, EXCITATION, defaults),
+        params=merge_params(params, damper.params, EXCITATION,
+                            loop_params(waveform, omega)),
         name=name)

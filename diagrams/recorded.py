@@ -6,13 +6,12 @@ samples::
     [recording: i, x, xdot] --i, x, xdot--> [damper of Fig 3.11 or 3.19] --> F, u, z, ...
 
 Wiring only: the playback is :func:`blocks.sources.sampled_signals`, the
-damper is :data:`diagrams.models.DAMPERS`'s diagram, unchanged.
+damper is the caller's, unchanged.
 """
 
 import control as ct
 
 from blocks.sources import sampled_signals
-from diagrams.models import DAMPERS
 
 #: The signals a recording must supply, in the damper's input order.
 RECORDED = ["i", "x", "xdot"]
@@ -22,20 +21,18 @@ RECORDED = ["i", "x", "xdot"]
 SMOOTH = ("x", "xdot")
 
 
-def recorded_damper(model, times, signals, params=None, name=None):
-    """The damper ``model`` (``"bw"`` or ``"mbw"``) driven by recorded
-    ``signals``.
+def recorded_damper(damper, times, signals, name=None):
+    """``damper`` driven by recorded ``signals``.
 
     Parameters
     ----------
-    model : str
-        Key of :data:`diagrams.models.DAMPERS`.
+    damper : control.InterconnectedSystem
+        Inputs ``i``, ``x``, ``xdot``, e.g.
+        :func:`diagrams.bouc_wen.bouc_wen_damper`.
     times : array_like, shape (N,)
         Strictly increasing sample times (s).
     signals : mapping
         ``i`` (A), ``x`` (m) and ``xdot`` (m/s), each N samples.
-    params : mapping, optional
-        Overrides of the damper's Table 3.1 column.
     name : str, optional
 
     Returns
@@ -44,11 +41,28 @@ def recorded_damper(model, times, signals, params=None, name=None):
         No inputs; outputs the damper's outputs followed by the recorded
         ``i``, ``x``, ``xdot``.
     """
-    damper = DAMPERS[model](params)
     source = sampled_signals(times, [signals[s] for s in RECORDED],
                              RECORDED, cubic=SMOOTH)
-    outputs = list(damper.output_labels) + RECORDED
-    return ct.interconnect([source, damper], inplist=[], inputs=[],
-                           outlist=outputs, outputs=outputs,
+    return driven_damper(damper, source,
+                         name=name or f"recorded_{damper.name}")
+
+
+def driven_damper(damper, *sources, name=None):
+    """``damper`` with its inputs supplied by ``sources`` (any excitation,
+    current profile or playback of :mod:`blocks.sources`): the Sine Wave of
+    Figs 3.11 and 3.19 replaced.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        The damper's inputs no source supplies stay inputs; outputs the
+        damper's outputs followed by the sources'.
+    """
+    supplied = [s for source in sources for s in source.output_labels]
+    inputs = [s for s in damper.input_labels if s not in supplied]
+    outputs = list(damper.output_labels) + [
+        s for s in supplied if s not in damper.output_labels]
+    return ct.interconnect(list(sources) + [damper], inplist=inputs,
+                           inputs=inputs, outlist=outputs, outputs=outputs,
                            params=dict(damper.params),
-                           name=name or f"recorded_{damper.name}")
+                           name=name or f"driven_{damper.name}")

@@ -10,7 +10,8 @@ Two cases, each 10 s under x = sin(t) m:
   default solver).
 
 Each case is integrated three ways with the same solver, tolerances and
-restarts (:func:`mrdamper.simulation.segments`): ``plain``,
+restarts (:func:`mrdamper.simulation.integrate`, restarted where the
+diagram's blocks declare): ``plain``,
 ``simulate(..., fast=False)`` (python-control's interconnect); ``fast``,
 ``simulate(...)`` (the diagram compiled by :mod:`mrdamper.fastpath`, all
 outputs evaluated); ``flat``, the equations written out below as one
@@ -30,19 +31,16 @@ import timeit
 from dataclasses import replace
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from diagrams.bouc_wen import bouc_wen_model
-from diagrams.models import diagram_for
 from mrdamper import scenarios
-from mrdamper.fastpath import compile_system
 from mrdamper.files import write_text
-from mrdamper.options import POSITIVE
-from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver,
-                                 segments, simulate)
-from mrdamper.thesis import BOUC_WEN, DURATION_S
+from mrdamper.options import COUNT, POSITIVE
+from mrdamper.runs import diagram_for
+from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver, bind,
+                                 discontinuities, integrate, simulate)
+from mrdamper.thesis import DURATION_S
 
-#: What the compiled diagram has to show (issue 5).
+#: What the compiled diagram has to show against the flat right-hand side.
 TARGETS = {"fast_over_flat_max": 1.5, "plain_over_fast_min": 5.0}
 
 
@@ -106,29 +104,17 @@ def flat_closed_loop(p):
     return rhs, force
 
 
-def integrate(rhs, scenario, nstates):
-    """Integrate ``rhs`` from rest exactly as :func:`simulate` does (same
-    segments, solver, tolerances and reported times).
+def integrate_flat(rhs, diagram, scenario, nstates):
+    """Integrate ``rhs`` from rest exactly as :func:`simulate` integrates
+    ``diagram`` (the same restarts, solver, tolerances and reported times;
+    nothing located).
 
     Returns
     -------
     times, states, rhs_calls
     """
-    solver = scenario.solver
-    state = np.zeros(nstates)
-    times, states, calls = [], [], 0
-    for start, stop, t_eval, wanted in segments(scenario):
-        sol = solve_ivp(rhs, (start, stop), state, method=solver.method,
-                        t_eval=t_eval, rtol=solver.rtol, atol=solver.atol,
-                        max_step=solver.max_step)
-        if sol.status != 0:
-            raise RuntimeError(f"{scenario.name}: {sol.message}")
-        state = sol.y[:, -1]
-        keep = np.isin(sol.t, wanted)
-        times.append(sol.t[keep])
-        states.append(sol.y[:, keep])
-        calls += sol.nfev
-    return np.concatenate(times), np.concatenate(states, axis=1), calls
+    breakpoints = discontinuities(diagram, scenario).times
+    return integrate(rhs, np.zeros(nstates), scenario, breakpoints)
 
 
 # -- the cases ----------------------------------------------------------------
@@ -142,11 +128,11 @@ def cases(duration=DURATION_S):
     # integrate the loop alike: fine steps, no located switching.
     closed_loop = replace(scenarios.TRACKING_RUNS["sine"],
                           name="bench/closed_loop", duration=duration,
-                          solver=CLOSED_LOOP_SOLVER, zero_crossings=())
+                          solver=CLOSED_LOOP_SOLVER, locate_crossings=False)
     return {
         "open_loop": (
             f"open-loop Bouc-Wen (Fig 3.11), {duration:g} s, 1 A, x = sin(t) m",
-            bouc_wen_model, open_loop,
+            lambda: diagram_for("bw"), open_loop,
             lambda p: flat_open_loop(p, open_loop.inputs["i"])),
         "closed_loop": (
             f"closed-loop force tracking (Fig 3.21), Bouc-Wen, sine, "
@@ -175,11 +161,11 @@ def bench_case(description, build, scenario, flat, repeat=5):
         ways (N), and whether the targets are met.
     """
     diagram = build()
-    params = {**BOUC_WEN, **diagram.params, **scenario.system_params()}
+    params = {**diagram.params, **scenario.params}
     rhs, force = flat(params)
 
     def run_flat():
-        t, s, _ = integrate(rhs, scenario, 2)
+        t, s, _ = integrate_flat(rhs, diagram, scenario, 2)
         return force(t, s[0], s[1])
 
     ways = {
@@ -220,9 +206,7 @@ def rhs_costs(diagram, scenario, flat_rhs, response):
     the compiled diagram's wiring)."""
     k = len(response.time) // 3
     t, x = float(response.time[k]), response.states[:, k].copy()
-    bound = compile_system(diagram).bind(scenario.system_params())
-    bound.set_inputs([float(scenario.inputs.get(label, 0.0))
-                      for label in diagram.input_labels])
+    bound = bind(diagram, scenario)
     blocks = {f"{path} ({kind})": _per_call_us(call)
               for path, kind, call in bound.rhs_calls(t, x)}
     return {"t_s": t, "flat_us": _per_call_us(lambda: flat_rhs(t, x)),
@@ -253,13 +237,6 @@ def format_case(name, result):
         f" us = blocks' own functions {c['blocks_us']:.1f} us + wiring "
         f"{c['fast_us'] - c['blocks_us']:.1f} us",
     ])
-
-
-def _bdsim_note():
-    import importlib.util
-    if importlib.util.find_spec("bdsim") is None:
-        return "bdsim is not installed; not timed"
-    return "bdsim is installed, but no bdsim diagram is built here; not timed"
 
 
 # -- solver evidence ------------------------------------------------------------
@@ -313,11 +290,10 @@ def _compiled_run(scenario):
     """Force trace and right-hand-side calls of one run on its compiled
     diagram."""
     diagram = diagram_for(scenario.model, scenario.waveform)
-    bound = compile_system(diagram).bind(scenario.system_params())
-    bound.set_inputs([float(scenario.inputs.get(label, 0.0))
-                      for label in diagram.input_labels])
+    bound = bind(diagram, scenario)
     with np.errstate(over="raise", invalid="raise", divide="raise"):
-        t, s, calls = integrate(bound.rhs, scenario, diagram.nstates)
+        t, s, calls = integrate_flat(bound.rhs, diagram, scenario,
+                                     diagram.nstates)
         y = bound.outputs(t, s)
     return y[diagram.output_labels.index("F")], calls
 
@@ -377,27 +353,17 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
               stream=sys.stdout):
     """Run every case (and the solver evidence if asked), print the
     results and write them as JSON to ``json_path`` if given."""
-    results = {"cases": {}, "targets": TARGETS, "bdsim": _bdsim_note()}
+    results = {"cases": {}, "targets": TARGETS}
     for name, (description, build, scenario, flat) in cases(duration).items():
         result = bench_case(description, build, scenario, flat, repeat)
         results["cases"][name] = result
         print(format_case(name, result), file=stream, flush=True)
-    print(results["bdsim"], file=stream)
     if solvers:
         results["solver_evidence"] = solver_evidence(stream=stream)
     if json_path:
         write_text(json_path, json.dumps(results, indent=2) + "\n")
         print(f"wrote {json_path}", file=stream)
     return results
-
-
-def _repeat(text):
-    value = int(text) if text.strip().isdigit() else 0
-    if value < 1:
-        import argparse
-        raise argparse.ArgumentTypeError(
-            f"{text!r} is not a whole number >= 1")
-    return value
 
 
 def cmd_bench(args):
@@ -411,7 +377,7 @@ def add_bench(sub):
         "bench", help="time the plain interconnect, the compiled diagram and "
                       "a flat right-hand side")
     bench.add_argument("--json", help="also write the results to this file")
-    bench.add_argument("--repeat", type=_repeat, default=5,
+    bench.add_argument("--repeat", type=COUNT, default=5,
                        help="runs per way; the median is reported (default 5)")
     bench.add_argument("--duration", type=POSITIVE, default=DURATION_S,
                        help="simulated time per run, s (default 10)")

@@ -1,21 +1,25 @@
 """The ``mrdamper`` command line.
 
 Bad input exits with status 2 and one line on stderr naming the option;
-no output file is written then.
+no output file is written then. Every such failure is an
+:class:`mrdamper.errors.InputError`, caught in :func:`main` alone.
 """
 
+import json
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
-from diagrams.models import MODELS
 from mrdamper.bench import add_bench
-from mrdamper.files import atomic_path
-from mrdamper.identify import ParamsFileError, add_identify, read_params
+from mrdamper.errors import CommandError, InputError
+from mrdamper.files import atomic_path, write_text
 from mrdamper.options import (COUNT, FINITE, NON_NEGATIVE, POSITIVE, SEED,
                               Parser)
-from mrdamper.simulation import Scenario, SimulationError, simulate
+from mrdamper.paramfiles import read_params
+from mrdamper.runs import MODELS, run
+from mrdamper.simulation import Scenario, SimulationError
 from mrdamper.validation import ParameterError
 from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
@@ -38,26 +42,20 @@ def write_csv(path, response, columns):
 
 def _params_option(args):
     """The model and parameters of ``--params`` (a file as ``identify``
-    writes it): (model, params), or (None, None) after printing the error
-    (one line naming the file and the key)."""
+    writes it): (model, params); a bad file raises
+    :class:`mrdamper.paramfiles.ParamsFileError`."""
     if not args.params:
         return args.model or "bw", {}
-    try:
-        return read_params(args.params, args.model)
-    except ParamsFileError as err:
-        print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
-        return None, None
+    return read_params(args.params, args.model)
 
 
 def cmd_simulate(args):
     args.model, params = _params_option(args)
-    if args.model is None:
-        return 2
     scenario = Scenario("simulate", model=args.model,
-                        inputs={"i": args.current}, amplitude=args.amplitude,
-                        omega=args.omega, duration=args.duration,
-                        params=params)
-    response = simulate(MODELS[args.model](), scenario)
+                        inputs={"i": args.current}, duration=args.duration,
+                        params={**params, "X": args.amplitude,
+                                "omega": args.omega})
+    response = run(scenario)
     force = response.outputs["F"]
     print(f"{args.model}: {len(response.time)} samples over {args.duration:g} s,"
           f" peak force {force.max():.2f} N, min {force.min():.2f} N")
@@ -73,10 +71,9 @@ def cmd_simulate(args):
 
 
 def cmd_reproduce(args):
-    from pathlib import Path
     if Path(args.out).exists() and not Path(args.out).is_dir():
-        args.parser.error(f"argument --out: {args.out} is a file; expected a "
-                          f"folder (new or earlier output of reproduce)")
+        raise CommandError(f"argument --out: {args.out} is a file; expected a "
+                           f"folder (new or earlier output of reproduce)")
     from mrdamper.reproduce import reproduce
     reproduce(args.out)
     return 0
@@ -112,20 +109,35 @@ def _tracking_options(parser, with_gains):
                         help="highest current Imax, A (default 5)")
 
 
-def _tracking_scenario(args, parser, **gains):
-    if args.i_min > args.i_max:
-        parser.error(f"argument --i-min: {args.i_min:g} exceeds --i-max "
-                     f"{args.i_max:g}; expected --i-min <= --i-max")
-    period = args.period or 2 * np.pi
-    if args.duration <= period:
-        parser.error(f"argument --duration: {args.duration:g} s must exceed "
-                     f"the desired force's period ({period:g} s), which the "
-                     f"score skips")
-    from mrdamper.tracking import tracking_scenario
-    return tracking_scenario(
-        args.waveform, amplitude=args.amplitude, model=args.model,
-        duration=args.duration, i_min=args.i_min, i_max=args.i_max,
-        period=args.period, name=f"track/{args.waveform}", **gains)
+#: The options of ``track`` and ``tune`` that set each scenario parameter,
+#: so that a parameter out of range is reported as the option.
+TRACKING_OPTIONS = {"i_min": "--i-min", "i_max": "--i-max",
+                    "duration": "--duration", "Fc_amplitude": "--amplitude",
+                    "Fc_period": "--period", "gain_b": "--gain-b",
+                    "gain_g": "--gain-g"}
+
+
+def _tracking_options_used(args):
+    """The options ``track`` and ``tune`` pass to the scenario."""
+    return {"amplitude": args.amplitude, "model": args.model,
+            "duration": args.duration, "i_min": args.i_min,
+            "i_max": args.i_max, "period": args.period}
+
+
+def _tracking_scenario(args, **gains):
+    """The scenario of ``track`` or ``tune``, checked before anything runs."""
+    from mrdamper.tracking import check_scorable, tracking_scenario
+    try:
+        scenario = tracking_scenario(
+            args.waveform, name=f"track/{args.waveform}",
+            **_tracking_options_used(args), **gains)
+        check_scorable(scenario)
+        return scenario
+    except ParameterError as err:
+        option = TRACKING_OPTIONS.get(err.name)
+        if option is None:
+            raise
+        raise CommandError(f"argument {option}: {err}") from None
 
 
 def _print_score(label, gain_b, gain_g, score):
@@ -136,14 +148,12 @@ def _print_score(label, gain_b, gain_g, score):
 
 
 def cmd_track(args):
-    from mrdamper.tracking import run_tracking, tracking_score
-    model, params = _params_option(args)
-    if model is None:
-        return 2
-    scenario = _tracking_scenario(args, args.parser, gain_b=args.gain_b,
+    from mrdamper.tracking import tracking_score
+    _, params = _params_option(args)
+    scenario = _tracking_scenario(args, gain_b=args.gain_b,
                                   gain_g=args.gain_g)
     scenario = replace(scenario, params={**params, **scenario.params})
-    response = run_tracking(scenario)
+    response = run(scenario)
     score = tracking_score(response, scenario)
     p = scenario.params
     _print_score(args.waveform, p["gain_b"], p["gain_g"], score)
@@ -157,10 +167,8 @@ def cmd_track(args):
 
 def cmd_tune(args):
     from mrdamper.tracking import best_trial, tune
-    base = _tracking_scenario(args, args.parser)
-    options = {"amplitude": args.amplitude, "model": args.model,
-               "duration": args.duration, "i_min": args.i_min,
-               "i_max": args.i_max, "period": args.period}
+    base = _tracking_scenario(args)
+    options = _tracking_options_used(args)
     tuned = tune(args.waveform, seed=args.seed,
                  global_points=args.global_points,
                  local_evaluations=args.local_evaluations,
@@ -181,7 +189,7 @@ def add_track(sub):
     track.add_argument("--params", help="the damper's parameters from this "
                                         "JSON file (as identify writes it; "
                                         "its model must be --model's)")
-    track.set_defaults(func=cmd_track, parser=track)
+    track.set_defaults(func=cmd_track)
 
 
 def add_tune(sub):
@@ -194,7 +202,7 @@ def add_tune(sub):
                       help="runs in the seeded global stage (default 16)")
     tune.add_argument("--local-evaluations", type=COUNT, default=24,
                       help="runs at most in the local stage (default 24)")
-    tune.set_defaults(func=cmd_tune, parser=tune)
+    tune.set_defaults(func=cmd_tune)
 
 
 def add_simulate(sub):
@@ -222,11 +230,50 @@ def add_simulate(sub):
 def add_reproduce(sub):
     rep = sub.add_parser("reproduce", help="reproduce every Chapter 4 result")
     rep.add_argument("--out", default="out", help="output folder (default out/)")
-    rep.set_defaults(func=cmd_reproduce, parser=rep)
+    rep.set_defaults(func=cmd_reproduce)
+
+
+def cmd_identify(args):
+    """``mrdamper identify``: fit, print, and write the JSON."""
+    from mrdamper.identification import identify, read_trace
+    trace = read_trace(args.csv)
+    fit = identify(trace, args.model, fit_n=args.fit_n,
+                   budget_s=args.budget, seed=args.seed,
+                   progress=lambda line: print(line, file=sys.stderr,
+                                               flush=True))
+    for line in fit.summary():
+        print(line)
+    if args.out:
+        write_text(args.out, json.dumps(fit.as_json(), indent=2) + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
+def add_identify(sub):
+    parser = sub.add_parser(
+        "identify", help="fit a damper model's parameters to a measured "
+                         "trace (Section 3.5)")
+    parser.add_argument("--model", required=True, choices=sorted(MODELS),
+                        help="bw: Bouc-Wen (Fig 3.11); mbw: modified "
+                             "(Fig 3.19)")
+    parser.add_argument("--csv", required=True,
+                        help="trace: a header row with the columns t,x,i,F "
+                             "(s, m, A, N; optionally xdot, m/s), uniformly "
+                             "sampled")
+    parser.add_argument("--out", help="write the fitted parameters to this "
+                                      "JSON file (read back by simulate "
+                                      "--params)")
+    parser.add_argument("--fit-n", action="store_true",
+                        help="fit the exponent n too (default: n = 2)")
+    parser.add_argument("--budget", type=POSITIVE, default=300.0,
+                        help="wall-clock budget, s (default 300)")
+    parser.add_argument("--seed", type=SEED, default=0,
+                        help="seed of the global stage (default 0)")
+    parser.set_defaults(func=cmd_identify)
 
 
 #: Each subcommand: a function that adds its parser (with ``func`` set) to
-#: the subparsers. A command defined elsewhere adds its own function here.
+#: the subparsers.
 COMMANDS = [add_simulate, add_reproduce, add_track, add_tune, add_bench,
             add_identify]
 
@@ -244,7 +291,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except ParameterError as err:
+    except InputError as err:
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 2
     except SimulationError as err:

@@ -4,17 +4,17 @@ python-control's ``InterconnectedSystem`` finds its internal signals by
 fixed-point iteration: every call of its right-hand side evaluates every
 block's output function up to ``len(syslist) + 1`` times (about twenty
 times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`compile_system`
-reads the interconnect's own connection data once (``syslist``,
-``connect_map``, ``input_map``, ``output_map``, ``input_offset``,
-``output_offset``, ``state_offset``, nested interconnects included) and
-returns a :class:`CompiledSystem`, which evaluates each leaf block's output
-function at most once per call, in dependency order, by calling the
-block's own ``outfcn`` and ``updfcn``: no equation is written here. The
-right-hand side evaluates only the outputs some state derivative depends
-on (in the open-loop diagram of Fig 3.11, only the excitation's: the
-scheduled coefficients and the force feed no state); the diagram's
-outputs are evaluated separately, at the output times only, every block
-once per time (or once for all times, when its function takes arrays).
+reads the interconnect's connection data once, nested interconnects
+included, through :func:`mrdamper.interconnects.layout` (the one reader of
+python-control's internals), and returns a :class:`CompiledSystem`, which
+evaluates each leaf block's output function at most once per call, in
+dependency order, by calling the block's own ``outfcn`` and ``updfcn``: no
+equation is written here. The right-hand side evaluates only the outputs
+some state derivative depends on (in the open-loop diagram of Fig 3.11,
+only the excitation's: the scheduled coefficients and the force feed no
+state); the diagram's outputs are evaluated separately, at the output
+times only, every block once for all times where it says it takes many
+times at once (:meth:`blocks.Block.outputs_at`), else once per time.
 
 Which blocks feed their input through to their output (the dependency
 order) is decided per leaf:
@@ -34,7 +34,7 @@ the blocks of each loop.
 Parameters follow python-control exactly: for an interconnect, each
 subsystem sees ``sub.params`` updated with the interconnect's ``params``
 updated with the parameters passed at simulation time, level by level
-(``InterconnectedSystem._update_params``). :meth:`CompiledSystem.bind`
+(:func:`mrdamper.interconnects.resolve_params`). :meth:`CompiledSystem.bind`
 resolves them once per simulation.
 
 A compiled system holds the blocks' functions, which are closures, so it
@@ -47,6 +47,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import control as ct
+
+from blocks import block_of
+from mrdamper import interconnects
 
 
 class AlgebraicLoopError(ValueError):
@@ -63,10 +66,6 @@ class AlgebraicLoopError(ValueError):
             f"blocks feeds its input through to its output)"))
 
 
-def _is_interconnect(system):
-    return isinstance(system, ct.InterconnectedSystem)
-
-
 def feeds_through(leaf):
     """Whether a leaf block's output depends on its input at the same time.
 
@@ -74,7 +73,7 @@ def feeds_through(leaf):
     """
     if leaf.nstates == 0:
         return True
-    if leaf.outfcn is None:
+    if interconnects.leaf_functions(leaf)[1] is None:
         return False
     if isinstance(leaf, ct.StateSpace):
         return bool(np.any(leaf.D != 0))
@@ -91,7 +90,9 @@ class Leaf:
         Dotted subsystem names from the top diagram down, e.g.
         ``"bouc_wen_damper.hysteresis"``.
     system : control.NonlinearIOSystem
-        The block itself; its ``updfcn`` and ``outfcn`` are what is called.
+        The block itself.
+    update, output : callable or None
+        Its ``updfcn`` and ``outfcn``: what is called.
     states : slice
         Its states within the diagram's state vector.
     outputs : ndarray of int
@@ -102,6 +103,8 @@ class Leaf:
     """
     path: str
     system: object
+    update: object
+    output: object
     states: slice
     outputs: np.ndarray
     feedthrough: bool
@@ -123,14 +126,14 @@ class _Wiring:
         ninputs, nstates = top.ninputs, top.nstates
         self.nsignals_fixed = ninputs + nstates
         base_inputs = [("base", k) for k in range(ninputs)]
-        if _is_interconnect(top):
+        if interconnects.is_interconnect(top):
             self.outputs = self._walk(top, (), 0, base_inputs)
         else:
             self.outputs = self._leaf(top, (top.name,), 0, base_inputs)
 
     # -- structure -------------------------------------------------------
     def _leaf(self, system, path, state_offset, inputs):
-        if system.nstates and system.outfcn is None:
+        if system.nstates and interconnects.leaf_functions(system)[1] is None:
             slots = [self.top.ninputs + state_offset + k
                      for k in range(system.noutputs)]
         else:
@@ -146,32 +149,32 @@ class _Wiring:
         if not system.isctime():
             raise ValueError(f"{system.name}: only continuous-time diagrams "
                              f"can be compiled")
-        names = {index: name for name, index in system.syslist_index.items()}
+        wiring = interconnects.layout(system)
         key = ("ic", path, id(system))
         sub_outputs = []          # node of each stacked subsystem output
-        for j, sub in enumerate(system.syslist):
-            sub_path = path + (names.get(j, sub.name),)
-            inputs = [("in", key, system.input_offset[j] + k)
+        for j, (sub_name, sub) in enumerate(wiring.subsystems):
+            sub_path = path + (sub_name,)
+            inputs = [("in", key, wiring.input_offset[j] + k)
                       for k in range(sub.ninputs)]
-            offset = state_offset + system.state_offset[j]
-            if _is_interconnect(sub):
+            offset = state_offset + wiring.state_offset[j]
+            if interconnects.is_interconnect(sub):
                 sub_outputs += self._walk(sub, sub_path, offset, inputs)
             else:
                 if not sub.isctime():
                     raise ValueError(f"{'.'.join(sub_path)}: only "
                                      f"continuous-time blocks can be compiled")
                 sub_outputs += self._leaf(sub, sub_path, offset, inputs)
-        nin = system.connect_map.shape[0]
+        nin = wiring.connect_map.shape[0]
         nout = len(sub_outputs)
         for r in range(nin):
             terms = [(g, sub_outputs[c])
-                     for c, g in enumerate(system.connect_map[r]) if g != 0]
+                     for c, g in enumerate(wiring.connect_map[r]) if g != 0]
             terms += [(g, ext[m])
-                      for m, g in enumerate(system.input_map[r]) if g != 0]
+                      for m, g in enumerate(wiring.input_map[r]) if g != 0]
             self._definitions[("in", key, r)] = terms
         outputs = []
         for o in range(system.noutputs):
-            row = system.output_map[o]
+            row = wiring.output_map[o]
             terms = [(row[c], sub_outputs[c]) for c in range(nout) if row[c] != 0]
             terms += [(row[nout + r], ("in", key, r)) for r in range(nin)
                       if row[nout + r] != 0]
@@ -290,15 +293,18 @@ class CompiledSystem:
         self.ninputs, self.noutputs = system.ninputs, system.noutputs
         self.nstates = system.nstates
         self.nsignals = wiring.nsignals
-        leaves, gathers = [], []
+        leaves, gathers, combos = [], [], []
         for (path, leaf, offset, slots), inputs in zip(wiring.leaves,
                                                        wiring.leaf_inputs):
-            leaves.append(Leaf(path, leaf, slice(offset, offset + leaf.nstates),
+            update, output = interconnects.leaf_functions(leaf)
+            leaves.append(Leaf(path, leaf, update, output,
+                               slice(offset, offset + leaf.nstates),
                                np.array(slots, dtype=int), feeds_through(leaf)))
-            gathers.append(_Gather([wiring.combo(n) for n in inputs],
-                                   wiring.nsignals))
+            combos.append([wiring.combo(n) for n in inputs])
+            gathers.append(_Gather(combos[-1], wiring.nsignals))
         self.leaves = tuple(leaves)
         self._gathers = tuple(gathers)
+        self._input_combos = tuple(combos)
         self._output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
                                       wiring.nsignals)
         self.order = self._evaluation_order()
@@ -319,7 +325,7 @@ class CompiledSystem:
         """Whether a leaf's outputs come from its output function (rather
         than being its state)."""
         return leaf.system.noutputs > 0 and not (
-            leaf.system.nstates and leaf.system.outfcn is None)
+            leaf.system.nstates and leaf.output is None)
 
     def _inputs_from(self, k, owner):
         """Leaves whose evaluated outputs leaf ``k``'s inputs read."""
@@ -368,6 +374,31 @@ class CompiledSystem:
                 stack += self._inputs_from(k, owner)
         return tuple(k for k in self.order if k in needed)
 
+    # -- signals -----------------------------------------------------------
+    def signal(self, k, port):
+        """Input or output ``port`` (a label) of leaf ``k`` as
+        {signal index: gain}: an output is its slot, an input the
+        combination of signals wired to it."""
+        leaf = self.leaves[k]
+        if port in leaf.system.output_labels:
+            return {int(leaf.outputs[leaf.system.output_labels.index(port)]):
+                    1.0}
+        if port in leaf.system.input_labels:
+            return dict(self._input_combos[k][
+                leaf.system.input_labels.index(port)])
+        raise ValueError(f"{leaf.path} has no signal {port!r}")
+
+    def producer(self, index):
+        """(leaf index, output label) of the leaf whose output function
+        writes signal ``index``; None for an input, a state, or a state
+        output."""
+        owner = self._producers().get(index)
+        if owner is None:
+            return None
+        leaf = self.leaves[owner]
+        return owner, leaf.system.output_labels[
+            list(leaf.outputs).index(index)]
+
     # -- parameters -------------------------------------------------------
     def resolve_params(self, params=None):
         """Each leaf's parameter dict, as python-control would pass it.
@@ -383,9 +414,7 @@ class CompiledSystem:
         list of dict
             One per leaf, in the order of :attr:`leaves`.
         """
-        resolved = []
-        _resolve(self.system, dict(params or {}), resolved)
-        return resolved
+        return interconnects.resolve_params(self.system, dict(params or {}))
 
     def bind(self, params=None):
         """A :class:`BoundSystem`: this diagram with its parameters resolved
@@ -401,22 +430,6 @@ class CompiledSystem:
     def __repr__(self):
         return (f"<CompiledSystem {self.name}: {len(self.leaves)} leaves, "
                 f"{len(self.rhs_order)} of {len(self.order)} outputs per rhs>")
-
-
-def _resolve(system, passed, out):
-    """python-control's ``_update_params``: a leaf's current parameters are
-    its own updated with what its interconnect passes down, and an
-    interconnect passes each subsystem ``sub.params | self.params | passed``."""
-    if _is_interconnect(system):
-        for sub in system.syslist:
-            local = dict(sub.params)
-            local.update(system.params)
-            local.update(passed)
-            _resolve(sub, local, out)
-    else:
-        local = dict(system.params)
-        local.update(passed)
-        out.append(local)
 
 
 def _cycles(nodes, needs):
@@ -471,7 +484,6 @@ class BoundSystem:
         self.params = params
         n_in, n_x = compiled.ninputs, compiled.nstates
         self._signals = signals = np.zeros(compiled.nsignals)
-        self._vectorizes = {}
         namespace = {"s": signals, "empty": np.empty}
         lines = []
 
@@ -509,7 +521,7 @@ class BoundSystem:
                 slots = compiled.leaves[k].outputs
                 namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
                 lines.append(f"    y{k}[...] = "
-                             + call(k, compiled.leaves[k].system.outfcn, "o")
+                             + call(k, compiled.leaves[k].output, "o")
                              + f"  # {compiled.leaves[k].path}")
 
         header("rhs")
@@ -518,7 +530,7 @@ class BoundSystem:
         for k, leaf in enumerate(compiled.leaves):
             if leaf.system.nstates:
                 lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
-                             f" = " + call(k, leaf.system.updfcn, "u")
+                             f" = " + call(k, leaf.update, "u")
                              + f"  # {leaf.path}")
         lines.append("    return dx")
         header("output")
@@ -557,8 +569,7 @@ class BoundSystem:
                 (k, "update") for k, leaf in enumerate(compiled.leaves)
                 if leaf.system.nstates]:
             leaf = compiled.leaves[k]
-            function = (leaf.system.outfcn if kind == "output"
-                        else leaf.system.updfcn)
+            function = leaf.output if kind == "output" else leaf.update
             state = self._signals[n_in + leaf.states.start:
                                   n_in + leaf.states.stop].copy()
             inputs = compiled._gathers[k](self._signals.copy())
@@ -572,8 +583,12 @@ class BoundSystem:
         self._signals[:self.compiled.ninputs] = np.asarray(
             u, dtype=float).reshape(-1)
 
-    def outputs(self, times, states, u=None, vectorize=True):
+    def outputs(self, times, states, u=None):
         """The diagram's outputs at each of ``times``.
+
+        Each block is evaluated once for all the times when it says it
+        takes many times at once (:meth:`blocks.Block.outputs_at`), else
+        once per time.
 
         Parameters
         ----------
@@ -581,19 +596,15 @@ class BoundSystem:
         states : array_like, shape (nstates, T)
         u : array_like, shape (ninputs,) or (ninputs, T), optional
             Defaults to the inputs given to :meth:`set_inputs`.
-        vectorize : bool
-            Call each block's output function once with all the times (one
-            column per time) where that gives the block's own per-time
-            values: the result must have one column per time, and three of
-            its columns (first, middle, last) are checked against per-time
-            calls to within 1e-12 of the row's largest value. Blocks that
-            fail (raise, e.g. on ``if`` or ``float()`` of an array, or give
-            another shape or other values) are called once per time.
 
         Returns
         -------
         ndarray, shape (noutputs, T)
         """
+        return self.compiled._output_gather(self._all_signals(times, states, u))
+
+    def _all_signals(self, times, states, u=None):
+        """The signal vector at each of ``times``, one column per time."""
         compiled = self.compiled
         times = np.asarray(times, dtype=float)
         n_in, n_x, count = compiled.ninputs, compiled.nstates, len(times)
@@ -606,46 +617,33 @@ class BoundSystem:
             leaf, gather = compiled.leaves[k], compiled._gathers[k]
             x = signals[n_in + leaf.states.start:n_in + leaf.states.stop]
             w = gather(signals)
-            y = None
-            if vectorize and self._vectorizes.get(k, True):
-                y = self._vectorized(k, times, x, w)
-                self._vectorizes[k] = y is not None
-            if y is None:
+            block = block_of(leaf.system)
+            if block is not None:
+                y = block.outputs_at(leaf.system, times, x, w, self.params[k])
+            else:
                 y = self._per_time(k, times, x, w)
             signals[leaf.outputs[0]:leaf.outputs[-1] + 1] = y
-        return compiled._output_gather(signals)
+        return signals
 
     def _per_time(self, k, times, x, w):
         """Block ``k``'s outputs, one call per time."""
         leaf = self.compiled.leaves[k]
-        outfcn, p, n = leaf.system.outfcn, self.params[k], leaf.system.noutputs
+        outfcn, p, n = leaf.output, self.params[k], leaf.system.noutputs
         values = [outfcn(t, xj, wj, p) for t, xj, wj in zip(times, x.T, w.T)]
-        try:
-            y = np.array(values, dtype=float)
-            if y.shape == (len(times), n):
-                return y.T
-        except ValueError:      # ragged: some calls gave another shape
-            pass
         return np.array([np.asarray(v, dtype=float).reshape(-1)
                          for v in values]).reshape(len(times), n).T
 
-    def _vectorized(self, k, times, x, w):
-        """Block ``k``'s outputs at all ``times`` from one call, or None."""
-        leaf = self.compiled.leaves[k]
-        outfcn, p, n = leaf.system.outfcn, self.params[k], leaf.system.noutputs
-        try:
-            y = np.asarray(outfcn(times, x, w, p), dtype=float)
-            if y.shape != (n, len(times)):
-                return None
-            scale = np.max(np.abs(y), axis=1) if len(times) else 0.0
-            for j in sorted({0, len(times) // 2, len(times) - 1}):
-                single = np.asarray(outfcn(times[j], x[:, j], w[:, j], p),
-                                    dtype=float).reshape(-1)
-                if not np.all(np.abs(y[:, j] - single) <= 1e-12 * scale):
-                    return None
-        except Exception:       # any failure: the block is called per time
-            return None
-        return y
+    def probe(self, combos):
+        """A function ``(t, x) -> values`` of the signals ``combos`` (each
+        {signal index: gain}, as :meth:`CompiledSystem.signal`), every
+        block evaluated once, as :meth:`output` evaluates them."""
+        gather = _Gather(list(combos), self.compiled.nsignals)
+        output, signals = self.output, self._signals
+
+        def values(t, x):
+            output(t, x)
+            return gather(signals)
+        return values
 
 
 def compile_system(system):

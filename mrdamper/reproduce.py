@@ -9,14 +9,16 @@ from pathlib import Path
 import numpy as np
 
 from blocks.dynamics import hysteresis_bound
-from diagrams.models import diagram_for
 from mrdamper import scenarios
 from mrdamper.files import staged_directory, write_text
-from mrdamper.identify import identification_results
-from mrdamper.simulation import DEFAULT_SOLVER, simulate
+from mrdamper.identification.study import identification_results
+from mrdamper.numbers import rounded
+from mrdamper.runs import run
+from mrdamper.simulation import DEFAULT_SOLVER
 from mrdamper.sweep import default_workers, sweep
-from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, FIG_4_1_FORCE_RANGE_N,
-                             TABLE_4_1_PEAK_N, TRACKING)
+from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
+                             FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N,
+                             TRACKING)
 from mrdamper.tracking import (TUNING_BOUNDS, score_scenario,
                                tracking_score, tune_quietly)
 from reports.figures import (DAMPER_FIGURES, force_figure, save_figure,
@@ -25,11 +27,6 @@ from reports.figures import (DAMPER_FIGURES, force_figure, save_figure,
 #: Deviation (relative) below which a thesis number counts as reproduced:
 #: the thesis prints four significant figures.
 REPRODUCED_WITHIN = 0.0005
-
-
-def run(scenario):
-    """Simulate one scenario on its complete diagram."""
-    return simulate(diagram_for(scenario.model, scenario.waveform), scenario)
 
 
 def peak_force(response):
@@ -41,14 +38,10 @@ def compare(thesis, ours):
     """A thesis value beside ours, with the deviation and a verdict."""
     deviation = ours - thesis
     pct = 100.0 * deviation / thesis
-    return {"thesis": thesis, "ours": _round(ours),
-            "deviation": _round(deviation), "deviation_pct": _round(pct),
+    return {"thesis": thesis, "ours": rounded(ours),
+            "deviation": rounded(deviation), "deviation_pct": rounded(pct),
             "verdict": ("reproduced" if abs(pct) <= 100 * REPRODUCED_WITHIN
                         else "not reproduced")}
-
-
-def _round(value, digits=6):
-    return float(round(float(value), digits))
 
 
 class Progress:
@@ -83,11 +76,12 @@ def table_4_1(responses):
         scenario = scenarios.TABLE_4_1[current]
         ours = peak_force(responses[scenario.name])
         c = compare(thesis, ours)
+        excitation = {**EXCITATION, **scenario.params}
         rows.append({
             "current_A": current, "thesis_peak_N": thesis, "peak_N": c["ours"],
             "deviation_N": c["deviation"], "deviation_pct": c["deviation_pct"],
-            "saturated_branch_N": _round(saturated_peak(
-                BOUC_WEN, current, scenario.amplitude * scenario.omega)),
+            "saturated_branch_N": rounded(saturated_peak(
+                BOUC_WEN, current, excitation["X"] * excitation["omega"])),
             "verdict": c["verdict"]})
     currents = np.array(list(TABLE_4_1_PEAK_N), dtype=float)
     thesis = np.array(list(TABLE_4_1_PEAK_N.values()))
@@ -96,13 +90,13 @@ def table_4_1(responses):
     our_slope = np.polyfit(currents, ours, 1)[0]
     steps = np.diff(thesis)
     analysis = {
-        "thesis_slope_0_to_4A_N_per_A": _round(thesis_slope, 3),
-        "our_slope_N_per_A": _round(our_slope, 3),
-        "slope_ratio": _round(thesis_slope / our_slope, 4),
-        "one_minus_exp_minus_half_pi": _round(1 - np.exp(-np.pi / 2), 4),
-        "thesis_steps_N_per_A": [_round(s, 1) for s in steps],
+        "thesis_slope_0_to_4A_N_per_A": rounded(thesis_slope, 3),
+        "our_slope_N_per_A": rounded(our_slope, 3),
+        "slope_ratio": rounded(thesis_slope / our_slope, 4),
+        "one_minus_exp_minus_half_pi": rounded(1 - np.exp(-np.pi / 2), 4),
+        "thesis_steps_N_per_A": [rounded(s, 1) for s in steps],
         "thesis_steps_convex": bool(np.all(np.diff(steps) >= -1.0)),
-        "our_steps_N_per_A": [_round(s, 3) for s in np.diff(ours)],
+        "our_steps_N_per_A": [rounded(s, 3) for s in np.diff(ours)],
     }
     return rows, analysis
 
@@ -115,9 +109,9 @@ def bw_vs_mbw(responses):
     low, high = FIG_4_1_FORCE_RANGE_N
     peaks = (peak_force(bw), peak_force(mbw))
     return {
-        "bw_peak_N": _round(peaks[0]), "mbw_peak_N": _round(peaks[1]),
-        "rms_difference_N": _round(np.sqrt(np.mean(diff ** 2))),
-        "max_difference_N": _round(np.max(np.abs(diff))),
+        "bw_peak_N": rounded(peaks[0]), "mbw_peak_N": rounded(peaks[1]),
+        "rms_difference_N": rounded(np.sqrt(np.mean(diff ** 2))),
+        "max_difference_N": rounded(np.max(np.abs(diff))),
         "thesis_force_range_N": list(FIG_4_1_FORCE_RANGE_N),
         "peaks_within_thesis_range": all(low <= p <= high for p in peaks),
     }
@@ -217,12 +211,12 @@ def tracking_results(progress, stream, executor=None, tunings=None):
             "desired_peak_N": desired["ours"], "actual_peak_N": actual["ours"],
             "desired_peak_deviation_pct": desired["deviation_pct"],
             "actual_peak_deviation_pct": actual["deviation_pct"],
-            "rms_error_N": _round(score.rms_error_N),
-            "relative_rms_error": _round(score.relative_rms_error),
-            "time_at_imax": _round(score.time_at_imax),
-            "score_window_start_s": _round(score.window_start_s),
+            "rms_error_N": rounded(score.rms_error_N),
+            "relative_rms_error": rounded(score.relative_rms_error),
+            "time_at_imax": rounded(score.time_at_imax),
+            "score_window_start_s": rounded(score.window_start_s),
             "verdict": actual["verdict"],
-            "swapped_gains_actual_peak_N": _round(
+            "swapped_gains_actual_peak_N": rounded(
                 swapped[waveform].actual_peak_N),
         })
 
@@ -235,10 +229,10 @@ def tracking_results(progress, stream, executor=None, tunings=None):
             score = trial_scores[s.name]
             trials.append({
                 "waveform": waveform, "no": no, "gain_b": b, "gain_g": g,
-                "rms_error_N": _round(score.rms_error_N),
-                "relative_rms_error": _round(score.relative_rms_error),
-                "actual_peak_N": _round(score.actual_peak_N),
-                "time_at_imax": _round(score.time_at_imax)})
+                "rms_error_N": rounded(score.rms_error_N),
+                "relative_rms_error": rounded(score.relative_rms_error),
+                "actual_peak_N": rounded(score.actual_peak_N),
+                "time_at_imax": rounded(score.time_at_imax)})
 
     tuned = []
     for waveform, result in zip(TRACKING, tunings):
@@ -248,11 +242,11 @@ def tracking_results(progress, stream, executor=None, tunings=None):
                    key=lambda t: t["rms_error_N"])
         thesis_row = next(r for r in rows if r["waveform"] == waveform)
         tuned.append({
-            "waveform": waveform, "gain_b": _round(result["gain_b"], 9),
-            "gain_g": _round(result["gain_g"], 9),
-            "rms_error_N": _round(result["score"].rms_error_N),
-            "relative_rms_error": _round(result["score"].relative_rms_error),
-            "actual_peak_N": _round(result["score"].actual_peak_N),
+            "waveform": waveform, "gain_b": rounded(result["gain_b"], 9),
+            "gain_g": rounded(result["gain_g"], 9),
+            "rms_error_N": rounded(result["score"].rms_error_N),
+            "relative_rms_error": rounded(result["score"].relative_rms_error),
+            "actual_peak_N": rounded(result["score"].actual_peak_N),
             "best_trial_no": best["no"],
             "best_trial_rms_error_N": best["rms_error_N"],
             "thesis_gains_rms_error_N": thesis_row["rms_error_N"],

@@ -11,10 +11,13 @@ bench`` times them against a hand-written flat right-hand side.
 Solver choice, from evidence, per scenario class (``mrdamper bench
 --solvers`` prints both tables; ``tests/test_simulation.py`` and the
 ``convergence`` entry of ``results.json`` repeat the convergence check).
-Every run is integrated segment by segment, restarted at each velocity
-reversal of the excitation and at each input edge a scenario declares, so
-no solver step crosses one; LSODA without a bounded step could otherwise
-step over a reversal while z sits on its flat branch.
+Every run is integrated segment by segment, restarted wherever a block of
+the diagram declares that its output or state derivative jumps or kinks
+(:mod:`blocks`, gathered by :func:`mrdamper.discontinuities.gather`): at
+each velocity reversal the hysteresis sees, at each edge of a source, and
+at each located crossing, so no solver step crosses one; LSODA without a
+bounded step could otherwise step over a reversal while z sits on its flat
+branch.
 
 Open loop (Figs 3.11 and 3.19). The hysteresis equation is stiff on
 loading (about -1530 1/s at 1 m/s for the Bouc-Wen column). Against DOP853
@@ -70,8 +73,8 @@ land a step inside a window is luck (0.01 s catches the short window and
 misses the long ones, 1 ms the reverse); a step bound shorter than every
 window (max_step = 0.5 ms, :data:`CLOSED_LOOP_SOLVER`) gets them all at
 seven times the calls. Instead, as Simulink's zero-crossing detection does
-for its Sign and Saturation blocks, the tracking scenarios declare where
-the current switches (:func:`mrdamper.tracking.switching_surfaces`: F
+for its Sign and Saturation blocks, the controller block declares where
+the current switches (:func:`blocks.control.switching_surfaces`: F
 through 0, and the force error Fc - G F through 0 and +-Imin/B, +-Imax/B),
 and :func:`simulate` locates each crossing (``solve_ivp`` events) and
 restarts there, with the default solver. Over the same 48 runs this is
@@ -80,15 +83,17 @@ crossings), at 0.2-0.5 s a run.
 """
 
 from dataclasses import dataclass, field, replace
+from math import isfinite
 from typing import Mapping
 
 import numpy as np
 import control as ct
 from scipy.integrate import solve_ivp
 
-from blocks.sources import velocity_reversals
-from mrdamper.fastpath import compile_system
-from mrdamper.thesis import DURATION_S, EXCITATION
+from mrdamper import interconnects
+from mrdamper.discontinuities import TIME_TOLERANCE_S, gather
+from mrdamper.fastpath import CompiledSystem, compile_system
+from mrdamper.thesis import DURATION_S
 from mrdamper.validation import validate_params
 
 
@@ -114,6 +119,11 @@ class Solver:
         return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
                 "max_step": self.max_step}
 
+    def options(self):
+        """The keyword arguments of ``solve_ivp``."""
+        return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
+                "max_step": self.max_step}
+
 
 DEFAULT_SOLVER = Solver()
 
@@ -124,13 +134,10 @@ DEFAULT_SOLVER = Solver()
 #: locates nothing.
 CLOSED_LOOP_SOLVER = Solver(max_step=5e-4)
 
-#: Breakpoints closer than this (s) are one breakpoint.
-BREAKPOINT_TOLERANCE_S = 1e-9
-
 
 @dataclass(frozen=True)
 class Scenario:
-    """What to simulate: inputs, excitation, duration, output times, solver.
+    """What to simulate: inputs, parameters, duration, output times, solver.
 
     Parameters
     ----------
@@ -138,80 +145,61 @@ class Scenario:
         Identifies the run in results, traces and error messages.
     model : str
         Key of the damper diagram (``"bw"`` or ``"mbw"``), see
-        :data:`diagrams.models.MODELS`.
+        :data:`mrdamper.runs.MODELS`.
     inputs : mapping
-        Constant value of each named diagram input, e.g. ``{"i": 1.0}``.
-    amplitude, omega : float
-        Excitation x = amplitude sin(omega t) (m, rad/s).
+        Constant value of each named diagram input, e.g. ``{"i": 1.0}``;
+        an input not named is 0.
     duration : float
         Simulated time (s), from t = 0.
-    samples_per_second : int
+    samples_per_second : float
         Output times: uniform, this many per second, both ends included.
     params : mapping
-        Overrides of the diagram's parameters (Table 3.1 by default).
+        Overrides of the diagram's parameters (Table 3.1 and the
+        excitation's ``X``, ``omega`` by default).
     edges : tuple of float
-        Times of input discontinuities; the integration restarts there.
+        Restart times (s) beyond those the diagram's blocks declare.
     solver : Solver
-    zero_crossings : tuple of (str, float)
-        Outputs and levels at whose crossings the right-hand side jumps or
-        kinks: for the loop of Fig 3.21 the force ``F`` through 0 (sign(Fd)
-        in Eq 3.1) and the force error through the levels where Eq 3.1
-        meets its limits (:func:`mrdamper.tracking.switching_surfaces`).
-        Each crossing is located and the integration restarts there; the
-        signals must be continuous between breakpoints.
+    locate_crossings : bool
+        Locate the crossings the blocks declare and restart there (the
+        default); False integrates over them, for measuring what locating
+        them gains.
     waveform : str, optional
         For a force-tracking run (Fig 3.21), the desired force's waveform;
         None for the open-loop damper (Fig 3.11 or 3.19).
     """
     name: str
     model: str = "bw"
-    inputs: Mapping[str, float] = field(default_factory=lambda: {"i": 0.0})
-    amplitude: float = EXCITATION["X"]
-    omega: float = EXCITATION["omega"]
+    inputs: Mapping[str, float] = field(default_factory=dict)
     duration: float = DURATION_S
-    samples_per_second: int = 1000
+    samples_per_second: float = 1000
     params: Mapping[str, float] = field(default_factory=dict)
     edges: tuple = ()
     solver: Solver = DEFAULT_SOLVER
-    zero_crossings: tuple = ()
+    locate_crossings: bool = True
     waveform: str | None = None
-
-    def system_params(self):
-        """Parameters handed to the diagram: overrides plus the excitation."""
-        return {**self.params, "X": self.amplitude, "omega": self.omega}
 
     def times(self):
         """The output times."""
         count = int(round(self.duration * self.samples_per_second)) + 1
         return np.linspace(0.0, self.duration, max(count, 2))
 
-    def breakpoints(self):
-        """Velocity reversals and input edges inside (0, duration), sorted."""
-        points = np.concatenate([velocity_reversals(self.omega, self.duration),
-                                 np.asarray(self.edges, dtype=float)])
-        points = np.sort(points[(points > 0) & (points < self.duration)])
-        # A jump at a reversal (the square and sawtooth desired forces jump
-        # there) appears twice, a rounding error apart: keep one.
-        distinct = np.diff(points, prepend=-np.inf) > BREAKPOINT_TOLERANCE_S
-        return points[distinct]
 
-
-def segments(scenario):
-    """The integration segments of ``scenario``, between its breakpoints.
+def segments(times, breakpoints, duration):
+    """The integration segments between ``breakpoints``.
 
     Yields
     ------
     start, stop : float
         The segment; no solver step crosses either end.
     t_eval : ndarray
-        The times the solver reports: ``start``, the output times inside
-        and ``stop`` (so the next segment starts from the state at ``stop``).
+        The times the solver reports: ``start``, the output ``times``
+        inside and ``stop`` (so the next segment starts from the state at
+        ``stop``).
     wanted : ndarray
-        The output times of :meth:`Scenario.times` that this segment gives
-        (each output time belongs to one segment; the last includes its end).
+        The output times this segment gives (each output time belongs to
+        one segment; the last includes its end).
     """
-    times = scenario.times()
-    bounds = np.concatenate([[0.0], scenario.breakpoints(), [scenario.duration]])
+    bounds = np.concatenate([[0.0], breakpoints, [duration]])
     for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
         last = k == len(bounds) - 2
         inside = (times >= start) & ((times <= stop) if last else (times < stop))
@@ -219,26 +207,59 @@ def segments(scenario):
         yield start, stop, t_eval, times[inside]
 
 
+def input_vector(system, scenario):
+    """The diagram's constant input vector under ``scenario``."""
+    unknown = set(scenario.inputs) - set(system.input_labels)
+    if unknown:
+        raise ValueError(f"scenario {scenario.name!r}: inputs {sorted(unknown)}"
+                         f" are not inputs of {system.name}")
+    return np.array([float(scenario.inputs.get(label, 0.0))
+                     for label in system.input_labels])
+
+
+def bind(system, scenario):
+    """``system`` (a diagram or its :class:`CompiledSystem`) compiled and
+    bound to ``scenario``'s parameters and constant inputs."""
+    compiled = (system if isinstance(system, CompiledSystem)
+                else compile_system(system))
+    bound = compiled.bind(scenario.params)
+    bound.set_inputs(input_vector(compiled.system, scenario))
+    return bound
+
+
+def discontinuities(system, scenario):
+    """The restarts of ``system`` under ``scenario``
+    (:func:`mrdamper.discontinuities.gather`, with the scenario's
+    ``edges``)."""
+    compiled = (system if isinstance(system, CompiledSystem)
+                else compile_system(system))
+    return gather(compiled, compiled.resolve_params(scenario.params),
+                  scenario.duration, scenario.edges)
+
+
 def simulate(system, scenario, initial_state=None, fast=True):
     """Simulate ``system`` under ``scenario``.
 
-    The integration runs segment by segment between the scenario's
-    breakpoints (velocity reversals and input edges), each segment a
+    The integration runs segment by segment between the restart times the
+    diagram's blocks declare (velocity reversals known in advance, source
+    edges; :func:`discontinuities`), each segment a
     ``scipy.integrate.solve_ivp`` from the state where the previous one
-    ended, so no solver step crosses a reversal or an edge. Inside a
-    segment, every zero crossing of the outputs the scenario names in
-    ``zero_crossings`` is located (``solve_ivp`` events) and the integration
-    restarts there too, as Simulink's zero-crossing detection does for its
-    Sign block: the controller of Eq 3.1 jumps where the force crosses zero.
+    ended, so no solver step crosses one. Inside a segment, every crossing
+    the blocks declare that is not known in advance is located
+    (``solve_ivp`` events) and the integration restarts there too, as
+    Simulink's zero-crossing detection does for its Sign block: the
+    controller of Eq 3.1 jumps where the force crosses zero.
 
     With ``fast`` (the default) the diagram is compiled once by
     :func:`mrdamper.fastpath.compile_system` (each block evaluated once per
     right-hand-side call, parameters resolved once). With ``fast=False`` the
     same integration calls the plain interconnect's own right-hand side and
-    output (python-control's ``_rhs`` and ``_out`` after ``_update_params``,
-    as ``control.input_output_response`` does), for comparison; both give
-    the same states and outputs (``tests/test_fastpath.py``). Outputs are
-    evaluated at the output times only, after the integration.
+    output (:func:`mrdamper.interconnects.plain_functions`), for
+    comparison; both give the same states and outputs
+    (``tests/test_fastpath.py``). The crossings, internal signals
+    python-control does not expose, are evaluated from the compiled wiring
+    on both paths. Outputs are evaluated at the output times only, after
+    the integration.
 
     Parameters
     ----------
@@ -265,88 +286,30 @@ def simulate(system, scenario, initial_state=None, fast=True):
         If the solver fails, any output or state is not finite, or a
         zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`).
     """
-    unknown = set(scenario.inputs) - set(system.input_labels)
-    if unknown:
-        raise ValueError(f"scenario {scenario.name!r}: inputs {sorted(unknown)}"
-                         f" are not inputs of {system.name}")
-    missing = {name for name, _ in scenario.zero_crossings} - set(
-        system.output_labels)
-    if missing:
-        raise ValueError(f"scenario {scenario.name!r}: zero crossings of "
-                         f"{sorted(missing)}, which are not outputs of "
-                         f"{system.name}")
-    u = np.array([float(scenario.inputs.get(label, 0.0))
-                  for label in system.input_labels])
-    params = scenario.system_params()
+    u = input_vector(system, scenario)
+    params = dict(scenario.params)
     validate_params({**system.params, **params})
+    compiled = compile_system(system)
+    bound = bind(compiled, scenario)
+    found = discontinuities(compiled, scenario)
+    crossings = found.crossings if scenario.locate_crossings else ()
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
-    solver = scenario.solver
-    kwargs = {"method": solver.method, "rtol": solver.rtol,
-              "atol": solver.atol, "max_step": solver.max_step}
     if fast:
-        bound = compile_system(system).bind(params)
-        bound.set_inputs(u)
-        rhs, output = bound.rhs, bound.output
+        rhs = bound.rhs
     else:
-        system._update_params(params)
-        def rhs(t, x):
-            return system._rhs(t, x, u)
-        def output(t, x):
-            return system._out(t, x, u)
-    crossing = ZeroCrossings(output, [
-        (system.output_labels.index(name), level)
-        for name, level in scenario.zero_crossings])
-
-    pieces = []
-    for start, stop, t_eval, wanted in segments(scenario):
-        t0 = start
-        while stop - t0 > BREAKPOINT_TOLERANCE_S:
-            try:
-                with np.errstate(over="raise", invalid="raise",
-                                 divide="raise"):
-                    segment = solve_ivp(
-                        rhs, (t0, stop), state, t_eval=t_eval[t_eval >= t0],
-                        events=crossing.events(t0, state), **kwargs)
-            except FloatingPointError as err:
-                raise SimulationError(f"scenario {scenario.name!r}: {err} in "
-                                      f"[{t0:g}, {stop:g}] s") from err
-            if segment.status == -1:
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: solve_ivp failed: "
-                    f"{segment.message} in [{t0:g}, {stop:g}] s")
-            event = crossing.fired(segment) if segment.status == 1 else None
-            end = stop if event is None else event[0]
-            # a solve stopped by an event before any t_eval point gives lists
-            seg_t = np.asarray(segment.t, dtype=float)
-            seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
-            keep = np.isin(seg_t, wanted) & (seg_t >= t0)
-            if event is not None:
-                keep &= seg_t < end
-            pieces.append((seg_t[keep], seg_y[:, keep]))
-            if event is None:
-                state = seg_y[:, -1]
-                break
-            if crossing.count > MAX_ZERO_CROSSINGS:
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: more than "
-                    f"{MAX_ZERO_CROSSINGS} crossings of "
-                    f"{list(scenario.zero_crossings)} by t = {end:g} s "
-                    f"(chattering)")
-            t0, state = event
-        else:
-            # an event within a rounding error of the segment's end: the
-            # output time there, if any, is the state at the event
-            at_end = wanted[wanted >= t0]
-            pieces.append((at_end, np.tile(state[:, None], (1, len(at_end)))))
-
-    t, x = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+        rhs, _ = interconnects.plain_functions(system, params, u)
+    probe = ZeroCrossings(bound.probe([c.combo for c in crossings]),
+                          [c.level for c in crossings],
+                          [c.describe() for c in crossings])
+    t, x, _ = integrate(rhs, state, scenario, found.times, probe)
     _check_finite(scenario, "states", t, x)
     try:
         with np.errstate(over="raise", invalid="raise", divide="raise"):
             if fast:
                 y = bound.outputs(t, x)
             else:
+                _, output = interconnects.plain_functions(system, params, u)
                 y = np.column_stack([output(tk, xk) for tk, xk in zip(t, x.T)])
     except FloatingPointError as err:
         raise SimulationError(f"scenario {scenario.name!r}: {err} while "
@@ -360,41 +323,120 @@ def simulate(system, scenario, initial_state=None, fast=True):
         title=f"{scenario.name}: {system.name}")
 
 
+def integrate(rhs, state, scenario, breakpoints, crossings=None):
+    """Integrate ``rhs(t, x)`` from ``state`` over the scenario, restarted
+    at every one of ``breakpoints`` and at every located crossing of
+    ``crossings`` (a :class:`ZeroCrossings`), with the scenario's solver.
+
+    Returns
+    -------
+    times : ndarray
+        The scenario's output times.
+    states : ndarray, shape (nstates, T)
+    rhs_calls : int
+        Right-hand-side calls the solver made.
+
+    Raises
+    ------
+    SimulationError
+        On a solver failure, a floating-point overflow or invalid value,
+        or chattering crossings.
+    """
+    crossings = crossings or ZeroCrossings(None, [], [])
+    options = scenario.solver.options()
+
+    def checked(t, x):
+        # Blocks compute in Python floats, which overflow to inf silently
+        # (numpy's errstate does not see them): a derivative that is not
+        # finite ends the run, where a solver would retry it forever.
+        dx = rhs(t, x)
+        if not isfinite(sum(dx.tolist())):
+            raise FloatingPointError(f"non-finite state derivative at "
+                                     f"t = {t:g} s")
+        return dx
+
+    pieces, calls = [], 0
+    for start, stop, t_eval, wanted in segments(
+            scenario.times(), breakpoints, scenario.duration):
+        t0 = start
+        while stop - t0 > TIME_TOLERANCE_S:
+            try:
+                with np.errstate(over="raise", invalid="raise",
+                                 divide="raise"):
+                    segment = solve_ivp(
+                        checked, (t0, stop), state, t_eval=t_eval[t_eval >= t0],
+                        events=crossings.events(t0, state), **options)
+            except FloatingPointError as err:
+                raise SimulationError(f"scenario {scenario.name!r}: {err} in "
+                                      f"[{t0:g}, {stop:g}] s") from err
+            if segment.status == -1:
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: solve_ivp failed: "
+                    f"{segment.message} in [{t0:g}, {stop:g}] s")
+            calls += segment.nfev
+            event = crossings.fired(segment) if segment.status == 1 else None
+            end = stop if event is None else event[0]
+            # a solve stopped by an event before any t_eval point gives lists
+            seg_t = np.asarray(segment.t, dtype=float)
+            seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
+            keep = np.isin(seg_t, wanted) & (seg_t >= t0)
+            if event is not None:
+                keep &= seg_t < end
+            pieces.append((seg_t[keep], seg_y[:, keep]))
+            if event is None:
+                state = seg_y[:, -1]
+                break
+            if crossings.count > MAX_ZERO_CROSSINGS:
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: more than "
+                    f"{MAX_ZERO_CROSSINGS} crossings of "
+                    f"{crossings.names} by t = {end:g} s (chattering)")
+            t0, state = event
+        else:
+            # an event within a rounding error of the segment's end: the
+            # output time there, if any, is the state at the event
+            at_end = wanted[wanted >= t0]
+            pieces.append((at_end, np.tile(state[:, None], (1, len(at_end)))))
+    t, x = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
+    return t, x, calls
+
+
 #: More zero crossings than this in one run is chattering, an error.
 MAX_ZERO_CROSSINGS = 10_000
 
 
 class ZeroCrossings:
-    """Terminal ``solve_ivp`` events where outputs cross given levels.
+    """Terminal ``solve_ivp`` events where signals cross given levels.
 
-    After a crossing the integration restarts on it, where the signal is
-    zero to rounding; each event then watches only the opposite direction,
-    so the restart does not find the same crossing again.
+    ``probe(t, x)`` gives the signals' values at once. After a crossing
+    the integration restarts on it, where the signal is zero to rounding;
+    each event then watches only the opposite direction, so the restart
+    does not find the same crossing again.
     """
 
-    def __init__(self, output, signals):
-        self.output = output
-        self.indices = [index for index, _ in signals]
-        self.levels = [level for _, level in signals]
-        self.directions = [0.0] * len(self.indices)
+    def __init__(self, probe, levels, names):
+        self.probe = probe
+        self.levels = list(levels)
+        self.names = list(names)
+        self.directions = [0.0] * len(self.levels)
         self.count = 0
         self._at, self._x, self._y = None, None, None
 
     def value(self, t, x):
-        """The outputs at (t, x), computed once for all the events that
+        """The signals at (t, x), computed once for all the events that
         ``solve_ivp`` evaluates at the same point one after the other."""
         if t != self._at or not np.array_equal(x, self._x):
             self._at, self._x = t, np.array(x)
-            self._y = self.output(t, x).copy()
+            self._y = self.probe(t, x).copy()
         return self._y
 
     def events(self, t0, x0):
         """The event functions for a solve starting at (t0, x0)."""
         self.start = (t0, x0)
         functions = []
-        for j, (index, level) in enumerate(zip(self.indices, self.levels)):
-            def event(t, x, index=index, level=level):
-                return self.value(t, x)[index] - level
+        for j, level in enumerate(self.levels):
+            def event(t, x, j=j, level=level):
+                return self.value(t, x)[j] - level
             event.terminal = True
             event.direction = self.directions[j]
             functions.append(event)
@@ -403,11 +445,11 @@ class ZeroCrossings:
     def fired(self, segment):
         """(time, state) of the first event of a terminated solve; turns
         that event's direction around."""
-        j = min((k for k in range(len(self.indices))
+        j = min((k for k in range(len(self.levels))
                  if len(segment.t_events[k])),
                 key=lambda k: segment.t_events[k][0])
         if self.directions[j] == 0.0:
-            before = self.output(*self.start)[self.indices[j]] - self.levels[j]
+            before = self.probe(*self.start)[j] - self.levels[j]
             self.directions[j] = float(np.sign(before))
         else:
             self.directions[j] = -self.directions[j]

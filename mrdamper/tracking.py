@@ -7,13 +7,14 @@ import numpy as np
 from scipy import optimize
 from scipy.stats import qmc
 
-from blocks.sources import SIGN_MATCHING_PHASE, desired_force_edges
-from diagrams.models import diagram_for
-from mrdamper.simulation import Scenario, Solver, simulate
+from diagrams.force_tracking import loop_params
+from mrdamper.runs import run
+from mrdamper.simulation import Scenario, Solver
 from mrdamper.sweep import sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
-                             EXCITATION, TRACKING)
+                             EXCITATION)
+from mrdamper.validation import ParameterError, validate_params
 
 #: Bounds of the tuning search: log10 of B (A/N) and G (-). B from 1e-5 A/N
 #: (1 A takes 1e5 N of error: off) to 0.1 A/N (5 A for 50 N of error; above
@@ -38,48 +39,24 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None,
                       omega=EXCITATION["omega"], period=None):
     """A run of the loop of Fig 3.21 under x = sin(omega t) m.
 
-    The desired force has the excitation's period (unless ``period`` is
-    given) and the sign-matching phase of
-    :data:`blocks.sources.SIGN_MATCHING_PHASE`; the gains default
-    to Section 4.3's for the waveform. The desired force's jumps are
-    declared as edges, so the integration restarts at each; and where the
-    current switches (:func:`switching_surfaces`) is located and restarted
-    at.
+    The desired force and controller parameters are
+    :func:`diagrams.force_tracking.loop_params`' (Section 4.3's gains for
+    the waveform unless given, the excitation's period unless ``period`` is
+    given, the sign-matching phase). Where the desired force jumps and
+    where the current switches, the blocks declare themselves.
+
+    Raises
+    ------
+    mrdamper.validation.ParameterError
+        For a parameter out of its range (``i_min`` above ``i_max``).
     """
-    gains = TRACKING[waveform]
-    gain_b = gains["gain_b"] if gain_b is None else gain_b
-    gain_g = gains["gain_g"] if gain_g is None else gain_g
-    if not i_min <= i_max:
-        raise ValueError(f"i_min ({i_min} A) must not exceed i_max ({i_max} A)")
-    period = 2 * np.pi / omega if period is None else period
-    phase = SIGN_MATCHING_PHASE[waveform]
-    params = {"gain_b": gain_b, "gain_g": gain_g, "i_min": i_min,
-              "i_max": i_max, "Fc_amplitude": amplitude, "Fc_period": period,
-              "Fc_phase": phase}
+    params = {**loop_params(waveform, omega, gain_b, gain_g, amplitude,
+                            period, i_min, i_max), "omega": omega}
+    validate_params(params)
     return Scenario(
-        name or f"tracking/{waveform}", model=model, inputs={}, omega=omega,
-        duration=duration, samples_per_second=samples_per_second,
-        params=params, waveform=waveform,
-        zero_crossings=switching_surfaces(gain_b, i_min, i_max),
-        edges=tuple(desired_force_edges(waveform, period, phase, duration)))
-
-
-def switching_surfaces(gain_b, i_min, i_max):
-    """Where the current of Eq 3.1 switches, as (signal, level) crossings:
-    F through 0 (sign(Fd) jumps), and the force error Fc - G F through 0 and
-    through +-Imin/B and +-Imax/B (the law B (Fc - G F) sign(F) meets a
-    limit: a kink, a near jump for a large B)."""
-    surfaces = [("F", 0.0), ("force_error", 0.0)]
-    if gain_b != 0:
-        for limit in sorted({abs(i_min), abs(i_max)} - {0.0}):
-            surfaces += [("force_error", limit / abs(gain_b)),
-                         ("force_error", -limit / abs(gain_b))]
-    return tuple(surfaces)
-
-
-def run_tracking(scenario):
-    """Simulate a force-tracking scenario on its loop."""
-    return simulate(diagram_for(scenario.model, scenario.waveform), scenario)
+        name or f"tracking/{waveform}", model=model, duration=duration,
+        samples_per_second=samples_per_second, params=params,
+        waveform=waveform)
 
 
 @dataclass(frozen=True)
@@ -97,16 +74,24 @@ class TrackingScore:
         return {k: float(round(v, 6)) for k, v in self.__dict__.items()}
 
 
+def check_scorable(scenario):
+    """Raise :class:`mrdamper.validation.ParameterError` for ``duration``
+    unless the run is longer than the desired force's period, which the
+    score skips."""
+    period = scenario.params["Fc_period"]
+    if not scenario.duration > period:
+        raise ParameterError(
+            "duration", scenario.duration, f"> the desired force's period "
+            f"({period:g} s), which the score skips")
+
+
 def tracking_score(response, scenario):
     """Score a tracking run: peaks, RMS error (N) and RMS error relative to
     the desired force's RMS, over the window that skips the first period;
     also the fraction of the window spent at Imax."""
+    check_scorable(scenario)
     start = scenario.params["Fc_period"]
     window = response.time >= start
-    if not np.any(window):
-        raise ValueError(f"scenario {scenario.name!r}: duration "
-                         f"{scenario.duration} s is not longer than the first "
-                         f"period ({start:.3f} s) that the score skips")
     desired = response.outputs["Fc"][window]
     actual = response.outputs["F"][window]
     current = response.outputs["i"][window]
@@ -124,7 +109,7 @@ def tracking_score(response, scenario):
 
 def score_scenario(scenario):
     """Simulate and score (a module-level function, so sweeps can pickle it)."""
-    return tracking_score(run_tracking(scenario), scenario)
+    return tracking_score(run(scenario), scenario)
 
 
 def best_trial(waveform, **options):

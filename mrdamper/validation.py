@@ -7,8 +7,10 @@ line on stderr.
 
 import math
 
+from mrdamper.errors import InputError
 
-class ParameterError(ValueError):
+
+class ParameterError(InputError):
     """A parameter outside its allowed range."""
 
     def __init__(self, name, value, allowed):

@@ -3,7 +3,8 @@
 
 Everything shown comes from ``results.json`` (as :func:`mrdamper.reproduce.
 reproduce` computes it), the figures it wrote, Table 3.1 in
-:mod:`mrdamper.thesis`, the README's list of misprints, and drawings of the
+:mod:`mrdamper.thesis`, the misprints and the bad-input table in
+:mod:`mrdamper.errata` (which the README repeats), and drawings of the
 Chapter 3 diagrams generated from the interconnect objects
 (:mod:`reports.block_diagrams`). Figures are inline SVG, so their text is
 text in the HTML page and vectors in the PDF (WeasyPrint).
@@ -18,13 +19,13 @@ from pathlib import Path
 
 import jinja2
 
+from mrdamper import errata
 from mrdamper.files import atomic_path
 from mrdamper.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
                              MODIFIED_BOUC_WEN)
 from reports import block_diagrams
 
 TEMPLATES = Path(__file__).with_name("templates")
-README = Path(__file__).resolve().parents[1] / "README.md"
 
 #: Table 3.1's parameters: symbol, unit as simulated (SI), unit as printed.
 PARAMETERS = [
@@ -69,7 +70,7 @@ def _figure_id(number):
 def diagram_figures():
     """Figs 3.6-3.21 as drawn from the interconnect objects."""
     figures = []
-    for figure in block_diagrams.available_figures():
+    for figure in block_diagrams.FIGURES:
         svg, built_by = block_diagrams.figure_svg(figure)
         figures.append({
             "id": _figure_id(figure.number), "number": figure.number,
@@ -111,46 +112,15 @@ def parameter_rows():
     return rows
 
 
-def readme_misprints(readme=README):
-    """The bullets of the README's "Known misprints" section (markdown
-    source), or an empty list when the README is not there."""
-    if not Path(readme).exists():
-        return []
-    text = Path(readme).read_text(encoding="utf-8")
-    match = re.search(r"^## Known misprints[^\n]*\n(.*?)(?=^## |\Z)", text,
-                      flags=re.S | re.M)
-    if not match:
-        return []
-    bullets, current = [], None
-    for line in match.group(1).splitlines():
-        if line.startswith("- "):
-            current = [line[2:].strip()]
-            bullets.append(current)
-        elif line.strip() and current is not None:
-            current.append(line.strip())
-        elif not line.strip():
-            current = None
-    return [" ".join(parts) for parts in bullets]
-
-
-def readme_table(heading, readme=README):
-    """The rows (lists of cell texts, markdown source) of the first table
-    under the README's section ``## heading``, header row first; empty
-    when the README is not there."""
-    if not Path(readme).exists():
-        return []
-    text = Path(readme).read_text(encoding="utf-8")
-    match = re.search(rf"^## {re.escape(heading)}[^\n]*\n(.*?)(?=^## |\Z)",
-                      text, flags=re.S | re.M)
-    rows = []
-    for line in (match.group(1).splitlines() if match else []):
-        if line.startswith("|"):
-            cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
-            if not all(set(c) <= set("-: ") for c in cells):
-                rows.append(cells)
-        elif rows:
-            break
-    return rows
+def errata_context():
+    """The context's errata entries, from :mod:`mrdamper.errata`:
+    ``misprints`` (markdown lines) and ``bad_input`` (rows of cell texts,
+    markdown source, header row first)."""
+    return {
+        "misprints": list(errata.MISPRINTS),
+        "bad_input": [list(errata.BAD_INPUT_HEADER)]
+                     + [list(row) for row in errata.BAD_INPUT],
+    }
 
 
 def inline_markdown(text):
@@ -190,8 +160,7 @@ def context(out_dir, results, generated=None):
         "parameters": parameter_rows(),
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
-        "misprints": readme_misprints(),
-        "bad_input": readme_table("Bad input"),
+        **errata_context(),
         "versions": found,
     }
 

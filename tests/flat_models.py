@@ -176,3 +176,41 @@ def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
             out[:, k] = (desired(t), bw_force(t, s, p, sine(1.0, 1.0)),
                          current(t, s))
     return out
+
+
+def flat_force_located(model, times, motion, current, steps, params=None,
+                       rtol=1e-13, atol=1e-13):
+    """Force of ``model`` at ``times`` from rest under any ``motion``
+    (t -> (x, v)) and a current that is a function of t stepping at
+    ``steps``: the integration restarted at each step and at each sign
+    change of the velocity, found by ``solve_ivp``'s own event location
+    (a terminal event on v, watching the direction opposite to the last
+    crossing after each restart). DOP853 at 1e-12 is 7e-6 N off after a
+    few reversals of a 4.5 s multi-sine run; 1e-13 and 1e-14 agree to
+    2e-8 N."""
+    p, rhs, force, nstates = MODELS[model]
+    p = {**p, **(params or {})}
+    steps = sorted(s for s in steps if times[0] < s < times[-1])
+    bounds = [times[0]] + steps + [times[-1]]
+    state, F, direction = np.zeros(nstates), np.empty_like(times), 0.0
+    reversals = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        t0 = a
+        while b - t0 > 1e-12:
+            def velocity(t, s, *args):
+                return motion(t)[1]
+            velocity.terminal, velocity.direction = True, direction
+            sol = solve_ivp(rhs, (t0, b), state, method="DOP853", rtol=rtol,
+                            atol=atol, dense_output=True, events=velocity,
+                            args=(p, current, motion))
+            end = sol.t[-1]
+            mask = (times >= t0) & (times <= end)
+            F[mask] = [force(t, sol.sol(t), p, motion) for t in times[mask]]
+            state = sol.y[:, -1]
+            if sol.status != 1:
+                break
+            reversals.append(end)
+            before = motion(0.5 * (t0 + end))[1]
+            direction = -1.0 if before < 0 else 1.0
+            t0 = end
+    return F, np.array(reversals)

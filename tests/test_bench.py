@@ -46,17 +46,19 @@ def test_flat_open_loop_reference_matches_the_independent_flat_model():
     """The benchmark's flat function against tests/flat_models.py (written
     separately, integrated with DOP853 at 1e-12)."""
     description, build, scenario, flat = bench.cases(4.0)["open_loop"]
-    params = {**build().params, **scenario.system_params()}
+    diagram = build()
+    params = {**diagram.params, **scenario.params}
     rhs, force = flat(params)
-    t, s, _ = bench.integrate(rhs, scenario, 2)
+    t, s, _ = bench.integrate_flat(rhs, diagram, scenario, 2)
     reference = flat_force("bw", 1.0, 1.0, 1.0, t)
     assert np.max(np.abs(force(t, s[0], s[1]) - reference)) < 1e-3
 
 
 def test_flat_closed_loop_reference_matches_the_independent_flat_loop():
     description, build, scenario, flat = bench.cases(4.0)["closed_loop"]
-    params = {**build().params, **scenario.system_params()}
+    diagram = build()
+    params = {**diagram.params, **scenario.params}
     rhs, force = flat(params)
-    t, s, _ = bench.integrate(rhs, scenario, 2)
+    t, s, _ = bench.integrate_flat(rhs, diagram, scenario, 2)
     reference = flat_tracking("sine", params["gain_b"], params["gain_g"], t)
     assert np.max(np.abs(force(t, s[0], s[1]) - reference[1])) < 1e-3

@@ -9,7 +9,7 @@ from blocks.dynamics import (current_filter, hysteresis, hysteresis_bound,
 from blocks.sources import sine_excitation, velocity_reversals
 from blocks.static_maps import (bouc_wen_force, relative_velocity,
                                 scheduled_coefficient, spencer_force)
-from diagrams.models import MODELS
+from mrdamper.runs import MODELS
 from mrdamper.simulation import Scenario, simulate
 from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
 
@@ -64,7 +64,7 @@ def test_hysteresis_input_name_is_chosen_by_the_diagram():
 @pytest.mark.parametrize("current", [0.0, 5.0])
 def test_z_never_exceeds_z_max_from_rest(model, current):
     scenario = Scenario("bound", model=model, inputs={"i": current},
-                        amplitude=0.5, omega=4.0, duration=6.0)
+                        params={"X": 0.5, "omega": 4.0}, duration=6.0)
     r = simulate(MODELS[model](), scenario)
     bound = hysteresis_bound({"bw": BOUC_WEN, "mbw": MODIFIED_BOUC_WEN}[model])
     assert np.max(np.abs(r.outputs["z"])) <= bound * (1 + 1e-9)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from diagrams.models import DAMPERS, MODELS
+from mrdamper.runs import DAMPERS, MODELS
 from mrdamper.simulation import Scenario, simulate
 from flat_models import flat_force
 
@@ -16,7 +16,7 @@ EXCITATIONS = [(1.0, 1.0, 10.0), (0.02, 10.0, 2.0), (0.3, 3.0, 4.0)]
 def test_diagram_matches_flat_equations(model, current, excitation):
     X, w, duration = excitation
     scenario = Scenario("check", model=model, inputs={"i": current},
-                        amplitude=X, omega=w, duration=duration)
+                        params={"X": X, "omega": w}, duration=duration)
     response = simulate(MODELS[model](), scenario)
     reference = flat_force(model, current, X, w, response.time)
     error = np.max(np.abs(response.outputs["F"] - reference))

@@ -10,8 +10,8 @@ import pytest
 
 from blocks.sources import sine_excitation
 from diagrams.force_tracking import force_tracking_loop
-from diagrams.models import DAMPERS, MODELS, diagram_for
-from mrdamper import reproduce, scenarios
+from mrdamper.runs import DAMPERS, MODELS, diagram_for, run
+from mrdamper import scenarios
 from mrdamper.fastpath import AlgebraicLoopError, compile_system
 from mrdamper.simulation import Scenario, SimulationError, simulate
 from mrdamper.sweep import sweep
@@ -83,7 +83,7 @@ def test_nested_damper_agrees_with_the_interconnect(model):
 
 @pytest.mark.parametrize("waveform", ["sine", "square"])
 def test_loop_around_the_modified_model_agrees(waveform):
-    diagram = force_tracking_loop(waveform, model="mbw")
+    diagram = force_tracking_loop(DAMPERS["mbw"](), waveform)
     scenario = replace(scenarios.TRACKING_RUNS[waveform], model="mbw",
                        duration=2.0)
     assert_same_response(simulate(diagram, scenario),
@@ -94,16 +94,13 @@ def test_loop_around_the_modified_model_agrees(waveform):
 def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
     """The identification's diagram: the damper fed recorded i, x, xdot
     (the playback block vectorises its output over many times)."""
-    from blocks.sources import sampled_reversals, sampled_steps
     from diagrams.recorded import recorded_damper
     times = np.linspace(0.0, 2.0, 401)
     signals = {"x": 0.5 * np.sin(3 * times), "xdot": 1.5 * np.cos(3 * times),
                "i": np.where(times < 1.0, 0.0, 2.0)}
-    diagram = recorded_damper(model, times, signals)
-    edges = np.concatenate([sampled_reversals(times, signals["xdot"], True),
-                            sampled_steps(times, signals["i"])])
-    scenario = Scenario("recorded", model=model, inputs={}, duration=2.0,
-                        samples_per_second=200, edges=tuple(edges))
+    diagram = recorded_damper(DAMPERS[model](), times, signals)
+    scenario = Scenario("recorded", model=model, duration=2.0,
+                        samples_per_second=200)
     assert_same_response(simulate(diagram, scenario),
                          simulate(diagram, scenario, fast=False))
 
@@ -111,8 +108,8 @@ def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
 def _diagrams():
     return ([MODELS[m]() for m in MODELS] + [DAMPERS[m]() for m in DAMPERS]
             + [nested_damper(m) for m in MODELS]
-            + [force_tracking_loop(w, m) for w in ("sine", "square", "sawtooth")
-               for m in MODELS])
+            + [force_tracking_loop(DAMPERS[m](), w)
+               for w in ("sine", "square", "sawtooth") for m in MODELS])
 
 
 @pytest.mark.parametrize("diagram", _diagrams(), ids=lambda d: d.name)
@@ -182,7 +179,7 @@ def test_each_block_is_evaluated_once_per_call_in_dependency_order():
             return function(t, x, u, p)
         return wrapped
 
-    diagram = force_tracking_loop("sine")
+    diagram = force_tracking_loop(DAMPERS["bw"](), "sine")
     for sub in [diagram] + diagram.syslist + diagram.syslist[-1].syslist:
         if not isinstance(sub, ct.InterconnectedSystem) and sub.outfcn:
             sub.outfcn = counted(sub.name, sub.outfcn)
@@ -212,7 +209,8 @@ def test_rhs_evaluates_only_the_outputs_the_states_need():
 
 
 def test_nested_paths_name_the_subsystem():
-    paths = [leaf.path for leaf in compile_system(force_tracking_loop()).leaves]
+    paths = [leaf.path for leaf in compile_system(
+        force_tracking_loop(DAMPERS["bw"]())).leaves]
     assert "bouc_wen_damper.hysteresis" in paths and "controller" in paths
 
 
@@ -320,9 +318,10 @@ def test_simulation_parameters_override_the_diagram_on_both_paths():
 
 # -- outputs at many times --------------------------------------------------------------
 
-def test_blocks_that_do_not_vectorise_are_called_per_time():
-    """A block that branches on its input, and one that would mix times if
-    handed all of them at once, still give their per-time values."""
+def test_blocks_without_a_description_are_called_per_time():
+    """Plain python-control blocks (no :class:`blocks.Block`): one that
+    branches on its input, and one that would mix times if handed all of
+    them at once, give their per-time values."""
     def branching(t, x, u, p):
         return np.array([u[0] if u[0] > 0 else 0.0])
 
@@ -343,8 +342,6 @@ def test_blocks_that_do_not_vectorise_are_called_per_time():
     y = bound.outputs(times, states)
     np.testing.assert_array_equal(y[0], np.maximum(states[0], 0.0))
     np.testing.assert_array_equal(y[1], np.sign(states[0]))
-    np.testing.assert_array_equal(y, bound.outputs(times, states,
-                                                   vectorize=False))
 
 
 # -- errors, pickling, sweeps ----------------------------------------------------------
@@ -370,7 +367,7 @@ def test_a_compiled_diagram_says_to_compile_in_the_worker():
 def test_sweeps_over_processes_use_the_fast_path():
     runs = [scenarios.TABLE_4_1[1], replace(scenarios.TRACKING_RUNS["square"],
                                             duration=3.0)]
-    parallel = sweep(reproduce.run, runs, workers=2)
+    parallel = sweep(run, runs, workers=2)
     for scenario, response in zip(runs, parallel):
         diagram = diagram_for(scenario.model, scenario.waveform)
         assert_same_response(response, simulate(diagram, scenario, fast=False))

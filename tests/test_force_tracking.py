@@ -6,7 +6,9 @@ import pytest
 from blocks.sources import desired_force, desired_force_edges
 from diagrams.force_tracking import force_tracking_loop
 from mrdamper.thesis import TRACKING
-from mrdamper.tracking import (run_tracking, tracking_scenario,
+from mrdamper.runs import DAMPERS, diagram_for, run as run_tracking
+from mrdamper.simulation import discontinuities
+from mrdamper.tracking import (tracking_scenario,
                                tracking_score)
 from flat_models import PHASES, flat_tracking, flat_wave
 
@@ -31,14 +33,18 @@ def test_edges_off_the_reversals_are_not_smeared(waveform):
     """A period of 3 s puts the jumps away from the velocity reversals; the
     response still matches a reference restarted at every jump."""
     scenario = tracking_scenario(waveform, 0.004, 0.2, duration=7.0, period=3.0)
-    assert len(scenario.edges) >= 3
-    assert all(abs(np.cos(t)) > 0.1 for t in scenario.edges)
+    edges = desired_force_edges(waveform, 3.0, PHASES[waveform], 7.0)
+    assert len(edges) >= 3
+    assert all(abs(np.cos(t)) > 0.1 for t in edges)
+    # the desired force block declares its jumps; the loop restarts there
+    restarts = discontinuities(diagram_for("bw", waveform), scenario).times
+    assert all(np.min(np.abs(restarts - t)) < 1e-12 for t in edges)
     r = run_tracking(scenario)
     Fc, F, i = flat_tracking(waveform, 0.004, 0.2, r.time, period=3.0)
     assert np.max(np.abs(r.outputs["F"] - F)) <= 1e-6 * np.max(np.abs(F))
     # and each declared edge is a jump of the desired force, from +1 to -1
     # (or back) times the amplitude
-    for t in scenario.edges:
+    for t in edges:
         before = flat_wave(waveform, 2 * np.pi * (t - 1e-7) / 3.0 + PHASES[waveform])
         after = flat_wave(waveform, 2 * np.pi * (t + 1e-7) / 3.0 + PHASES[waveform])
         assert abs(after - before) == pytest.approx(2.0, abs=1e-5)
@@ -65,7 +71,7 @@ def test_edges_of_the_desired_force():
 
 
 def test_loop_accepts_the_modified_model():
-    loop = force_tracking_loop("sine", model="mbw")
+    loop = force_tracking_loop(DAMPERS["mbw"](), "sine")
     assert "y" in loop.output_labels
     scenario = tracking_scenario("sine", 0.004, 0.2, model="mbw", duration=7.0)
     score = tracking_score(run_tracking(scenario), scenario)

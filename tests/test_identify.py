@@ -10,7 +10,8 @@ import pytest
 from blocks.sources import sampled_reversals, sampled_signals, sampled_steps
 from diagrams.recorded import recorded_damper
 from flat_models import flat_force
-from mrdamper.simulation import Scenario, simulate
+from mrdamper.runs import DAMPERS
+from mrdamper.simulation import Scenario, discontinuities, simulate
 
 
 # -- playback of recorded signals --------------------------------------------
@@ -75,12 +76,16 @@ def test_recorded_damper_matches_the_flat_equations(model):
     the flat equations give for the sine itself."""
     X, omega, current, duration = 0.02, 7.0, 2.0, 3.0
     t = np.linspace(0.0, duration, 3001)
-    diagram = recorded_damper(model, t, {
+    diagram = recorded_damper(DAMPERS[model](), t, {
         "i": np.full_like(t, current), "x": X * np.sin(omega * t),
         "xdot": X * omega * np.cos(omega * t)})
+    scenario = Scenario("recorded", duration=duration,
+                        samples_per_second=1000)
+    # the playback declares the velocity's zeros as the reversals
     reversals = sampled_reversals(t, X * omega * np.cos(omega * t), cubic=True)
-    scenario = Scenario("recorded", inputs={}, duration=duration,
-                        samples_per_second=1000, edges=tuple(reversals))
+    found = discontinuities(diagram, scenario)
+    np.testing.assert_array_equal(found.times, reversals)
+    assert found.crossings == ()
     response = simulate(diagram, scenario)
     reference = flat_force(model, current, X, omega, t)
     assert np.allclose(response.outputs["F"], reference, rtol=0,
@@ -99,7 +104,7 @@ from scipy.optimize import brentq
 
 from flat_models import flat_driven_force
 from mrdamper.cli import main
-from mrdamper.identify import Trace, identify
+from mrdamper.identification import Trace, identify
 from mrdamper.thesis import TABLE_3_1
 
 #: Two Bouc-Wen sets and a modified Bouc-Wen set, each far from Table 3.1's

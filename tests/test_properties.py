@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from blocks.dynamics import hysteresis_bound
-from diagrams.models import MODELS
+from mrdamper.runs import MODELS
 from mrdamper.simulation import Scenario, simulate
 from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
 from mrdamper.validation import validate_params
@@ -50,9 +50,9 @@ def test_z_never_exceeds_its_start_or_z_max(p, exc, current, z0_fraction):
     X, w = exc
     z_max = hysteresis_bound(p)
     z0 = z0_fraction * z_max
-    scenario = Scenario("z", inputs={"i": current}, amplitude=X, omega=w,
+    scenario = Scenario("z", inputs={"i": current},
                         duration=2.5 * 2 * np.pi / w, samples_per_second=200,
-                        params=p)
+                        params={**p, "X": X, "omega": w})
     r = simulate(MODELS["bw"](), scenario, initial_state=[0.0, z0])
     assert np.max(np.abs(r.outputs["z"])) <= max(abs(z0), z_max) * (1 + 1e-7)
 
@@ -61,9 +61,9 @@ def cycle_energy(model, p, X, w, current):
     """Energy (J) dissipated over the second full cycle of x = X sin(w t)."""
     period = 2 * np.pi / w
     scenario = Scenario("energy", model=model, inputs={"i": current},
-                        amplitude=X, omega=w, duration=2 * period,
+                        duration=2 * period,
                         samples_per_second=int(4000 * w / (2 * np.pi)) + 400,
-                        params=p)
+                        params={**p, "X": X, "omega": w})
     r = simulate(MODELS[model](), scenario)
     cycle = r.time >= period
     return np.trapezoid((r.outputs["F"] * r.outputs["xdot"])[cycle],
@@ -89,8 +89,9 @@ def test_bouc_wen_peak_force_grows_with_current(p, exc, low, step):
     X, w = exc
     peaks = []
     for current in (low, low + step):
-        scenario = Scenario("peak", inputs={"i": current}, amplitude=X,
-                            omega=w, duration=2 * 2 * np.pi / w,
-                            samples_per_second=int(2000 * w) + 200, params=p)
+        scenario = Scenario("peak", inputs={"i": current},
+                            duration=2 * 2 * np.pi / w,
+                            samples_per_second=int(2000 * w) + 200,
+                            params={**p, "X": X, "omega": w})
         peaks.append(simulate(MODELS["bw"](), scenario).outputs["F"].max())
     assert peaks[1] >= peaks[0] - 1e-9 * abs(peaks[0])

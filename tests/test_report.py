@@ -126,7 +126,8 @@ def saturated_peak(current):
 @pytest.fixture(scope="module")
 def tracking_peaks():
     """Section 4.3's runs simulated here, their peaks over t >= one period."""
-    from mrdamper.tracking import run_tracking, tracking_scenario
+    from mrdamper.runs import run as run_tracking
+    from mrdamper.tracking import tracking_scenario
     peaks = {}
     for waveform in TRACKING:
         scenario = tracking_scenario(waveform)
@@ -360,7 +361,7 @@ def test_pdf_text_holds_every_table(pdf_text, tracking_peaks):
 def test_reproduction_traces_hold_every_run(built):
     from rerun.chunk import RrdReader
     from test_traces import read_rrd
-    from mrdamper.reproduce import run
+    from mrdamper.runs import run
 
     path = built["out"] / "traces.rrd"
     done = subprocess.run([tool("rerun"), "rrd", "verify", str(path)],

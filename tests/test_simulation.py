@@ -5,10 +5,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from diagrams.models import MODELS
+from mrdamper.runs import MODELS
 from mrdamper import scenarios
 from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
-                                 Solver, simulate)
+                                 Solver, discontinuities, simulate)
 from mrdamper.validation import ParameterError
 from flat_models import flat_force
 
@@ -29,16 +29,18 @@ def test_no_solver_steps_over_a_reversal(method):
     z on the right branch: the whole trace matches the flat reference."""
     scenario = Scenario("unbounded", model="bw", inputs={"i": 2.0},
                         solver=Solver(method, 1e-8, 1e-8, np.inf))
-    assert len(scenario.breakpoints()) == 3
+    assert len(discontinuities(MODELS["bw"](), scenario).times) == 3
     r = simulate(MODELS["bw"](), scenario)
     reference = flat_force("bw", 2.0, 1.0, 1.0, r.time)
     assert np.max(np.abs(r.outputs["F"] - reference)) < 1.0
     assert r.outputs["z"][-1] == pytest.approx(-2.7123, abs=1e-3)
 
 
-def test_edges_are_breakpoints():
+def test_edges_join_the_declared_restarts():
     scenario = Scenario("edges", edges=(0.5, 2.0, 20.0), duration=3.0)
-    assert list(scenario.breakpoints()) == pytest.approx([0.5, np.pi / 2, 2.0])
+    found = discontinuities(MODELS["bw"](), scenario)
+    assert list(found.times) == pytest.approx([0.5, np.pi / 2, 2.0])
+    assert found.crossings == ()
 
 
 def test_output_times_are_the_requested_grid():
@@ -68,10 +70,11 @@ def test_a_parameter_out_of_range_is_refused_before_running():
 
 def test_diagrams_refuse_parameters_out_of_range():
     from diagrams.force_tracking import force_tracking_loop
+    from mrdamper.runs import DAMPERS
     with pytest.raises(ParameterError, match="beta \\+ gamma"):
         MODELS["mbw"](params={"beta": -200.0})
     with pytest.raises(ParameterError, match="i_min"):
-        force_tracking_loop("sine", params={"i_min": 6.0})
+        force_tracking_loop(DAMPERS["bw"](), "sine", params={"i_min": 6.0})
 
 
 def test_unknown_input_is_refused():

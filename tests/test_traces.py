@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
-from diagrams.models import MODELS
+from mrdamper.runs import MODELS
 from mrdamper.simulation import Scenario, simulate
 from reports import traces
 
@@ -136,7 +136,8 @@ def test_a_failure_leaves_the_previous_file_and_no_temporary(
 
 
 def test_tracking_runs_log_the_desired_force(tmp_path):
-    from mrdamper.tracking import run_tracking, tracking_scenario
+    from mrdamper.runs import run as run_tracking
+    from mrdamper.tracking import tracking_scenario
     scenario = replace(tracking_scenario("sine", duration=1.0), name="t/sine")
     response = run_tracking(scenario)
     path = tmp_path / "track.rrd"

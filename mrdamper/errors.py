@@ -1,0 +1,17 @@
+"""The one way for bad input to fail.
+
+Every error a user's input can cause (an option out of range, a parameter
+outside its physical range, a bad trace or parameter file) is an
+:class:`InputError`; the command line catches it in one place
+(:func:`mrdamper.cli.main`), prints one line naming the option, file or
+parameter, and exits with status 2 before any output is written.
+"""
+
+
+class InputError(ValueError):
+    """Bad input: the message says what is wrong and what is allowed."""
+
+
+class CommandError(InputError):
+    """An option of a command that cannot be used; the message starts
+    with ``argument --option:``."""

@@ -1,0 +1,8 @@
+"""Units of every parameter as simulated (SI; z dimensionless)."""
+
+#: Parameter -> its unit as simulated.
+UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",
+         "c1a": "N s/m", "c1b": "N s/m/A", "k0a": "N/m", "k0b": "N/m/A",
+         "k0": "N/m", "k1": "N/m", "gamma": "1/m^n", "beta": "1/m^n",
+         "A": "-", "n": "-", "eta": "1/s", "x0": "m"}
+

@@ -1,0 +1,154 @@
+"""The block contract of ``blocks/__init__.py``, for every block: the
+python-control system wraps module-level kernels of plain numbers; the
+block's outputs at many times at once equal its one-time outputs; the
+description names the builder and the equation the drawings show."""
+
+import importlib
+import inspect
+
+import numpy as np
+import pytest
+
+from blocks import Block, block_of
+from blocks.control import force_tracking_controller
+from blocks.dynamics import current_filter, hysteresis, internal_displacement
+from blocks.sources import (desired_force, sampled_signals, sine_excitation,
+                            steps, sum_of_sines_excitation,
+                            triangle_excitation)
+from blocks.static_maps import (bouc_wen_force, relative_velocity,
+                                scheduled_coefficient, spencer_force)
+from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+
+RNG = np.random.default_rng(3)
+T = 64
+
+_SAMPLE_T = np.linspace(0.0, 2.0, 41)
+
+#: (block, its parameters, a function of T giving (x, u) samples).
+CASES = [
+    (current_filter(), BOUC_WEN,
+     lambda: (RNG.uniform(0, 5, (1, T)), RNG.uniform(0, 5, (1, T)))),
+    (hysteresis(), BOUC_WEN,
+     lambda: (RNG.uniform(-3, 3, (1, T)), RNG.uniform(-2, 2, (1, T)))),
+    (hysteresis("xdot_rel"), MODIFIED_BOUC_WEN,
+     lambda: (RNG.uniform(-2, 2, (1, T)), RNG.uniform(-2, 2, (1, T)))),
+    (internal_displacement(), MODIFIED_BOUC_WEN,
+     lambda: (RNG.uniform(-1, 1, (1, T)),
+              np.vstack([RNG.uniform(-2, 2, (3, T)),
+                         RNG.uniform(40, 300, (1, T)),
+                         RNG.uniform(100, 700, (1, T)),
+                         RNG.uniform(8000, 50000, (1, T))]))),
+    (scheduled_coefficient("alpha", "alpha_a", "alpha_b"), BOUC_WEN,
+     lambda: (np.zeros((0, T)), RNG.uniform(0, 5, (1, T)))),
+    (relative_velocity(), {},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)))),
+    (bouc_wen_force(), BOUC_WEN,
+     lambda: (np.zeros((0, T)), RNG.normal(size=(6, T)) * 50)),
+    (spencer_force(), MODIFIED_BOUC_WEN,
+     lambda: (np.zeros((0, T)), RNG.normal(size=(3, T)) * 50)),
+    (force_tracking_controller(),
+     {"gain_b": 0.004, "gain_g": 0.3, "i_min": 0.0, "i_max": 5.0},
+     lambda: (np.zeros((0, T)), np.vstack([RNG.uniform(-950, 950, (1, T)),
+                                           RNG.uniform(-1500, 1500,
+                                                       (1, T))]))),
+    (sine_excitation(), {"X": 0.3, "omega": 2.5}, None),
+    (triangle_excitation(), {"X": 0.3, "omega": 2.5}, None),
+    (sum_of_sines_excitation([0.1, 0.02], [1.0, 7.0], [0.3, 1.0]), {}, None),
+    (steps([0.0, 0.7, 1.1], [1.0, 4.0, 2.5]), {}, None),
+] + [
+    (desired_force(w), {"Fc_amplitude": 950.0, "Fc_period": 3.0,
+                        "Fc_phase": 0.4}, None)
+    for w in ("sine", "square", "sawtooth")
+] + [
+    (sampled_signals(_SAMPLE_T, [np.sin(_SAMPLE_T), np.cos(3 * _SAMPLE_T),
+                                 (_SAMPLE_T > 1).astype(float)],
+                     ["x", "xdot", "i"], cubic=("x", "xdot")), {}, None),
+]
+
+
+def ids(case):
+    return case[0].name + "/" + block_of(case[0]).builder.rsplit(".", 1)[1]
+
+
+def samples(case):
+    system, params, draw = case
+    times = np.sort(RNG.uniform(-0.5, 3.0, T))
+    if draw is None:
+        x, u = np.zeros((system.nstates, T)), np.zeros((0, T))
+    else:
+        x, u = draw()
+    return system, {**system.params, **params}, times, x, u
+
+
+@pytest.mark.parametrize("case", CASES, ids=ids)
+def test_the_description_names_its_builder_and_module_level_kernels(case):
+    system = case[0]
+    block = block_of(system)
+    assert isinstance(block, Block)
+    module, name = block.builder.rsplit(".", 1)
+    builder = getattr(importlib.import_module(module), name)
+    assert callable(builder) and builder.__module__ == module
+    assert block.equation and all(isinstance(line, str) and line
+                                  for line in block.equation)
+    for kernel in (block.update, block.output, block.array_output):
+        if kernel is not None:
+            assert "<locals>" not in kernel.__qualname__, kernel
+            assert getattr(inspect.getmodule(kernel), kernel.__name__) \
+                is kernel
+    assert set(block.params) <= set(system.params) | set(case[1])
+
+
+@pytest.mark.parametrize("case", CASES, ids=ids)
+def test_one_time_is_the_kernel_of_plain_numbers(case):
+    """python-control's public ``dynamics`` and ``output`` equal the kernel
+    called with Python floats in the declared order."""
+    system, params, times, x, u = samples(case)
+    block = block_of(system)
+    for k in range(0, T, 7):
+        t = float(times[k])
+        args = (([t] if block.time else []) + x[:, k].tolist()
+                + u[:, k].tolist() + [params[p] for p in block.params]
+                + list(block.constants))
+        if block.update is not None:
+            expected = np.atleast_1d(block.update(*args))
+            assert np.array_equal(system.dynamics(t, x[:, k], u[:, k],
+                                                  params), expected)
+        if block.output is not None:
+            expected = np.atleast_1d(block.output(*args)).ravel()
+            assert np.array_equal(system.output(t, x[:, k], u[:, k], params),
+                                  expected)
+        else:
+            assert np.array_equal(system.output(t, x[:, k], u[:, k], params),
+                                  x[:, k])
+
+
+@pytest.mark.parametrize("case", CASES, ids=ids)
+def test_many_times_at_once_are_the_one_time_values(case):
+    system, params, times, x, u = samples(case)
+    block = block_of(system)
+    many = block.outputs_at(system, times, x, u, params)
+    assert many.shape == (system.noutputs, T)
+    one = np.column_stack([system.output(t, x[:, k], u[:, k], params)
+                           for k, t in enumerate(times)])
+    scale = np.maximum(np.max(np.abs(one), axis=1, keepdims=True), 1.0)
+    assert np.all(np.abs(many - one) <= 1e-12 * scale)
+
+
+def test_vectorized_blocks_are_called_once_for_all_times(monkeypatch):
+    """A vectorized block's kernel sees arrays; another is called per time."""
+    seen = []
+    system = scheduled_coefficient("c0", "c0a", "c0b")
+    block = block_of(system)
+    kernel = block.output
+
+    def spy(*args):
+        seen.append(type(args[0]))
+        return kernel(*args)
+    object.__setattr__(block, "output", spy)
+    try:
+        block.outputs_at(system, np.arange(5.0), np.zeros((0, 5)),
+                         np.ones((1, 5)), BOUC_WEN)
+    finally:
+        object.__setattr__(block, "output", kernel)
+    assert seen == [np.ndarray]
+    assert block_of(force_tracking_controller()).vectorized is False
