@@ -48,13 +48,14 @@ BAD_INPUT = (
     ("`track --gain-b nan` (or `--gain-g inf`, `--gain-b x`)",
      "`argument --gain-b: ... expected a finite number`"),
     ("`track --i-min 3 --i-max 1`",
-     "`argument --i-min: 3 exceeds --i-max 1; expected --i-min <= "
-     "--i-max`"),
+     "`argument --i-min: parameter i_min = 3.0 is outside the allowed "
+     "range: <= i_max = 1.0`"),
     ("`track --amplitude 0` (or `-950`), `--period 0` (or `-6`)",
      "`argument --amplitude: ... expected a finite number > 0`"),
     ("`track --duration 3`",
-     "`argument --duration: 3 s must exceed the desired force's period "
-     "(6.28319 s), which the score skips`"),
+     "`argument --duration: parameter duration = 3.0 is outside the "
+     "allowed range: > the desired force's period (6.28319 s), which the "
+     "score skips`"),
     ("`track --model lugre`",
      "`argument --model: invalid choice ...`"),
     ("the same for `tune`",

@@ -37,6 +37,11 @@ updated with the parameters passed at simulation time, level by level
 (:func:`mrdamper.interconnects.resolve_params`). :meth:`CompiledSystem.bind`
 resolves them once per simulation.
 
+This module is long (about 650 lines) because it is one compiler read in
+one pass: the flattening of the wiring, the dependency order, and the code
+generated from them share their data structures and would only be
+coupled across modules.
+
 A compiled system holds the blocks' functions, which are closures, so it
 cannot be pickled; to run simulations in worker processes
 (:mod:`mrdamper.sweep`), pass what builds the diagram (a model key and a

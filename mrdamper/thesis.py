@@ -49,6 +49,15 @@ MODIFIED_BOUC_WEN = MappingProxyType({
     "eta": 100.0,        # 1/s
 })
 
+#: Table 3.1's column of units, as printed (not what was simulated: see
+#: the module docstring; :data:`mrdamper.units.UNITS` has those).
+TABLE_3_1_PRINTED_UNITS = MappingProxyType({
+    "alpha_a": "kN/m", "alpha_b": "kN/m/V", "c0a": "kN s/m",
+    "c0b": "kN s/m/V", "c1a": "kN s/m", "c1b": "kN s/m/V", "k0": "kN/m",
+    "k0a": "kN s/m", "k0b": "kN s/m/V", "k1": "kN/m", "x0": "(not given)",
+    "gamma": "m⁻²", "beta": "m⁻²", "A": "–", "n": "–", "eta": "s⁻¹",
+})
+
 #: Table 3.1's parameters by model key.
 TABLE_3_1 = MappingProxyType({"bw": BOUC_WEN, "mbw": MODIFIED_BOUC_WEN})
 

@@ -11,9 +11,7 @@ from diagrams.force_tracking import loop_params
 from mrdamper.runs import run
 from mrdamper.simulation import Scenario, Solver
 from mrdamper.sweep import sweep
-from mrdamper.thesis import (APPENDIX_TRIALS, CURRENT_MAX_A, CURRENT_MIN_A,
-                             DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
-                             EXCITATION)
+from mrdamper.thesis import APPENDIX_TRIALS, DURATION_S, EXCITATION
 from mrdamper.validation import ParameterError, validate_params
 
 #: Bounds of the tuning search: log10 of B (A/N) and G (-). B from 1e-5 A/N
@@ -32,17 +30,16 @@ TUNING_BOUNDS = {"log10_gain_b": (-5.0, -1.0), "gain_g": (-1.0, 2.0)}
 TUNING_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-8, max_step=0.01)
 
 
-def tracking_scenario(waveform, gain_b=None, gain_g=None,
-                      amplitude=DESIRED_FORCE_AMPLITUDE_N, model="bw",
-                      duration=DURATION_S, i_min=CURRENT_MIN_A,
-                      i_max=CURRENT_MAX_A, name=None, samples_per_second=1000,
-                      omega=EXCITATION["omega"], period=None):
+def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
+                      duration=DURATION_S, name=None, samples_per_second=1000,
+                      omega=EXCITATION["omega"], **loop):
     """A run of the loop of Fig 3.21 under x = sin(omega t) m.
 
     The desired force and controller parameters are
     :func:`diagrams.force_tracking.loop_params`' (Section 4.3's gains for
     the waveform unless given, the excitation's period unless ``period`` is
-    given, the sign-matching phase). Where the desired force jumps and
+    given, the sign-matching phase; ``loop`` may give ``amplitude``,
+    ``period``, ``i_min`` and ``i_max``). Where the desired force jumps and
     where the current switches, the blocks declare themselves.
 
     Raises
@@ -50,8 +47,8 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None,
     mrdamper.validation.ParameterError
         For a parameter out of its range (``i_min`` above ``i_max``).
     """
-    params = {**loop_params(waveform, omega, gain_b, gain_g, amplitude,
-                            period, i_min, i_max), "omega": omega}
+    params = {**loop_params(waveform, omega, gain_b, gain_g, **loop),
+              "omega": omega}
     validate_params(params)
     return Scenario(
         name or f"tracking/{waveform}", model=model, duration=duration,

@@ -1,4 +1,6 @@
-"""Units of every parameter as simulated (SI; z dimensionless)."""
+"""Units of every parameter as simulated (SI; z dimensionless), the one
+place the identification's output and the report take them from. (The
+units Table 3.1 prints are in :data:`mrdamper.thesis.TABLE_3_1_PRINTED_UNITS`.)"""
 
 #: Parameter -> its unit as simulated.
 UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",

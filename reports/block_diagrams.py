@@ -12,14 +12,13 @@ as SVG.
 
 from dataclasses import dataclass
 
-import control as ct
 import graphviz
 
 from blocks import block_of
 from diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
 from diagrams.force_tracking import force_tracking_loop
 from diagrams.modified_bouc_wen import modified_bouc_wen_model
-from mrdamper.interconnects import subsystems, wires
+from mrdamper.interconnects import is_interconnect, subsystems, wires
 from mrdamper.thesis import CHAPTER_3_CAPTIONS
 
 FONT = "DejaVu Sans"
@@ -120,7 +119,7 @@ def _block_label(block, detail, params):
                 text = ", ".join(f"{k} = {v:g}" for k, v in values.items())
                 rows.append(f'<tr><td><font point-size="9" color="#7a4b00">'
                             f'{_esc(text)}</font></td></tr>')
-        elif isinstance(block, ct.InterconnectedSystem):
+        elif is_interconnect(block):
             rows.append(f'<tr><td><font point-size="9" color="#555555">'
                         f'diagram of {len(subsystems(block))} blocks: '
                         f'{_esc(", ".join(b.name for b in subsystems(block)))}'

@@ -22,29 +22,21 @@ import jinja2
 from mrdamper import errata
 from mrdamper.files import atomic_path
 from mrdamper.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
-                             MODIFIED_BOUC_WEN)
+                             MODIFIED_BOUC_WEN, TABLE_3_1_PRINTED_UNITS)
+from mrdamper.units import UNITS
 from reports import block_diagrams
 
 TEMPLATES = Path(__file__).with_name("templates")
 
-#: Table 3.1's parameters: symbol, unit as simulated (SI), unit as printed.
-PARAMETERS = [
-    ("alpha_a", "α<sub>a</sub>", "N", "kN/m"),
-    ("alpha_b", "α<sub>b</sub>", "N/A", "kN/m/V"),
-    ("c0a", "c<sub>0a</sub>", "N s/m", "kN s/m"),
-    ("c0b", "c<sub>0b</sub>", "N s/m/A", "kN s/m/V"),
-    ("c1a", "c<sub>1a</sub>", "N s/m", "kN s/m"),
-    ("c1b", "c<sub>1b</sub>", "N s/m/A", "kN s/m/V"),
-    ("k0", "k<sub>0</sub>", "N/m", "kN/m"),
-    ("k0a", "k<sub>0a</sub>", "N/m", "kN s/m"),
-    ("k0b", "k<sub>0b</sub>", "N/m/A", "kN s/m/V"),
-    ("k1", "k<sub>1</sub>", "N/m", "kN/m"),
-    ("x0", "x<sub>0</sub>", "m", "(not given)"),
-    ("gamma", "γ", "1/m²", "m⁻²"),
-    ("beta", "β", "1/m²", "m⁻²"),
-    ("A", "A", "–", "–"),
-    ("n", "n", "–", "–"),
-    ("eta", "η", "1/s", "s⁻¹"),
+#: Table 3.1's parameters in the report's order, with their symbols.
+SYMBOLS = [
+    ("alpha_a", "α<sub>a</sub>"), ("alpha_b", "α<sub>b</sub>"),
+    ("c0a", "c<sub>0a</sub>"), ("c0b", "c<sub>0b</sub>"),
+    ("c1a", "c<sub>1a</sub>"), ("c1b", "c<sub>1b</sub>"),
+    ("k0", "k<sub>0</sub>"), ("k0a", "k<sub>0a</sub>"),
+    ("k0b", "k<sub>0b</sub>"), ("k1", "k<sub>1</sub>"),
+    ("x0", "x<sub>0</sub>"), ("gamma", "γ"), ("beta", "β"), ("A", "A"),
+    ("n", "n"), ("eta", "η"),
 ]
 
 #: Libraries whose versions the report lists.
@@ -105,9 +97,10 @@ def result_figures(out_dir, results):
 def parameter_rows():
     """Table 3.1 as simulated: one row per parameter, both columns."""
     rows = []
-    for key, symbol, unit, printed in PARAMETERS:
-        rows.append({"key": key, "symbol": symbol, "unit": unit,
-                     "printed": printed, "bw": BOUC_WEN.get(key),
+    for key, symbol in SYMBOLS:
+        rows.append({"key": key, "symbol": symbol, "unit": UNITS[key],
+                     "printed": TABLE_3_1_PRINTED_UNITS[key],
+                     "bw": BOUC_WEN.get(key),
                      "mbw": MODIFIED_BOUC_WEN.get(key)})
     return rows
 

@@ -44,9 +44,6 @@ SIGNALS = {
     "y": ("internal displacement", "m"),
 }
 
-#: Axis label of each abscissa of a figure view.
-ABSCISSAE = {"t": "time (s)", "xdot": "velocity (m/s)",
-             "x": "displacement (m)"}
 
 #: Matplotlib's default colour cycle (tab10), so that a run has the same
 #: colour in the viewer as in the report's figures.

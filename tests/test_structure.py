@@ -1,0 +1,82 @@
+"""The structure of the code: no import cycle between the project's
+modules, and no module longer than about 600 lines without a reason in its
+docstring."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+from mrdamper.fastpath import _cycles
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("blocks", "diagrams", "mrdamper", "reports")
+LONG = 600
+
+
+def modules():
+    """Dotted name -> path of every module of the project's packages."""
+    found = {}
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            found[".".join(parts)] = path
+    return found
+
+
+def imports(path, known):
+    """The project modules ``path`` imports, anywhere in it (functions
+    included)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            names = [f"{node.module}.{alias.name}" for alias in node.names]
+            names.append(node.module)
+        else:
+            continue
+        for name in names:
+            # the longest prefix that is a project module
+            parts = name.split(".")
+            for k in range(len(parts), 0, -1):
+                candidate = ".".join(parts[:k])
+                if candidate in known:
+                    found.add(candidate)
+                    break
+    return found
+
+
+def cycles(graph):
+    """Import cycles: the loops of the graph (the compiled path's own
+    Tarjan search, which also finds a diagram's algebraic loops)."""
+    return _cycles(sorted(graph), {k: sorted(v) for k, v in graph.items()})
+
+
+def test_no_import_cycle():
+    known = modules()
+    graph = {name: imports(path, known) - {name}
+             for name, path in known.items()}
+    # A package's __init__ may import its own submodules, which Python
+    # resolves; only cycles between modules of different packages, or
+    # between sibling modules, count.
+    for name in graph:
+        graph[name] = {m for m in graph[name]
+                       if not (name in known and m.startswith(name + "."))}
+    assert cycles(graph) == []
+
+
+def test_the_checker_sees_a_cycle():
+    assert cycles({"a": {"b"}, "b": {"a"}, "c": set()}) == [["a", "b"]]
+
+
+@pytest.mark.parametrize("name, path", sorted(modules().items()))
+def test_long_modules_say_why(name, path):
+    lines = len(path.read_text(encoding="utf-8").splitlines())
+    if lines > LONG:
+        doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+        assert "This module is long" in doc, (
+            f"{name} has {lines} lines; split it or say why in its docstring")
