@@ -130,7 +130,7 @@ class Block:
             args = ([times] if self.time else []) + list(x) + list(u) + [
                 params[k] for k in self.params] + list(self.constants)
             rows = kernel(*args)
-            if system.noutputs == 1:
+            if system.noutputs == 1 and np.ndim(rows) < 2:
                 rows = [rows]
             return np.array([np.broadcast_to(r, times.shape) for r in rows],
                             dtype=float).reshape(system.noutputs, len(times))

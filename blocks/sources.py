@@ -315,6 +315,11 @@ def playback(t, samples):
     return np.dot((dt * dt * dt, dt * dt, dt, 1.0), samples.cubics[k])
 
 
+def playback_one(t, samples):
+    """:func:`playback` of a recording of one signal, as a number."""
+    return playback(t, samples)[0]
+
+
 def playback_many(t, samples):
     """:func:`playback` at many times: ``scipy``'s spline for the smooth
     signals, ``numpy.interp`` for the linear ones (the same polynomials)."""
@@ -396,7 +401,8 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
                   ("s(t) = s_k + (t - t_k) (s_(k+1) - s_k) / (t_(k+1) - t_k)"
                    " (linear)", "s(t) = the not-a-knot cubic spline through "
                    "the samples (" + ", ".join(cubic) + ")"),
-                  output=playback, array_output=playback_many,
+                  output=playback if len(names) > 1 else playback_one,
+                  array_output=playback_many,
                   constants=(samples,), time=True, vectorized=True,
                   time_events=time_events, crossing_times=crossing_times)
     return leaf(block, inputs=[], outputs=list(names), name=name)

@@ -21,18 +21,19 @@ RECORDED = ["i", "x", "xdot"]
 SMOOTH = ("x", "xdot")
 
 
-def recorded_damper(damper, times, signals, name=None):
-    """``damper`` driven by recorded ``signals``.
+def recorded_damper(damper, recording, name=None):
+    """``damper`` driven by a recording.
 
     Parameters
     ----------
     damper : control.InterconnectedSystem
         Inputs ``i``, ``x``, ``xdot``, e.g.
         :func:`diagrams.bouc_wen.bouc_wen_damper`.
-    times : array_like, shape (N,)
-        Strictly increasing sample times (s).
-    signals : mapping
-        ``i`` (A), ``x`` (m) and ``xdot`` (m/s), each N samples.
+    recording : mrdamper.recordings.Recording
+        Strictly increasing sample times ``t`` (s, the run's time from 0)
+        and ``signals`` ``i`` (A), ``x`` (m) and ``xdot`` (m/s), one
+        sample per time (as :func:`mrdamper.recordings.read_csv` reads
+        them).
     name : str, optional
 
     Returns
@@ -41,7 +42,8 @@ def recorded_damper(damper, times, signals, name=None):
         No inputs; outputs the damper's outputs followed by the recorded
         ``i``, ``x``, ``xdot``.
     """
-    source = sampled_signals(times, [signals[s] for s in RECORDED],
+    source = sampled_signals(recording.t,
+                             [recording.signals[s] for s in RECORDED],
                              RECORDED, cubic=SMOOTH)
     return driven_damper(damper, source,
                          name=name or f"recorded_{damper.name}")

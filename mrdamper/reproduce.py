@@ -1,7 +1,7 @@
 """``mrdamper reproduce``: every Chapter 4 result beside the thesis's number."""
 
 import json
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 import sys
 import time
 from pathlib import Path
@@ -15,7 +15,7 @@ from mrdamper.identification.study import identification_results
 from mrdamper.numbers import rounded
 from mrdamper.runs import run
 from mrdamper.simulation import DEFAULT_SOLVER
-from mrdamper.sweep import default_workers, sweep
+from mrdamper.sweep import default_workers, process_pool, sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
                              FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N,
                              TRACKING)
@@ -276,8 +276,10 @@ def write_results(out_dir, stream=sys.stderr):
     rows, analysis = table_4_1(responses)
     # One pool for the sweeps, the longest first: the tunings, then the
     # identification's two fits (submitted from a thread), then the trials.
-    with ProcessPoolExecutor(max_workers=default_workers()) as pool, \
-            ThreadPoolExecutor(max_workers=1) as background:
+    # The thread pool is the outer one, so that an interrupt stops the
+    # process pool's workers first and the background thread then ends.
+    with ThreadPoolExecutor(max_workers=1) as background, \
+            process_pool(default_workers()) as pool:
         tunings = submit_tunings(pool)
         identification = background.submit(identification_results, stream,
                                            executor=pool)

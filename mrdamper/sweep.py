@@ -5,7 +5,10 @@ on this machine; a Dask (``distributed.Client.get_executor()``) or Ray
 executor can be passed instead when a sweep outgrows one machine.
 """
 
+import contextlib
 import os
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 
@@ -36,5 +39,41 @@ def sweep(function, items, executor=None, workers=None):
         return list(executor.map(function, items))
     if workers == 1 or len(items) <= 1:
         return [function(item) for item in items]
-    with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
+    with process_pool(min(workers, len(items))) as pool:
         return list(pool.map(function, items))
+
+
+@contextlib.contextmanager
+def process_pool(workers):
+    """A ``ProcessPoolExecutor`` of ``workers`` processes that, when the
+    block is left by an error or an interrupt (Ctrl-C), cancels what is
+    pending and stops its workers at once, instead of waiting for every
+    submitted run to finish as the executor's own exit does.
+
+    The workers are reached through the executor's ``_processes``
+    (``concurrent.futures`` has no public way to stop them before
+    Python 3.14's ``terminate_workers``)."""
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_watch_parent,
+                               initargs=(os.getpid(),))
+    try:
+        yield pool
+    except BaseException:
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(timeout=5)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _watch_parent(parent, every_s=1.0):
+    """Worker initializer: end this worker when the process that started
+    it is gone (killed, so that it could not stop its workers), instead of
+    leaving it behind."""
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(every_s)
+        os._exit(1)
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()

@@ -63,6 +63,7 @@ CASES = [
     (sampled_signals(_SAMPLE_T, [np.sin(_SAMPLE_T), np.cos(3 * _SAMPLE_T),
                                  (_SAMPLE_T > 1).astype(float)],
                      ["x", "xdot", "i"], cubic=("x", "xdot")), {}, None),
+    (sampled_signals(_SAMPLE_T, [_SAMPLE_T ** 2], ["i"]), {}, None),
 ]
 
 

@@ -95,10 +95,11 @@ def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
     """The identification's diagram: the damper fed recorded i, x, xdot
     (the playback block vectorises its output over many times)."""
     from diagrams.recorded import recorded_damper
+    from mrdamper.recordings import Recording
     times = np.linspace(0.0, 2.0, 401)
     signals = {"x": 0.5 * np.sin(3 * times), "xdot": 1.5 * np.cos(3 * times),
                "i": np.where(times < 1.0, 0.0, 2.0)}
-    diagram = recorded_damper(DAMPERS[model](), times, signals)
+    diagram = recorded_damper(DAMPERS[model](), Recording(times, signals))
     scenario = Scenario("recorded", model=model, duration=2.0,
                         samples_per_second=200)
     assert_same_response(simulate(diagram, scenario),

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -14,6 +15,28 @@ def reproduce(out, **kwargs):
     return subprocess.Popen([sys.executable, "-m", "mrdamper.cli", "reproduce",
                              "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def children(pid):
+    """Process ids whose parent is ``pid`` (Linux's /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def alive(pid):
+    """Whether ``pid`` runs (a zombie counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
 
 
 def digest(folder):
@@ -47,9 +70,16 @@ def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
     run = reproduce(out)
     time.sleep(4.0)
     assert run.poll() is None, "reproduce finished before it could be stopped"
+    workers = children(run.pid)
+    assert workers, "reproduce had no worker processes when it was stopped"
     run.send_signal(how)
     run.wait(timeout=60)
     assert run.returncode != 0
     assert digest(out) == before
+    # and its worker processes do not outlive it
+    deadline = time.time() + 10
+    while any(alive(pid) for pid in workers) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not [pid for pid in workers if alive(pid)]
     if how == signal.SIGINT:
         assert [p.name for p in tmp_path.iterdir()] == ["out"]

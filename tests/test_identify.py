@@ -10,6 +10,7 @@ import pytest
 from blocks.sources import sampled_reversals, sampled_signals, sampled_steps
 from diagrams.recorded import recorded_damper
 from flat_models import flat_force
+from mrdamper.recordings import Recording
 from mrdamper.runs import DAMPERS
 from mrdamper.simulation import Scenario, discontinuities, simulate
 
@@ -19,8 +20,10 @@ from mrdamper.simulation import Scenario, discontinuities, simulate
 def _play(block, times):
     """The block's outputs at ``times``, one scalar call each (as a solver
     makes them) and one vectorised call."""
-    scalar = np.array([block.outfcn(t, None, None, {}) for t in times]).T
-    vector = block.outfcn(np.asarray(times), None, None, {})
+    none = np.zeros(0)
+    scalar = np.array([block.output(t, none, none) for t in times]).T
+    many = np.zeros((0, len(times)))
+    vector = block.block.outputs_at(block, times, many, many, {})
     return scalar, vector
 
 
@@ -76,16 +79,22 @@ def test_recorded_damper_matches_the_flat_equations(model):
     the flat equations give for the sine itself."""
     X, omega, current, duration = 0.02, 7.0, 2.0, 3.0
     t = np.linspace(0.0, duration, 3001)
-    diagram = recorded_damper(DAMPERS[model](), t, {
+    diagram = recorded_damper(DAMPERS[model](), Recording(t, {
         "i": np.full_like(t, current), "x": X * np.sin(omega * t),
-        "xdot": X * omega * np.cos(omega * t)})
+        "xdot": X * omega * np.cos(omega * t)}))
     scenario = Scenario("recorded", duration=duration,
                         samples_per_second=1000)
-    # the playback declares the velocity's zeros as the reversals
-    reversals = sampled_reversals(t, X * omega * np.cos(omega * t), cubic=True)
+    # the Bouc-Wen hysteresis is fed the played velocity, whose zeros the
+    # playback declares; the modified model's is fed xdot - ydot, located
     found = discontinuities(diagram, scenario)
-    np.testing.assert_array_equal(found.times, reversals)
-    assert found.crossings == ()
+    if model == "bw":
+        reversals = sampled_reversals(t, X * omega * np.cos(omega * t),
+                                      cubic=True)
+        np.testing.assert_array_equal(found.times, reversals)
+        assert found.crossings == ()
+    else:
+        assert len(found.times) == 0
+        assert [c.signal for c in found.crossings] == ["xdot_rel"]
     response = simulate(diagram, scenario)
     reference = flat_force(model, current, X, omega, t)
     assert np.allclose(response.outputs["F"], reference, rtol=0,

@@ -14,13 +14,14 @@ from diagrams.force_tracking import force_tracking_loop
 from diagrams.recorded import recorded_damper
 from mrdamper import interconnects
 from mrdamper.interconnects import LayoutError, layout, resolve_params
+from mrdamper.recordings import Recording
 from mrdamper.runs import DAMPERS, MODELS
 
 
 def project_diagrams():
     t = np.linspace(0.0, 1.0, 11)
-    recorded = recorded_damper(DAMPERS["bw"](), t, {
-        "i": np.ones_like(t), "x": np.sin(t), "xdot": np.cos(t)})
+    recorded = recorded_damper(DAMPERS["bw"](), Recording(t, {
+        "i": np.ones_like(t), "x": np.sin(t), "xdot": np.cos(t)}))
     return ([MODELS[m]() for m in MODELS]
             + [force_tracking_loop(DAMPERS[m](), w) for m in DAMPERS
                for w in ("sine", "square")] + [recorded])

@@ -5,7 +5,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from diagrams.recorded import recorded_damper
-from mrdamper.recordings import RecordingError, check_times, read_csv
+from mrdamper.recordings import (Recording, RecordingError, check_times,
+                                 read_csv)
 from mrdamper.runs import DAMPERS
 from mrdamper.simulation import Scenario, Solver, simulate
 
@@ -103,8 +104,8 @@ class Trace:
 
     def diagram(self, model, params=None):
         """The damper ``model`` driven by this trace's x, xdot and i."""
-        return recorded_damper(DAMPERS[model](params), self.t - self.t[0],
-                               self.signals())
+        return recorded_damper(DAMPERS[model](params), Recording(
+            self.t - self.t[0], self.signals(), self.source))
 
     def constant_current(self):
         """The current's value if it never changes, else None."""
