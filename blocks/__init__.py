@@ -120,7 +120,11 @@ class Block:
     crossing_times: Optional[Callable] = None
 
     def outputs_at(self, system, times, x, u, params):
-        """The block's outputs at many ``times`` at once, (noutputs, T)."""
+        """The outputs of ``system`` (the block this describes) at many
+        ``times`` at once: ``x`` (nstates, T), ``u`` (ninputs, T), one
+        column per time; returns (noutputs, T). A vectorized block's kernel
+        is called once with rows of T values, any other once per time
+        with plain numbers."""
         times = np.asarray(times, dtype=float)
         x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
         if self.output is None:
@@ -134,8 +138,10 @@ class Block:
                 rows = [rows]
             return np.array([np.broadcast_to(r, times.shape) for r in rows],
                             dtype=float).reshape(system.noutputs, len(times))
-        values = [system.outfcn(t, xk, uk, params)
-                  for t, xk, uk in zip(times.tolist(), x.T, u.T)]
+        fixed = [params[k] for k in self.params] + list(self.constants)
+        values = [self.output(*([t] if self.time else []), *xk, *uk, *fixed)
+                  for t, xk, uk in zip(times.tolist(), x.T.tolist(),
+                                       u.T.tolist())]
         return np.array(values, dtype=float).reshape(
             len(times), system.noutputs).T
 
