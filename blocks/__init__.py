@@ -151,19 +151,32 @@ def block_of(system):
     return getattr(system, "block", None)
 
 
-def _one_time(kernel, block, single):
-    """python-control's ``f(t, x, u, params)`` around ``kernel``."""
-    names, constants = block.params, block.constants
-    if block.time:
-        def function(t, x, u, p):
-            value = kernel(t, *x.tolist(), *u.tolist(),
-                           *[p[k] for k in names], *constants)
-            return [value] if single else value
-    else:
-        def function(t, x, u, p):
-            value = kernel(*x.tolist(), *u.tolist(),
-                           *[p[k] for k in names], *constants)
-            return [value] if single else value
+def _one_time(kernel, block, nstates, ninputs, single):
+    """python-control's ``f(t, x, u, params)`` around ``kernel``.
+
+    The function is generated for the block's shape (its states and inputs
+    unpacked from one ``tolist`` each, its parameters looked up by name),
+    so that a right-hand-side call costs little more than the kernel: the
+    generic form with star-unpacking costs two to four times more.
+    """
+    arguments = (["t"] if block.time else []) + [
+        f"x{k}" for k in range(nstates)] + [f"u{k}" for k in range(ninputs)]
+    arguments += [f"p[{name!r}]" for name in block.params]
+    arguments += [f"c{k}" for k in range(len(block.constants))]
+    lines = ["def function(t, x, u, p):"]
+    if nstates:
+        lines.append("    " + "".join(f"x{k}, " for k in range(nstates))
+                     + "= x.tolist()")
+    if ninputs:
+        lines.append("    " + "".join(f"u{k}, " for k in range(ninputs))
+                     + "= u.tolist()")
+    call = f"kernel({', '.join(arguments)})"
+    lines.append(f"    return [{call}]" if single else f"    return {call}")
+    namespace = {"kernel": kernel, **{f"c{k}": c for k, c in
+                                      enumerate(block.constants)}}
+    exec(compile("\n".join(lines) + "\n", f"<block {block.builder}>",
+                 "exec"), namespace)
+    function = namespace["function"]
     function.kernel = kernel
     return function
 
@@ -186,9 +199,10 @@ def leaf(block, *, inputs, outputs, states=(), params=None, name):
     control.NonlinearIOSystem
         With the description as its ``block`` attribute.
     """
-    update = (_one_time(block.update, block, len(states) == 1)
+    shape = (len(states), len(inputs))
+    update = (_one_time(block.update, block, *shape, len(states) == 1)
               if block.update else None)
-    output = (_one_time(block.output, block, len(outputs) == 1)
+    output = (_one_time(block.output, block, *shape, len(outputs) == 1)
               if block.output else None)
     system = ct.nlsys(update, output, inputs=list(inputs) or 0,
                       outputs=list(outputs), states=list(states) or None,
