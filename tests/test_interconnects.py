@@ -2,7 +2,6 @@
 checked, and a changed layout fails with a message saying so."""
 
 import re
-import tomllib
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -82,9 +81,8 @@ def test_a_changed_layout_fails_naming_what_changed(changes, words):
 
 def test_the_dependency_is_capped_at_the_tested_minor_version():
     root = Path(__file__).resolve().parents[1]
-    project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
-    control = next(d for d in project["dependencies"]
-                   if re.match(r"control\b", d))
+    text = (root / "pyproject.toml").read_text(encoding="utf-8")
+    control = re.search(r'"(control[^"]*)"', text).group(1)
     major, minor = map(int, interconnects.TESTED_VERSION.split("."))
     assert f"<{major}.{minor + 1}" in control.replace(" ", ""), control
     assert ct.__version__.startswith(interconnects.TESTED_VERSION + ".")
