@@ -116,11 +116,7 @@ class Solver:
                        max_step=self.max_step / np.sqrt(factor))
 
     def as_dict(self):
-        return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
-                "max_step": self.max_step}
-
-    def options(self):
-        """The keyword arguments of ``solve_ivp``."""
+        """The settings, as ``solve_ivp`` takes them and results report them."""
         return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
                 "max_step": self.max_step}
 
@@ -343,7 +339,7 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
         or chattering crossings.
     """
     crossings = crossings or ZeroCrossings(None, [], [])
-    options = scenario.solver.options()
+    options = scenario.solver.as_dict()
 
     def checked(t, x):
         # Blocks compute in Python floats, which overflow to inf silently
