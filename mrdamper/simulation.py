@@ -287,7 +287,7 @@ def simulate(system, scenario, initial_state=None, fast=True):
     validate_params({**system.params, **params})
     compiled = compile_system(system)
     bound = bind(compiled, scenario)
-    found = discontinuities(compiled, scenario)
+    found = gather(compiled, bound.params, scenario.duration, scenario.edges)
     crossings = found.crossings if scenario.locate_crossings else ()
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
