@@ -176,9 +176,7 @@ def _one_time(kernel, block, nstates, ninputs, single):
                                       enumerate(block.constants)}}
     exec(compile("\n".join(lines) + "\n", f"<block {block.builder}>",
                  "exec"), namespace)
-    function = namespace["function"]
-    function.kernel = kernel
-    return function
+    return namespace["function"]
 
 
 def leaf(block, *, inputs, outputs, states=(), params=None, name):

@@ -48,6 +48,7 @@ cannot be pickled; to run simulations in worker processes
 scenario) and compile in the worker.
 """
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -316,7 +317,8 @@ class CompiledSystem:
         self.rhs_order = self._needed_for_rhs()
 
     # -- dependency order ------------------------------------------------
-    def _producers(self):
+    @functools.cached_property
+    def _owners(self):
         """Signal slot -> index of the leaf whose output function writes it."""
         owner = {}
         for k, leaf in enumerate(self.leaves):
@@ -338,7 +340,7 @@ class CompiledSystem:
                        if s in owner})
 
     def _evaluation_order(self):
-        owner = self._producers()
+        owner = self._owners
         evaluated = [k for k, leaf in enumerate(self.leaves)
                      if self._evaluated(leaf)]
         # Edges j -> k: k feeds through and reads an output of j.
@@ -365,7 +367,7 @@ class CompiledSystem:
         return tuple(order)
 
     def _needed_for_rhs(self):
-        owner = self._producers()
+        owner = self._owners
         needed, stack = set(), []
         for k, leaf in enumerate(self.leaves):
             if leaf.system.nstates:
@@ -397,7 +399,7 @@ class CompiledSystem:
         """(leaf index, output label) of the leaf whose output function
         writes signal ``index``; None for an input, a state, or a state
         output."""
-        owner = self._producers().get(index)
+        owner = self._owners.get(index)
         if owner is None:
             return None
         leaf = self.leaves[owner]
