@@ -34,7 +34,6 @@ import numpy as np
 
 from mrdamper import scenarios
 from mrdamper.files import write_text
-from mrdamper.options import COUNT, POSITIVE
 from mrdamper.runs import diagram_for
 from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver, bind,
                                  discontinuities, integrate, simulate)
@@ -364,24 +363,3 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
         write_text(json_path, json.dumps(results, indent=2) + "\n")
         print(f"wrote {json_path}", file=stream)
     return results
-
-
-def cmd_bench(args):
-    run_bench(args.repeat, args.duration, args.json, args.solvers)
-    return 0
-
-
-def add_bench(sub):
-    """Register ``mrdamper bench`` with the command line's subparsers."""
-    bench = sub.add_parser(
-        "bench", help="time the plain interconnect, the compiled diagram and "
-                      "a flat right-hand side")
-    bench.add_argument("--json", help="also write the results to this file")
-    bench.add_argument("--repeat", type=COUNT, default=5,
-                       help="runs per way; the median is reported (default 5)")
-    bench.add_argument("--duration", type=POSITIVE, default=DURATION_S,
-                       help="simulated time per run, s (default 10)")
-    bench.add_argument("--solvers", action="store_true",
-                       help="also compare solvers per scenario class against "
-                            "a fine reference (several minutes)")
-    bench.set_defaults(func=cmd_bench)

@@ -5,16 +5,14 @@ no output file is written then. Every such failure is an
 :class:`mrdamper.errors.InputError`, caught in :func:`main` alone.
 """
 
-import json
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
-from mrdamper.bench import add_bench
+from mrdamper.commands import bench, identify, reproduce
 from mrdamper.errors import CommandError, InputError
-from mrdamper.files import atomic_path, write_text
+from mrdamper.files import atomic_path
 from mrdamper.options import (COUNT, FINITE, NON_NEGATIVE, POSITIVE, SEED,
                               Parser)
 from mrdamper.paramfiles import read_params
@@ -67,15 +65,6 @@ def cmd_simulate(args):
         write_run_traces(args.rrd, [(scenario, response)],
                          title=f"mrdamper simulate --model {args.model}")
         print(f"wrote {args.rrd} (open it with: rerun {args.rrd})")
-    return 0
-
-
-def cmd_reproduce(args):
-    if Path(args.out).exists() and not Path(args.out).is_dir():
-        raise CommandError(f"argument --out: {args.out} is a file; expected a "
-                           f"folder (new or earlier output of reproduce)")
-    from mrdamper.reproduce import reproduce
-    reproduce(args.out)
     return 0
 
 
@@ -227,55 +216,10 @@ def add_simulate(sub):
     sim.set_defaults(func=cmd_simulate)
 
 
-def add_reproduce(sub):
-    rep = sub.add_parser("reproduce", help="reproduce every Chapter 4 result")
-    rep.add_argument("--out", default="out", help="output folder (default out/)")
-    rep.set_defaults(func=cmd_reproduce)
-
-
-def cmd_identify(args):
-    """``mrdamper identify``: fit, print, and write the JSON."""
-    from mrdamper.identification import identify, read_trace
-    trace = read_trace(args.csv)
-    fit = identify(trace, args.model, fit_n=args.fit_n,
-                   budget_s=args.budget, seed=args.seed,
-                   progress=lambda line: print(line, file=sys.stderr,
-                                               flush=True))
-    for line in fit.summary():
-        print(line)
-    if args.out:
-        write_text(args.out, json.dumps(fit.as_json(), indent=2) + "\n")
-        print(f"wrote {args.out}")
-    return 0
-
-
-def add_identify(sub):
-    parser = sub.add_parser(
-        "identify", help="fit a damper model's parameters to a measured "
-                         "trace (Section 3.5)")
-    parser.add_argument("--model", required=True, choices=sorted(MODELS),
-                        help="bw: Bouc-Wen (Fig 3.11); mbw: modified "
-                             "(Fig 3.19)")
-    parser.add_argument("--csv", required=True,
-                        help="trace: a header row with the columns t,x,i,F "
-                             "(s, m, A, N; optionally xdot, m/s), uniformly "
-                             "sampled")
-    parser.add_argument("--out", help="write the fitted parameters to this "
-                                      "JSON file (read back by simulate "
-                                      "--params)")
-    parser.add_argument("--fit-n", action="store_true",
-                        help="fit the exponent n too (default: n = 2)")
-    parser.add_argument("--budget", type=POSITIVE, default=300.0,
-                        help="wall-clock budget, s (default 300)")
-    parser.add_argument("--seed", type=SEED, default=0,
-                        help="seed of the global stage (default 0)")
-    parser.set_defaults(func=cmd_identify)
-
-
 #: Each subcommand: a function that adds its parser (with ``func`` set) to
 #: the subparsers.
-COMMANDS = [add_simulate, add_reproduce, add_track, add_tune, add_bench,
-            add_identify]
+COMMANDS = [add_simulate, reproduce.add, add_track, add_tune, bench.add,
+            identify.add]
 
 
 def build_parser():
