@@ -356,6 +356,58 @@ def test_pdf_text_holds_every_table(pdf_text, tracking_peaks):
     assert "Errata" in text and "Solver and convergence" in text
 
 
+WORD = re.compile(r'<word xMin="([\d.]+)" yMin="([\d.]+)" xMax="([\d.]+)" '
+                  r'yMax="([\d.]+)">([^<]*)</word>')
+PAGE = re.compile(r'<page width="([\d.]+)" height="([\d.]+)">(.*?)</page>', re.S)
+
+#: The least margin (pt) a word keeps to the page's edges: 10 mm, less than
+#: any page margin the report sets, so only text pushed over a margin fails.
+LEAST_MARGIN_PT = 10 / 25.4 * 72
+
+
+@pytest.fixture(scope="module")
+def pdf_pages(built):
+    """Every page of report.pdf as (width, height, words), each word a
+    (x_min, y_min, x_max, y_max, text) from poppler's own layout."""
+    done = subprocess.run([tool("pdftotext"), "-bbox-layout",
+                           str(built["out"] / "report.pdf"), "-"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    pages = []
+    for width, height, body in PAGE.findall(done.stdout):
+        words = [(float(a), float(b), float(c), float(d), html.unescape(w))
+                 for a, b, c, d, w in WORD.findall(body)]
+        pages.append((float(width), float(height), words))
+    return pages
+
+
+def test_pdf_every_word_lies_inside_the_page(pdf_pages):
+    """No table (or anything) runs off the page: each word's box, as
+    poppler places it, keeps at least 10 mm to every edge."""
+    assert len(pdf_pages) >= 10
+    outside = []
+    for number, (width, height, words) in enumerate(pdf_pages, start=1):
+        for x0, y0, x1, y1, text in words:
+            if (x0 < LEAST_MARGIN_PT or x1 > width - LEAST_MARGIN_PT
+                    or y0 < LEAST_MARGIN_PT or y1 > height - LEAST_MARGIN_PT):
+                outside.append((number, text, round(x0), round(x1)))
+    assert not outside, f"words over the margins (page, word, x): {outside[:20]}"
+
+
+def test_pdf_solver_settings_are_all_visible(pdf_pages):
+    """Each solver setting, name and value, is a word on the page of the
+    solver table (a cell pushed off the page is no word at all)."""
+    from mrdamper.simulation import DEFAULT_SOLVER
+    page = next(words for _, _, words in pdf_pages
+                if "convergence" in [w[4] for w in words]
+                and "Solver" in [w[4] for w in words])
+    texts = [w[4] for w in page]
+    for key, value in DEFAULT_SOLVER.as_dict().items():
+        assert key in texts, key
+        shown = value if isinstance(value, str) else f"{value:g}"
+        assert any(shown in t for t in texts), (key, shown)
+
+
 # -- traces of the reproduction --------------------------------------------
 
 def test_reproduction_traces_hold_every_run(built):
