@@ -8,8 +8,7 @@ from diagrams.force_tracking import force_tracking_loop
 from mrdamper.thesis import TRACKING
 from mrdamper.runs import DAMPERS, diagram_for, run as run_tracking
 from mrdamper.simulation import discontinuities
-from mrdamper.tracking import (tracking_scenario,
-                               tracking_score)
+from mrdamper.tracking import score_run, tracking_scenario
 from flat_models import PHASES, flat_tracking, flat_wave
 
 CASES = [(w, TRACKING[w]["gain_b"], TRACKING[w]["gain_g"]) for w in TRACKING]
@@ -74,30 +73,38 @@ def test_loop_accepts_the_modified_model():
     loop = force_tracking_loop(DAMPERS["mbw"](), "sine")
     assert "y" in loop.output_labels
     scenario = tracking_scenario("sine", 0.004, 0.2, model="mbw", duration=7.0)
-    score = tracking_score(run_tracking(scenario), scenario)
+    _, score = score_run(scenario)
     assert 0 < score.rms_error_N < 950
 
 
 def test_square_wave_gains_saturate_the_current():
     """Section 4.3's square-wave gains (B = -10, G = 100) command Imax nearly
     always, so Fig 4.8 shows the maximum-current force."""
-    scenario = tracking_scenario("square")
-    score = tracking_score(run_tracking(scenario), scenario)
+    _, score = score_run(tracking_scenario("square"))
     assert score.time_at_imax > 0.95
     # the maximum-current peak of the open-loop model: alpha(5) z_max + c0(5)
     assert score.actual_peak_N == pytest.approx(1228.55, abs=0.1)
 
 
 def test_score_window_and_errors():
+    """An 8 s run is scored over [2 pi, 4 pi] (its second period, the run
+    extended for it): the errors from the window's samples by numpy, the
+    trapezoid rule over its uniform grid."""
     scenario = tracking_scenario("sine", 0.004, 0.2, duration=8.0)
-    r = run_tracking(scenario)
-    s = tracking_score(r, scenario)
-    w = r.time >= 2 * np.pi
-    err = r.outputs["F"][w] - r.outputs["Fc"][w]
-    assert s.rms_error_N == pytest.approx(np.sqrt(np.mean(err ** 2)))
+    trace, s = score_run(scenario)
+    assert trace.time[-1] == 8.0
+    assert (s.window_start_s, s.window_end_s) == pytest.approx(
+        (2 * np.pi, 4 * np.pi))
+    n = 6284
+    t = np.linspace(0, 4 * np.pi, 2 * n + 1)
+    Fc, F, _ = flat_tracking("sine", 0.004, 0.2, t)
+    weights = np.ones(n + 1)
+    weights[[0, -1]] = 0.5
+    mean = lambda v: np.sum(weights * v) / n
+    err = F[n:] - Fc[n:]
+    assert s.rms_error_N == pytest.approx(np.sqrt(mean(err ** 2)), rel=1e-6)
     assert s.relative_rms_error == pytest.approx(
-        s.rms_error_N / np.sqrt(np.mean(r.outputs["Fc"][w] ** 2)))
-    assert s.window_start_s == pytest.approx(2 * np.pi)
+        s.rms_error_N / np.sqrt(mean(Fc[n:] ** 2)), rel=1e-6)
 
 
 @pytest.mark.parametrize("waveform", ["square", "sawtooth"])
