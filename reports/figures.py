@@ -1,12 +1,26 @@
-"""Chapter 4 figures, drawn like the thesis's so they can be laid beside it."""
+"""Chapter 4 figures, drawn like the thesis's so they can be laid beside it,
+each with the thesis's reported values marked on it:
+
+- Figs 4.4-4.6 (the Bouc-Wen damper at 0-5 A): Table 4.1's peak force of
+  each current, a diamond in that current's colour at the abscissa where the
+  reproduced curve peaks, so the reader sees the reproduced peak above (or
+  at) the thesis's;
+- Figs 4.7-4.9 (force tracking): Section 4.3's desired and actual peaks as
+  dashed lines, and below the forces the commanded current ``i`` that Eq 3.1
+  gives, between the current limits.
+
+Legends stand outside the axes (on the right), so they cover no curve.
+"""
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from mrdamper.files import atomic_path  # noqa: E402
-from mrdamper.thesis import FIGURE_CAPTIONS  # noqa: E402
+from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,  # noqa: E402
+                             FIGURE_CAPTIONS, TABLE_4_1_PEAK_N, TRACKING)
 
 plt.rcParams.update({
     "svg.fonttype": "none",          # text stays text in the SVG
@@ -29,24 +43,82 @@ DAMPER_FIGURES = {
     "4.5": ("xdot", "currents"), "4.6": ("t", "currents"),
 }
 
+#: The figures on which Table 4.1's peaks are marked.
+TABLE_4_1_FIGURES = ("4.4", "4.5", "4.6")
+
+#: gid (SVG id) of the marker of Table 4.1's peak at ``current`` A, and of
+#: Section 4.3's reported peaks.
+PEAK_GID = "thesis-peak-{current}A"
+DESIRED_GID = "thesis-desired-peak"
+ACTUAL_GID = "thesis-actual-peak"
+
+#: A legend beside the axes, its top at the axes' top (constrained layout
+#: makes room for it).
+LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0),
+          "borderaxespad": 0.0, "fontsize": 8}
+
 
 def signal(response, name):
-    """A named signal of a time response (``t`` for time)."""
-    return response.time if name == "t" else response.outputs[name]
+    """A named signal of a time response (``t`` for time; an input such as a
+    constant current is broadcast over the run's time)."""
+    if name == "t":
+        return response.time
+    if name in (response.output_labels or ()):
+        return response.outputs[name]
+    values = np.asarray(response.inputs[name], dtype=float).ravel()
+    return np.broadcast_to(values, response.time.shape) \
+        if values.size == 1 else values
+
+
+def constant_current(response):
+    """The run's commanded current if it is one constant (A), else None."""
+    labels = list(response.input_labels or ()) + list(
+        response.output_labels or ())
+    if "i" not in labels:
+        return None
+    current = np.unique(signal(response, "i"))
+    return float(current[0]) if current.size == 1 else None
+
+
+def _table_4_1_peak(current):
+    """Table 4.1's peak (N) at ``current`` A, or None off the table."""
+    for printed, peak in TABLE_4_1_PEAK_N.items():
+        if current is not None and abs(printed - current) < 1e-9:
+            return printed, peak
+    return None
 
 
 def force_figure(number, curves, abscissa):
     """Force against ``abscissa`` for each ``(label, response)`` in ``curves``,
-    titled with the thesis's caption of Figure ``number``."""
-    fig, ax = plt.subplots()
-    for label, response in curves:
-        ax.plot(signal(response, abscissa), response.outputs["F"],
-                label=label, linewidth=1.2)
+    titled with the thesis's caption of Figure ``number``; on Figs 4.4-4.6,
+    Table 4.1's peak of each run's current marked."""
+    fig, ax = plt.subplots(layout="constrained")
+    for k, (label, response) in enumerate(curves):
+        abscissae, force = signal(response, abscissa), response.outputs["F"]
+        # The k-th colour of matplotlib's cycle, as the Rerun traces use.
+        (line,) = ax.plot(abscissae, force, label=label, linewidth=1.2,
+                          color=f"C{k}")
+        reported = (_table_4_1_peak(constant_current(response))
+                    if number in TABLE_4_1_FIGURES else None)
+        if reported:
+            current, peak = reported
+            at = int(np.argmax(force))
+            ax.plot([abscissae[at]], [peak], linestyle="none", marker="D",
+                    markersize=6, markerfacecolor=line.get_color(),
+                    markeredgecolor="black", markeredgewidth=0.8, zorder=5,
+                    gid=PEAK_GID.format(current=current),
+                    label=f"Table 4.1, {current} A: {peak:.1f} N")
     ax.set_xlabel(ABSCISSAE[abscissa])
     ax.set_ylabel("Force (N)")
-    ax.set_title(f"Figure {number} {FIGURE_CAPTIONS[number]}", fontsize=10)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
+    fig.suptitle(f"Figure {number} {FIGURE_CAPTIONS[number]}", fontsize=10)
+    handles, labels = ax.get_legend_handles_labels()
+    if number in TABLE_4_1_FIGURES:
+        # Each current's curve, then each current's reported peak.
+        order = sorted(range(len(labels)),
+                       key=lambda k: labels[k].startswith("Table 4.1"))
+        handles, labels = [handles[k] for k in order], [labels[k] for k in
+                                                         order]
+    ax.legend(handles, labels, **LEGEND)
     return fig
 
 
@@ -64,16 +136,47 @@ def save_figure(fig, directory, stem):
     return paths
 
 
+def _reported(number):
+    """Section 4.3's row of the figure ``number`` (Figs 4.7-4.9)."""
+    return next(row for row in TRACKING.values() if row["figure"] == number)
+
+
 def tracking_figure(number, response):
-    """Desired and actual force against time (Figs 4.7-4.9)."""
-    fig, ax = plt.subplots()
-    ax.plot(response.time, response.outputs["Fc"], label="Desired force",
-            linewidth=1.2)
-    ax.plot(response.time, response.outputs["F"], label="Actual force",
-            linewidth=1.2)
-    ax.set_xlabel(ABSCISSAE["t"])
+    """Desired and actual force against time (Figs 4.7-4.9), with Section
+    4.3's reported desired and actual peaks, and the commanded current
+    below."""
+    reported = _reported(number)
+    fig, (ax, current_ax) = plt.subplots(
+        2, 1, sharex=True, figsize=(7.0, 5.6), layout="constrained",
+        gridspec_kw={"height_ratios": [2.6, 1]})
+    (desired,) = ax.plot(response.time, response.outputs["Fc"],
+                         label="Desired force", linewidth=1.2)
+    (actual,) = ax.plot(response.time, response.outputs["F"],
+                        label="Actual force", linewidth=1.2)
+    ax.axhline(reported["desired_peak_N"], color=desired.get_color(),
+               linestyle=(0, (6, 3)), linewidth=1.0, gid=DESIRED_GID,
+               label=f"Thesis: desired peak {reported['desired_peak_N']:.1f} N")
+    ax.axhline(reported["actual_peak_N"], color=actual.get_color(),
+               linestyle=(0, (2, 2)), linewidth=1.2, gid=ACTUAL_GID,
+               label=f"Thesis: actual peak {reported['actual_peak_N']:.1f} N")
     ax.set_ylabel("Force (N)")
-    ax.set_title(f"Figure {number} {FIGURE_CAPTIONS[number]}", fontsize=10)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
+    fig.suptitle(f"Figure {number} {FIGURE_CAPTIONS[number]}", fontsize=10)
+    current_ax.plot(response.time, signal(response, "i"), color="#2ca02c",
+                    linewidth=1.2, label="Commanded current i")
+    for limit, name in ((CURRENT_MIN_A, "Imin"), (CURRENT_MAX_A, "Imax")):
+        current_ax.axhline(limit, color="#777777", linewidth=0.8,
+                           linestyle=":")
+    current_ax.set_yticks([CURRENT_MIN_A, (CURRENT_MIN_A + CURRENT_MAX_A) / 2,
+                           CURRENT_MAX_A])
+    span = CURRENT_MAX_A - CURRENT_MIN_A
+    current_ax.set_ylim(CURRENT_MIN_A - 0.08 * span,
+                        CURRENT_MAX_A + 0.08 * span)
+    current_ax.set_ylabel("Current i (A)")
+    current_ax.set_xlabel(ABSCISSAE["t"])
+    handles, labels = [], []
+    for axes in (ax, current_ax):
+        h, lab = axes.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    ax.legend(handles, labels, **LEGEND)
     return fig

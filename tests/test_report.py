@@ -124,14 +124,19 @@ def saturated_peak(current):
 
 
 @pytest.fixture(scope="module")
-def tracking_peaks():
-    """Section 4.3's runs simulated here, their peaks over t >= one period."""
+def tracking_runs():
+    """Section 4.3's runs simulated here, by waveform."""
     from mrdamper.runs import run as run_tracking
     from mrdamper.tracking import tracking_scenario
+    return {waveform: run_tracking(tracking_scenario(waveform))
+            for waveform in TRACKING}
+
+
+@pytest.fixture(scope="module")
+def tracking_peaks(tracking_runs):
+    """Section 4.3's runs simulated here, their peaks over t >= one period."""
     peaks = {}
-    for waveform in TRACKING:
-        scenario = tracking_scenario(waveform)
-        response = run_tracking(scenario)
+    for waveform, response in tracking_runs.items():
         window = response.time >= 2 * np.pi
         peaks[waveform] = (float(np.max(response.outputs["Fc"][window])),
                            float(np.max(response.outputs["F"][window])))
@@ -213,6 +218,89 @@ def test_every_figure_is_drawn_with_selectable_text(built, page):
     for number, abscissa in abscissae.items():
         texts = figures["fig" + number.replace(".", "-")]["texts"]
         assert "Force (N)" in texts and abscissa in texts, number
+
+
+def test_chapter_4_figures_show_the_thesis_values(page):
+    """On the page, Figs 4.4-4.6 name Table 4.1's peak of every current and
+    Figs 4.7-4.9 Section 4.3's desired and actual peaks, and show the
+    commanded current."""
+    figures = {f["id"]: " | ".join(_texts(f)) for f in page["figures"]}
+    for number in ("4.4", "4.5", "4.6"):
+        texts = figures["fig" + number.replace(".", "-")]
+        for current, peak in TABLE_4_1_PEAK_N.items():
+            assert f"{current} A: {peak:.1f} N" in texts, (number, current)
+    for thesis in TRACKING.values():
+        texts = figures["fig" + thesis["figure"].replace(".", "-")]
+        assert f"desired peak {thesis['desired_peak_N']:.1f} N" in texts
+        assert f"actual peak {thesis['actual_peak_N']:.1f} N" in texts
+        assert "Current i (A)" in texts and "Time (s)" in texts
+
+
+def _boxes_overlap(a, b):
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def _legends_clear_of_axes(fig):
+    """Every legend's box, as drawn, lies outside every axes' plot area."""
+    fig.canvas.draw()
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    legends += fig.legends
+    assert legends, "the figure has no legend"
+    for legend in legends:
+        box = legend.get_window_extent()
+        for ax in fig.axes:
+            assert not _boxes_overlap(box, ax.get_window_extent()), \
+                f"a legend covers the axes {ax.get_ylabel()!r}"
+
+
+def test_table_4_1_peaks_are_marked_where_the_curves_peak():
+    """Figs 4.4-4.6 drawn from fresh runs: for each current a marker at
+    Table 4.1's peak (thesis.py), placed at the abscissa of the run's own
+    largest force; legends clear of the plot."""
+    import matplotlib.pyplot as plt
+    from mrdamper.runs import run
+    from reports.figures import PEAK_GID, force_figure
+    responses = {current: run(s) for current, s in scenarios.TABLE_4_1.items()}
+    curves = [(f"{current} A", r) for current, r in responses.items()]
+    for number, abscissa in (("4.4", "x"), ("4.5", "xdot"), ("4.6", "t")):
+        fig = force_figure(number, curves, abscissa)
+        lines = {line.get_gid(): line for line in fig.axes[0].get_lines()}
+        for current, peak in TABLE_4_1_PEAK_N.items():
+            marker = lines[PEAK_GID.format(current=current)]
+            response = responses[current]
+            at = int(np.argmax(response.outputs["F"]))
+            where = (response.time if abscissa == "t"
+                     else response.outputs[abscissa])[at]
+            assert list(marker.get_ydata()) == [pytest.approx(peak)]
+            assert list(marker.get_xdata()) == [pytest.approx(where)]
+        _legends_clear_of_axes(fig)
+        plt.close(fig)
+
+
+def test_tracking_figures_mark_section_4_3_and_show_the_current(
+        tracking_runs):
+    """Figs 4.7-4.9 drawn from fresh runs: dashed lines at Section 4.3's
+    desired and actual peaks, and an axes with the commanded current i of
+    the run; legends clear of the plots."""
+    import matplotlib.pyplot as plt
+    from reports.figures import ACTUAL_GID, DESIRED_GID, tracking_figure
+    for waveform, thesis in TRACKING.items():
+        response = tracking_runs[waveform]
+        fig = tracking_figure(thesis["figure"], response)
+        lines = {line.get_gid(): line for ax in fig.axes
+                 for line in ax.get_lines()}
+        for gid, key in ((DESIRED_GID, "desired_peak_N"),
+                         (ACTUAL_GID, "actual_peak_N")):
+            np.testing.assert_allclose(lines[gid].get_ydata(), thesis[key],
+                                       err_msg=f"{waveform} {key}")
+        current_axes = [ax for ax in fig.axes
+                        if ax.get_ylabel() == "Current i (A)"]
+        assert len(current_axes) == 1
+        drawn = [line.get_ydata() for line in current_axes[0].get_lines()
+                 if len(line.get_ydata()) == len(response.time)]
+        assert any(np.allclose(y, response.outputs["i"]) for y in drawn)
+        _legends_clear_of_axes(fig)
+        plt.close(fig)
 
 
 def test_figure_captions_name_the_thesis_figure_and_the_builder(page):
