@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import jinja2
+import numpy as np
 
 from mrdamper import errata
 from mrdamper.files import atomic_path
@@ -78,6 +79,33 @@ def _svg_width_pt(svg):
     return float(match.group(1)) if match else 0.0
 
 
+#: The Chapter 4 figures that show the start of the run as a stroke at
+#: x = 0 (force against displacement) or xdot = 1 m/s (against velocity).
+START_UP_FIGURES = ("4.2", "4.3", "4.4", "4.5")
+
+
+def start_up_note(params=BOUC_WEN):
+    """Why Figs 4.2-4.5 have a vertical stroke at x = 0 and xdot = 1 m/s:
+    the run starts at rest (z = 0) while x = sin t m starts with its full
+    velocity. With gamma = beta and n = 2 (Table 3.1's Bouc-Wen column),
+    loading from z = 0 follows z = z_max tanh(sqrt(A (beta + gamma)) x),
+    which gives the travel over which z reaches 99 % of z_max."""
+    p = params
+    z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
+    text = (
+        "The vertical stroke at x = 0 m and xdot = 1 m/s is the start of the "
+        "run, not part of the periodic loop: the run starts at rest with z = 0 "
+        "while x = sin t m already moves at 1 m/s, so the force starts at "
+        f"c0 xdot ({p['c0a']:g} N at 0 A) and rises as z loads towards "
+        f"z_max = (A / (beta + gamma))^(1/n) = {z_max:.3g}")
+    if p["n"] == 2 and p["gamma"] == p["beta"]:
+        rate = (p["A"] * (p["beta"] + p["gamma"])) ** 0.5
+        travel_mm = 1000 * np.arctanh(0.99) / rate
+        text += (f", reaching 99 % of it within {travel_mm:.1f} mm of travel "
+                 f"(z = z_max tanh({rate:.1f} x) for the Bouc-Wen column)")
+    return text + "; from then on the curve is the periodic loop."
+
+
 def result_figures(out_dir, results):
     """The Chapter 4 figures ``reproduce`` wrote, in thesis order."""
     figures = []
@@ -90,6 +118,7 @@ def result_figures(out_dir, results):
             "id": _figure_id(number), "number": number,
             "caption": FIGURE_CAPTIONS.get(number, ""),
             "built_by": entry.get("built_by", ""), "file": svg_file,
+            "note": start_up_note() if number in START_UP_FIGURES else "",
             "svg": inline_svg(text, _figure_id(number))})
     return figures
 

@@ -236,6 +236,32 @@ def test_chapter_4_figures_show_the_thesis_values(page):
         assert "Current i (A)" in texts and "Time (s)" in texts
 
 
+def test_start_up_stroke_is_explained_under_figs_4_2_to_4_5(page):
+    """Figs 4.2-4.5 show a vertical stroke at x = 0, xdot = 1 m/s: their
+    captions say it is the start from rest, and what they say holds for a
+    fresh Bouc-Wen run at 0 A (the first force, the travel until z is
+    within 1 % of its bound)."""
+    from mrdamper.runs import run
+    figures = {f["id"]: " ".join(f["caption"].split())
+               for f in page["figures"]}
+    response = run(scenarios.BW_VS_MBW["bw"])
+    p = BOUC_WEN
+    z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
+    z, x = response.outputs["z"], response.outputs["x"]
+    k = int(np.argmax(z >= 0.99 * z_max))
+    travel_mm = 1000 * np.interp(0.99 * z_max, z[k - 1:k + 1], x[k - 1:k + 1])
+    assert response.outputs["F"][0] == pytest.approx(p["c0a"])
+    for number in ("4.2", "4.3", "4.4", "4.5"):
+        caption = figures["fig" + number.replace(".", "-")]
+        assert "start of the run" in caption and "z = 0" in caption, number
+        assert f"({p['c0a']:g} N at 0 A)" in caption, number
+        stated = float(re.search(r"within ([\d.]+) mm", caption).group(1))
+        assert stated == pytest.approx(travel_mm, abs=0.6), number
+    for number in ("4.1", "4.6"):
+        assert "start of the run" not in figures["fig" + number.replace(
+            ".", "-")]
+
+
 def _boxes_overlap(a, b):
     return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
 
