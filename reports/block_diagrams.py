@@ -10,6 +10,7 @@ description (:class:`blocks.Block`). Graphviz (``dot``) lays the graph out
 as SVG.
 """
 
+import re
 from dataclasses import dataclass
 
 import graphviz
@@ -98,42 +99,148 @@ def _esc(text):
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def _block_label(block, detail, params):
-    """An HTML-like graphviz label: name, equation and, with ``detail``, the
-    builder and the parameter values."""
-    rows = [f'<tr><td><b>{_esc(block.name)}</b></td></tr>']
+#: Longest equation line (characters) in a complete diagram's drawing
+#: (``WRAP``) and in a subsystem's (``WRAP_DETAIL``); a longer one is broken
+#: at a space, so that the drawing, printed across a landscape page, keeps
+#: its equations at 7 pt or more.
+WRAP, WRAP_DETAIL = 24, 48
+
+#: Colours: a block, a neighbour block (dashed), a port.
+INK, GREY, PORT_FILL = "#1f3b5b", "#888888", "#dfe7ef"
+
+
+def _words(text):
+    """``text`` split at the spaces outside parentheses."""
+    words, depth, current = [], 0, ""
+    for char in text:
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        if char == " " and depth == 0:
+            words.append(current)
+            current = ""
+        else:
+            current += char
+    return words + [current]
+
+
+def _wrapped(line, width):
+    """``line`` broken at spaces, outside parentheses where it can be, into
+    pieces of at most ``width`` characters (a piece without a space may be
+    longer); the continuations indented."""
+    if len(line) <= width:
+        return [line]
+    words = []
+    for word in _words(line):
+        words += word.split(" ") if len(word) > width else [word]
+    pieces, current = [], ""
+    for word in words:
+        candidate = f"{current} {word}" if current else word
+        if len(candidate) > width and current.strip():
+            pieces.append(current.rstrip())
+            current = "    " + word
+        else:
+            current = candidate
+    pieces.append(current.rstrip())
+    return pieces
+
+
+def _body_rows(block, detail, params, wrap, dashed):
+    """The rows of a block's middle cell: name, equation and, with
+    ``detail``, the builder and the parameter values."""
+    colour = GREY if dashed else INK
+    rows = [f'<tr><td><font color="{colour}"><b>{_esc(block.name)}</b>'
+            '</font></td></tr>']
+    if dashed:
+        return rows
     builder = builder_of(block)
-    if builder and not detail:
+    if builder and detail:
+        rows.append(f'<tr><td><font point-size="9" color="#555555">'
+                    f'{_esc(builder)}</font></td></tr>')
+    if builder:
         for line in block_equation(block):
-            rows.append(f'<tr><td><font face="DejaVu Sans Mono" '
-                        f'point-size="9">{_esc(line)}</font></td></tr>')
-    if detail:
-        if builder:
-            rows.append(f'<tr><td><font point-size="9" color="#555555">'
-                        f'{_esc(builder)}</font></td></tr>')
-            for line in block_equation(block):
-                rows.append(f'<tr><td><font face="DejaVu Sans Mono" '
-                            f'point-size="9">{_esc(line)}</font></td></tr>')
-            values = block_parameters(block, params)
-            if values:
-                text = ", ".join(f"{k} = {v:g}" for k, v in values.items())
-                rows.append(f'<tr><td><font point-size="9" color="#7a4b00">'
-                            f'{_esc(text)}</font></td></tr>')
-        elif is_interconnect(block):
-            rows.append(f'<tr><td><font point-size="9" color="#555555">'
-                        f'diagram of {len(subsystems(block))} blocks: '
-                        f'{_esc(", ".join(b.name for b in subsystems(block)))}'
-                        f'</font></td></tr>')
-    return "<<table border='0' cellborder='0' cellspacing='1'>" + \
-        "".join(rows) + "</table>>"
+            for piece in _wrapped(line, WRAP_DETAIL if detail else wrap):
+                rows.append(f'<tr><td align="left"><font face="DejaVu Sans '
+                            f'Mono" point-size="10">{_esc(piece)}</font>'
+                            '</td></tr>')
+    if builder and detail:
+        values = block_parameters(block, params)
+        if values:
+            text = ", ".join(f"{k} = {v:g}" for k, v in values.items())
+            rows.append(f'<tr><td><font point-size="9" color="#7a4b00">'
+                        f'{_esc(text)}</font></td></tr>')
+    elif detail and is_interconnect(block):
+        rows.append(f'<tr><td><font point-size="9" color="#555555">'
+                    f'diagram of {len(subsystems(block))} blocks: '
+                    f'{_esc(", ".join(b.name for b in subsystems(block)))}'
+                    f'</font></td></tr>')
+    return rows
 
 
-def draw(diagram, focus=()):
-    """A graphviz ``Digraph`` of ``diagram``.
+def _port_column(labels, side, dashed):
+    """A column of port cells: ``side`` ``in`` (a block's left edge) or
+    ``out`` (its right edge), one cell per signal, each a graphviz port
+    ``in_<signal>`` or ``out_<signal>``."""
+    colour = GREY if dashed else INK
+    cells = "".join(
+        f'<tr><td port="{side}_{label}" bgcolor="{PORT_FILL}" '
+        f'border="1" color="{colour}" cellpadding="1"><font point-size="8" '
+        f'color="{colour}">{_esc(label)}</font></td></tr>'
+        for label in labels)
+    return (f'<td><table border="0" cellborder="0" cellspacing="1" '
+            f'cellpadding="0">{cells}</table></td>')
 
-    With ``focus`` (block names), those blocks are drawn in full with their
-    equations, and only the blocks wired to them appear, dashed, by name;
-    without it, every block is drawn in full.
+
+def block_label(block, detail, params, wrap=None, dashed=False, ports=None):
+    """The HTML-like graphviz label of a block drawn as Simulink draws it:
+    its input ports down its left edge (``in_<signal>``), its body (name,
+    equation, with ``detail`` the builder and parameters) and its output
+    ports down its right edge (``out_<signal>``). ``ports``, (inputs,
+    outputs), draws only those ports (a dashed neighbour's wired ones)."""
+    colour = GREY if dashed else INK
+    wrap = WRAP if wrap is None else wrap
+    body = "".join(_body_rows(block, detail, params, wrap, dashed))
+    inputs, outputs = ports or (block.input_labels, block.output_labels)
+    cells = []
+    if inputs:
+        cells.append(_port_column(inputs, "in", dashed))
+    cells.append(f'<td><table border="0" cellborder="0" cellspacing="1" '
+                 f'cellpadding="2">{body}</table></td>')
+    if outputs:
+        cells.append(_port_column(outputs, "out", dashed))
+    style = ' style="dashed"' if dashed else ""
+    fill = "#ffffff" if dashed else "#eef3f8"
+    return (f'<<table border="1" cellborder="0" cellspacing="0" '
+            f'cellpadding="0" color="{colour}" bgcolor="{fill}"{style}>'
+            f'<tr>{"".join(cells)}</tr></table>>')
+
+
+def port_label(signal, side):
+    """A diagram's inport (``side`` ``out``: its port on the right) or
+    outport (``in``: on the left), as Simulink's In1 and Out1 blocks."""
+    return (f'<<table border="1" cellborder="0" cellspacing="0" '
+            f'cellpadding="4" color="{INK}" bgcolor="#ffffff" style="rounded">'
+            f'<tr><td port="{side}_{signal}"><font color="{INK}">'
+            f'{_esc(signal)}</font></td></tr></table>>')
+
+
+#: Node names of a diagram's inports and outports.
+INPORT, OUTPORT = "inport_{}", "outport_{}"
+
+
+def draw(diagram, focus=(), loose=()):
+    """A graphviz ``Digraph`` of ``diagram``, laid out as Simulink draws one.
+
+    Signals flow left to right: the diagram's inports and the source blocks
+    (the drawn blocks that no drawn wire enters) in the first rank, its
+    outports in the last.
+    Each block has its input ports down its left edge and its output ports
+    down its right edge, and each wire leaves an output port on its east
+    side, enters an input port on its west side and carries its signal's
+    name. With ``focus`` (block names), those blocks are drawn in full
+    with their builders, equations and parameters, and only the blocks
+    wired to them appear, dashed, with their ports; without it, every block
+    is drawn with its equation. The wires in ``loose`` (:class:`Wire` s)
+    do not order the blocks' ranks: where a loop closes, that is the wire
+    drawn from right to left, as a feedback wire in Simulink.
     """
     names = [b.name for b in subsystems(diagram)]
     unknown = set(focus) - set(names)
@@ -151,45 +258,109 @@ def draw(diagram, focus=()):
     neighbours = {n for w in shown for n in (w.source, w.target)} - focus - {""}
 
     g = graphviz.Digraph(name=diagram.name, format="svg")
-    # A complete diagram runs top to bottom, so it fits a page's width.
-    g.attr(rankdir="TB" if whole else "LR", fontname=FONT, nodesep="0.25", ranksep="0.45",
-           bgcolor="white", pad="0.1")
-    g.attr("node", fontname=FONT, fontsize="11", shape="box",
-           style="rounded", color="#1f3b5b")
-    g.attr("edge", fontname=FONT, fontsize="10", color="#1f3b5b",
+    g.attr(rankdir="LR", fontname=FONT, nodesep="0.2", ranksep="0.2",
+           bgcolor="white", pad="0.1", newrank="true", forcelabels="true")
+    g.attr("node", fontname=FONT, fontsize="11", shape="plain")
+    g.attr("edge", fontname=FONT, fontsize="10", color=INK, fontcolor=INK,
            arrowsize="0.7")
+    sources, sinks = [], []
     for block in subsystems(diagram):
         if block.name in focus:
-            g.node(block.name, _block_label(block, not whole, diagram.params),
-                   penwidth="1.6", style="rounded,filled",
-                   fillcolor="#eef3f8")
+            g.node(block.name, block_label(block, not whole, diagram.params))
         elif block.name in neighbours:
-            g.node(block.name, block.name, style="rounded,dashed",
-                   color="#888888", fontcolor="#555555")
-    ports = {}
+            wired = ([s for s in block.input_labels if any(
+                          w.target == block.name and w.signal == s
+                          for w in shown)],
+                     [s for s in block.output_labels if any(
+                          w.source == block.name and w.signal == s
+                          for w in shown)])
+            g.node(block.name, block_label(block, False, diagram.params,
+                                           dashed=True, ports=wired))
+        else:
+            continue
+        if not any(w.target == block.name for w in shown):
+            sources.append(block.name)
     for w in shown:
         label = w.signal if w.gain == 1.0 else f"{w.signal} × {w.gain:g}"
         if w.source == "":
-            port = ports.setdefault(("in", w.signal), f"in_{w.signal}")
-            g.node(port, w.signal, shape="plaintext", style="",
-                   fontcolor="#1f3b5b")
-            g.edge(port, w.target)
-        elif w.target == "":
-            port = ports.setdefault(("out", w.signal), f"out_{w.signal}")
-            g.node(port, w.signal, shape="plaintext", style="",
-                   fontcolor="#1f3b5b")
-            g.edge(w.source, port)
+            node = INPORT.format(w.signal)
+            if node not in sources:
+                g.node(node, port_label(w.signal, "out"))
+                sources.append(node)
+            tail = f"{node}:out_{w.signal}:e"
         else:
-            g.edge(w.source, w.target, label=label)
+            tail = f"{w.source}:out_{w.signal}:e"
+        if w.target == "":
+            node = OUTPORT.format(w.signal)
+            if node not in sinks:
+                g.node(node, port_label(w.signal, "in"))
+                sinks.append(node)
+            head = f"{node}:in_{w.signal}:w"
+        else:
+            head = f"{w.target}:in_{w.signal}:w"
+        if w in loose:
+            g.edge(tail, head, xlabel=label, constraint="false")
+        else:
+            g.edge(tail, head, xlabel=label)
+    with g.subgraph(name="sources") as s:
+        s.attr(rank="min")
+        for node in sources:
+            s.node(node)
+    if sinks:
+        with g.subgraph(name="sinks") as s:
+            s.attr(rank="max")
+            for node in sinks:
+                s.node(node)
     return g
+
+
+def loop_wires(diagram):
+    """The wires between blocks that close a loop (the wire's target reaches
+    its source again)."""
+    between = [w for w in wires(diagram) if w.source and w.target]
+    after = {}
+    for w in between:
+        after.setdefault(w.source, set()).add(w.target)
+
+    def reaches(start, goal):
+        seen, todo = set(), [start]
+        while todo:
+            node = todo.pop()
+            if node == goal:
+                return True
+            if node not in seen:
+                seen.add(node)
+                todo += after.get(node, ())
+        return False
+
+    return [w for w in between if reaches(w.target, w.source)]
+
+
+def svg_width_pt(svg):
+    """The width (pt) an SVG document declares."""
+    match = re.search(r'<svg[^>]*\bwidth="([\d.]+)pt"', svg)
+    return float(match.group(1)) if match else 0.0
+
+
+def _svg(diagram, focus, loose=()):
+    svg = draw(diagram, focus, loose).pipe(format="svg").decode("utf-8")
+    return svg[svg.index("<svg"):]
 
 
 def figure_svg(figure):
     """SVG text of one figure's drawing (no XML prolog), and the dotted name
-    of what builds the drawn part."""
+    of what builds the drawn part.
+
+    A complete diagram with loops is laid out once with each loop wire in
+    turn drawn as the feedback wire, and the narrowest drawing is kept, so
+    that it prints at the largest scale on a landscape page."""
     diagram = DIAGRAMS[figure.diagram]()
-    svg = draw(diagram, figure.blocks).pipe(format="svg").decode("utf-8")
-    svg = svg[svg.index("<svg"):]
+    svg = _svg(diagram, figure.blocks)
+    if not figure.blocks:
+        for wire in loop_wires(diagram):
+            candidate = _svg(diagram, (), (wire,))
+            if svg_width_pt(candidate) < svg_width_pt(svg):
+                svg = candidate
     if figure.blocks:
         blocks = {b.name: b for b in subsystems(diagram)}
         builders = [builder_of(blocks[n]) or n for n in figure.blocks]

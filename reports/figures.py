@@ -25,7 +25,7 @@ from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,  # noqa: E402
 plt.rcParams.update({
     "svg.fonttype": "none",          # text stays text in the SVG
     "svg.hashsalt": "mrdamper",      # stable ids: the same run, the same file
-    "figure.figsize": (7.0, 4.5),
+    "figure.figsize": (7.0, 3.5),   # two figures and captions a page
     "axes.grid": True,
 })
 
@@ -147,8 +147,8 @@ def tracking_figure(number, response):
     below."""
     reported = _reported(number)
     fig, (ax, current_ax) = plt.subplots(
-        2, 1, sharex=True, figsize=(7.0, 5.6), layout="constrained",
-        gridspec_kw={"height_ratios": [2.6, 1]})
+        2, 1, sharex=True, figsize=(7.0, 4.4), layout="constrained",
+        gridspec_kw={"height_ratios": [2.4, 1]})
     (desired,) = ax.plot(response.time, response.outputs["Fc"],
                          label="Desired force", linewidth=1.2)
     (actual,) = ax.plot(response.time, response.outputs["F"],

@@ -69,19 +69,19 @@ def diagram_figures():
             "id": _figure_id(figure.number), "number": figure.number,
             "caption": CHAPTER_3_CAPTIONS[figure.number],
             "built_by": built_by, "svg": inline_svg(svg, _figure_id(
-                figure.number)),
-            "wide": _svg_width_pt(svg) > 800})
+                figure.number))})
     return figures
-
-
-def _svg_width_pt(svg):
-    match = re.search(r'<svg[^>]*\bwidth="([\d.]+)pt"', svg)
-    return float(match.group(1)) if match else 0.0
 
 
 #: The Chapter 4 figures that show the start of the run as a stroke at
 #: x = 0 (force against displacement) or xdot = 1 m/s (against velocity).
 START_UP_FIGURES = ("4.2", "4.3", "4.4", "4.5")
+#: The one of them whose caption explains it (not the first: Fig 4.2 has
+#: to fit under Fig 4.1 on the first page of Chapter 4 with a short caption).
+START_UP_EXPLAINED = "4.3"
+#: The note under the others.
+START_UP_SEE = ("The vertical stroke at x = 0 m and xdot = 1 m/s is the start of "
+                "the run from rest (z = 0), as under Figure {}.")
 
 
 def start_up_note(params=BOUC_WEN):
@@ -118,7 +118,9 @@ def result_figures(out_dir, results):
             "id": _figure_id(number), "number": number,
             "caption": FIGURE_CAPTIONS.get(number, ""),
             "built_by": entry.get("built_by", ""), "file": svg_file,
-            "note": start_up_note() if number in START_UP_FIGURES else "",
+            "note": (start_up_note() if number == START_UP_EXPLAINED
+                     else START_UP_SEE.format(START_UP_EXPLAINED)
+                     if number in START_UP_FIGURES else ""),
             "svg": inline_svg(text, _figure_id(number))})
     return figures
 

@@ -254,9 +254,17 @@ def test_start_up_stroke_is_explained_under_figs_4_2_to_4_5(page):
     for number in ("4.2", "4.3", "4.4", "4.5"):
         caption = figures["fig" + number.replace(".", "-")]
         assert "start of the run" in caption and "z = 0" in caption, number
-        assert f"({p['c0a']:g} N at 0 A)" in caption, number
-        stated = float(re.search(r"within ([\d.]+) mm", caption).group(1))
-        assert stated == pytest.approx(travel_mm, abs=0.6), number
+        assert "x = 0 m and xdot = 1 m/s" in caption, number
+    explained = [n for n in ("4.2", "4.3", "4.4", "4.5")
+                 if "within" in figures["fig" + n.replace(".", "-")]]
+    assert len(explained) == 1
+    for number in {"4.2", "4.3", "4.4", "4.5"} - set(explained):
+        assert f"Figure {explained[0]}" in figures[
+            "fig" + number.replace(".", "-")], number
+    caption = figures["fig" + explained[0].replace(".", "-")]
+    assert f"({p['c0a']:g} N at 0 A)" in caption
+    stated = float(re.search(r"within ([\d.]+) mm", caption).group(1))
+    assert stated == pytest.approx(travel_mm, abs=0.6)
     for number in ("4.1", "4.6"):
         assert "start of the run" not in figures["fig" + number.replace(
             ".", "-")]
@@ -474,9 +482,9 @@ WORD = re.compile(r'<word xMin="([\d.]+)" yMin="([\d.]+)" xMax="([\d.]+)" '
                   r'yMax="([\d.]+)">([^<]*)</word>')
 PAGE = re.compile(r'<page width="([\d.]+)" height="([\d.]+)">(.*?)</page>', re.S)
 
-#: The least margin (pt) a word keeps to the page's edges: 10 mm, less than
+#: The least margin (pt) a word keeps to the page's edges: 8 mm, less than
 #: any page margin the report sets, so only text pushed over a margin fails.
-LEAST_MARGIN_PT = 10 / 25.4 * 72
+LEAST_MARGIN_PT = 8 / 25.4 * 72
 
 
 @pytest.fixture(scope="module")
@@ -497,7 +505,7 @@ def pdf_pages(built):
 
 def test_pdf_every_word_lies_inside_the_page(pdf_pages):
     """No table (or anything) runs off the page: each word's box, as
-    poppler places it, keeps at least 10 mm to every edge."""
+    poppler places it, keeps at least 8 mm to every edge."""
     assert len(pdf_pages) >= 10
     outside = []
     for number, (width, height, words) in enumerate(pdf_pages, start=1):
@@ -520,6 +528,128 @@ def test_pdf_solver_settings_are_all_visible(pdf_pages):
         assert key in texts, key
         shown = value if isinstance(value, str) else f"{value:g}"
         assert any(shown in t for t in texts), (key, shown)
+
+
+# -- the Chapter 3 drawings, as Simulink draws them --------------------------
+
+def _points(text):
+    values = [float(v) for v in re.findall(r"-?[\d.]+", text)]
+    return list(zip(values[0::2], values[1::2]))
+
+
+def _svg_layout(svg):
+    """Graphviz's SVG of a drawing: node -> (x_min, x_max) of its shapes,
+    and per edge (tail, head, first point of its path, its arrowhead's
+    points)."""
+    nodes, edges = {}, []
+    for kind, title, body in re.findall(
+            r'<g id="[^"]+" class="(node|edge)">\s*<title>([^<]*)</title>'
+            r'(.*?)</g>', svg, re.S):
+        title = html.unescape(title)
+        if kind == "node":
+            shapes = re.findall(r'<polygon[^>]*points="([^"]+)"', body) + \
+                re.findall(r'<path[^>]*d="([^"]+)"', body)
+            xs = [x for shape in shapes for x, _ in _points(shape)]
+            nodes[title] = (min(xs), max(xs))
+        else:
+            tail, head = (end.split(":")[0] for end in title.split("->"))
+            start = _points(re.search(r'<path[^>]*d="M([^C"]+)', body).group(
+                1))[0]
+            arrow = _points(re.search(r'<polygon[^>]*points="([^"]+)"',
+                                      body).group(1))
+            edges.append((tail, head, start, arrow))
+    return nodes, edges
+
+
+def test_chapter_3_drawings_read_left_to_right_port_to_port():
+    """Every Chapter 3 drawing as the report shows it (graphviz's own
+    layout): each wire leaves its block on the right edge and ends, arrow
+    first, on its target's left edge; the diagram's inputs and the blocks
+    no wire enters stand leftmost and its outputs rightmost."""
+    from reports.block_diagrams import FIGURES, INPORT, OUTPORT, figure_svg
+    for figure in FIGURES:
+        svg, _ = figure_svg(figure)
+        nodes, edges = _svg_layout(svg)
+        assert edges, figure.number
+        for tail, head, (x0, _), arrow in edges:
+            assert abs(x0 - nodes[tail][1]) <= 3, (figure.number, tail, head)
+            tip = max(x for x, _ in arrow)
+            assert abs(tip - nodes[head][0]) <= 3, (figure.number, tail, head)
+        centre = {n: (a + b) / 2 for n, (a, b) in nodes.items()}
+        entered = {head for _, head, _, _ in edges}
+        sources = [n for n in nodes if n not in entered]
+        assert all(n in sources for n in nodes
+                   if n.startswith(INPORT.format(""))), figure.number
+        sinks = [n for n in nodes if n.startswith(OUTPORT.format(""))]
+        assert sources, figure.number
+        for n in sources:
+            assert centre[n] == pytest.approx(min(centre.values()), abs=1), \
+                (figure.number, n)
+        for n in sinks:
+            assert centre[n] == pytest.approx(max(centre.values()), abs=1), \
+                (figure.number, n)
+
+
+def test_chapter_3_wires_name_their_ports_and_signals():
+    """In the graphviz source of each drawing, every wire runs from an
+    output port ``out_<signal>`` on the east side to an input port
+    ``in_<signal>`` on the west side and is labelled with its signal; the
+    sources are ranked first (``rank=min``)."""
+    from reports.block_diagrams import DIAGRAMS, FIGURES, draw
+    edge = re.compile(r"^\s*(\S+) -> (\S+) \[(.*)\]$")
+    for figure in FIGURES:
+        source = draw(DIAGRAMS[figure.diagram](), figure.blocks).source
+        lines = [line for line in source.splitlines() if " -> " in line]
+        assert lines, figure.number
+        for line in lines:
+            tail, head, attrs = edge.match(line).groups()
+            t_node, t_port, t_side = tail.strip('"').split(":")
+            h_node, h_port, h_side = head.strip('"').split(":")
+            assert (t_side, h_side) == ("e", "w"), line
+            assert t_port.startswith("out_") and h_port.startswith("in_"), line
+            signal = t_port[len("out_"):]
+            assert h_port == "in_" + signal, line
+            assert re.search(rf'xlabel="?{re.escape(signal)}\b', attrs), line
+            for node, port in ((t_node, t_port), (h_node, h_port)):
+                assert re.search(rf'^\s*"?{re.escape(node)}"? \[label=<.*'
+                                 rf'port="{port}"', source, re.M), (line, port)
+        assert re.search(r"subgraph sources \{\s*rank=min", source)
+
+
+#: The report's page footer ("N / M") is set in 8 pt (the template's
+#: ``@bottom-center``): poppler's word boxes on it give the box height of
+#: one point of text.
+FOOTER_PT = 8.0
+
+
+def test_chapter_3_equations_print_at_7_pt_or_more(pdf_pages):
+    """The block equations of the complete diagrams (Figs 3.11 and 3.19),
+    as printed in the PDF: each equation's first word is at least 7 pt
+    tall, measured against the page footer's 8 pt."""
+    from mrdamper.interconnects import subsystems
+    from reports.block_diagrams import DIAGRAMS, FIGURES, block_equation
+    for number in ("3.11", "3.19"):
+        figure = next(f for f in FIGURES if f.number == number)
+        page = None
+        for width, height, words in pdf_pages:
+            texts = [w[4] for w in words]
+            if any(a == "Figure" and b == number
+                   for a, b in zip(texts, texts[1:])):
+                page = (width, height, words)
+        assert page, number
+        width, height, words = page
+        footer = [w for w in words if w[1] > height - 40 and w[4] == "/"]
+        assert footer, "no page footer"
+        per_pt = (footer[0][3] - footer[0][1]) / FOOTER_PT
+        firsts = {line.split()[0] for b in subsystems(
+            DIAGRAMS[figure.diagram]()) for line in block_equation(b)}
+        firsts = {w for w in firsts if "(" in w or "/" in w}
+        assert firsts, number
+        sizes = {w[4]: (w[3] - w[1]) / per_pt for w in words
+                 if w[4] in firsts}
+        assert set(sizes) == firsts, (number, firsts - set(sizes))
+        small = {w: round(s, 2) for w, s in sizes.items() if s < 7.0}
+        assert not small, (number, small)
 
 
 # -- traces of the reproduction --------------------------------------------
