@@ -47,7 +47,7 @@ def loop_params(waveform, omega=EXCITATION["omega"], gain_b=None, gain_g=None,
 
 
 def force_tracking_loop(damper, waveform="sine", params=None,
-                        name="force_tracking"):
+                        excitation=None, name="force_tracking"):
     """The closed loop of Fig 3.21 around ``damper``.
 
     Parameters
@@ -60,6 +60,9 @@ def force_tracking_loop(damper, waveform="sine", params=None,
     params : mapping, optional
         Overrides of the damper's parameters, the excitation's ``X`` and
         ``omega``, and :func:`loop_params`' (the defaults).
+    excitation : control.NonlinearIOSystem, optional
+        The source of ``x`` and ``xdot`` (any excitation or playback of
+        :mod:`blocks.sources`); the Sine Wave by default.
 
     Returns
     -------
@@ -72,7 +75,7 @@ def force_tracking_loop(damper, waveform="sine", params=None,
               if s not in outputs]
     omega = merge_params(params, EXCITATION)["omega"]
     return ct.interconnect(
-        [sine_excitation(), desired_force(waveform),
+        [excitation or sine_excitation(), desired_force(waveform),
          force_tracking_controller(), damper],
         inplist=[], inputs=[], outlist=outputs, outputs=outputs,
         ignore_outputs=unused,

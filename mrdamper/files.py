@@ -89,3 +89,30 @@ def _umask():
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+@contextlib.contextmanager
+def csv_rows(path, columns, stdout=None):
+    """Write a CSV file of ``columns`` block by block: yields a function
+    that appends the rows of a 2D array. The file is written under a
+    temporary name and renamed when the block succeeds; ``path`` ``-``
+    writes to ``stdout`` (``sys.stdout`` by default) as the rows come."""
+    import sys
+    import numpy as np
+
+    def writer(stream):
+        def write(rows):
+            np.savetxt(stream, rows, delimiter=",", fmt="%.10g")
+        return write
+
+    header = ",".join(columns) + "\n"
+    if str(path) == "-":
+        stream = stdout or sys.stdout
+        stream.write(header)
+        yield writer(stream)
+        stream.flush()
+        return
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as stream:
+            stream.write(header)
+            yield writer(stream)

@@ -8,32 +8,58 @@ import argparse
 import math
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help that shows every default an option has (not None or False)
+    and keeps the examples' line breaks."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if ("%(default)" not in text and "default" not in text
+                and action.default not in (None, False, argparse.SUPPRESS)
+                and action.option_strings):
+            text += " (default: %(default)s)"
+        return text
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with one-line errors."""
+    """argparse with one-line errors and help that shows the defaults."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _bounded(convert, noun, low, strict, what):
-    """An argparse type: ``convert(text)``, finite and >= low (> low if
-    ``strict``), else an error naming the expected range."""
+def _bounded(convert, noun, low, strict, what, high=math.inf):
+    """An argparse type: ``convert(text)``, finite, >= low (> low if
+    ``strict``) and <= high, else an error naming the expected range."""
     def parse(text):
         try:
             value = convert(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
                 f"{text!r} is not {noun}; expected {what}") from None
-        if not math.isfinite(value) or value < low or (strict and value == low):
+        if (not math.isfinite(value) or value < low or value > high
+                or (strict and value == low)):
             raise argparse.ArgumentTypeError(f"{text} is outside the allowed "
                                              f"range: expected {what}")
         return value
     return parse
 
 
-def number(low=-math.inf, strict=False, what="a finite number"):
-    """An argparse type: a finite float >= low (> low if ``strict``)."""
-    return _bounded(float, "a number", low, strict, what)
+def number(low=-math.inf, strict=False, what="a finite number",
+           high=math.inf):
+    """An argparse type: a finite float >= low (> low if ``strict``) and
+    <= high."""
+    return _bounded(float, "a number", low, strict, what, high)
+
+
+def rated_current(rated):
+    """An argparse type: a current in [0, rated] (A)."""
+    return number(0.0, False, f"a finite number in [0, {rated:g}] (the "
+                              f"damper's rated current)", rated)
 
 
 def integer(low, what):
@@ -41,8 +67,47 @@ def integer(low, what):
     return _bounded(int, "a whole number", low, False, what)
 
 
+#: How a recorded commanded current is played back between its samples.
+CURRENT_HOLDS = ("zoh", "linear")
+
 FINITE = number()
 NON_NEGATIVE = number(0.0, False, "a finite number >= 0")
 POSITIVE = number(0.0, True, "a finite number > 0")
 COUNT = integer(1, "a whole number >= 1")
 SEED = integer(0, "a whole number >= 0")
+
+
+def number_list(low=-math.inf, strict=False, what="a finite number",
+                high=math.inf):
+    """An argparse type: comma-separated finite floats, each >= low (> low
+    if ``strict``) and <= high; a tuple."""
+    one = number(low, strict, what, high)
+
+    def parse(text):
+        return tuple(one(part.strip()) for part in text.split(","))
+    return parse
+
+
+def current_setting(rated):
+    """An argparse type for a commanded current: a constant ``2.5`` (A), or
+    steps ``0@0,2@1.5,5@3`` (value A from time s on, times increasing from
+    0; 0 A before the first). Every value in [0, rated]; a float or a
+    tuple of (time, value)."""
+    value = rated_current(rated)
+    start = number(0.0, False, "a time >= 0 s")
+
+    def parse(text):
+        if "@" not in text:
+            return value(text)
+        steps = []
+        for part in text.split(","):
+            level, _, at = part.partition("@")
+            steps.append((start(at.strip()), value(level.strip())))
+        times = [t for t, _ in steps]
+        if any(b <= a for a, b in zip(times, times[1:])):
+            raise argparse.ArgumentTypeError(
+                f"{text}: the step times must increase (A@T,A@T,...)")
+        if times[0] > 0:
+            steps.insert(0, (0.0, 0.0))
+        return tuple(steps)
+    return parse

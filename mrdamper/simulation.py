@@ -83,7 +83,7 @@ crossings), at 0.2-0.5 s a run.
 """
 
 from dataclasses import dataclass, field, replace
-from math import isfinite
+from math import isfinite, pi
 from typing import Mapping
 
 import numpy as np
@@ -93,7 +93,8 @@ from scipy.integrate import solve_ivp
 from mrdamper import interconnects
 from mrdamper.discontinuities import TIME_TOLERANCE_S, gather
 from mrdamper.fastpath import CompiledSystem, compile_system
-from mrdamper.thesis import DURATION_S
+from mrdamper.inputs import output_rate
+from mrdamper.thesis import DURATION_S, EXCITATION
 from mrdamper.validation import validate_params
 
 
@@ -147,8 +148,12 @@ class Scenario:
         an input not named is 0.
     duration : float
         Simulated time (s), from t = 0.
-    samples_per_second : float
+    samples_per_second : float, optional
         Output times: uniform, this many per second, both ends included.
+        By default at least 1000, and 200 per period of the fastest
+        excitation (the excitation's, the sine's ``omega`` parameter, the
+        desired force's ``Fc_period``; :func:`mrdamper.inputs.output_rate`),
+        resolved when the scenario is made.
     params : mapping
         Overrides of the diagram's parameters (Table 3.1 and the
         excitation's ``X``, ``omega`` by default).
@@ -162,17 +167,41 @@ class Scenario:
     waveform : str, optional
         For a force-tracking run (Fig 3.21), the desired force's waveform;
         None for the open-loop damper (Fig 3.11 or 3.19).
+    excitation : mrdamper.inputs.Excitation, optional
+        The motion, replacing the diagram's Sine Wave; None keeps it (x = X
+        sin(omega t) with the ``X`` and ``omega`` parameters).
+    current : mrdamper.inputs.Current, optional
+        A commanded current that changes in time, driving the damper's
+        input ``i`` (a constant one is ``inputs={"i": ...}``).
     """
     name: str
     model: str = "bw"
     inputs: Mapping[str, float] = field(default_factory=dict)
     duration: float = DURATION_S
-    samples_per_second: float = 1000
+    samples_per_second: float | None = None
     params: Mapping[str, float] = field(default_factory=dict)
     edges: tuple = ()
     solver: Solver = DEFAULT_SOLVER
     locate_crossings: bool = True
     waveform: str | None = None
+    excitation: object = None
+    current: object = None
+
+    def __post_init__(self):
+        if self.samples_per_second is None:
+            object.__setattr__(self, "samples_per_second",
+                               output_rate(self.fastest_hz()))
+
+    def fastest_hz(self):
+        """The highest frequency among the excitation and the desired
+        force (Hz)."""
+        if self.excitation is not None:
+            fastest = self.excitation.fastest_hz()
+        else:
+            fastest = self.params.get("omega", EXCITATION["omega"]) / (2 * pi)
+        if "Fc_period" in self.params:
+            fastest = max(fastest, 1.0 / self.params["Fc_period"])
+        return fastest
 
     def times(self):
         """The output times."""
@@ -195,12 +224,15 @@ def segments(times, breakpoints, duration):
         The output times this segment gives (each output time belongs to
         one segment; the last includes its end).
     """
+    times = np.asarray(times, dtype=float)
     bounds = np.concatenate([[0.0], breakpoints, [duration]])
+    # each output time in [start, stop), the last segment's in [start, stop]
+    cuts = np.searchsorted(times, bounds, side="left")
+    cuts[-1] = np.searchsorted(times, duration, side="right")
     for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
-        last = k == len(bounds) - 2
-        inside = (times >= start) & ((times <= stop) if last else (times < stop))
-        t_eval = np.unique(np.concatenate([[start], times[inside], [stop]]))
-        yield start, stop, t_eval, times[inside]
+        inside = times[cuts[k]:cuts[k + 1]]
+        t_eval = np.unique(np.concatenate([[start], inside, [stop]]))
+        yield start, stop, t_eval, inside
 
 
 def input_vector(system, scenario):
@@ -231,6 +263,11 @@ def discontinuities(system, scenario):
                 else compile_system(system))
     return gather(compiled, compiled.resolve_params(scenario.params),
                   scenario.duration, scenario.edges)
+
+
+#: Output times per chunk of :func:`chunks` (50,000 rows of a few signals:
+#: a few megabytes).
+CHUNK_ROWS = 50_000
 
 
 def simulate(system, scenario, initial_state=None, fast=True):
@@ -282,6 +319,21 @@ def simulate(system, scenario, initial_state=None, fast=True):
         If the solver fails, any output or state is not finite, or a
         zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`).
     """
+    return next(iter(chunks(system, scenario, initial_state, fast,
+                            rows=None)))
+
+
+def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS):
+    """:func:`simulate`, the outputs given in consecutive chunks of about
+    ``rows`` output times as the integration proceeds (all at once when
+    ``rows`` is None), so that a long run is written out without being
+    held whole in memory.
+
+    Yields
+    ------
+    control.TimeResponseData
+        The outputs, states and inputs at the next output times.
+    """
     u = input_vector(system, scenario)
     params = dict(scenario.params)
     validate_params({**system.params, **params})
@@ -292,31 +344,43 @@ def simulate(system, scenario, initial_state=None, fast=True):
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
     if fast:
-        rhs = bound.rhs
+        rhs, output = bound.rhs, bound.outputs
     else:
-        rhs, _ = interconnects.plain_functions(system, params, u)
+        rhs, plain_output = interconnects.plain_functions(system, params, u)
+
+        def output(t, x):
+            return np.column_stack([plain_output(tk, xk)
+                                    for tk, xk in zip(t, x.T)])
     probe = ZeroCrossings(bound.probe([c.combo for c in crossings]),
                           [c.level for c in crossings],
                           [c.describe() for c in crossings])
-    t, x, _ = integrate(rhs, state, scenario, found.times, probe)
-    _check_finite(scenario, "states", t, x)
-    try:
-        with np.errstate(over="raise", invalid="raise", divide="raise"):
-            if fast:
-                y = bound.outputs(t, x)
-            else:
-                _, output = interconnects.plain_functions(system, params, u)
-                y = np.column_stack([output(tk, xk) for tk, xk in zip(t, x.T)])
-    except FloatingPointError as err:
-        raise SimulationError(f"scenario {scenario.name!r}: {err} while "
-                              f"evaluating the outputs") from err
-    _check_finite(scenario, "outputs", t, y)
-    w = np.tile(u[:, None], (1, len(t)))
-    return ct.TimeResponseData(
-        t, y, x, w, output_labels=system.output_labels,
-        state_labels=system.state_labels, input_labels=system.input_labels,
-        sysname=system.name, params=params, issiso=False,
-        title=f"{scenario.name}: {system.name}")
+
+    def response(parts):
+        t, x = (np.concatenate(p, axis=-1) for p in zip(*parts))
+        _check_finite(scenario, "states", t, x)
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                y = output(t, x)
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} while "
+                                  f"evaluating the outputs") from err
+        _check_finite(scenario, "outputs", t, y)
+        w = np.tile(u[:, None], (1, len(t)))
+        return ct.TimeResponseData(
+            t, y, x, w, output_labels=system.output_labels,
+            state_labels=system.state_labels, input_labels=system.input_labels,
+            sysname=system.name, params=params, issiso=False,
+            title=f"{scenario.name}: {system.name}")
+
+    parts, held = [], 0
+    for piece in pieces(rhs, state, scenario, found.times, probe):
+        parts.append(piece[:2])
+        held += len(piece[0])
+        if rows is not None and held >= rows:
+            yield response(parts)
+            parts, held = [], 0
+    if held or rows is None:
+        yield response(parts)
 
 
 def integrate(rhs, state, scenario, breakpoints, crossings=None):
@@ -338,6 +402,15 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
         On a solver failure, a floating-point overflow or invalid value,
         or chattering crossings.
     """
+    parts = list(pieces(rhs, state, scenario, breakpoints, crossings))
+    t, x = (np.concatenate([p[k] for p in parts], axis=-1) for k in (0, 1))
+    return t, x, sum(p[2] for p in parts)
+
+
+def pieces(rhs, state, scenario, breakpoints, crossings=None):
+    """:func:`integrate` as it proceeds: yields ``(times, states,
+    rhs_calls)`` for consecutive runs of output times, from each solve
+    between restarts."""
     crossings = crossings or ZeroCrossings(None, [], [])
     options = scenario.solver.as_dict()
 
@@ -351,7 +424,6 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
                                      f"t = {t:g} s")
         return dx
 
-    pieces, calls = [], 0
     for start, stop, t_eval, wanted in segments(
             scenario.times(), breakpoints, scenario.duration):
         t0 = start
@@ -369,7 +441,6 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
                 raise SimulationError(
                     f"scenario {scenario.name!r}: solve_ivp failed: "
                     f"{segment.message} in [{t0:g}, {stop:g}] s")
-            calls += segment.nfev
             event = crossings.fired(segment) if segment.status == 1 else None
             end = stop if event is None else event[0]
             # a solve stopped by an event before any t_eval point gives lists
@@ -378,7 +449,7 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
             keep = np.isin(seg_t, wanted) & (seg_t >= t0)
             if event is not None:
                 keep &= seg_t < end
-            pieces.append((seg_t[keep], seg_y[:, keep]))
+            yield seg_t[keep], seg_y[:, keep], segment.nfev
             if event is None:
                 state = seg_y[:, -1]
                 break
@@ -392,9 +463,7 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
             # an event within a rounding error of the segment's end: the
             # output time there, if any, is the state at the event
             at_end = wanted[wanted >= t0]
-            pieces.append((at_end, np.tile(state[:, None], (1, len(at_end)))))
-    t, x = (np.concatenate(parts, axis=-1) for parts in zip(*pieces))
-    return t, x, calls
+            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
 
 
 #: More zero crossings than this in one run is chattering, an error.
@@ -451,6 +520,18 @@ class ZeroCrossings:
             self.directions[j] = -self.directions[j]
         self.count += 1
         return segment.t_events[j][0], segment.y_events[j][0]
+
+
+def signal_values(response, name):
+    """Signal ``name`` of ``response`` at every output time (outputs first,
+    then inputs, a constant input broadcast); ``None`` if it has none."""
+    for labels, values in ((response.output_labels, response.outputs),
+                           (response.input_labels, response.inputs)):
+        if name in (labels or ()):
+            data = np.asarray(values[name], dtype=float).ravel()
+            return np.broadcast_to(data, response.time.shape).copy() \
+                if data.size == 1 else data
+    return None
 
 
 def _check_finite(scenario, what, t, values):

@@ -96,6 +96,13 @@ TRACKING = MappingProxyType({
 CURRENT_MIN_A = 0.0
 CURRENT_MAX_A = 5.0
 
+#: The damper's ratings every command checks its inputs against. Rated
+#: current: Section 4.3 runs the damper "for maximum current only", 5 A, the
+#: top of Table 4.1. Stroke: the thesis states none; its excitation moves the
+#: piston +-1 m (X = 1 m), so +-1 m is the range the model is used within.
+RATED_CURRENT_A = CURRENT_MAX_A
+STROKE_M = EXCITATION["X"]
+
 #: Appendix "Trial and Error Method": (no, B, G) rows by waveform, as printed
 #: (square rows 13-20 and sinusoidal rows 11-20 are empty in the thesis).
 APPENDIX_TRIALS = MappingProxyType({

@@ -32,9 +32,13 @@ TUNING_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-8, max_step=0.01)
 
 
 def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
-                      duration=DURATION_S, name=None, samples_per_second=1000,
-                      omega=EXCITATION["omega"], **loop):
-    """A run of the loop of Fig 3.21 under x = sin(omega t) m.
+                      duration=DURATION_S, name=None, samples_per_second=None,
+                      omega=EXCITATION["omega"], excitation=None,
+                      damper_params=None, **loop):
+    """A run of the loop of Fig 3.21 under x = sin(omega t) m, or under
+    ``excitation`` (a :class:`mrdamper.inputs.Excitation`; ``omega`` then
+    sets only the desired force's default period), with the damper's
+    parameters overridden by ``damper_params``.
 
     The desired force and controller parameters are
     :func:`diagrams.force_tracking.loop_params`' (Section 4.3's gains for
@@ -53,8 +57,9 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
     validate_params(params)
     return Scenario(
         name or f"tracking/{waveform}", model=model, duration=duration,
-        samples_per_second=samples_per_second, params=params,
-        waveform=waveform)
+        samples_per_second=samples_per_second,
+        params={**(damper_params or {}), **params}, waveform=waveform,
+        excitation=excitation)
 
 
 #: Fewest samples per period of the desired force on the score's grid.

@@ -28,6 +28,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from mrdamper.files import atomic_path
+from mrdamper.simulation import signal_values
 
 #: Name of the time index (a duration, seconds from the start of a run).
 TIMELINE = "time"
@@ -75,11 +76,27 @@ class Run:
         The simulation result.
     colour : tuple of int
         RGB of the run's series.
+    extent : dict, optional
+        Signal -> its largest magnitude, where ``response`` does not hold
+        the whole run (a streamed one).
     """
     name: str
     label: str
     response: object
     colour: tuple = PALETTE[0]
+    extent: dict = None
+
+    def has(self, signal):
+        """Whether the run has ``signal``."""
+        if self.extent is not None:
+            return signal in self.extent
+        return signal_values(self.response, signal) is not None
+
+    def peak(self, signal):
+        """The largest |value| of ``signal`` over the run."""
+        if self.extent is not None:
+            return self.extent[signal]
+        return float(np.max(np.abs(signal_values(self.response, signal))))
 
 
 @dataclass(frozen=True)
@@ -105,18 +122,6 @@ class Traces:
     curves: dict = field(default_factory=dict)
 
 
-def signal_values(response, name):
-    """Signal ``name`` of ``response`` at every output time (outputs first,
-    then inputs, a constant input broadcast); ``None`` if it has none."""
-    for labels, values in ((response.output_labels, response.outputs),
-                           (response.input_labels, response.inputs)):
-        if name in (labels or ()):
-            data = np.asarray(values[name], dtype=float).ravel()
-            return np.broadcast_to(data, response.time.shape).copy() \
-                if data.size == 1 else data
-    return None
-
-
 def entity_path(run_name, leaf):
     """``/<run name>/<leaf>``, each part escaped as Rerun needs."""
     parts = [p for p in run_name.split("/") if p] + [leaf]
@@ -134,7 +139,9 @@ def series_name(run, signal):
     return f"{run.label}: {signal}" + ("" if unit == "-" else f" ({unit})")
 
 
-def _log_series(rec, run, traces):
+def _log_series(rec, run, traces, first=True):
+    """Every signal of ``run.response`` as a series (``first``: with its
+    style, for the first chunk of a run)."""
     time = rr.TimeColumn(TIMELINE, duration=run.response.time)
     for signal in SIGNALS:
         values = signal_values(run.response, signal)
@@ -142,20 +149,36 @@ def _log_series(rec, run, traces):
             continue
         path = entity_path(run.name, signal)
         colour = DESIRED_COLOUR if signal == "Fc" else run.colour
-        rec.log(path, rr.SeriesLines(names=series_name(run, signal),
-                                     colors=[colour], widths=1.5),
-                static=True, strict=True)
+        if first:
+            rec.log(path, rr.SeriesLines(names=series_name(run, signal),
+                                         colors=[colour], widths=1.5),
+                    static=True, strict=True)
         rec.send_columns(path, indexes=[time],
                          columns=rr.Scalars.columns(scalars=values),
                          strict=True)
-        traces.series[path] = values
+        if traces is not None:
+            traces.series[path] = values
+
+
+def _log_curve(rec, path, run, abscissa, points, times, part=None):
+    """A force-velocity or force-displacement curve (or one part of it)
+    and the point at the time cursor."""
+    strip = path if part is None else f"{path}/part_{part:05d}"
+    rec.log(strip, rr.LineStrips2D([points], colors=[run.colour],
+                                   radii=rr.Radius.ui_points(1.5),
+                                   labels=[run.label], show_labels=False),
+            static=True, strict=True)
+    rec.send_columns(
+        path + "/now", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+        columns=rr.Points2D.columns(positions=points).partition(
+            np.ones(len(points), dtype=int)),
+        strict=True)
 
 
 def _xy_extent(runs, view):
     """Largest |abscissa| and |F| of a 2D view's runs."""
-    span = max(np.max(np.abs(signal_values(r.response, view.abscissa)))
-               for r in runs)
-    force = max(np.max(np.abs(signal_values(r.response, "F"))) for r in runs)
+    span = max(r.peak(view.abscissa) for r in runs)
+    force = max(r.peak("F") for r in runs)
     return float(span) or 1.0, float(force) or 1.0
 
 
@@ -174,23 +197,19 @@ def _log_curves(rec, view, runs, traces):
             raise ValueError(f"two views draw {path}")
         points = np.column_stack([signal_values(run.response, view.abscissa),
                                   signal_values(run.response, "F")])
-        # Flip the force axis up (2D views draw y downwards) and scale it.
-        rec.log(path, rr.Transform3D(scale=[1.0, -scale, 1.0]), static=True,
-                strict=True)
-        rec.log(path, rr.LineStrips2D([points], colors=[run.colour],
-                                      radii=rr.Radius.ui_points(1.5),
-                                      labels=[run.label], show_labels=False),
-                static=True, strict=True)
-        rec.send_columns(
-            path + "/now",
-            indexes=[rr.TimeColumn(TIMELINE, duration=run.response.time)],
-            columns=rr.Points2D.columns(positions=points).partition(
-                np.ones(len(points), dtype=int)),
-            strict=True)
-        rec.log(path + "/now", rr.Points2D.from_fields(
-            colors=[run.colour], radii=rr.Radius.ui_points(5.0)),
-            static=True, strict=True)
+        _scale_curve(rec, path, run, scale)
+        _log_curve(rec, path, run, view.abscissa, points, run.response.time)
         traces.curves[path] = points
+
+
+def _scale_curve(rec, path, run, scale):
+    """Flip the force axis up (2D views draw y downwards) and scale it;
+    the style of the point at the time cursor."""
+    rec.log(path, rr.Transform3D(scale=[1.0, -scale, 1.0]), static=True,
+            strict=True)
+    rec.log(path + "/now", rr.Points2D.from_fields(
+        colors=[run.colour], radii=rr.Radius.ui_points(5.0)),
+        static=True, strict=True)
 
 
 def _blueprint_view(view, runs_by_name):
@@ -198,7 +217,7 @@ def _blueprint_view(view, runs_by_name):
     if view.abscissa == "t":
         contents = [entity_path(r.name, s) for r in runs
                     for s in view.ordinates
-                    if signal_values(r.response, s) is not None]
+                    if r.has(s)]
         return rrb.TimeSeriesView(
             name=view.title, origin="/", contents=contents,
             plot_legend=rrb.PlotLegend(corner="RightBottom", visible=True))
@@ -225,7 +244,7 @@ def blueprint(views, runs, active_tab=None):
     signal_views = []
     for signal, (what, unit) in SIGNALS.items():
         contents = [entity_path(r.name, signal) for r in runs
-                    if signal_values(r.response, signal) is not None]
+                    if r.has(signal)]
         if contents:
             # Many series: hovering names them; a legend would cover them.
             signal_views.append(rrb.TimeSeriesView(
@@ -254,9 +273,11 @@ def about_text(views, runs, title):
     lines += [f"- {v.title}: " + ", ".join(f"`{name}`" for name in v.runs)
               for v in views]
     lines += ["", "## Runs", ""]
-    lines += [f"- `{r.name}` ({r.label}): {len(r.response.time)} samples, "
-              f"{r.response.time[0]:g} to {r.response.time[-1]:g} s"
-              for r in runs]
+    lines += [f"- `{r.name}` ({r.label}): " + (
+        f"{len(r.response.time)} samples, {r.response.time[0]:g} to "
+        f"{r.response.time[-1]:g} s" if r.extent is None else
+        f"{r.extent['samples']} samples, 0 to {r.extent['end']:g} s")
+        for r in runs]
     return "\n".join(lines) + "\n"
 
 
@@ -394,3 +415,76 @@ def write_reproduction_traces(path, responses):
     runs, views = thesis_views(responses)
     return write_traces(path, runs, views,
                         title="mrdamper: the thesis's Chapter 4 runs")
+
+
+class RunStream:
+    """The traces of one run written as the run proceeds (``mrdamper
+    simulate --rrd``, ``track --rrd``): each chunk's series, and each
+    chunk's piece of the force-velocity and force-displacement curves as a
+    line strip ``F_vs_xdot/part_NNNNN``; the views of
+    :func:`write_run_traces`, whose bounds need the whole run, at the end.
+    Memory does not grow with the run. Written to a temporary file and
+    renamed when complete.
+
+    Use as ``with RunStream(path, name, title) as stream:
+    stream.log(chunk)`` for each ``control.TimeResponseData`` chunk.
+    """
+
+    CURVES = ("xdot", "x")
+
+    def __init__(self, path, name, title="mrdamper traces"):
+        self.path, self.title = path, title
+        self.run = Run(name, name, None, PALETTE[0])
+        self.extent = {"samples": 0, "end": 0.0}
+        self.parts, self.last = 0, None
+
+    def __enter__(self):
+        self._atomic = atomic_path(self.path)
+        tmp = self._atomic.__enter__()
+        self.rec = rr.RecordingStream("mrdamper")
+        self.rec.save(tmp)
+        return self
+
+    def log(self, response):
+        """Log the next chunk of the run."""
+        run = Run(self.run.name, self.run.label, response, self.run.colour)
+        _log_series(self.rec, run, None, first=self.parts == 0)
+        for signal in SIGNALS:
+            values = signal_values(response, signal)
+            if values is not None and len(values):
+                self.extent[signal] = max(self.extent.get(signal, 0.0),
+                                          float(np.max(np.abs(values))))
+        points = {a: np.column_stack([signal_values(response, a),
+                                      signal_values(response, "F")])
+                  for a in self.CURVES}
+        for abscissa, chunk in points.items():
+            joined = chunk if self.last is None else np.vstack(
+                [self.last[abscissa], chunk])
+            _log_curve(self.rec, curve_path(self.run.name, abscissa), run,
+                       abscissa, joined, np.concatenate(
+                           [[self.last["t"]] if self.last else [],
+                            response.time]), part=self.parts)
+        self.last = {a: p[-1:] for a, p in points.items()}
+        self.last["t"] = float(response.time[-1])
+        self.extent["samples"] += len(response.time)
+        self.extent["end"] = float(response.time[-1])
+        self.parts += 1
+
+    def __exit__(self, kind, error, trace):
+        try:
+            if kind is None:
+                run = Run(self.run.name, self.run.label, None,
+                          self.run.colour, self.extent)
+                views = run_views([run], group="runs")
+                for view in views[1:]:
+                    _scale_curve(self.rec, curve_path(run.name, view.abscissa),
+                                 run, _xy_scale([run], view))
+                self.rec.log("/about", rr.TextDocument(
+                    about_text(views, [run], self.title),
+                    media_type="text/markdown"), static=True, strict=True)
+                self.rec.send_blueprint(blueprint(views, [run]))
+                self.rec.flush()
+        finally:
+            self.rec.disconnect()
+            self._atomic.__exit__(kind, error, trace)
+        return False

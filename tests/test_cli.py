@@ -25,8 +25,8 @@ def read_csv(path):
 
 
 @pytest.mark.parametrize("model, columns", [
-    ("bw", ["t", "x", "xdot", "u", "z", "F"]),
-    ("mbw", ["t", "x", "xdot", "u", "z", "y", "F"]),
+    ("bw", ["t", "x", "xdot", "i", "u", "z", "F"]),
+    ("mbw", ["t", "x", "xdot", "i", "u", "z", "y", "F"]),
 ])
 def test_simulate_writes_the_csv(tmp_path, model, columns):
     path = tmp_path / "run.csv"

@@ -44,12 +44,16 @@ BAD = [
     ([], "--waveform"),
     (["--waveform", "sine", "--i-min", "3", "--i-max", "1"], "--i-min"),
     (["--waveform", "sine", "--i-max", "nan"], "--i-max"),
-    (["--waveform", "sine", "--amplitude", "0"], "--amplitude"),
-    (["--waveform", "sine", "--amplitude", "-950"], "--amplitude"),
+    (["--waveform", "sine", "--force-amplitude", "0"], "--force-amplitude"),
+    (["--waveform", "sine", "--force-amplitude", "-950"],
+     "--force-amplitude"),
+    (["--waveform", "sine", "--amplitude", "-0.1"], "--amplitude"),
+    (["--waveform", "sine", "--omega", "0"], "--omega"),
     (["--waveform", "sine", "--period", "0"], "--period"),
     (["--waveform", "sine", "--period", "-6"], "--period"),
     (["--waveform", "sine", "--model", "lugre"], "--model"),
-    (["--waveform", "sine", "--duration", "3"], "--duration"),
+    (["--waveform", "sine", "--duration", "0"], "--duration"),
+    (["--waveform", "sine", "--motion", "missing.csv"], "--period"),
 ]
 
 

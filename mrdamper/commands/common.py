@@ -5,6 +5,7 @@ import os
 from pathlib import Path
 
 from mrdamper.errors import CommandError
+from mrdamper.options import POSITIVE
 from mrdamper.thesis import TABLE_3_1
 
 #: ``--csv -`` and the like: standard output.
@@ -50,3 +51,191 @@ def check_output(option, path, folder=False, stdout=False):
     if not os.access(parent, os.W_OK | os.X_OK):
         raise CommandError(f"argument {option}: cannot write in folder "
                            f"{parent}")
+
+
+# -- inputs ------------------------------------------------------------------
+
+def add_excitation_options(parser):
+    """The excitation's options, the same on every command that simulates:
+    a sine (or a sum of sines), a triangle, or a recorded motion."""
+    from mrdamper.options import number_list
+    from mrdamper.thesis import EXCITATION, STROKE_M
+    group = parser.add_argument_group(
+        "excitation (x = sum of X_k sin(omega_k t + phi_k) by default)")
+    group.add_argument("--excitation", choices=["sine", "triangle"],
+                       default=None,
+                       help="shape of the piston motion (default: sine)")
+    group.add_argument(
+        "--amplitude", type=number_list(0.0, False, "finite numbers >= 0"),
+        default=None, metavar="X[,X...]",
+        help=f"displacement amplitude X, m (default {EXCITATION['X']:g}); "
+             f"several, comma-separated, with as many --omega: a sum of "
+             f"sines; the stroke is +-{STROKE_M:g} m")
+    group.add_argument(
+        "--omega", type=number_list(0.0, True, "finite numbers > 0"),
+        default=None, metavar="W[,W...]",
+        help=f"angular frequency, rad/s (default {EXCITATION['omega']:g})")
+    group.add_argument(
+        "--phase", type=number_list(), default=None, metavar="P[,P...]",
+        help="phase of each sine, rad (default 0)")
+    group.add_argument("--motion", metavar="FILE.csv",
+                       help="a recorded motion instead: columns t (s), x (m) "
+                            "and optionally xdot (m/s; else derived from x)")
+
+
+def excitation_of(args, hint=""):
+    """The :class:`mrdamper.inputs.Excitation` of the options, or None for
+    the thesis's x = sin(t) m; checked against the stroke (``hint`` is
+    added to that message)."""
+    from mrdamper.inputs import Excitation, check_stroke, read_motion
+    from mrdamper.thesis import EXCITATION
+    shape = [o for o, v in (("--excitation", args.excitation),
+                            ("--amplitude", args.amplitude),
+                            ("--omega", args.omega), ("--phase", args.phase))
+             if v is not None]
+    if args.motion is not None:
+        if shape:
+            raise CommandError(f"argument --motion: not allowed with "
+                               f"{shape[0]} (the motion is the recording's)")
+        return read_file("--motion", read_motion, args.motion)
+    if not shape:
+        return None
+    amplitudes = args.amplitude or (EXCITATION["X"],)
+    omegas = args.omega or (EXCITATION["omega"],)
+    if len(amplitudes) == 1 and len(omegas) > 1:
+        amplitudes = amplitudes * len(omegas)
+    if len(omegas) == 1 and len(amplitudes) > 1:
+        omegas = omegas * len(amplitudes)
+    phases = args.phase or ()
+    if len(amplitudes) != len(omegas) or (phases and
+                                          len(phases) != len(omegas)):
+        raise CommandError(
+            f"argument --amplitude: {len(amplitudes)} amplitudes, "
+            f"{len(omegas)} angular frequencies"
+            + (f" and {len(phases)} phases" if phases else "")
+            + "; a sum of sines needs as many of each")
+    kind = args.excitation or "sine"
+    if kind == "triangle" and (len(omegas) > 1 or phases):
+        raise CommandError("argument --excitation: a triangle has one "
+                           "--amplitude and one --omega, and no --phase")
+    excitation = Excitation(kind, tuple(amplitudes), tuple(omegas),
+                            tuple(phases))
+    problem = check_stroke(excitation)
+    if problem:
+        raise CommandError(f"argument --amplitude: {problem}{hint}")
+    return excitation
+
+
+def read_file(option, reader, *args):
+    """``reader(*args)``, a file's error named as ``option``'s."""
+    from mrdamper.recordings import RecordingError
+    try:
+        return reader(*args)
+    except RecordingError as err:
+        raise CommandError(f"argument {option}: {err}") from None
+
+
+def add_params_option(parser):
+    parser.add_argument(
+        "--params", metavar="FILE.json",
+        help="the damper's parameters from this JSON file ({\"model\": ..., "
+             "\"params\": {...}}, as identify writes it; any subset, the "
+             "rest Table 3.1's); its model is used unless --model is given")
+
+
+def add_model_option(parser, what="damper model"):
+    parser.add_argument(
+        "--model", choices=model_choices(), default=None,
+        help=f"{what}: bw Bouc-Wen (Fig 3.11), mbw modified (Fig 3.19) "
+             f"(default: the --params file's model, else bw)")
+
+
+def model_and_params(args):
+    """(model, parameter overrides) of ``--model`` and ``--params``."""
+    if not args.params:
+        return args.model or "bw", {}
+    from mrdamper.paramfiles import read_params
+    return read_params(args.params, args.model)
+
+
+def add_rate_option(parser):
+    parser.add_argument(
+        "--samples-per-second", type=POSITIVE, default=None,
+        metavar="RATE",
+        help="output rate (default: at least 1000, and 200 per period of "
+             "the fastest excitation)")
+
+
+# -- outputs -----------------------------------------------------------------
+
+def add_output_options(parser, columns):
+    parser.add_argument("--csv", metavar="FILE",
+                        help=f"write {columns} to this file, '-' for "
+                             f"standard output")
+    parser.add_argument("--rrd", metavar="FILE",
+                        help="write the run's traces to this Rerun file")
+    parser.add_argument("--max-output-mb", type=POSITIVE, default=1024.0,
+                        metavar="MB",
+                        help="refuse a run whose CSV or Rerun file would be "
+                             "larger than this")
+
+
+def check_outputs(args):
+    """The output options, checked before anything runs."""
+    check_output("--csv", args.csv, stdout=True)
+    check_output("--rrd", args.rrd)
+    if args.rrd is not None and args.rrd == args.csv:
+        raise CommandError("argument --rrd: the same file as --csv")
+
+
+#: Estimated bytes of one value in the CSV (``%.10g`` and a separator) and
+#: in the Rerun file (a scalar with its time, and the force-velocity and
+#: force-displacement curves), measured on ``simulate --duration 2000``
+#: (9.2 and 24 bytes).
+CSV_BYTES_PER_VALUE = 10
+RRD_BYTES_PER_VALUE = 25
+
+
+def check_size(args, rows, columns):
+    """Refuse, before the run, an output larger than ``--max-output-mb``,
+    with the size it would have."""
+    limit = args.max_output_mb * 1e6
+    for option, path, per_value in (("--csv", args.csv, CSV_BYTES_PER_VALUE),
+                                    ("--rrd", args.rrd, RRD_BYTES_PER_VALUE)):
+        size = rows * columns * per_value
+        if path is not None and size > limit:
+            raise CommandError(
+                f"argument {option}: the output would be about "
+                f"{size / 1e6:,.0f} MB ({rows:,} rows of {columns} signals), "
+                f"more than --max-output-mb {args.max_output_mb:g}; shorten "
+                f"--duration, lower --samples-per-second or raise "
+                f"--max-output-mb")
+
+
+class Progress:
+    """A progress line on standard error, for runs that take more than a
+    few seconds: the simulated time, the share done, the time left."""
+
+    def __init__(self, label, duration, stream=None, after_s=3.0,
+                 every_s=2.0):
+        import sys
+        import time
+        self.clock = time.monotonic
+        self.label, self.duration = label, duration
+        self.stream = stream or sys.stderr
+        self.start = self.clock()
+        self.after_s, self.every_s = after_s, every_s
+        self.last = None
+
+    def update(self, simulated):
+        now = self.clock()
+        elapsed = now - self.start
+        if elapsed < self.after_s or (self.last is not None
+                                      and now - self.last < self.every_s):
+            return
+        self.last = now
+        share = min(simulated / self.duration, 1.0)
+        left = elapsed * (1 - share) / share if share > 0 else float("nan")
+        print(f"{self.label}: {simulated:,.0f} of {self.duration:,.0f} s "
+              f"simulated ({100 * share:.0f} %), {elapsed:.0f} s elapsed, "
+              f"about {left:.0f} s left", file=self.stream, flush=True)

@@ -1,0 +1,286 @@
+"""Any input from the command line, and outputs that are right at every rate
+and length: checked against the flat equations of ``flat_models``."""
+
+import csv
+import io
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cli_runner import mrdamper
+from flat_models import flat_driven_force, flat_force_located
+from test_traces import read_rrd
+
+
+def read(text_or_path):
+    """Header and rows of a CSV given as a path or as text."""
+    if isinstance(text_or_path, str) and "\n" in text_or_path:
+        rows = list(csv.reader(io.StringIO(text_or_path)))
+    else:
+        with open(text_or_path, newline="") as f:
+            rows = list(csv.reader(f))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def column(header, data, name):
+    return data[:, header.index(name)]
+
+
+def stepped(pairs):
+    """A current t -> A stepping at ``pairs`` ((time, value), ...)."""
+    def current(t):
+        value = pairs[0][1]
+        for start, level in pairs:
+            if t >= start:
+                value = level
+        return value
+    return current
+
+
+def test_sum_of_sines_and_current_steps(tmp_path):
+    path = tmp_path / "run.csv"
+    done = mrdamper("simulate", "--amplitude", "0.03,0.01", "--omega", "2,7",
+                    "--current", "0@0,2@1.5,5@3", "--duration", "4",
+                    "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    header, data = read(path)
+    assert header == ["t", "x", "xdot", "i", "u", "z", "F"]
+    t = column(header, data, "t")
+
+    def motion(t):
+        return (0.03 * np.sin(2 * t) + 0.01 * np.sin(7 * t),
+                0.06 * np.cos(2 * t) + 0.07 * np.cos(7 * t))
+    current = stepped([(0.0, 0.0), (1.5, 2.0), (3.0, 5.0)])
+    assert np.allclose(column(header, data, "x"), motion(t)[0], atol=1e-9)
+    assert np.array_equal(column(header, data, "i"),
+                          [current(tk) for tk in t])
+    reference, _ = flat_force_located("bw", t, motion, current, [1.5, 3.0])
+    force = column(header, data, "F")
+    assert np.max(np.abs(force - reference)) < 1e-6 * np.max(np.abs(reference))
+
+
+def test_triangle_excitation(tmp_path):
+    path = tmp_path / "run.csv"
+    done = mrdamper("simulate", "--excitation", "triangle", "--amplitude",
+                    "0.5", "--omega", "2", "--current", "1", "--duration",
+                    "5", "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    header, data = read(path)
+    t = column(header, data, "t")
+    # the triangle written out: rising at 2 X omega / pi from 0, turning at
+    # t = pi/4 + k pi/2 (omega = 2)
+    speed = 2 * 0.5 * 2 / np.pi
+    phase = np.mod(t + np.pi / 4, np.pi) - np.pi / 4     # in [-pi/4, 3pi/4)
+    x = np.where(phase < np.pi / 4, speed * phase, speed * (np.pi / 2 - phase))
+    assert np.allclose(column(header, data, "x"), x, atol=1e-9)
+
+    def motion(t):
+        p = np.mod(t + np.pi / 4, np.pi) - np.pi / 4
+        return ((speed * p if p < np.pi / 4 else speed * (np.pi / 2 - p)),
+                speed if p < np.pi / 4 else -speed)
+    cuts = np.pi / 4 + np.pi / 2 * np.arange(4)
+    reference = flat_driven_force("bw", t, motion, 1.0, cuts)
+    force = column(header, data, "F")
+    assert np.max(np.abs(force - reference)) < 1e-6 * np.max(np.abs(reference))
+
+
+def write_trace(path, header, columns):
+    np.savetxt(path, np.column_stack(columns), delimiter=",",
+               header=header, comments="", fmt="%.17g")
+
+
+@pytest.mark.parametrize("hold", ["zoh", "linear"])
+def test_recorded_motion_and_current_profile(tmp_path, hold):
+    t = np.arange(0, 3.0 + 5e-4, 1e-3)
+    write_trace(tmp_path / "motion.csv", "t,x [mm],xdot",
+                [t, 200 * np.sin(3 * t), 0.6 * np.cos(3 * t)])
+    samples = np.arange(0, 3.01, 0.25)
+    levels = np.round(2 + 2 * np.sin(samples), 3)
+    write_trace(tmp_path / "current.csv", "t,i", [samples, levels])
+    path = tmp_path / "run.csv"
+    done = mrdamper("simulate", "--motion", str(tmp_path / "motion.csv"),
+                    "--current-profile", str(tmp_path / "current.csv"),
+                    "--current-hold", hold, "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    header, data = read(path)
+    out_t = column(header, data, "t")
+    assert out_t[-1] == pytest.approx(3.0)     # the recording's length
+    if hold == "zoh":
+        def current(tk):
+            return levels[np.searchsorted(samples, tk, side="right") - 1]
+        cuts = samples[1:-1]
+    else:
+        def current(tk):
+            return np.interp(tk, samples, levels)
+        cuts = samples[1:-1]
+    assert np.allclose(column(header, data, "i"),
+                       [current(tk) for tk in out_t], atol=1e-12)
+
+    def motion(tk):
+        return 0.2 * np.sin(3 * tk), 0.6 * np.cos(3 * tk)
+    cuts = np.concatenate([cuts, np.pi / 6 + np.pi / 3 * np.arange(3)])
+    reference = flat_driven_force("bw", out_t, motion, current, cuts)
+    force = column(header, data, "F")
+    # the motion is played back by a spline through 1 kHz samples
+    assert np.max(np.abs(force - reference)) < 1e-5 * np.max(np.abs(reference))
+
+
+def test_default_rate_resolves_a_fast_excitation(tmp_path):
+    path = tmp_path / "fast.csv"
+    done = mrdamper("simulate", "--omega", "600", "--amplitude", "0.01",
+                    "--duration", "0.05", "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    header, data = read(path)
+    t = column(header, data, "t")
+    period = 2 * np.pi / 600
+    assert np.max(np.diff(t)) <= period / 200 * (1 + 1e-9)
+    # the peak read from the output against a 20-times finer run
+    fine = tmp_path / "fine.csv"
+    done = mrdamper("simulate", "--omega", "600", "--amplitude", "0.01",
+                    "--duration", "0.05", "--samples-per-second",
+                    str(20 * 200 * 600 / (2 * np.pi)), "--csv", str(fine))
+    assert done.returncode == 0, done.stderr
+    fine_header, fine_data = read(fine)
+    true_peak = column(fine_header, fine_data, "F").max()
+    assert abs(column(header, data, "F").max() - true_peak) < 1e-3 * true_peak
+    # and an explicit rate is the rate
+    done = mrdamper("simulate", "--duration", "2", "--samples-per-second",
+                    "50", "--csv", str(path))
+    _, data = read(path)
+    assert len(data) == 101
+
+
+def test_csv_to_standard_output(tmp_path):
+    done = mrdamper("simulate", "--current", "1", "--duration", "1",
+                    "--csv", "-", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    file = tmp_path / "run.csv"
+    mrdamper("simulate", "--current", "1", "--duration", "1", "--csv",
+             str(file))
+    assert read(done.stdout)[1].tolist() == read(file)[1].tolist()
+    assert "peak force" in done.stderr and "peak force" not in done.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]
+
+
+@pytest.mark.parametrize("where", ["folder", "inside a file", "no folder"])
+def test_bad_output_path_refused_before_the_run(tmp_path, where):
+    (tmp_path / "file.txt").write_text("x")
+    target = {"folder": tmp_path,
+              "inside a file": tmp_path / "file.txt" / "run.csv",
+              "no folder": tmp_path / "missing" / "run.csv"}[where]
+    for option in ("--csv", "--rrd"):
+        # a run of 1e5 s would take minutes: the refusal comes first
+        done = mrdamper("simulate", "--duration", "1e5", option, str(target),
+                        timeout=60)
+        assert done.returncode == 2
+        assert done.stderr.count("\n") == 1 and option in done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]
+
+
+def test_oversized_output_refused_up_front(tmp_path):
+    path = tmp_path / "big.csv"
+    done = mrdamper("simulate", "--duration", "1e6", "--csv", str(path),
+                    timeout=60)
+    assert done.returncode == 2
+    # 1e9 rows of 7 values at about 10 bytes each
+    assert "about 70,000 MB" in done.stderr, done.stderr
+    assert not list(tmp_path.iterdir())
+
+
+BAD = [
+    (["simulate", "--current", "6"], "--current", "[0, 5]"),
+    (["simulate", "--current", "0@0,6@1"], "--current", "[0, 5]"),
+    (["simulate", "--current", "2@1,3@0.5"], "--current", "increase"),
+    (["simulate", "--amplitude", "1.5"], "--amplitude", "stroke"),
+    (["simulate", "--amplitude", "0.6,0.6", "--omega", "1,2"], "--amplitude",
+     "stroke"),
+    (["simulate", "--amplitude", "0.1,0.1", "--omega", "1,2,3"],
+     "--amplitude", "as many"),
+    (["simulate", "--excitation", "triangle", "--omega", "1,2"],
+     "--excitation", "one"),
+    (["track", "--waveform", "sine", "--i-min", "-1"], "--i-min", "[0, 5]"),
+    (["track", "--waveform", "sine", "--i-max", "6"], "--i-max", "[0, 5]"),
+    (["track", "--waveform", "sine", "--amplitude", "950"], "--amplitude",
+     "stroke"),
+    (["tune", "--waveform", "sine", "--i-max", "7"], "--i-max", "[0, 5]"),
+]
+
+
+@pytest.mark.parametrize("args, option, says", BAD,
+                         ids=[" ".join(a) for a, _, _ in BAD])
+def test_inputs_outside_the_damper_refused(tmp_path, args, option, says):
+    done = mrdamper(*args, "--csv" if args[0] != "tune" else "--out",
+                    str(tmp_path / "out"), timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1
+    assert f"argument {option}" in done.stderr and says in done.stderr, \
+        done.stderr
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("name, header, rows, says", [
+    ("current.csv", "t,i", [[0, 1], [1, 7]], "rated current"),
+    ("motion.csv", "t,x", [[0, 0], [1, 2.5], [2, 0], [3, 0]], "stroke"),
+])
+def test_recorded_inputs_outside_the_damper_refused(tmp_path, name, header,
+                                                    rows, says):
+    write_trace(tmp_path / name, header, np.array(rows, dtype=float).T)
+    option = "--current-profile" if name == "current.csv" else "--motion"
+    done = mrdamper("simulate", option, str(tmp_path / name), "--csv",
+                    str(tmp_path / "out.csv"))
+    assert done.returncode == 2
+    assert says in done.stderr and "row 2" in done.stderr, done.stderr
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_streamed_rerun_file_holds_the_run(tmp_path):
+    rrd, path = tmp_path / "run.rrd", tmp_path / "run.csv"
+    done = mrdamper("simulate", "--current", "2", "--duration", "120",
+                    "--csv", str(path), "--rrd", str(rrd))
+    assert done.returncode == 0, done.stderr
+    header, data = read(path)
+    series, strips = read_rrd(rrd)
+    logged = series["/simulate/F"]
+    assert np.allclose(logged["time"], column(header, data, "t"), atol=1e-9)
+    assert np.allclose(logged["scalars"], column(header, data, "F"),
+                       rtol=1e-9)
+    # the force-velocity curve in parts, which join into the whole run
+    parts = sorted(p for p in strips if p.startswith("/simulate/F_vs_xdot/"))
+    assert len(parts) > 1
+    joined = np.vstack([strips[parts[0]]]
+                       + [strips[p][1:] for p in parts[1:]])
+    assert np.allclose(joined[:, 1], column(header, data, "F"), rtol=1e-6)
+    verify = subprocess.run(["rerun", "rrd", "verify", str(rrd)],
+                            capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_help_imports_no_numerical_library():
+    code = ("import sys; from mrdamper.cli import build_parser; "
+            "build_parser().format_help(); "
+            "print(sorted(m for m in ('numpy', 'scipy', 'control', 'rerun') "
+            "if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                          text=True)
+    assert done.stdout.strip() == "[]", done.stderr
+
+
+@pytest.mark.parametrize("command", ["simulate", "track", "tune", "reproduce",
+                                     "identify", "bench"])
+def test_help_shows_defaults_and_an_example(command):
+    done = mrdamper(command, "--help")
+    assert done.returncode == 0
+    assert "example" in done.stdout
+    for markup in ("``", ":func:", ":class:", ":data:"):
+        assert markup not in done.stdout
+    if command in ("simulate", "track", "tune"):
+        assert "(default" in done.stdout.split("--duration", 2)[-1]
+
+
+def test_bare_command_prints_help_and_version():
+    done = mrdamper()
+    assert done.returncode == 0 and "simulate" in done.stdout
+    done = mrdamper("--version")
+    assert done.returncode == 0 and done.stdout.startswith("mrdamper ")
