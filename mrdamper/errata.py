@@ -33,15 +33,52 @@ BAD_INPUT = (
     ("`simulate --model spencer`",
      "`argument --model: invalid choice: 'spencer' (choose from 'bw', "
      "'mbw')`"),
-    ("`simulate --current -1` (or `nan`, `inf`, `two`)",
+    ("`simulate --current -1` (or `6`, `nan`, `two`, `0@0,6@1`)",
      "`argument --current: -1 is outside the allowed range: expected a "
-     "finite number >= 0`"),
+     "finite number in [0, 5] (the damper's rated current)`"),
+    ("`simulate --current 2@1,3@0.5`",
+     "`argument --current: 2@1,3@0.5: the step times must increase "
+     "(A@T,A@T,...)`"),
     ("`simulate --amplitude -0.1` (or `inf`)",
-     "`argument --amplitude: ... expected a finite number >= 0`"),
+     "`argument --amplitude: -0.1 is outside the allowed range: expected "
+     "finite numbers >= 0`"),
+    ("`simulate --amplitude 1.5` (or `0.6,0.6 --omega 1,2`)",
+     "`argument --amplitude: the excitation reaches |x| = 1.5 m, beyond the "
+     "damper's stroke of +-1 m`"),
+    ("`simulate --amplitude 0.1,0.1 --omega 1,2,3`",
+     "`argument --amplitude: 2 amplitudes, 3 angular frequencies; a sum of "
+     "sines needs as many of each`"),
+    ("`simulate --excitation triangle --omega 1,2`",
+     "`argument --excitation: a triangle has one --amplitude and one "
+     "--omega, and no --phase`"),
     ("`simulate --omega 0` (or `-1`, `nan`)",
-     "`argument --omega: ... expected a finite number > 0`"),
+     "`argument --omega: 0 is outside the allowed range: expected finite "
+     "numbers > 0`"),
     ("`simulate --duration 0` (or `-5`, `inf`)",
      "`argument --duration: ... expected a finite number > 0`"),
+    ("`simulate --motion FILE --amplitude 1`",
+     "`argument --motion: not allowed with --amplitude (the motion is the "
+     "recording's)`"),
+    ("`simulate --current 1 --current-profile FILE`",
+     "`argument --current-profile: not allowed with --current`"),
+    ("`simulate --motion FILE` beyond the stroke, `--current-profile FILE` "
+     "outside [0, 5] A",
+     "`argument --motion: FILE: row 2 (line 3), column 'x': 2.5 is outside "
+     "the damper's stroke, +-1 m` / `argument --current-profile: FILE: row "
+     "2 (line 3), column 'i': 7 is outside the damper's rated current, "
+     "0-5 A`"),
+    ("`simulate --csv DIR` (a folder), `--csv FILE/run.csv` (inside a "
+     "file), `--csv missing/run.csv`; the same for `--rrd`, `track --csv`, "
+     "`tune --out`, `identify --out`, `bench --json`, `reproduce --out`",
+     "`argument --csv: DIR is a folder; expected a file name` / `argument "
+     "--csv: FILE is a file, so FILE/run.csv cannot be written` / `argument "
+     "--csv: folder missing does not exist (create it first)`, before "
+     "anything runs"),
+    ("`simulate --duration 1e6 --csv FILE` (an output beyond "
+     "`--max-output-mb`, default 1024)",
+     "`argument --csv: the output would be about 70,000 MB (1,000,000,001 "
+     "rows of 7 signals), more than --max-output-mb 1024; shorten "
+     "--duration, lower --samples-per-second or raise --max-output-mb`"),
     ("`track --waveform triangle`, or no `--waveform`",
      "`argument --waveform: invalid choice ...` / `the following arguments "
      "are required: --waveform`"),
@@ -50,12 +87,18 @@ BAD_INPUT = (
     ("`track --i-min 3 --i-max 1`",
      "`argument --i-min: parameter i_min = 3.0 is outside the allowed "
      "range: <= i_max = 1.0`"),
-    ("`track --amplitude 0` (or `-950`), `--period 0` (or `-6`)",
-     "`argument --amplitude: ... expected a finite number > 0`"),
-    ("`track --duration 3`",
-     "`argument --duration: parameter duration = 3.0 is outside the "
-     "allowed range: > the desired force's period (6.28319 s), which the "
-     "score skips`"),
+    ("`track --i-min -1` (or `--i-max 6`)",
+     "`argument --i-min: -1 is outside the allowed range: expected a finite "
+     "number in [0, 5] (the damper's rated current)`"),
+    ("`track --force-amplitude 0` (or `-950`), `--period 0` (or `-6`)",
+     "`argument --force-amplitude: ... expected a finite number > 0`"),
+    ("`track --amplitude 950`",
+     "`argument --amplitude: the excitation reaches |x| = 950 m, beyond the "
+     "damper's stroke of +-1 m (--amplitude is the excitation's, in m; the "
+     "desired force's is --force-amplitude)`"),
+    ("`track --motion FILE` without `--period`",
+     "`argument --period: required with --motion (the desired force's "
+     "period)`"),
     ("`track --model lugre`",
      "`argument --model: invalid choice ...`"),
     ("the same for `tune`",
@@ -76,16 +119,35 @@ BAD_INPUT = (
      "one line naming the file and the key"),
     ("`identify --csv` without a column `i` (or `t`, `x`, `F`)",
      "`FILE: missing column 'i' (the header has t,x,F; needed: t,x,i,F, "
-     "optionally xdot)`"),
+     "optionally xdot); name the column of the commanded current with "
+     "--current-column NAME, or give a constant current with --current A`"),
+    ("`identify --csv` of `simulate`'s output (`t,x,xdot,u,z,F`, no `i`)",
+     "`FILE: missing column 'i' (...); this looks like simulate's output, "
+     "whose u is the filtered current, not the commanded one: give the "
+     "commanded current with --current A (the --current of that run), or "
+     "name the column to use with --current-column NAME (e.g. "
+     "--current-column u)`"),
     ("`identify --csv` with a cell `abc` (or empty, `nan`, `inf`)",
      "`FILE: row 5 (line 6), column 'x': 'abc' is not a number` "
      "(`... is not a finite number`)"),
-    ("`identify --csv` with time not increasing, or not uniformly sampled",
+    ("`identify --csv` with time not increasing, or not uniformly sampled "
+     "(a step more than 10 % off the median: a jitter of microseconds "
+     "passes)",
      "`FILE: row 10 (line 11), column 't': time 0.008 does not increase "
      "(previous 0.008) ...` / `... time step ... differs from the trace's "
-     "mean step ...`"),
+     "median step ... by more than 10 % ...`"),
     ("`identify --csv` with fewer than 50 rows",
      "`FILE: 10 data rows; identification needs at least 50`"),
+    ("`identify --csv` with a current below 0 A or above the rated 5 A (a "
+     "cell `5.5`, or `6000` under `i [mA]`)",
+     "`FILE: row 8 (line 9), column 'i': 5.5 is outside the damper's rated "
+     "current, 0 to 5 A`"),
+    ("`identify --current 7` (or `-1`, `nan`)",
+     "`argument --current: 7 is outside the allowed range: expected a "
+     "finite number in [0, 5] (the damper's rated current, A)`"),
+    ("`identify --current-hold cubic` (or `--initial-state cold`)",
+     "`argument --current-hold: invalid choice: 'cubic' (choose from "
+     "'zoh', 'linear')`"),
     ("`identify --budget 0`",
      "`argument --budget: ... expected a finite number > 0`"),
     ("`simulate --params FILE` (or `track`) with a bad file",

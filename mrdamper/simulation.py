@@ -324,10 +324,12 @@ def simulate(system, scenario, initial_state=None, fast=True):
 
 
 def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS):
-    """:func:`simulate`, the outputs given in consecutive chunks of about
-    ``rows`` output times as the integration proceeds (all at once when
-    ``rows`` is None), so that a long run is written out without being
-    held whole in memory.
+    """:func:`simulate`, the outputs given in consecutive chunks of at
+    least ``rows`` output times as the integration proceeds (all at once
+    when ``rows`` is None), so that a long run is written out without being
+    held whole in memory. A chunk ends where a solve ends (at a restart:
+    a velocity reversal, an edge, a located crossing), so the chunks join
+    into exactly :func:`simulate`'s result, whatever ``rows``.
 
     Yields
     ------

@@ -284,3 +284,76 @@ def test_bare_command_prints_help_and_version():
     assert done.returncode == 0 and "simulate" in done.stdout
     done = mrdamper("--version")
     assert done.returncode == 0 and done.stdout.startswith("mrdamper ")
+
+
+def test_readme_python_example_runs(tmp_path):
+    """The README's Python API example, as a user pastes it, with the
+    motion and current files it reads."""
+    import re
+    from pathlib import Path
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## Python API", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
+    t = np.arange(0, 3.0005, 1e-3)
+    write_trace(tmp_path / "motion.csv", "t,x", [t, 0.1 * np.sin(2 * t)])
+    write_trace(tmp_path / "current.csv", "t,i", [[0, 1, 2], [0, 1, 3]])
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+
+
+def test_recorded_diagram_simulates_with_the_defaults():
+    """``simulate(recorded_damper(...), Scenario(name))``: no inputs left to
+    give."""
+    from diagrams.bouc_wen import bouc_wen_damper
+    from diagrams.recorded import recorded_damper
+    from mrdamper.recordings import Recording
+    from mrdamper.simulation import Scenario, simulate
+    t = np.linspace(0, 2, 2001)
+    recording = Recording(t, {"i": np.full_like(t, 1.0),
+                              "x": 0.2 * np.sin(3 * t),
+                              "xdot": 0.6 * np.cos(3 * t)}, "test", {})
+    response = simulate(recorded_damper(bouc_wen_damper(), recording),
+                        Scenario("recorded", duration=2.0))
+    reference = flat_driven_force(
+        "bw", response.time, lambda s: (0.2 * np.sin(3 * s),
+                                        0.6 * np.cos(3 * s)), 1.0,
+        np.pi / 6 + np.pi / 3 * np.arange(2))
+    assert np.max(np.abs(response.outputs["F"] - reference)) < 1e-4 * \
+        np.max(np.abs(reference))
+
+
+def test_streamed_chunks_are_the_whole_run():
+    from mrdamper.runs import MODELS
+    from mrdamper.simulation import Scenario, chunks, simulate
+    scenario = Scenario("chunks", inputs={"i": 1.5}, duration=7.0)
+    whole = simulate(MODELS["mbw"](), scenario)
+    parts = list(chunks(MODELS["mbw"](), scenario, rows=999))
+    assert len(parts) >= 3      # whole solves between restarts each
+    assert np.array_equal(np.concatenate([p.time for p in parts]), whole.time)
+    assert np.array_equal(np.concatenate([p.outputs for p in parts], axis=1),
+                          whole.outputs)
+
+
+def peak_memory_mb(*args):
+    """Peak resident memory (MB) of ``mrdamper ARGS`` in a process of its
+    own."""
+    code = ("import resource, subprocess, sys; "
+            "subprocess.run([sys.executable, '-m', 'mrdamper.cli', "
+            f"*{list(args)!r}], check=True, capture_output=True); "
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return int(done.stdout) / 1024
+
+
+def test_long_run_memory_does_not_grow_with_the_duration(tmp_path):
+    """Ten times the duration, the same peak memory within the 8 bytes per
+    output time of the time grid: the run is written as it proceeds (held
+    whole, 400 s would take over 100 MB more)."""
+    short = peak_memory_mb("simulate", "--duration", "40", "--csv",
+                           str(tmp_path / "short.csv"))
+    long = peak_memory_mb("simulate", "--duration", "400", "--csv",
+                          str(tmp_path / "long.csv"))
+    assert long - short < 25, (short, long)
