@@ -285,25 +285,31 @@ def desired_force_edges(waveform, period, phase, duration):
 class Samples:
     """Recorded samples prepared for playback: every signal as a cubic on
     each sample interval k, in powers of t - t_k (``cubics``, shape
-    (N - 1, 4, signals)), and, for many times at once, the spline and the
-    samples themselves."""
+    (N, 4, signals); row N - 1 holds every signal at its last sample), and,
+    for many times at once, the spline and the samples themselves."""
 
-    def __init__(self, times, values, names, cubic):
+    def __init__(self, times, values, names, cubic, held=()):
         self.times, self.values, self.names = times, values, list(names)
         self.smooth = [k for k, n in enumerate(names) if n in cubic]
-        self.linear = [k for k, n in enumerate(names) if n not in cubic]
+        self.held = [k for k, n in enumerate(names)
+                     if n in held and n not in cubic]
+        self.linear = [k for k, n in enumerate(names)
+                       if n not in cubic and n not in held]
         self.spline = (CubicSpline(times, values[self.smooth].T)
                        if self.smooth else None)
-        # (c3, c2, c1, c0): the spline's coefficients, or (0, 0, slope, value)
-        self.cubics = np.zeros((len(times) - 1, 4, len(names)))
+        # (c3, c2, c1, c0): the spline's coefficients, (0, 0, slope, value)
+        # or (0, 0, 0, value)
+        self.cubics = np.zeros((len(times), 4, len(names)))
         if self.smooth:
-            self.cubics[:, :, self.smooth] = np.moveaxis(self.spline.c, 1, 0)
-        self.cubics[:, 2, self.linear] = (np.diff(values[self.linear], axis=1)
-                                          / np.diff(times)).T
-        self.cubics[:, 3, self.linear] = values[self.linear, :-1].T
+            self.cubics[:-1, :, self.smooth] = np.moveaxis(self.spline.c, 1,
+                                                           0)
+        self.cubics[:-1, 2, self.linear] = (np.diff(values[self.linear],
+                                                    axis=1)
+                                            / np.diff(times)).T
+        self.cubics[:, 3, :] = values.T
         self.grid = times.tolist()
         self.first, self.end = self.grid[0], self.grid[-1]
-        self.last = len(self.grid) - 2
+        self.last = len(self.grid) - 1
 
 
 def playback(t, samples):
@@ -322,17 +328,22 @@ def playback_one(t, samples):
 
 def playback_many(t, samples):
     """:func:`playback` at many times: ``scipy``'s spline for the smooth
-    signals, ``numpy.interp`` for the linear ones (the same polynomials)."""
+    signals, ``numpy.interp`` for the linear ones, the sample at or before
+    each time for the held ones (the same polynomials)."""
     held = np.clip(t, samples.first, samples.end)
     out = np.empty((len(samples.names), len(t)))
     if samples.smooth:
         out[samples.smooth] = samples.spline(held).T
     for k in samples.linear:
         out[k] = np.interp(held, samples.times, samples.values[k])
+    if samples.held:
+        at = np.searchsorted(samples.times, held, side="right") - 1
+        out[samples.held] = samples.values[samples.held][:, at]
     return out
 
 
-def sampled_signals(times, values, names, cubic=(), name="recording"):
+def sampled_signals(times, values, names, cubic=(), held=(),
+                    name="recording"):
     """Recorded signals played back between their samples (Simulink's From
     Workspace block): what drives a damper diagram with a measured x(t),
     xdot(t) and i(t) instead of the Sine Wave.
@@ -346,23 +357,26 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
 
     Equation
     --------
-    Linear interpolation, s(t) = s_k + (t - t_k) (s_(k+1) - s_k) /
-    (t_(k+1) - t_k) on [t_k, t_(k+1)], for the signals not in ``cubic``;
-    the not-a-knot cubic spline through the samples
-    (``scipy.interpolate.CubicSpline``) for those in ``cubic``. Every
-    output is held at its first sample before the first time and at its
-    last after the last.
+    Zero-order hold, s(t) = s_k on [t_k, t_(k+1)), for the signals in
+    ``held`` (From Workspace without interpolation, or a DAC: a commanded
+    current); the not-a-knot cubic spline through the samples
+    (``scipy.interpolate.CubicSpline``) for those in ``cubic``; linear
+    interpolation, s(t) = s_k + (t - t_k) (s_(k+1) - s_k) /
+    (t_(k+1) - t_k) on [t_k, t_(k+1)], for the others. Every output is
+    held at its first sample before the first time and at its last from
+    the last on.
 
     A linear interpolant has a kink at every sample, and an adaptive
     solver then takes about one step per sample; the spline is twice
     continuously differentiable, so the smooth motion signals are given
     as ``cubic`` (measured: a 10 s trace at 1 kHz runs twice as fast and
     six times more accurately at rtol 1e-7). A stepped signal (a commanded
-    current switched between levels) stays linear, so it does not ring.
-    Discontinuities: the two kinks of each jump of a linear signal
-    (:func:`sampled_steps`) are the block's time events, and the zeros of
-    a signal (:func:`sampled_reversals`, a velocity's reversals) its
-    crossing times.
+    current switched between levels) is held or linear, so it does not
+    ring. Discontinuities: the block's time events are each jump of a held
+    signal (the sample time where it changes by more than 1 % of its
+    range, :func:`sampled_steps`) and the two kinks of each jump of a
+    linear one; the zeros of a signal (:func:`sampled_reversals`, a
+    velocity's reversals) are its crossing times.
 
     Parameters
     ----------
@@ -374,6 +388,8 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
         The output signal names.
     cubic : collection of str
         The names interpolated by the cubic spline.
+    held : collection of str
+        The names held from each sample to the next (zero-order hold).
     name : str
         The block's name.
     """
@@ -384,23 +400,37 @@ def sampled_signals(times, values, names, cubic=(), name="recording"):
                          "samples per name")
     if not np.all(np.diff(times) > 0):
         raise ValueError("sampled_signals needs strictly increasing times")
-    samples = Samples(times, values, names, cubic)
+    samples = Samples(times, values, names, cubic, held)
 
     def time_events(params, duration):
-        found = [sampled_steps(times, values[k]) for k in samples.linear]
-        return np.concatenate(found) if found else np.array([])
+        found = ([sampled_steps(times, values[k]) for k in samples.linear]
+                 + [sampled_steps(times, values[k], held=True)
+                    for k in samples.held])
+        return np.unique(np.concatenate(found)) if found else np.array([])
 
     def crossing_times(signal, level, params, duration):
         if signal not in samples.names:
             return None
         k = samples.names.index(signal)
         row = values[k] if level == 0.0 else values[k] - level
+        if k in samples.held:
+            side = np.sign(row)
+            return times[1:][side[1:] != side[:-1]]
         return sampled_reversals(times, row, cubic=k in samples.smooth)
 
-    block = Block("blocks.sources.sampled_signals",
-                  ("s(t) = s_k + (t - t_k) (s_(k+1) - s_k) / (t_(k+1) - t_k)"
-                   " (linear)", "s(t) = the not-a-knot cubic spline through "
-                   "the samples (" + ", ".join(cubic) + ")"),
+    equation = []
+    if samples.linear:
+        equation.append("s(t) = s_k + (t - t_k) (s_(k+1) - s_k) / "
+                        "(t_(k+1) - t_k) (" + ", ".join(
+                            names[k] for k in samples.linear) + ")")
+    if samples.smooth:
+        equation.append("s(t) = the not-a-knot cubic spline through the "
+                        "samples (" + ", ".join(
+                            names[k] for k in samples.smooth) + ")")
+    if samples.held:
+        equation.append("s(t) = s_k for t_k <= t < t_(k+1) (" + ", ".join(
+            names[k] for k in samples.held) + ")")
+    block = Block("blocks.sources.sampled_signals", tuple(equation),
                   output=playback if len(names) > 1 else playback_one,
                   array_output=playback_many,
                   constants=(samples,), time=True, vectorized=True,
@@ -443,20 +473,22 @@ def sampled_reversals(times, velocity, cubic=False):
     return times[a] + (times[b] - times[a]) * v[a] / (v[a] - v[b])
 
 
-def sampled_steps(times, values, fraction=0.01):
-    """Sample times at either end of a jump of a stepped signal.
+def sampled_steps(times, values, fraction=0.01, held=False):
+    """Sample times at a jump of a stepped signal.
 
     A recorded piecewise-constant signal (a commanded current switched
-    between levels) becomes, interpolated, a ramp over one sample interval
-    at each switch; its two kinks are where a solver should restart. An
-    interval counts as a jump when the signal changes across it by more
-    than ``fraction`` of the signal's whole range, so a smoothly varying
-    signal has none.
+    between levels) becomes, interpolated linearly, a ramp over one sample
+    interval at each switch; its two kinks are where a solver should
+    restart. Held (zero-order hold), it jumps at the sample where the new
+    value starts. An interval counts as a jump when the signal changes
+    across it by more than ``fraction`` of the signal's whole range, so a
+    smoothly varying signal has none.
 
     Returns
     -------
     ndarray
-        Sorted distinct sample times.
+        Sorted distinct sample times: both ends of each jump's interval,
+        or, ``held``, its end only.
     """
     times = np.asarray(times, dtype=float)
     values = np.asarray(values, dtype=float)
@@ -464,4 +496,6 @@ def sampled_steps(times, values, fraction=0.01):
     if spread == 0.0:
         return np.array([])
     jumps = np.flatnonzero(np.abs(np.diff(values)) > fraction * spread)
+    if held:
+        return times[jumps + 1]
     return np.unique(np.concatenate([times[jumps], times[jumps + 1]]))

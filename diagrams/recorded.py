@@ -16,12 +16,20 @@ from blocks.sources import sampled_signals
 #: The signals a recording must supply, in the damper's input order.
 RECORDED = ["i", "x", "xdot"]
 
-#: The recorded signals played back by the cubic spline (the motion; the
-#: commanded current, often stepped, is played back linearly).
+#: The recorded signals played back by the cubic spline (the motion).
 SMOOTH = ("x", "xdot")
 
+#: How the commanded current is played back between its samples: held
+#: from each sample to the next (``"zoh"``, as Simulink's From Workspace
+#: without interpolation or a DAC holds a command), or joined linearly.
+CURRENT_HOLDS = ("zoh", "linear")
 
-def recorded_damper(damper, recording, name=None):
+#: The default of :data:`CURRENT_HOLDS`: a commanded current is held.
+DEFAULT_CURRENT_HOLD = "zoh"
+
+
+def recorded_damper(damper, recording, name=None,
+                    current_hold=DEFAULT_CURRENT_HOLD):
     """``damper`` driven by a recording.
 
     Parameters
@@ -35,6 +43,11 @@ def recorded_damper(damper, recording, name=None):
         sample per time (as :func:`mrdamper.recordings.read_csv` reads
         them).
     name : str, optional
+    current_hold : str
+        One of :data:`CURRENT_HOLDS`: the current held between samples
+        (``"zoh"``, the default: each step starts at its sample, a jump
+        the integration restarts at) or joined linearly (``"linear"``:
+        each step becomes a ramp over the sample interval before it).
 
     Returns
     -------
@@ -42,9 +55,13 @@ def recorded_damper(damper, recording, name=None):
         No inputs; outputs the damper's outputs followed by the recorded
         ``i``, ``x``, ``xdot``.
     """
+    if current_hold not in CURRENT_HOLDS:
+        raise ValueError(f"current_hold must be one of {CURRENT_HOLDS}, got "
+                         f"{current_hold!r}")
+    held = ("i",) if current_hold == "zoh" else ()
     source = sampled_signals(recording.t,
                              [recording.signals[s] for s in RECORDED],
-                             RECORDED, cubic=SMOOTH)
+                             RECORDED, cubic=SMOOTH, held=held)
     return driven_damper(damper, source,
                          name=name or f"recorded_{damper.name}")
 
