@@ -5,13 +5,19 @@ blocks (:func:`blocks.sources.sampled_signals`, fed a :class:`Recording`'s
 arrays) and any comparison with another tool's run read their samples
 through :func:`read_csv`:
 
+- the file may start with a UTF-8 byte-order mark (as Excel writes it);
+  cells are separated by ``,``, ``;`` or tabs, whichever the header row
+  uses; with ``;`` or tabs a decimal comma (``0,25``) is read as a point;
 - a header row names the columns; a column is found by its name, or by the
   header name a ``columns`` mapping gives for it (``{"x": "position"}``);
 - a header may carry the column's unit, ``x [mm]`` or ``x (mm)``; the
   values are converted to SI (:data:`SI_SCALE`), and a unit that is not of
   the signal's quantity is refused; without a unit, SI is assumed;
-- every cell must be a finite number; time must increase strictly, and,
-  where the caller needs it, be uniformly sampled.
+- every cell must be a finite number, inside the caller's ``limits`` if
+  it gives them; time must increase strictly, and, where the caller needs
+  it, be uniformly sampled to within :data:`UNIFORM_STEP_TOLERANCE` (a
+  sampling jitter of a few microseconds at 1 kHz passes; nothing is
+  resampled: the samples keep their recorded times).
 
 Every error is a :class:`RecordingError` (an
 :class:`mrdamper.errors.InputError`): one line naming the file and the row
@@ -27,9 +33,13 @@ import numpy as np
 
 from mrdamper.errors import InputError
 
-#: Time steps may differ from the trace's mean step by this fraction of it
-#: and still count as uniform.
-UNIFORM_STEP_TOLERANCE = 1e-3
+#: Time steps may differ from the trace's median step by this fraction of
+#: it and still count as uniform: a sampling jitter (10 us at 1 kHz passes),
+#: not a dropped sample or a pause (a step of twice the median).
+UNIFORM_STEP_TOLERANCE = 0.1
+
+#: Cell separators recognised in the header row, in order of preference.
+DELIMITERS = (",", ";", "\t")
 
 #: Units a header may give: unit -> (quantity, factor to SI).
 SI_SCALE = {
@@ -77,7 +87,7 @@ def check_times(t, source, where, min_samples=2, uniform=False,
                 purpose="a recording"):
     """Raise :class:`RecordingError` unless ``t`` has at least
     ``min_samples`` strictly increasing times (uniformly spaced, to within
-    :data:`UNIFORM_STEP_TOLERANCE` of the mean step, if ``uniform``);
+    :data:`UNIFORM_STEP_TOLERANCE` of the median step, if ``uniform``);
     ``where(k)`` names sample ``k`` in the message."""
     if len(t) < min_samples:
         raise RecordingError(f"{source}: {len(t)} samples; {purpose} needs "
@@ -92,14 +102,16 @@ def check_times(t, source, where, min_samples=2, uniform=False,
                              f"increasing")
     if not uniform:
         return
-    mean = (t[-1] - t[0]) / (len(t) - 1)
-    bad = np.flatnonzero(np.abs(steps - mean) > UNIFORM_STEP_TOLERANCE * mean)
+    median = float(np.median(steps))
+    bad = np.flatnonzero(np.abs(steps - median)
+                         > UNIFORM_STEP_TOLERANCE * median)
     if len(bad):
         k = bad[0] + 1
         raise RecordingError(f"{source}: {where(k)}, column 't': time step "
                              f"{steps[bad[0]]:g} s differs from the trace's "
-                             f"mean step {mean:g} s; {purpose} needs "
-                             f"uniformly sampled data")
+                             f"median step {median:g} s by more than "
+                             f"{100 * UNIFORM_STEP_TOLERANCE:g} %; {purpose} "
+                             f"needs uniformly sampled data")
 
 
 def parse_header(cell):
@@ -128,8 +140,14 @@ def _scale(source, name, header, unit):
     return factor
 
 
+def _delimiter(line):
+    """The separator the header ``line`` uses (see :data:`DELIMITERS`)."""
+    counts = [line.count(d) for d in DELIMITERS]
+    return DELIMITERS[counts.index(max(counts))] if max(counts) else ","
+
+
 def read_csv(path, required, optional=(), columns=None, min_samples=2,
-             uniform=False, purpose="a recording"):
+             uniform=False, purpose="a recording", limits=None, hints=None):
     """Read sampled signals from a CSV file with a header row.
 
     Parameters
@@ -146,6 +164,13 @@ def read_csv(path, required, optional=(), columns=None, min_samples=2,
         Require uniform sampling.
     purpose : str
         What the samples are for, in messages ("identification needs ...").
+    limits : mapping, optional
+        Signal name -> (low, high, what): a value (in SI) outside
+        [low, high] is refused, naming the row and column and ``what``
+        ("the damper's rated current 0-5 A").
+    hints : mapping, optional
+        Signal name -> a callable of the header's names giving a sentence
+        to add when the signal's column is missing ("" for none).
 
     Returns
     -------
@@ -158,10 +183,17 @@ def read_csv(path, required, optional=(), columns=None, min_samples=2,
     """
     source = str(path)
     columns = dict(columns or {})
+    limits, hints = dict(limits or {}), dict(hints or {})
     try:
-        with open(path, newline="", encoding="utf-8") as f:
-            lines = [(n, row) for n, row in enumerate(csv.reader(f), start=1)
-                     if row and any(cell.strip() for cell in row)]
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            text = f.read()
+        first = next((line for line in text.splitlines() if line.strip()),
+                     "")
+        delimiter = _delimiter(first)
+        lines = [(n, row) for n, row in enumerate(
+                     csv.reader(text.splitlines(), delimiter=delimiter),
+                     start=1)
+                 if row and any(cell.strip() for cell in row)]
     except (OSError, UnicodeDecodeError, csv.Error) as err:
         raise RecordingError(f"{source}: cannot be read: {err}") from None
     if not lines:
@@ -181,9 +213,11 @@ def read_csv(path, required, optional=(), columns=None, min_samples=2,
                 f", optionally {','.join(optional)}" if optional else "")
             mapped = (f" (mapped to {columns[signal]!r})"
                       if signal in columns else "")
+            hint = hints[signal](names) if signal in hints else ""
             raise RecordingError(
                 f"{source}: missing column {signal!r}{mapped} (the header "
-                f"has {','.join(header)}; needed: {needed})")
+                f"has {','.join(header)}; needed: {needed})"
+                + (f"; {hint}" if hint else ""))
     wanted = list(required) + [s for s in optional
                                if column_of(s) is not None]
     index = {s: column_of(s) for s in wanted}
@@ -201,16 +235,26 @@ def read_csv(path, required, optional=(), columns=None, min_samples=2,
                                  f"cells, the header {len(header)}")
         for j, signal in enumerate(wanted):
             cell = row[index[signal]].strip()
+            column = names[index[signal]]
             try:
-                value = float(cell)
+                value = float(cell if delimiter == ","
+                              else cell.replace(",", "."))
             except ValueError:
                 raise RecordingError(f"{source}: {where(k)}, column "
-                                     f"{signal!r}: {cell!r} is not a "
+                                     f"{column!r}: {cell!r} is not a "
                                      f"number") from None
             if not math.isfinite(value):
                 raise RecordingError(f"{source}: {where(k)}, column "
-                                     f"{signal!r}: {cell!r} is not a finite "
+                                     f"{column!r}: {cell!r} is not a finite "
                                      f"number")
+            if signal in limits:
+                low, high, what = limits[signal]
+                if not low <= value * scale[signal] <= high:
+                    unit = parsed[index[signal]][1]
+                    raise RecordingError(
+                        f"{source}: {where(k)}, column {column!r}: "
+                        f"{cell}{' ' + unit if unit else ''} is outside "
+                        f"{what}")
             data[k, j] = value
     if len(rows) < min_samples:
         raise RecordingError(f"{source}: {len(rows)} data rows; {purpose} "

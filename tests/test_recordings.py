@@ -55,3 +55,32 @@ def test_a_bad_header_is_named(tmp_path, header, words):
     for word in words:
         assert word in str(err.value)
     assert str(path) in str(err.value)
+
+
+def test_tabs_a_byte_order_mark_and_decimal_commas(tmp_path):
+    path = tmp_path / "tabs.csv"
+    path.write_bytes("\ufefft [ms]\tF (kN)\n0\t1,5\n1\t-2,25\n".encode())
+    recording = read_csv(path, ("t", "F"))
+    np.testing.assert_allclose(recording.t, [0.0, 1e-3])
+    np.testing.assert_allclose(recording.signals["F"], [1500.0, -2250.0])
+
+
+def test_jitter_passes_a_dropped_sample_does_not(tmp_path):
+    t = np.arange(60) / 1000.0
+    t[1:-1] += np.random.default_rng(0).uniform(-5e-6, 5e-6, 58)
+    path = tmp_path / "jitter.csv"
+    write(path, ["t", "x"], np.column_stack([t, t]))
+    assert len(read_csv(path, ("t", "x"), uniform=True).t) == 60
+    write(path, ["t", "x"], np.column_stack([np.delete(t, 30),
+                                             np.delete(t, 30)]))
+    with pytest.raises(RecordingError, match="row 31 .*median step"):
+        read_csv(path, ("t", "x"), uniform=True)
+
+
+def test_limits_name_the_row_column_and_range(tmp_path):
+    path = tmp_path / "limits.csv"
+    write(path, ["t", "i [mA]"], [[0.0, 100.0], [0.1, 6000.0]])
+    with pytest.raises(RecordingError) as err:
+        read_csv(path, ("t", "i"), limits={"i": (0.0, 5.0, "0 to 5 A")})
+    assert str(err.value) == (f"{path}: row 2 (line 3), column 'i': 6000 mA "
+                              f"is outside 0 to 5 A")
