@@ -143,10 +143,16 @@ def motion(t):
             float(np.sum(AMPLITUDES * OMEGAS * np.cos(OMEGAS * t + PHASES))))
 
 
+def held(t, i):
+    """The current ``i`` sampled at ``t``, held from each sample to the
+    next (as a DAC holds a command): a function of time."""
+    return lambda s: i[max(np.searchsorted(t, s, side="right") - 1, 0)]
+
+
 def make_trace(model, params, duration, noise=0.0, seed=0, levels=LEVELS):
     """Samples of t, x, xdot, i and the flat equations' force (plus white
-    noise of ``noise`` N RMS). Between samples the current is joined
-    linearly, as a recorded trace is played back."""
+    noise of ``noise`` N RMS). Between samples the current is held, as a
+    commanded current is (and as identify plays it back by default)."""
     t = np.arange(int(round(duration * RATE)) + 1) / RATE
     x, v = np.array([motion(s) for s in t]).T
     i = np.array([levels[int(k * 1000 // (400 * RATE)) % len(levels)]
@@ -154,9 +160,8 @@ def make_trace(model, params, duration, noise=0.0, seed=0, levels=LEVELS):
     reversals = [brentq(lambda s: motion(s)[1], t[k], t[k + 1], xtol=1e-14)
                  for k in np.flatnonzero(v[:-1] * v[1:] < 0)]
     jumps = np.flatnonzero(np.diff(i) != 0)
-    cuts = np.concatenate([reversals, t[jumps], t[jumps + 1]])
-    F = flat_driven_force(model, t, motion, lambda s: np.interp(s, t, i),
-                          cuts, params)
+    cuts = np.concatenate([reversals, t[jumps + 1]])
+    F = flat_driven_force(model, t, motion, held(t, i), cuts, params)
     F = F + np.random.default_rng(seed).normal(0.0, noise, len(t))
     return {"t": t, "x": x, "xdot": v, "i": i, "F": F}
 
@@ -218,8 +223,12 @@ def test_bw_noise_free_through_the_command_line(tmp_path):
     assert "warnings: none" in done.stdout
     saved = json.loads(out.read_text())
     assert saved["model"] == "bw"
-    assert set(saved["params"]) == set(TABLE_3_1["bw"])
+    # what the trace determined, and A (the scale): not n (held at 2), x0
+    assert set(saved["params"]) == set(TABLE_3_1["bw"]) - {"n", "x0"}
     assert saved["params"]["A"] == TABLE_3_1["bw"]["A"]
+    assert saved["fit"]["currents_A"] == [0.0, 5.0]
+    assert saved["fit"]["current_hold"] == "zoh"
+    assert "held between samples (zero-order hold)" in done.stdout
     assert "A is held at" in saved["fit"]["scale"]
     z_max = np.sqrt(saved["params"]["A"] / (saved["params"]["beta"]
                                             + saved["params"]["gamma"]))
@@ -434,10 +443,12 @@ def test_params_file_takes_the_model_and_partial_sets(tmp_path, capsys):
     assert main(["simulate", "--params", str(path), "--current", "1",
                  "--amplitude", "0.5", "--omega", "2", "--duration", "2",
                  "--csv", str(run)]) == 0
+    with open(run) as f:
+        header = f.readline().strip().split(",")
     data = np.loadtxt(run, delimiter=",", skiprows=1)
-    assert data.shape[1] == 7                                   # mbw columns
+    assert "y" in header                                        # mbw columns
     reference = flat_force("mbw", 1.0, 0.5, 2.0, data[:, 0], changed)
-    assert np.allclose(data[:, -1], reference, rtol=0,
+    assert np.allclose(data[:, header.index("F")], reference, rtol=0,
                        atol=1e-6 * np.abs(reference).max())
 
 
@@ -448,7 +459,7 @@ def test_track_reads_a_params_file(tmp_path):
     path, run = tmp_path / "p1.json", tmp_path / "track.csv"
     path.write_text(json.dumps({"model": "bw", "params": P1}))
     assert main(["track", "--waveform", "sine", "--params", str(path),
-                 "--duration", "7", "--amplitude", "300", "--csv",
+                 "--duration", "7", "--force-amplitude", "300", "--csv",
                  str(run)]) == 0
     with open(run) as f:
         header = f.readline().strip().split(",")

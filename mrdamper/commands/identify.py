@@ -1,20 +1,48 @@
 """``mrdamper identify``: fit a damper model's parameters to a trace."""
 
+import argparse
 import json
+import math
 import sys
 
 from mrdamper.commands.common import check_output, model_choices
 from mrdamper.files import write_text
 from mrdamper.options import POSITIVE, SEED
+from mrdamper.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+
+#: :data:`diagrams.recorded.CURRENT_HOLDS`, repeated so that ``--help``
+#: imports no numerical library (``tests/test_identify.py`` checks they
+#: agree).
+CURRENT_HOLDS = ("zoh", "linear")
+
+#: :data:`mrdamper.identification.search.INITIAL_STATES`, likewise.
+INITIAL_STATES = ("auto", "rest", "estimate")
+
+
+def rated_current(text):
+    """An argparse type: a current (A) within the damper's rating."""
+    what = (f"a finite number in [{CURRENT_MIN_A:g}, {CURRENT_MAX_A:g}] (the "
+            f"damper's rated current, A)")
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number; "
+                                         f"expected {what}") from None
+    if not (math.isfinite(value) and CURRENT_MIN_A <= value <= CURRENT_MAX_A):
+        raise argparse.ArgumentTypeError(f"{text} is outside the allowed "
+                                         f"range: expected {what}")
+    return value
 
 
 def run(args):
     """Fit, print, and write the JSON."""
     from mrdamper.identification import identify, read_trace
     check_output("--out", args.out)
-    trace = read_trace(args.csv)
+    trace = read_trace(args.csv, current_column=args.current_column,
+                       current=args.current, current_hold=args.current_hold)
     fit = identify(trace, args.model, fit_n=args.fit_n,
                    budget_s=args.budget, seed=args.seed,
+                   initial_state=args.initial_state,
                    progress=lambda line: print(line, file=sys.stderr,
                                                flush=True))
     for line in fit.summary():
@@ -36,11 +64,32 @@ def add(sub):
                              "(Fig 3.19)")
     parser.add_argument("--csv", required=True,
                         help="trace: a header row with the columns t,x,i,F "
-                             "(s, m, A, N; optionally xdot, m/s), uniformly "
-                             "sampled")
+                             "(s, m, A, N, or units in the header: 't [ms]', "
+                             "'F (kN)'; optionally xdot, m/s), uniformly "
+                             "sampled; ',' ';' or tab separated")
     parser.add_argument("--out", help="write the fitted parameters to this "
                                       "JSON file (read back by simulate "
                                       "--params)")
+    current = parser.add_mutually_exclusive_group()
+    current.add_argument("--current-column", metavar="NAME",
+                         help="the column of the commanded current, where "
+                              "it is not 'i' (e.g. u)")
+    current.add_argument("--current", type=rated_current, metavar="A",
+                         help="a constant commanded current, for a trace "
+                              "without a current column (e.g. simulate's "
+                              "output at --current A)")
+    parser.add_argument("--current-hold", choices=CURRENT_HOLDS,
+                        default="zoh",
+                        help="how the commanded current goes between "
+                             "samples: held (zoh, as a DAC or Simulink's "
+                             "From Workspace without interpolation) or "
+                             "joined linearly")
+    parser.add_argument("--initial-state", choices=INITIAL_STATES,
+                        default="auto",
+                        help="the state at the first sample: at rest, "
+                             "estimated (for a trace cut from a running "
+                             "test), or auto: estimated when the fit from "
+                             "rest misses the trace's start")
     parser.add_argument("--fit-n", action="store_true",
                         help="fit the exponent n too (default: n = 2)")
     parser.add_argument("--budget", type=POSITIVE, default=300.0,

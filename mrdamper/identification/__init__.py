@@ -5,9 +5,16 @@ The thesis takes its parameters from an identification done elsewhere
 (Talatahari et al. 2012). Here a trace ``t, x, i, F`` (and ``xdot``, else
 derived from ``x``) drives the project's own damper diagram
 (:func:`diagrams.recorded.recorded_damper`: the damper of Fig 3.11 or 3.19
-fed by a playback of the samples), and the parameters are those that make
-the simulated force match the measured one in least squares. No model
-equation is written here: every force and state comes from the diagram.
+fed by a playback of the samples: the motion by a cubic spline, the
+commanded current held from each sample to the next unless told to join
+it linearly), and the parameters are those that make the simulated force
+match the measured one in least squares. No model equation is written
+here: every force and state comes from the diagram.
+
+The runs start from rest at the first sample. A trace cut from a running
+test does not: its state there (the filtered current u, z, and the
+modified model's y) is then searched too, in a local stage after the fit
+from rest (:func:`identify`'s ``initial_state``).
 
 What a force trace can determine
 --------------------------------

@@ -1,7 +1,7 @@
 """The result of an identification: parameters, confidence, summary."""
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,6 +43,21 @@ class Fit:
     elapsed_s : float
     converged : bool
         Whether the local stage met its tolerance within the budget.
+    samples : int
+    currents_A : tuple
+        (lowest, highest) commanded current of the trace: the currents the
+        fit covers.
+    current_hold : str
+        How the current was played back between samples
+        (:data:`diagrams.recorded.CURRENT_HOLDS`).
+    initial_state, initial_state_std : dict
+        The state at the first sample when it was estimated (``u0`` in A,
+        ``z0`` at the reported scale, ``z0/z_max``, and for the modified
+        model ``y0`` in m) and its standard errors; empty for a fit from
+        rest.
+    undetermined : list of str
+        Fitted parameters the data do not determine (see
+        :data:`UNDETERMINED_RELATIVE_STD`).
     """
     model: str
     params: dict
@@ -59,13 +74,38 @@ class Fit:
     elapsed_s: float
     converged: bool
     samples: int = 0
+    currents_A: tuple = (0.0, 0.0)
+    current_hold: str = "zoh"
+    initial_state: dict = field(default_factory=dict)
+    initial_state_std: dict = field(default_factory=dict)
+    undetermined: list = field(default_factory=list)
+
+    def written(self):
+        """The parameters a parameter file gets: those fitted, and A (the
+        scale the others are given at); the held ones (n unless fitted,
+        x0, and at zero current the slopes and eta) are left out, so that
+        a file read back keeps Table 3.1's for them
+        (:func:`mrdamper.paramfiles.read_params`), not a placeholder."""
+        return {k: float(self.params[k]) for k in FITTED[self.model]
+                if k in self.fitted or k == "A"}
 
     def as_json(self):
         """``{"model": ..., "params": {...}, "fit": {...}}``: the form
-        :func:`read_params` reads back, with the fit's details."""
+        :func:`read_params` reads back (:meth:`written`), with the fit's
+        details; ``fit.currents_A`` is what
+        :func:`mrdamper.paramfiles.warn_outside_fit` compares a run's
+        currents with."""
         return {"model": self.model,
-                "params": {k: float(v) for k, v in self.params.items()},
+                "params": self.written(),
                 "fit": {
+                    "currents_A": [float(c) for c in self.currents_A],
+                    "current_hold": self.current_hold,
+                    "all_params": {k: float(v)
+                                   for k, v in self.params.items()},
+                    "initial_state": _json_numbers(self.initial_state),
+                    "initial_state_std": _json_numbers(
+                        self.initial_state_std),
+                    "undetermined": list(self.undetermined),
                     "std": _json_numbers(self.std),
                     "invariants": _json_numbers(self.invariants),
                     "invariants_std": _json_numbers(self.invariants_std),
@@ -82,9 +122,15 @@ class Fit:
     def summary(self):
         """Printable lines: parameters with standard errors, invariants,
         the fit's RMS error and the warnings."""
+        low, high = self.currents_A
         lines = [f"{self.model}: fitted to {self.samples} samples, "
                  f"{self.evaluations} simulations, {self.elapsed_s:.1f} s"
                  f"{'' if self.converged else ' (not converged)'}",
+                 f"currents: {low:g} to {high:g} A, "
+                 + ("held between samples (zero-order hold)"
+                    if self.current_hold == "zoh"
+                    else "joined linearly between samples")
+                 + " (--current-hold)",
                  f"scale: {self.scale}", "parameters (value ± standard "
                  "error):"]
         for name in FITTED[self.model]:
@@ -97,6 +143,11 @@ class Fit:
             lines.append(f"  {name:21s} = {value:<14.6g} ± "
                          f"{_fmt_std(self.invariants_std[name]):<10s} "
                          f"{INVARIANTS.get(name, '')}")
+        if self.initial_state:
+            lines.append("initial state at the first sample (estimated):")
+            for name, value in self.initial_state.items():
+                lines.append(f"  {name:8s} = {value:<14.6g} ± "
+                             f"{_fmt_std(self.initial_state_std[name])}")
         lines.append(f"RMS error of the fit: {self.rms_error_N:.4g} N "
                      f"({100 * self.rms_error_N / self.rms_force_N:.3g} % of "
                      f"the force's RMS {self.rms_force_N:.4g} N)")
@@ -117,7 +168,7 @@ def _json_numbers(mapping):
 
 
 def finish(search, problem, q, converged, reasons, scale_A,
-            current=None):
+           current=None):
     """Linear parameters, confidence and warnings at the optimum."""
     c, residual, phi, offset = problem.project(q)
     search.evaluations += 1
@@ -146,15 +197,23 @@ def finish(search, problem, q, converged, reasons, scale_A,
         combinations = invariants(p)
         if current:
             combinations.update(at_current(p, problem.model, current))
-        return {k: scaled[k] for k in order}, combinations
+        state = problem.initial_state(vector[:len(q)])
+        initial = {}
+        if state is not None:
+            initial = {"u0": state[0], "z0": state[1] * scale_A / p["A"],
+                       "z0/z_max": state[1]}
+            if problem.model == "mbw":
+                initial["y0"] = state[2]
+        return {k: scaled[k] for k in order}, combinations, initial
 
-    params, inv = reported(phi_all)
-    names, inv_names = list(params), list(inv)
+    params, inv, initial = reported(phi_all)
+    names, inv_names, initial_names = list(params), list(inv), list(initial)
 
-    def flat(p, i):
-        return np.array([p[k] for k in names] + [i[k] for k in inv_names])
+    def flat(p, i, s):
+        return np.array([p[k] for k in names] + [i[k] for k in inv_names]
+                        + [s[k] for k in initial_names])
 
-    values = flat(params, inv)
+    values = flat(params, inv, initial)
     transform = np.empty((len(values), len(phi_all)))
     for j in range(len(phi_all)):
         h = 1e-7 * max(abs(phi_all[j]), 1.0)
@@ -165,20 +224,21 @@ def finish(search, problem, q, converged, reasons, scale_A,
     unseen = (np.abs(transform[:, blind]) > 0).any(axis=1)
     std = np.where(unseen, np.inf, np.sqrt(np.maximum(var, 0.0)))
     std_params = dict(zip(names, std[:len(names)]))
-    std_inv = dict(zip(inv_names, std[len(names):]))
+    split = len(names) + len(inv_names)
+    std_inv = dict(zip(inv_names, std[len(names):split]))
+    std_initial = dict(zip(initial_names, std[split:]))
 
     held = sorted(k for k in problem.fixed if k in FITTED[problem.model])
     fitted = [k for k in FITTED[problem.model] if k not in held and k != "A"]
     for k in held + ["A", "x0"]:
         std_params[k] = 0.0
     warnings = list(reasons)
+    undetermined = []
     for name in fitted:
         value, s = params[name], std_params[name]
         if not s <= UNDETERMINED_RELATIVE_STD * abs(value):
-            warnings.append(
-                f"{name} = {value:.4g} {UNITS[name]} is not determined by "
-                f"the data (standard error {_fmt_std(s)}, more than "
-                f"{100 * UNDETERMINED_RELATIVE_STD:g} % of the value)")
+            undetermined.append(name)
+            warnings.append(_undetermined(name, value, s))
     if not converged:
         warnings.append("the local fit did not converge within the budget; "
                         "the parameters are the best found so far")
@@ -193,13 +253,32 @@ def finish(search, problem, q, converged, reasons, scale_A,
     elapsed = search.elapsed()
     search.say(f"done: RMS error {rms:.6g} N, {search.evaluations} "
                f"simulations")
+    trace = problem.trace
     return Fit(problem.model, {k: float(v) for k, v in params.items()},
                {k: float(v) for k, v in std_params.items()},
                {k: float(v) for k, v in inv.items()},
                {k: float(v) for k, v in std_inv.items()},
                fitted, held, scale, rms,
-               float(np.sqrt(np.mean(problem.trace.F ** 2))), warnings,
-               search.evaluations, elapsed, converged, len(problem.trace.t))
+               float(np.sqrt(np.mean(trace.F ** 2))), warnings,
+               search.evaluations, elapsed, converged, len(trace.t),
+               trace.currents(), trace.current_hold,
+               {k: float(v) for k, v in initial.items()},
+               {k: float(v) for k, v in std_initial.items()}, undetermined)
+
+
+def _undetermined(name, value, std):
+    """The warning about a parameter the data do not determine."""
+    unit = UNITS[name]
+    if not math.isfinite(std):
+        why = "the force does not depend on it"
+    elif value == 0.0:
+        why = (f"standard error {_fmt_std(std)} {unit} about a value at its "
+               f"bound 0")
+    else:
+        why = (f"standard error {_fmt_std(std)} {unit}, more than "
+               f"{100 * UNDETERMINED_RELATIVE_STD:g} % of the value")
+    return (f"{name} = {value:.4g} {unit} is not determined by the data "
+            f"({why})")
 
 
 def _pinv_normal(jac):

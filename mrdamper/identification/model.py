@@ -12,6 +12,7 @@ from blocks.dynamics import hysteresis_bound
 from mrdamper.fastpath import compile_system
 from mrdamper.identification.trace import FIT_SOLVER, Trace
 from mrdamper.simulation import SimulationError, Solver, bind, simulate
+from mrdamper.thesis import CURRENT_MAX_A, CURRENT_MIN_A
 
 #: Parameters of each model the fit determines, in Table 3.1's order.
 FITTED = {
@@ -54,7 +55,16 @@ BOX = {
     "log10_c0b/c1a": (-8.0, 1.0, "c0b / c1a, 1/A"),
     "log10_c1b/c1a": (-8.0, 1.0, "c1b / c1a, 1/A"),
     "log10_k0/c1a": (-12.0, 2.0, "k0 / c1a, 1/s"),
+    # The state at the first sample of a trace not from rest.
+    "u0": (CURRENT_MIN_A, CURRENT_MAX_A, "filtered current u, A"),
+    "z0": (-1.0, 1.0, "z / z_max"),
+    "y0-x0": (None, None, "internal displacement y minus x, m (box: the "
+                          "trace's stroke either side)"),
 }
+
+#: The initial state of each model a trace not from rest is fitted with,
+#: in the diagram's state order (u, z, y): searched names.
+INITIAL = {"bw": ("u0", "z0"), "mbw": ("u0", "z0", "y0-x0")}
 
 #: Coefficients of the modified model searched relative to c1a.
 MBW_RATIOS = ("alpha_a", "alpha_b", "c0a", "c0b", "c1b", "k0")
@@ -137,12 +147,18 @@ class Problem:
         the trace cannot carry (the current slopes at a constant current,
         eta at zero current).
     solver : mrdamper.simulation.Solver
+    initial : bool
+        Search the state at the first sample too (:data:`INITIAL`: u, z in
+        units of z_max, and the modified model's y - x), for a trace that
+        does not start from rest; else every run starts at rest (all states
+        0).
     """
     model: str
     trace: Trace
     fit_n: bool = False
     fixed: dict = field(default_factory=dict)
     solver: Solver = FIT_SOLVER
+    initial: bool = False
 
     # -- the parameter vectors ---------------------------------------------
     @property
@@ -156,7 +172,16 @@ class Problem:
         if self.model == "mbw":
             names += [f"log10_{r}/c1a" for r in MBW_RATIOS
                       if r not in self.fixed]
-        return names
+        return names + self.initial_names
+
+    @property
+    def initial_names(self):
+        """The searched names of the initial state (none from rest; no u0
+        where the current has no effect on the force)."""
+        if not self.initial:
+            return []
+        return [name for name in INITIAL[self.model]
+                if not (name == "u0" and "eta" in self.fixed)]
 
     @property
     def linear(self):
@@ -168,8 +193,28 @@ class Problem:
 
     def bounds(self):
         """(low, high) arrays of the nonlinear parameters."""
-        low, high = zip(*(BOX[name][:2] for name in self.nonlinear))
+        stroke = (float(np.ptp(self.trace.x)) + abs(float(self.trace.x[0]))
+                  + 1e-3)
+        low, high = zip(*((-stroke, stroke) if name == "y0-x0"
+                          else BOX[name][:2] for name in self.nonlinear))
         return np.array(low), np.array(high)
+
+    def initial_state(self, q):
+        """The state at the first sample of nonlinear ``q`` (u, z in the
+        z_max = 1 representative, y for the modified model), or None (at
+        rest) when it is not searched."""
+        if not self.initial:
+            return None
+        named = dict(zip(self.nonlinear, q))
+        state = [named.get("u0", 0.0), named["z0"]]
+        if self.model == "mbw":
+            state.append(float(self.trace.x[0]) + named["y0-x0"])
+        return np.array(state, dtype=float)
+
+    def at_rest(self):
+        """The searched initial state's values at rest (all states 0)."""
+        rest = {"u0": 0.0, "z0": 0.0, "y0-x0": -float(self.trace.x[0])}
+        return np.array([rest[name] for name in self.initial_names])
 
     def params(self, q, c):
         """The full parameter set (z_max = 1 representative) of nonlinear
@@ -194,7 +239,8 @@ class Problem:
 
     def vector(self, params):
         """The inverse of :meth:`params`: (q, c) of a parameter set (any z
-        scale; it is brought to z_max = 1)."""
+        scale; it is brought to z_max = 1), the initial state, if searched,
+        at rest."""
         p = rescale(params, params["A"] / hysteresis_bound(params))
         rate = (p["A"] ** (p["n"] - 1) * (p["beta"] + p["gamma"])) \
             ** (1.0 / p["n"])
@@ -205,9 +251,10 @@ class Problem:
             for r in MBW_RATIOS:
                 named[f"log10_{r}/c1a"] = math.log10(max(p[r] / p["c1a"],
                                                          1e-300))
-        q = np.array([named[name] for name in self.nonlinear])
+        q = np.array([named[name] for name in self.nonlinear
+                      if name not in self.initial_names])
         c = np.array([p[name] for name in self.linear])
-        return q, c
+        return np.concatenate([q, self.at_rest()]), c
 
     # -- the model through its diagram ---------------------------------------
     def simulation_params(self, q):
@@ -231,7 +278,8 @@ class Problem:
         diagram = recorded_diagram(self.model, self.trace)
         scenario = replace(self.trace.scenario(self.solver),
                            params=self.simulation_params(q))
-        response = simulate(diagram, scenario)
+        response = simulate(diagram, scenario,
+                            initial_state=self.initial_state(q))
         compiled = compile_system(diagram)
         row = compiled.output_labels.index("F")
 
@@ -286,7 +334,7 @@ def recorded_diagram(model, trace):
     digest = hashlib.blake2b(digest_size=16)
     for values in (trace.t, trace.x, trace.xdot, trace.i):
         digest.update(np.ascontiguousarray(values).tobytes())
-    key = (model, digest.hexdigest())
+    key = (model, trace.current_hold, digest.hexdigest())
     if key not in _DIAGRAMS:
         if len(_DIAGRAMS) >= 8:
             _DIAGRAMS.pop(next(iter(_DIAGRAMS)))

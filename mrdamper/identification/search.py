@@ -3,6 +3,7 @@
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 from scipy import optimize
@@ -165,9 +166,27 @@ def _held(trace, model, fit_n):
 
 
 
+#: How :func:`identify` treats the state at the first sample.
+INITIAL_STATES = ("auto", "rest", "estimate")
+
+#: Share of the trace's samples, at its start, whose residual tells a
+#: trace not from rest (:func:`_not_from_rest`).
+HEAD_SHARE = 0.1
+
+#: A fit from rest whose RMS residual over the trace's first
+#: :data:`HEAD_SHARE` exceeds this many times that over the rest is refitted
+#: with the initial state estimated (``initial_state="auto"``).
+HEAD_RATIO = 3.0
+
+#: Share of the budget the from-rest stages may use when the initial state
+#: may still have to be estimated (``initial_state="auto"``).
+FROM_REST_SHARE = 0.75
+
+
 def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
              progress=None, workers=None, executor=None, scale_A=None,
-             global_points=None, starts=None, solver=FIT_SOLVER):
+             global_points=None, starts=None, solver=FIT_SOLVER,
+             initial_state="auto"):
     """Fit ``model``'s parameters to ``trace`` from a cold start.
 
     Parameters
@@ -199,6 +218,15 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
         (default 2 for the Bouc-Wen model, 1 for the modified model, whose
         local fit costs ten times more).
     solver : mrdamper.simulation.Solver
+    initial_state : str
+        ``"rest"``: every run starts at rest (all states 0) at the first
+        sample. ``"estimate"``: the state at the first sample (u, z and the
+        modified model's y) is fitted too, as extra searched unknowns, in a
+        local stage after the fit from rest. ``"auto"`` (the default): from
+        rest, then, if the residual over the first :data:`HEAD_SHARE` of
+        the trace exceeds :data:`HEAD_RATIO` times that over the rest (a
+        trace cut from a running test), estimated; a warning says so when
+        that changes the fit.
 
     Returns
     -------
@@ -207,11 +235,16 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
     if model not in FITTED:
         raise ValueError(f"model must be one of {sorted(FITTED)}, got "
                          f"{model!r}")
+    if initial_state not in INITIAL_STATES:
+        raise ValueError(f"initial_state must be one of {INITIAL_STATES}, "
+                         f"got {initial_state!r}")
     started = time.perf_counter()
     workers = workers or default_workers()
     fixed, reasons = _held(trace, model, fit_n)
     problem = Problem(model, trace, fit_n, fixed, solver)
-    search = _Search(problem, budget_s, progress, workers, executor, started)
+    share = FROM_REST_SHARE if initial_state == "auto" else 1.0
+    search = _Search(problem, share * budget_s, progress, workers, executor,
+                     started)
     search.say(f"{len(trace.t)} samples over {trace.duration:g} s, "
                f"{len(problem.nonlinear)} searched and "
                f"{len(problem.linear)} linear parameters")
@@ -231,9 +264,83 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
     if best_q is None:
         raise SimulationError(f"identify {model}: no simulation of the trace "
                               f"succeeded")
+    search.budget_s = budget_s
+    if initial_state != "rest":
+        head = None if initial_state == "estimate" else _not_from_rest(
+            problem, best_q)
+        search.evaluations += initial_state == "auto"
+        if initial_state == "estimate" or head is not None:
+            problem, best_q, converged, note = _estimate_initial(
+                search, problem, best_q, converged, head,
+                initial_state == "auto")
+            reasons = reasons + ([note] if note else [])
     return finish(search, problem, best_q, converged, reasons,
                    scale_A if scale_A is not None else TABLE_3_1[model]["A"],
                    trace.constant_current())
+
+
+def _head(residual):
+    """RMS of ``residual`` over the first :data:`HEAD_SHARE` of the samples
+    and over the rest."""
+    count = max(int(HEAD_SHARE * len(residual)), 1)
+    rms = lambda r: float(np.sqrt(np.mean(r ** 2)))
+    return rms(residual[:count]), rms(residual[count:])
+
+
+def _not_from_rest(problem, q):
+    """(head, tail) RMS residuals of the fit from rest at ``q`` if they say
+    the trace does not start from rest (:data:`HEAD_RATIO`), else None."""
+    r = residual((problem, tuple(q)))
+    if r is None:
+        return None
+    head, tail = _head(r)
+    floor = 1e-9 * float(np.sqrt(np.mean(problem.trace.F ** 2)))
+    return (head, tail) if head > HEAD_RATIO * tail + floor else None
+
+
+def _estimate_initial(search, problem, q, converged, head, auto):
+    """A local fit with the initial state searched too, from the fit from
+    rest at ``q`` (the state at rest); returns (problem, q, converged,
+    warning or None). With ``auto`` the estimate is kept only where it
+    lowers the RMS error by a third or more."""
+    estimated = replace(problem, initial=True)
+    start = np.concatenate([q, estimated.at_rest()])
+    before = search.best[0]
+    stage = _Search(estimated, search.budget_s, search.progress,
+                    search.workers, search.executor, search.started)
+    if stage.elapsed() > stage.budget_s:
+        if not auto:
+            return problem, q, converged, (
+                "no budget was left to estimate the initial state: the fit "
+                "is from rest")
+        return problem, q, converged, (
+            f"the trace may not start from rest (the fit from rest has an "
+            f"RMS error of {head[0]:.4g} N over its first "
+            f"{100 * HEAD_SHARE:g} % against {head[1]:.4g} N after), but no "
+            f"budget was left to estimate its initial state")
+    stage.say("local fit with the initial state estimated"
+              + (f" (RMS error from rest {head[0]:.4g} N over the first "
+                 f"{100 * HEAD_SHARE:g} % of the trace, {head[1]:.4g} N "
+                 f"after)" if head else ""))
+    stage.note(*cost((estimated, tuple(start))))
+    q_new, ok = stage.local_stage(start, "local fit with the initial state")
+    search.evaluations += stage.evaluations + 1
+    rms_new, q_new = stage.best
+    if q_new is None or (auto and not rms_new < before / 1.5):
+        return problem, q, converged, None
+    state = estimated.initial_state(q_new)
+    described = (f"u0 = {state[0]:.4g} A, z0 = {state[1]:.4g} z_max"
+                 + (f", y0 - x = {state[2] - problem.trace.x[0]:.4g} m"
+                    if len(state) > 2 else ""))
+    if auto:
+        note = (f"the trace does not start from rest (the fit from rest has "
+                f"an RMS error of {head[0]:.4g} N over its first "
+                f"{100 * HEAD_SHARE:g} % against {head[1]:.4g} N after, "
+                f"{before:.4g} N in all): its state at the first sample was "
+                f"estimated ({described}), RMS error {rms_new:.4g} N")
+    else:
+        note = None
+    return estimated, q_new, ok, note
 
 
 def _distinct(ranked, problem, count):

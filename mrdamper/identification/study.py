@@ -111,8 +111,7 @@ def identification_results(stream=None, workers=None, executor=None):
     say(f"Bouc-Wen from Table 3.1 + {REPORT_NOISE_N:g} N noise: RMS error "
         f"{fit.rms_error_N:.3f} N, {fit.evaluations} runs in "
         f"{fit.elapsed_s:.1f} s")
-    undetermined = {w.split(" = ")[0] for w in fit.warnings
-                    if "not determined by the data" in w}
+    undetermined = set(fit.undetermined)
     recovery = {
         "scale": fit.scale,
         "parameters": _rows(FITTED["bw"], table, fit.params, fit.std, UNITS,
