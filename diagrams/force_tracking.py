@@ -73,12 +73,15 @@ def force_tracking_loop(damper, waveform="sine", params=None,
     outputs = OUTPUTS + (["y"] if "y" in damper.output_labels else [])
     unused = [f"{damper.name}.{s}" for s in damper.output_labels
               if s not in outputs]
+    # the Sine Wave's X and omega are the diagram's parameters; a given
+    # excitation keeps its own
+    sine = EXCITATION if excitation is None else {}
     omega = merge_params(params, EXCITATION)["omega"]
     return ct.interconnect(
         [excitation or sine_excitation(), desired_force(waveform),
          force_tracking_controller(), damper],
         inplist=[], inputs=[], outlist=outputs, outputs=outputs,
         ignore_outputs=unused,
-        params=merge_params(params, damper.params, EXCITATION,
+        params=merge_params(params, damper.params, sine,
                             loop_params(waveform, omega)),
         name=name)

@@ -8,14 +8,23 @@ import argparse
 import math
 
 
-class HelpFormatter(argparse.RawDescriptionHelpFormatter):
-    """Help that shows every default an option has (not None or False)
-    and keeps the examples' line breaks."""
+class HelpFormatter(argparse.HelpFormatter):
+    """Help that shows every default an option has (not None or False),
+    wraps a description and keeps the line breaks of a text that has
+    them (the examples)."""
+
+    def _fill_text(self, text, width, indent):
+        if "\n" in text:
+            return "".join(indent + line for line in
+                           text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
 
     def _get_help_string(self, action):
         text = action.help or ""
         if ("%(default)" not in text and "default" not in text
-                and action.default not in (None, False, argparse.SUPPRESS)
+                and action.default is not None
+                and action.default is not False
+                and action.default is not argparse.SUPPRESS
                 and action.option_strings):
             text += " (default: %(default)s)"
         return text

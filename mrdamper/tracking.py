@@ -52,8 +52,9 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
     mrdamper.validation.ParameterError
         For a parameter out of its range (``i_min`` above ``i_max``).
     """
-    params = {**loop_params(waveform, omega, gain_b, gain_g, **loop),
-              "omega": omega}
+    params = loop_params(waveform, omega, gain_b, gain_g, **loop)
+    if excitation is None:
+        params["omega"] = omega
     validate_params(params)
     return Scenario(
         name or f"tracking/{waveform}", model=model, duration=duration,
@@ -299,7 +300,16 @@ def _with_gains(base, gains):
                    name=f"{base.name}/B={gain_b:.6g},G={gain_g:.6g}")
 
 
-def tune(waveform, seed=0, global_points=16, local_evaluations=24,
+#: Runs of the tuning's global stage. Over whole periods the square wave's
+#: score is flat, 271.5 N, wherever the law sits at Imax while F and Fc
+#: agree in sign (a plateau over much of the search box): the best of 16
+#: Latin-hypercube points lies on it for seeds 0 and 2 and the local stage
+#: cannot leave it, while 32 points reach the high-gain basin (225.7-225.9 N)
+#: for seeds 0-3 (measured).
+GLOBAL_POINTS = 32
+
+
+def tune(waveform, seed=0, global_points=GLOBAL_POINTS, local_evaluations=24,
          executor=None, workers=None, progress=None, **options):
     """Gains B, G that minimise the RMS tracking error for ``waveform``.
 

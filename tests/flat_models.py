@@ -130,27 +130,29 @@ def flat_current(Fc, F, B, G, i_min, i_max):
 
 def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
                   i_max=5.0, period=2 * np.pi, params=None, rtol=1e-12,
-                  atol=1e-12):
-    """Fc, F and i of the Bouc-Wen force-tracking loop under x = sin(t) m,
-    the integration restarted at every velocity reversal and at every jump
-    of the desired force (theta = 2 pi t / period + phase crossing a
+                  atol=1e-12, X=1.0, w=1.0):
+    """Fc, F and i of the Bouc-Wen force-tracking loop under x = X sin(w t)
+    m, the integration restarted at every velocity reversal and at every
+    jump of the desired force (theta = 2 pi t / period + phase crossing a
     multiple of pi for the square wave, of 2 pi for the sawtooth)."""
     p = {**BW, **(params or {})}
     phase = PHASES[waveform]
+    motion = sine(X, w)
 
     def desired(t):
         return amplitude * flat_wave(waveform, 2 * np.pi * t / period + phase)
 
     def current(t, s):
-        return flat_current(desired(t), bw_force(t, s, p, sine(1.0, 1.0)),
+        return flat_current(desired(t), bw_force(t, s, p, motion),
                             B, G, i_min, i_max)
 
     def rhs(t, s):
         u, z = s
-        return [-p["eta"] * (u - current(t, s)), zdot(p, np.cos(t), z)]
+        return [-p["eta"] * (u - current(t, s)), zdot(p, motion(t)[1], z)]
 
     end = times[-1]
-    cuts = list(np.pi / 2 + np.pi * np.arange(0, int(end / np.pi) + 2))
+    cuts = list((np.pi / 2 + np.pi * np.arange(0, int(end * w / np.pi) + 2))
+                / w)
     jump = {"sine": None, "square": np.pi, "sawtooth": 2 * np.pi}[waveform]
     if jump:
         k = np.arange(-2, int(2 * np.pi * end / period / jump) + 3)
@@ -173,7 +175,7 @@ def flat_tracking(waveform, B, G, times, amplitude=950.0, i_min=0.0,
         for k in np.flatnonzero(mask):
             t = times[k]
             s = sol.sol(t)
-            out[:, k] = (desired(t), bw_force(t, s, p, sine(1.0, 1.0)),
+            out[:, k] = (desired(t), bw_force(t, s, p, motion),
                          current(t, s))
     return out
 

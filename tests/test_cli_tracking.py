@@ -97,3 +97,39 @@ def test_reproduce_into_a_file_is_refused(tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1
     assert target.read_text() == "not a folder\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.txt"]
+
+
+def test_track_under_another_excitation(tmp_path):
+    """``--amplitude`` and ``--omega`` are the excitation's: the desired
+    force takes its period, pi s at 2 rad/s."""
+    path = tmp_path / "track.csv"
+    done = mrdamper("track", "--waveform", "sine", "--amplitude", "0.5",
+                    "--omega", "2", "--gain-b", "0.004", "--gain-g", "0.5",
+                    "--duration", "4", "--csv", str(path))
+    assert done.returncode == 0, done.stderr
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=float)
+    t = data[:, 0]
+    assert np.allclose(data[:, 1], 0.5 * np.sin(2 * t), atol=1e-9)
+    Fc, F, i = flat_tracking("sine", 0.004, 0.5, t, X=0.5, w=2.0,
+                             period=np.pi)
+    assert np.allclose(data[:, 3], Fc, atol=1e-6)
+    assert np.allclose(data[:, 4], F, atol=1e-5 * np.abs(F).max())
+
+
+def test_tune_writes_its_result(tmp_path):
+    out = tmp_path / "tuned.json"
+    done = mrdamper("tune", "--waveform", "sine", "--global-points", "3",
+                    "--local-evaluations", "2", "--out", str(out),
+                    timeout=600)
+    assert done.returncode == 0, done.stderr
+    import json
+    result = json.loads(out.read_text())
+    assert result["waveform"] == "sine" and result["evaluations"] == 5
+    # the written score is the tuned gains' over whole periods, recomputed
+    score = result["score"]
+    t = np.linspace(score["window_start_s"], score["window_end_s"], 2001)
+    Fc, F, _ = flat_tracking("sine", result["gain_b"], result["gain_g"], t)
+    assert score["rms_error_N"] == pytest.approx(
+        np.sqrt(np.trapezoid((F - Fc) ** 2, t) / (t[-1] - t[0])), rel=1e-3)
