@@ -19,8 +19,8 @@ from mrdamper.sweep import default_workers, process_pool, sweep
 from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
                              FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N,
                              TRACKING)
-from mrdamper.tracking import (TUNING_BOUNDS, score_scenario,
-                               tracking_score, tune_quietly)
+from mrdamper.tracking import (TUNING_BOUNDS, score_scenario, scoring_run,
+                               trace_of, tracking_score, tune_quietly)
 from reports.figures import (DAMPER_FIGURES, force_figure, save_figure,
                              tracking_figure)
 
@@ -164,7 +164,10 @@ NOTES = [
 TRACKING_NOTES = [
     "Force tracking (Figs 4.7-4.9): desired force of the excitation's period "
     "with the phase that keeps its sign on the velocity's (sine and square "
-    "+pi/2, sawtooth +3pi/2); scores over t >= one period (2 pi s).",
+    "+pi/2, sawtooth +3pi/2); scores over the whole periods after the first "
+    "(t in [2 pi, 4 pi] s for the 10 s runs, each run extended to 4 pi s "
+    "for its score while its trace stays 10 s), means by the trapezoid rule "
+    "over a uniform grid with both window ends on it.",
     "Square wave, B = -10, G = 100: B (Fc - G F) sign(F) = 1000 |F| - "
     "10 Fc sign(F) is far above Imax almost everywhere (time_at_imax), so "
     "Fig 4.8 shows the maximum-current force, whose peak is the 5 A open-loop "
@@ -194,12 +197,18 @@ def tracking_results(progress, stream, executor=None, tunings=None):
     mapper = map if executor is None else executor.map   # submits at once
     swapped_scores = mapper(score_scenario, scenarios.SWAPPED_GAIN_RUNS.values())
     trial_scores = mapper(score_scenario, trial_list)
-    responses = {s.name: progress(s)
-                 for s in scenarios.TRACKING_RUNS.values()}
+    # one run each for the trace (the requested 10 s) and the score (over
+    # whole periods, the run extended for it)
+    responses, scores = {}, {}
+    for scenario in scenarios.TRACKING_RUNS.values():
+        scored = scoring_run(scenario)
+        response = progress(scored)
+        responses[scenario.name] = trace_of(response, scored)
+        scores[scenario.name] = tracking_score(response, scored)
     swapped = dict(zip(scenarios.SWAPPED_GAIN_RUNS, swapped_scores))
     rows = []
     for waveform, scenario in scenarios.TRACKING_RUNS.items():
-        score = tracking_score(responses[scenario.name], scenario)
+        score = scores[scenario.name]
         thesis = TRACKING[waveform]
         desired = compare(thesis["desired_peak_N"], score.desired_peak_N)
         actual = compare(thesis["actual_peak_N"], score.actual_peak_N)
@@ -215,6 +224,9 @@ def tracking_results(progress, stream, executor=None, tunings=None):
             "relative_rms_error": rounded(score.relative_rms_error),
             "time_at_imax": rounded(score.time_at_imax),
             "score_window_start_s": rounded(score.window_start_s),
+            "score_window_end_s": rounded(score.window_end_s),
+            "score_periods": score.periods,
+            "score_run_duration_s": rounded(score.run_duration_s),
             "verdict": actual["verdict"],
             "swapped_gains_actual_peak_N": rounded(
                 swapped[waveform].actual_peak_N),
@@ -251,8 +263,14 @@ def tracking_results(progress, stream, executor=None, tunings=None):
             "best_trial_rms_error_N": best["rms_error_N"],
             "thesis_gains_rms_error_N": thesis_row["rms_error_N"],
             "evaluations": result["evaluations"],
-            "method": "seeded Latin hypercube over (log10 B, G) then bounded "
-                      "Nelder-Mead; bounds " + json.dumps(TUNING_BOUNDS)})
+            "local_evaluations": result["local_evaluations"],
+            "score_window_start_s": rounded(result["score"].window_start_s),
+            "score_window_end_s": rounded(result["score"].window_end_s),
+            "method": f"seeded Latin hypercube of "
+                      f"{result['global_evaluations']} points over "
+                      f"(log10 B, G) then bounded Nelder-Mead of "
+                      f"{result['local_evaluations']} runs; bounds "
+                      + json.dumps(TUNING_BOUNDS)})
     return {"tracking": rows, "trials": trials, "tuned": tuned,
             "tracking_notes": TRACKING_NOTES}, responses
 
