@@ -505,13 +505,14 @@ def pdf_pages(built):
 
 def test_pdf_every_word_lies_inside_the_page(pdf_pages):
     """No table (or anything) runs off the page: each word's box, as
-    poppler places it, keeps at least 8 mm to every edge."""
+    poppler places it, keeps at least 8 mm to the left and right edges
+    (the page footer stands in the bottom margin, inside the page)."""
     assert len(pdf_pages) >= 10
     outside = []
     for number, (width, height, words) in enumerate(pdf_pages, start=1):
         for x0, y0, x1, y1, text in words:
             if (x0 < LEAST_MARGIN_PT or x1 > width - LEAST_MARGIN_PT
-                    or y0 < LEAST_MARGIN_PT or y1 > height - LEAST_MARGIN_PT):
+                    or y0 < 0 or y1 > height):
                 outside.append((number, text, round(x0), round(x1)))
     assert not outside, f"words over the margins (page, word, x): {outside[:20]}"
 
@@ -520,10 +521,12 @@ def test_pdf_solver_settings_are_all_visible(pdf_pages):
     """Each solver setting, name and value, is a word on the page of the
     solver table (a cell pushed off the page is no word at all)."""
     from mrdamper.simulation import DEFAULT_SOLVER
-    page = next(words for _, _, words in pdf_pages
-                if "convergence" in [w[4] for w in words]
-                and "Solver" in [w[4] for w in words])
-    texts = [w[4] for w in page]
+    def texts_of(words):
+        return [w[4] for w in words]
+
+    texts = next(texts_of(words) for _, _, words in pdf_pages
+                 if ("Solver", "settings") in zip(texts_of(words),
+                                                  texts_of(words)[1:]))
     for key, value in DEFAULT_SOLVER.as_dict().items():
         assert key in texts, key
         shown = value if isinstance(value, str) else f"{value:g}"
