@@ -49,7 +49,16 @@ def build_parser():
     return parser
 
 
+def _terminate(signum, frame):
+    """SIGTERM ends a command as Ctrl-C does: its temporary files removed,
+    its worker processes stopped."""
+    sys.exit(128 + signum)
+
+
 def main(argv=None):
+    import signal
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:

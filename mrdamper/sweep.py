@@ -7,6 +7,7 @@ executor can be passed instead when a sweep outgrows one machine.
 
 import contextlib
 import os
+import signal
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -71,7 +72,10 @@ def process_pool(workers):
 def _watch_parent(parent, every_s=1.0):
     """Worker initializer: end this worker when the process that started
     it is gone (killed, so that it could not stop its workers), instead of
-    leaving it behind."""
+    leaving it behind; and let SIGTERM end it at once (a forked worker
+    inherits the command line's handler, which would turn it into an
+    exception the worker reports and survives)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     def watch():
         while os.getppid() == parent:
             time.sleep(every_s)

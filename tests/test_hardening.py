@@ -56,8 +56,9 @@ def test_two_runs_give_byte_identical_results(reproduced, tmp_path):
     assert str(tmp_path) not in b.decode() and str(first) not in a.decode()
 
 
-@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT],
-                         ids=["killed", "interrupted"])
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT,
+                                 signal.SIGTERM],
+                         ids=["killed", "interrupted", "terminated"])
 def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
                                                        how):
     """A reproduce killed (no clean-up possible) or interrupted (Ctrl-C)
@@ -81,5 +82,6 @@ def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
     while any(alive(pid) for pid in workers) and time.time() < deadline:
         time.sleep(0.2)
     assert not [pid for pid in workers if alive(pid)]
-    if how == signal.SIGINT:
+    if how != signal.SIGKILL:
+        # cleaned up: no staging folder left beside the output
         assert [p.name for p in tmp_path.iterdir()] == ["out"]
