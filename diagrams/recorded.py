@@ -11,6 +11,8 @@ damper is the caller's, unchanged.
 
 import control as ct
 
+from mrdamper.options import CURRENT_HOLDS
+
 from blocks.sources import sampled_signals
 
 #: The signals a recording must supply, in the damper's input order.
@@ -19,13 +21,11 @@ RECORDED = ["i", "x", "xdot"]
 #: The recorded signals played back by the cubic spline (the motion).
 SMOOTH = ("x", "xdot")
 
-#: How the commanded current is played back between its samples: held
-#: from each sample to the next (``"zoh"``, as Simulink's From Workspace
-#: without interpolation or a DAC holds a command), or joined linearly.
-CURRENT_HOLDS = ("zoh", "linear")
-
-#: The default of :data:`CURRENT_HOLDS`: a commanded current is held.
-DEFAULT_CURRENT_HOLD = "zoh"
+#: The default of :data:`mrdamper.options.CURRENT_HOLDS` (how the
+#: commanded current is played back between its samples): held from each
+#: sample to the next, as Simulink's From Workspace without interpolation
+#: or a DAC holds a command.
+DEFAULT_CURRENT_HOLD = CURRENT_HOLDS[0]
 
 
 def recorded_damper(damper, recording, name=None,

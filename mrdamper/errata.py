@@ -87,6 +87,11 @@ BAD_INPUT = (
     ("`track --i-min 3 --i-max 1`",
      "`argument --i-min: parameter i_min = 3.0 is outside the allowed "
      "range: <= i_max = 1.0`"),
+    ("`simulate --params FILE` (or `track`, `tune`) whose file has no "
+     "key `model`, without `--model`",
+     "`FILE: no key 'model': the file does not say which model its "
+     "parameters are for; add \"model\": \"bw\" or \"mbw\", or give "
+     "--model`"),
     ("`track --i-min -1` (or `--i-max 6`)",
      "`argument --i-min: -1 is outside the allowed range: expected a finite "
      "number in [0, 5] (the damper's rated current)`"),

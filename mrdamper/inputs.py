@@ -29,9 +29,6 @@ from mrdamper.thesis import RATED_CURRENT_A, STROKE_M
 #: The shapes of excitation.
 KINDS = ("sine", "triangle", "motion")
 
-#: How a recorded current is played back between samples.
-HOLDS = CURRENT_HOLDS
-
 #: Output times a period of the fastest excitation needs: a sampled sine's
 #: peak is then within 1 - cos(pi / 200) = 1.2e-4 of the true peak.
 SAMPLES_PER_PERIOD = 200
@@ -170,8 +167,8 @@ class Current:
     source_name: str = "steps"
 
     def __post_init__(self):
-        if self.hold not in HOLDS:
-            raise InputError(f"current hold must be one of {HOLDS}, got "
+        if self.hold not in CURRENT_HOLDS:
+            raise InputError(f"current hold must be one of {CURRENT_HOLDS}, got "
                              f"{self.hold!r}")
 
     @classmethod

@@ -76,7 +76,11 @@ def integer(low, what):
     return _bounded(int, "a whole number", low, False, what)
 
 
-#: How a recorded commanded current is played back between its samples.
+#: How a recorded commanded current is played back between its samples:
+#: held from each sample to the next (``"zoh"``, the default, as Simulink's
+#: From Workspace without interpolation or a DAC holds a command), or
+#: joined linearly. Here, not in the playback, so that ``--help`` imports
+#: no numerical library.
 CURRENT_HOLDS = ("zoh", "linear")
 
 FINITE = number()

@@ -24,7 +24,8 @@ def read_params(path, model=None):
     ----------
     path : str or path
     model : str, optional
-        The model the caller expects; the file must name the same one.
+        The model the caller expects; the file must name the same one, or
+        none (it is then taken to be for ``model``).
 
     The currents a fitted file covers are :func:`fitted_currents`; a run
     outside them is warned of by :func:`warn_outside_fit`.
@@ -55,6 +56,13 @@ def read_params(path, model=None):
     if not isinstance(data, dict):
         raise ParamsFileError(f"{path}: expected an object with the keys "
                               f"'model' and 'params'")
+    if "model" not in data:
+        if model is None:
+            raise ParamsFileError(
+                f"{path}: no key 'model': the file does not say which model "
+                f"its parameters are for; add \"model\": \"bw\" or "
+                f"\"mbw\", or give --model")
+        data = {**data, "model": model}
     found = data.get("model")
     if found not in TABLE_3_1:
         raise ParamsFileError(f"{path}: key 'model': {found!r} is not one of "

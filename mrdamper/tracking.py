@@ -12,6 +12,7 @@ from diagrams.force_tracking import loop_params
 from mrdamper.runs import run
 from mrdamper.simulation import Scenario, Solver
 from mrdamper.sweep import sweep
+from mrdamper.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
 from mrdamper.thesis import APPENDIX_TRIALS, DURATION_S, EXCITATION
 from mrdamper.validation import ParameterError, validate_params
 
@@ -300,16 +301,8 @@ def _with_gains(base, gains):
                    name=f"{base.name}/B={gain_b:.6g},G={gain_g:.6g}")
 
 
-#: Runs of the tuning's global stage. Over whole periods the square wave's
-#: score is flat, 271.5 N, wherever the law sits at Imax while F and Fc
-#: agree in sign (a plateau over much of the search box): the best of 16
-#: Latin-hypercube points lies on it for seeds 0 and 2 and the local stage
-#: cannot leave it, while 32 points reach the high-gain basin (225.7-225.9 N)
-#: for seeds 0-3 (measured).
-GLOBAL_POINTS = 32
-
-
-def tune(waveform, seed=0, global_points=GLOBAL_POINTS, local_evaluations=24,
+def tune(waveform, seed=0, global_points=GLOBAL_POINTS,
+         local_evaluations=LOCAL_EVALUATIONS,
          executor=None, workers=None, progress=None, **options):
     """Gains B, G that minimise the RMS tracking error for ``waveform``.
 

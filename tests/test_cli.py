@@ -153,12 +153,14 @@ def test_reproduce_trials_and_tuned_gains(reproduced):
 
 def test_tuned_scores_agree_with_the_flat_loop(reproduced):
     """The reported RMS error of each tuned gain pair, recomputed with the
-    independent flat closed loop over t >= 2 pi."""
+    independent flat closed loop over the whole second period [2 pi, 4 pi]
+    (trapezoid rule on a grid of 6284 steps per period)."""
     from flat_models import flat_tracking
     _, results, _ = reproduced
-    t = np.linspace(0, 10, 10001)
-    window = t >= 2 * np.pi
+    t = np.linspace(0, 4 * np.pi, 2 * 6284 + 1)
+    window = slice(6284, None)
     for row in results["tuned"]:
         Fc, F, i = flat_tracking(row["waveform"], row["gain_b"], row["gain_g"], t)
-        rms = np.sqrt(np.mean((F[window] - Fc[window]) ** 2))
+        error = (F - Fc)[window] ** 2
+        rms = np.sqrt(np.trapezoid(error, t[window]) / (2 * np.pi))
         assert row["rms_error_N"] == pytest.approx(rms, abs=0.01)

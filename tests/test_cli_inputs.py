@@ -357,3 +357,18 @@ def test_long_run_memory_does_not_grow_with_the_duration(tmp_path):
     long = peak_memory_mb("simulate", "--duration", "400", "--csv",
                           str(tmp_path / "long.csv"))
     assert long - short < 25, (short, long)
+
+
+def test_params_file_gives_the_model_or_says_it_has_none(tmp_path):
+    import json
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps({"params": {"c0a": 30.0}}))
+    done = mrdamper("simulate", "--params", str(bare), "--duration", "1")
+    assert done.returncode == 2 and "no key 'model'" in done.stderr
+    named = tmp_path / "mbw.json"
+    named.write_text(json.dumps({"model": "mbw", "params": {"c0a": 30.0}}))
+    out = tmp_path / "run.csv"
+    done = mrdamper("simulate", "--params", str(named), "--duration", "1",
+                    "--csv", str(out))
+    assert done.returncode == 0, done.stderr
+    assert "y" in read(out)[0]          # the file's model, without --model

@@ -15,7 +15,8 @@ import pytest
 
 from blocks.sources import (sampled_signals, sampled_steps, steps,
                             sum_of_sines_excitation)
-from diagrams.recorded import CURRENT_HOLDS, driven_damper
+from diagrams.recorded import driven_damper
+from mrdamper.options import CURRENT_HOLDS
 from mrdamper.cli import main
 from mrdamper.commands import identify as identify_command
 from mrdamper.identification import (Trace, TraceError, identify,

@@ -7,13 +7,9 @@ import sys
 
 from mrdamper.commands.common import check_output, model_choices
 from mrdamper.files import write_text
-from mrdamper.options import POSITIVE, SEED
+from mrdamper.options import CURRENT_HOLDS, POSITIVE, SEED
 from mrdamper.thesis import CURRENT_MAX_A, CURRENT_MIN_A
 
-#: :data:`diagrams.recorded.CURRENT_HOLDS`, repeated so that ``--help``
-#: imports no numerical library (``tests/test_identify.py`` checks they
-#: agree).
-CURRENT_HOLDS = ("zoh", "linear")
 
 #: :data:`mrdamper.identification.search.INITIAL_STATES`, likewise.
 INITIAL_STATES = ("auto", "rest", "estimate")

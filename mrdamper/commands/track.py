@@ -10,6 +10,7 @@ from mrdamper.commands.common import (add_excitation_options,
                                       check_output, check_outputs, check_size,
                                       excitation_of, model_and_params)
 from mrdamper.errors import CommandError
+from mrdamper.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
 from mrdamper.files import write_text
 from mrdamper.options import COUNT, FINITE, POSITIVE, SEED, rated_current
 from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
@@ -163,7 +164,9 @@ def run_tune(args):
                                              flush=True),
                  **options)
     (no, b, g, score), _ = best_trial(args.waveform, **options)
-    print(window_line(tuned["score"], base.duration) + f" ({base.name})")
+    print(window_line(tuned["score"], base.duration))
+    print(f"{tuned['evaluations']} runs: {tuned['global_evaluations']} "
+          f"global, {tuned['local_evaluations']} local")
     print_score("tuned", tuned["gain_b"], tuned["gain_g"], tuned["score"])
     print_score(f"best trial {no}", b, g, score)
     result = {"waveform": args.waveform, "model": base.model,
@@ -204,10 +207,11 @@ def add(sub):
     add_loop_options(tune, with_gains=False)
     tune.add_argument("--seed", type=SEED, default=0,
                       help="seed of the global stage")
-    tune.add_argument("--global-points", type=COUNT, default=16,
+    tune.add_argument("--global-points", type=COUNT, default=GLOBAL_POINTS,
                       help="runs in the seeded global stage")
-    tune.add_argument("--local-evaluations", type=COUNT, default=24,
-                      help="runs in the local stage")
+    tune.add_argument("--local-evaluations", type=COUNT,
+                      default=LOCAL_EVALUATIONS,
+                      help="runs, exactly, in the local stage (Nelder-Mead)")
     tune.add_argument("--out", default="tune.json", metavar="FILE.json",
                       help="write the tuned gains and scores to this file")
     tune.set_defaults(func=run_tune)
