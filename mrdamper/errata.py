@@ -149,7 +149,7 @@ BAD_INPUT = (
      "current, 0 to 5 A`"),
     ("`identify --current 7` (or `-1`, `nan`)",
      "`argument --current: 7 is outside the allowed range: expected a "
-     "finite number in [0, 5] (the damper's rated current, A)`"),
+     "finite number in [0, 5] (the damper's rated current)`"),
     ("`identify --current-hold cubic` (or `--initial-state cold`)",
      "`argument --current-hold: invalid choice: 'cubic' (choose from "
      "'zoh', 'linear')`"),

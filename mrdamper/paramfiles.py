@@ -16,6 +16,21 @@ class ParamsFileError(InputError):
 
 
 
+def _load(path):
+    """The JSON content of a parameter file; ParamsFileError naming the
+    file if it cannot be read or is not JSON."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except OSError as err:
+        raise ParamsFileError(f"{path}: cannot be read: "
+                              f"{err.strerror or err}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        where = (f" at line {err.lineno} column {err.colno}"
+                 if isinstance(err, json.JSONDecodeError) else "")
+        raise ParamsFileError(f"{path}: not valid JSON{where}") from None
+
+
 def read_params(path, model=None):
     """Read a parameter file ``{"model": "bw", "params": {...}}`` (as
     ``mrdamper identify --out`` writes it; other keys are ignored).
@@ -43,16 +58,7 @@ def read_params(path, model=None):
     ParamsFileError
         One line naming the file and the key at fault.
     """
-    try:
-        with open(path, encoding="utf-8") as f:
-            data = json.load(f)
-    except OSError as err:
-        raise ParamsFileError(f"{path}: cannot be read: "
-                              f"{err.strerror or err}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        where = (f" at line {err.lineno} column {err.colno}"
-                 if isinstance(err, json.JSONDecodeError) else "")
-        raise ParamsFileError(f"{path}: not valid JSON{where}") from None
+    data = _load(path)
     if not isinstance(data, dict):
         raise ParamsFileError(f"{path}: expected an object with the keys "
                               f"'model' and 'params'")
@@ -124,14 +130,7 @@ def fitted_currents(source):
         data, name = source, "parameter file"
     else:
         name = str(source)
-        try:
-            with open(source, encoding="utf-8") as f:
-                data = json.load(f)
-        except OSError as err:
-            raise ParamsFileError(f"{name}: cannot be read: "
-                                  f"{err.strerror or err}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            raise ParamsFileError(f"{name}: not valid JSON") from None
+        data = _load(source)
     fit = data.get("fit") if isinstance(data, dict) else None
     if not isinstance(fit, dict) or "currents_A" not in fit:
         return None

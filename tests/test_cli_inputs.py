@@ -365,6 +365,10 @@ def test_params_file_gives_the_model_or_says_it_has_none(tmp_path):
     bare.write_text(json.dumps({"params": {"c0a": 30.0}}))
     done = mrdamper("simulate", "--params", str(bare), "--duration", "1")
     assert done.returncode == 2 and "no key 'model'" in done.stderr
+    # with --model, the file is taken to be for that model
+    done = mrdamper("simulate", "--params", str(bare), "--model", "bw",
+                    "--duration", "1")
+    assert done.returncode == 0, done.stderr
     named = tmp_path / "mbw.json"
     named.write_text(json.dumps({"model": "mbw", "params": {"c0a": 30.0}}))
     out = tmp_path / "run.csv"
@@ -372,3 +376,25 @@ def test_params_file_gives_the_model_or_says_it_has_none(tmp_path):
                     "--csv", str(out))
     assert done.returncode == 0, done.stderr
     assert "y" in read(out)[0]          # the file's model, without --model
+
+
+def test_params_file_used_outside_its_fitted_currents_warns(tmp_path):
+    """A fit at 0 A holds only the 0 A coefficients: at 2 A the slopes are
+    Table 3.1's (the peak alpha(2) z_max + c0(2) at 1 m/s), with a
+    warning."""
+    import json
+    from blocks.dynamics import hysteresis_bound
+    from flat_models import BW
+    path = tmp_path / "fit.json"
+    path.write_text(json.dumps({"model": "bw", "params": {
+        "alpha_a": BW["alpha_a"], "c0a": BW["c0a"]},
+        "fit": {"currents_A": [0.0, 0.0]}}))
+    done = mrdamper("simulate", "--params", str(path), "--current", "2")
+    assert done.returncode == 0, done.stderr
+    assert "2" in done.stderr and "fit" in done.stderr.lower()
+    peak = float(done.stdout.split("peak force ")[1].split(" N")[0])
+    expected = ((BW["alpha_a"] + 2 * BW["alpha_b"]) * hysteresis_bound(BW)
+                + BW["c0a"] + 2 * BW["c0b"])
+    assert peak == pytest.approx(expected, abs=0.01)
+    done = mrdamper("simulate", "--params", str(path), "--current", "0")
+    assert done.returncode == 0 and done.stderr == ""

@@ -415,7 +415,6 @@ def test_bad_options_exit_2(tmp_path, capsys):
     ({"model": "bw", "params": {"eta": "fast"}}, "params.eta"),
     ({"model": "bw", "params": {"beta": -200.0}}, "params"),
     ({"model": "xyz", "params": {}}, "'model'"),
-    ({"params": {}}, "'model'"),
     ({"model": "bw", "params": [1, 2]}, "'params'"),
     ({"model": "mbw", "params": {}}, "'model'"),     # simulate --model bw
     ("{not json", "not valid JSON"),

@@ -1,33 +1,20 @@
 """``mrdamper identify``: fit a damper model's parameters to a trace."""
 
-import argparse
 import json
-import math
 import sys
 
 from mrdamper.commands.common import check_output, model_choices
 from mrdamper.files import write_text
-from mrdamper.options import CURRENT_HOLDS, POSITIVE, SEED
-from mrdamper.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+from mrdamper.options import CURRENT_HOLDS, POSITIVE, SEED, rated_current
+from mrdamper.thesis import RATED_CURRENT_A
 
 
 #: :data:`mrdamper.identification.search.INITIAL_STATES`, likewise.
 INITIAL_STATES = ("auto", "rest", "estimate")
 
 
-def rated_current(text):
-    """An argparse type: a current (A) within the damper's rating."""
-    what = (f"a finite number in [{CURRENT_MIN_A:g}, {CURRENT_MAX_A:g}] (the "
-            f"damper's rated current, A)")
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number; "
-                                         f"expected {what}") from None
-    if not (math.isfinite(value) and CURRENT_MIN_A <= value <= CURRENT_MAX_A):
-        raise argparse.ArgumentTypeError(f"{text} is outside the allowed "
-                                         f"range: expected {what}")
-    return value
+#: ``--current``: within the damper's rated current.
+CURRENT = rated_current(RATED_CURRENT_A)
 
 
 def run(args):
@@ -70,7 +57,7 @@ def add(sub):
     current.add_argument("--current-column", metavar="NAME",
                          help="the column of the commanded current, where "
                               "it is not 'i' (e.g. u)")
-    current.add_argument("--current", type=rated_current, metavar="A",
+    current.add_argument("--current", type=CURRENT, metavar="A",
                          help="a constant commanded current, for a trace "
                               "without a current column (e.g. simulate's "
                               "output at --current A)")
