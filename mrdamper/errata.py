@@ -59,6 +59,17 @@ BAD_INPUT = (
     ("`simulate --motion FILE --amplitude 1`",
      "`argument --motion: not allowed with --amplitude (the motion is the "
      "recording's)`"),
+    ("`simulate --motion FILE --duration 5` beyond the recording's end "
+     "(3 s), or a recording that starts after t = 0",
+     "`argument --duration: 5 s is beyond the end of the --motion "
+     "recording, 3 s` / `argument --motion: FILE: the first sample is at "
+     "t = 5 s; the run starts at 0 (shift the times so that the motion "
+     "starts at 0)`"),
+    ("`track --motion FILE --period 3.14159` whose score would run beyond "
+     "the recording",
+     "`argument --period: the score takes whole periods after the first, "
+     "to t = 6.28318 s, beyond the end of the --motion recording, 3 s; give "
+     "a longer recording or a shorter --period`"),
     ("`simulate --current 1 --current-profile FILE`",
      "`argument --current-profile: not allowed with --current`"),
     ("`simulate --motion FILE` beyond the stroke, `--current-profile FILE` "

@@ -398,3 +398,44 @@ def test_params_file_used_outside_its_fitted_currents_warns(tmp_path):
     assert peak == pytest.approx(expected, abs=0.01)
     done = mrdamper("simulate", "--params", str(path), "--current", "0")
     assert done.returncode == 0 and done.stderr == ""
+
+
+def test_a_run_the_recorded_motion_does_not_cover_is_refused(tmp_path):
+    t = np.arange(0, 3.0005, 1e-3)
+    write_trace(tmp_path / "motion.csv", "t,x", [t, 0.1 * np.sin(2 * t)])
+    write_trace(tmp_path / "late.csv", "t,x", [t + 5, 0.1 * np.sin(2 * t)])
+    motion, late = str(tmp_path / "motion.csv"), str(tmp_path / "late.csv")
+    for args, option in (
+            (["simulate", "--motion", motion, "--duration", "5"],
+             "--duration"),
+            (["simulate", "--motion", late], "--motion"),
+            (["track", "--waveform", "sine", "--motion", motion, "--period",
+              str(np.pi)], "--period")):
+        done = mrdamper(*args)
+        assert done.returncode == 2 and f"argument {option}" in done.stderr
+        assert done.stderr.count("\n") == 1, done.stderr
+
+
+def test_track_under_a_recorded_motion(tmp_path):
+    """The loop driven by a recorded x = 0.5 sin(t) is the loop under that
+    sine: the same desired force and, within the spline's error, force."""
+    t = np.arange(0, 13.0005, 1e-3)
+    write_trace(tmp_path / "motion.csv", "t,x,xdot",
+                [t, 0.5 * np.sin(t), 0.5 * np.cos(t)])
+    recorded, sine = tmp_path / "recorded.csv", tmp_path / "sine.csv"
+    done = mrdamper("track", "--waveform", "sine", "--motion",
+                    str(tmp_path / "motion.csv"), "--period", str(2 * np.pi),
+                    "--duration", "10", "--gain-b", "0.004", "--gain-g",
+                    "0.5", "--csv", str(recorded))
+    assert done.returncode == 0, done.stderr
+    done = mrdamper("track", "--waveform", "sine", "--amplitude", "0.5",
+                    "--duration", "10", "--gain-b", "0.004", "--gain-g",
+                    "0.5", "--csv", str(sine))
+    assert done.returncode == 0, done.stderr
+    header, a = read(recorded)
+    _, b = read(sine)
+    assert np.allclose(a[:, header.index("Fc")], b[:, header.index("Fc")],
+                       atol=1e-9)
+    force = header.index("F")
+    assert np.max(np.abs(a[:, force] - b[:, force])) < 1e-4 * np.max(
+        np.abs(b[:, force]))

@@ -126,6 +126,24 @@ def excitation_of(args, hint=""):
     return excitation
 
 
+def check_motion_covers(excitation, duration):
+    """Refuse a run a recorded motion does not cover, from t = 0 to
+    ``duration``: outside its samples the playback would hold x and xdot,
+    a motion that is not one."""
+    if excitation is None or excitation.kind != "motion":
+        return
+    t = excitation.recording.t
+    if t[0] > 1e-9:
+        raise CommandError(
+            f"argument --motion: {excitation.recording.source}: the first "
+            f"sample is at t = {t[0]:g} s; the run starts at 0 (shift the "
+            f"times so that the motion starts at 0)")
+    if duration > t[-1] + 1e-9:
+        raise CommandError(
+            f"argument --duration: {duration:g} s is beyond the end of the "
+            f"--motion recording, {t[-1]:g} s")
+
+
 def read_file(option, reader, *args):
     """``reader(*args)``, a file's error named as ``option``'s."""
     from mrdamper.recordings import RecordingError

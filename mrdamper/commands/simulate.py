@@ -3,6 +3,7 @@
 import sys
 
 from mrdamper.commands.common import (Progress, add_excitation_options,
+                                      check_motion_covers,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
                                       check_outputs, check_size,
@@ -42,6 +43,7 @@ def scenario_of(args):
     if duration is None:
         duration = (DURATION_S if excitation is None or excitation.kind !=
                     "motion" else float(excitation.recording.t[-1]))
+    check_motion_covers(excitation, duration)
     scenario = Scenario(
         "simulate", model=model, duration=duration,
         inputs={} if level is None else {"i": level},

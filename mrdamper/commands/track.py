@@ -7,7 +7,8 @@ import sys
 from mrdamper.commands.common import (add_excitation_options,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
-                                      check_output, check_outputs, check_size,
+                                      check_motion_covers, check_output,
+                                      check_outputs, check_size,
                                       excitation_of, model_and_params)
 from mrdamper.errors import CommandError
 from mrdamper.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
@@ -50,8 +51,9 @@ def add_loop_options(parser, with_gains):
     add_model_option(parser, "damper inside the loop")
     add_params_option(parser)
     add_excitation_options(parser)
-    parser.add_argument("--duration", type=POSITIVE, default=DURATION_S,
-                        help="simulated time, s")
+    parser.add_argument("--duration", type=POSITIVE, default=None,
+                        help=f"simulated time, s (default {DURATION_S:g}, "
+                             f"or the --motion recording's length)")
     add_rate_option(parser)
     parser.add_argument("--i-min", type=CURRENT, default=CURRENT_MIN_A,
                         help="lowest current Imin, A")
@@ -69,8 +71,13 @@ def loop_options(args):
     excitation = excitation_of(
         args, hint=" (--amplitude is the excitation's, in m; the desired "
                    "force's is --force-amplitude)")
+    duration = args.duration
+    if duration is None:
+        duration = (DURATION_S if excitation is None or excitation.kind !=
+                    "motion" else float(excitation.recording.t[-1]))
+    check_motion_covers(excitation, duration)
     options = {"amplitude": args.force_amplitude, "model": model,
-               "duration": args.duration, "i_min": args.i_min,
+               "duration": duration, "i_min": args.i_min,
                "i_max": args.i_max, "period": args.period,
                "damper_params": params, "excitation": excitation,
                "samples_per_second": args.samples_per_second}
@@ -88,12 +95,22 @@ def scenario_of(args, **gains):
             args.waveform, name=f"track/{args.waveform}",
             **loop_options(args), **gains)
         check_scorable(scenario)
-        return scenario
     except ParameterError as err:
         option = OPTIONS.get(err.name)
         if option is None:
             raise
         raise CommandError(f"argument {option}: {err}") from None
+    if args.motion is not None:
+        from mrdamper.tracking import score_window
+        end = score_window(scenario).end_s
+        recorded = scenario.excitation.recording.t[-1]
+        if end > recorded + 1e-9:
+            raise CommandError(
+                f"argument --period: the score takes whole periods after "
+                f"the first, to t = {end:g} s, beyond the end of the "
+                f"--motion recording, {recorded:g} s; give a longer "
+                f"recording or a shorter --period")
+    return scenario
 
 
 def print_score(label, gain_b, gain_g, score, stream=None):
