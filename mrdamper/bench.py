@@ -40,7 +40,8 @@ from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver, bind,
 from mrdamper.thesis import DURATION_S
 
 #: What the compiled diagram has to show against the flat right-hand side.
-TARGETS = {"fast_over_flat_max": 1.5, "plain_over_fast_min": 5.0}
+TARGETS = {"fast_over_flat_max": 1.5, "plain_over_fast_min": 5.0,
+           "help_s_max": 0.5}
 
 
 # -- hand-written flat right-hand sides (the reference) ----------------------
@@ -348,6 +349,20 @@ def _format_row(name, row):
 
 # -- command line ------------------------------------------------------------
 
+def help_seconds(repeat=5):
+    """Median wall-clock time of ``mrdamper --help`` in a new process (the
+    command line imports the numerical libraries only when a command
+    runs)."""
+    import subprocess
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "mrdamper.cli", "--help"],
+                       check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
 def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
               stream=sys.stdout):
     """Run every case (and the solver evidence if asked), print the
@@ -357,6 +372,12 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
         result = bench_case(description, build, scenario, flat, repeat)
         results["cases"][name] = result
         print(format_case(name, result), file=stream, flush=True)
+    seconds = help_seconds(repeat)
+    results["help_s"] = seconds
+    print(f"mrdamper --help: {seconds:.3f} s (target "
+          f"<= {TARGETS['help_s_max']:g} s: "
+          f"{'met' if seconds <= TARGETS['help_s_max'] else 'missed'})",
+          file=stream, flush=True)
     if solvers:
         results["solver_evidence"] = solver_evidence(stream=stream)
     if json_path:
