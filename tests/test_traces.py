@@ -171,7 +171,11 @@ def test_simulate_rrd_writes_the_run(tmp_path):
                                    response.outputs[signal], rtol=0,
                                    atol=1e-9)
     assert np.all(series["/simulate/i"]["scalars"] == 1.0)
-    assert "/simulate/F_vs_xdot" in strips
+    # the force-velocity curve, streamed in parts that join into the run
+    parts = sorted(p for p in strips if p.startswith("/simulate/F_vs_xdot/"))
+    assert parts
+    curve = np.vstack([strips[parts[0]]] + [strips[p][1:] for p in parts[1:]])
+    np.testing.assert_allclose(curve[:, 1], response.outputs["F"], rtol=1e-6)
     # A refused option writes no file.
     bad = tmp_path / "bad.rrd"
     done = subprocess.run(
