@@ -106,15 +106,26 @@ def test_viewer_shows_each_view_of_the_first_tab_with_both_runs(screenshot):
     image, runs = screenshot
     height = image.shape[0]
     top, bottom = int(0.15 * height), int(0.7 * height)
-    edges = _separators(image, top, bottom)
-    # Left panel | view | view | view | right panel.
-    assert len(edges) >= 4, edges
-    slots = list(zip(edges, edges[1:]))
-    widths = [b - a for a, b in slots]
-    # The views are the equal slots in the middle of the window.
-    views = [s for s, w in zip(slots, widths)
-             if abs(w - np.median(widths)) < 0.05 * np.median(widths)]
-    assert len(views) == 3, (edges, widths)
+    edges = np.array(_separators(image, top, bottom))
+    # Left panel | view | view | view | right panel. A separator may be
+    # hidden in one screenshot (a tooltip, a curve drawn across it): the
+    # views are the equal slots the separators found space out, continued
+    # across the window, and the views are the slots that hold curves.
+    assert len(edges) >= 3, edges
+    widths = np.diff(edges)
+    width = float(np.median(widths))
+    equal = np.flatnonzero(np.abs(widths - width) < 0.05 * width)
+    assert len(equal) >= 2, (edges, widths)
+    first = edges[equal[0]]
+    starts = [first + k * width for k in range(-4, 5)
+              if 0 <= first + k * width
+              and first + (k + 1) * width <= image.shape[1]]
+
+    def holds_both_runs(left, right):
+        area = image[top:bottom, int(left) + 2:int(right) - 2]
+        return all(_close(area, r.colour).sum() > 200 for r in runs)
+    views = [(a, a + width) for a in starts if holds_both_runs(a, a + width)]
+    assert len(views) == 3, (edges, views)
     for left, right in views:
         area = image[top:bottom, int(left) + 2:int(right) - 2]
         for r in runs:
