@@ -29,21 +29,13 @@ import rerun.blueprint as rrb
 
 from mrdamper.files import atomic_path
 from mrdamper.simulation import signal_values
+from mrdamper.units import SIGNALS as SIGNAL_UNITS
 
 #: Name of the time index (a duration, seconds from the start of a run).
 TIMELINE = "time"
 
 #: Signals logged when a run has them: name -> (description, unit).
-SIGNALS = {
-    "F": ("damper force", "N"),
-    "Fc": ("desired force", "N"),
-    "x": ("displacement", "m"),
-    "xdot": ("velocity", "m/s"),
-    "i": ("commanded current", "A"),
-    "u": ("filtered current", "A"),
-    "z": ("hysteretic variable", "-"),
-    "y": ("internal displacement", "m"),
-}
+SIGNALS = SIGNAL_UNITS
 
 
 #: Matplotlib's default colour cycle (tab10), so that a run has the same
