@@ -35,3 +35,12 @@ SWAPPED_GAIN_RUNS = {
 
 #: The appendix's trial-and-error rows, by waveform.
 TRIALS = {w: trial_scenarios(w) for w in APPENDIX_TRIALS}
+
+
+def by_name():
+    """Every run ``reproduce`` makes, by scenario name (what ``mrdamper
+    compare --scenario`` takes)."""
+    runs = [*BW_VS_MBW.values(), *TABLE_4_1.values(),
+            *TRACKING_RUNS.values(), *SWAPPED_GAIN_RUNS.values(),
+            *(s for trials in TRIALS.values() for s in trials)]
+    return {s.name: s for s in runs}

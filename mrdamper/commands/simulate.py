@@ -134,7 +134,18 @@ def add(sub):
     add_model_option(sim)
     add_params_option(sim)
     add_excitation_options(sim)
-    group = sim.add_argument_group("commanded current")
+    add_current_options(sim)
+    sim.add_argument("--duration", type=POSITIVE, default=None,
+                     help=f"simulated time, s (default {DURATION_S:g}, or "
+                          f"the --motion recording's length)")
+    add_rate_option(sim)
+    add_output_options(sim, "t,x,xdot,i,u,z,F (y for mbw, before F)")
+    sim.set_defaults(func=run)
+
+
+def add_current_options(parser):
+    """The commanded current's options (``simulate``, ``compare``)."""
+    group = parser.add_argument_group("commanded current")
     group.add_argument(
         "--current", type=current_setting(RATED_CURRENT_A), default=None,
         metavar="A | A@T,A@T...",
@@ -149,9 +160,3 @@ def add(sub):
                             "between samples: zoh holds each sample (as a "
                             "DAC or Simulink's From Workspace without "
                             "interpolation), linear interpolates")
-    sim.add_argument("--duration", type=POSITIVE, default=None,
-                     help=f"simulated time, s (default {DURATION_S:g}, or "
-                          f"the --motion recording's length)")
-    add_rate_option(sim)
-    add_output_options(sim, "t,x,xdot,i,u,z,F (y for mbw, before F)")
-    sim.set_defaults(func=run)

@@ -33,21 +33,7 @@ CURRENT = rated_current(RATED_CURRENT_A)
 
 def add_loop_options(parser, with_gains):
     """Options shared by ``track`` and ``tune``."""
-    parser.add_argument("--waveform", required=True, choices=sorted(TRACKING),
-                        help="desired force waveform (Figs 4.7-4.9)")
-    if with_gains:
-        parser.add_argument("--gain-b", type=FINITE, default=None,
-                            help="proportional gain B, A/N (default: "
-                                 "Section 4.3's for the waveform)")
-        parser.add_argument("--gain-g", type=FINITE, default=None,
-                            help="feedback gain G (default: Section 4.3's)")
-    parser.add_argument("--force-amplitude", type=POSITIVE,
-                        default=DESIRED_FORCE_AMPLITUDE_N, metavar="N",
-                        help="desired force amplitude, N")
-    parser.add_argument("--period", type=POSITIVE, default=None,
-                        help="desired force period, s (default: the "
-                             "excitation's, 2 pi / omega; required with "
-                             "--motion)")
+    add_controller_options(parser, with_gains, required=True)
     add_model_option(parser, "damper inside the loop")
     add_params_option(parser)
     add_excitation_options(parser)
@@ -55,10 +41,33 @@ def add_loop_options(parser, with_gains):
                         help=f"simulated time, s (default {DURATION_S:g}, "
                              f"or the --motion recording's length)")
     add_rate_option(parser)
-    parser.add_argument("--i-min", type=CURRENT, default=CURRENT_MIN_A,
-                        help="lowest current Imin, A")
-    parser.add_argument("--i-max", type=CURRENT, default=CURRENT_MAX_A,
-                        help="highest current Imax, A")
+
+
+def add_controller_options(parser, with_gains, required):
+    """The desired force's and the controller's options (Eq 3.1, Fig
+    3.20): ``track``, ``tune``, and ``compare`` (where ``--waveform`` is
+    optional: it makes the run a tracking run)."""
+    group = parser.add_argument_group("force tracking (Eq 3.1, Fig 3.21)")
+    group.add_argument("--waveform", required=required,
+                       choices=sorted(TRACKING),
+                       help="desired force waveform (Figs 4.7-4.9)")
+    if with_gains:
+        group.add_argument("--gain-b", type=FINITE, default=None,
+                           help="proportional gain B, A/N (default: "
+                                "Section 4.3's for the waveform)")
+        group.add_argument("--gain-g", type=FINITE, default=None,
+                           help="feedback gain G (default: Section 4.3's)")
+    group.add_argument("--force-amplitude", type=POSITIVE,
+                       default=DESIRED_FORCE_AMPLITUDE_N, metavar="N",
+                       help="desired force amplitude, N")
+    group.add_argument("--period", type=POSITIVE, default=None,
+                       help="desired force period, s (default: the "
+                            "excitation's, 2 pi / omega; required with "
+                            "--motion)")
+    group.add_argument("--i-min", type=CURRENT, default=CURRENT_MIN_A,
+                       help="lowest current Imin, A")
+    group.add_argument("--i-max", type=CURRENT, default=CURRENT_MAX_A,
+                       help="highest current Imax, A")
 
 
 def loop_options(args):
