@@ -82,6 +82,12 @@ def _with_unit(text, unit):
     return text if unit in ("-", "") else f"{text} ({unit})"
 
 
+def _plain(text):
+    """``text`` for matplotlib as it stands: a ``$`` in a signal's name or
+    unit starts no mathtext."""
+    return text.replace("$", r"\$")
+
+
 def _g(value, digits=4):
     """A number as text, ``digits`` significant figures; None as a dash."""
     return "–" if value is None else f"{value:.{digits}g}"
@@ -164,7 +170,7 @@ def overlay_figure(compared):
              f"reproduction: {r.name}")):
         kept = _kept(signal.t, signal.values)
         ax.plot(signal.t[kept], signal.values[kept], color=_hex(colour),
-                linewidth=width, linestyle=style, label=label)
+                linewidth=width, linestyle=style, label=_plain(label))
     below, above = a.lower - a.reference, a.upper - a.reference
     band = _kept(a.t, below, above)
     diff_ax.fill_between(a.t[band], below[band], above[band],
@@ -198,10 +204,10 @@ def overlay_figure(compared):
                 axes.axvline(edge, color="#555555", linewidth=0.9,
                              linestyle=(0, (2, 2)), gid=WINDOW_GID)
         ax.lines[-1].set_label(f"compared window {_g(start)} to {_g(stop)} s")
-    ax.set_ylabel(_with_unit(r.name, unit))
-    diff_ax.set_ylabel(_with_unit("Difference", unit))
+    ax.set_ylabel(_plain(_with_unit(r.name, unit)))
+    diff_ax.set_ylabel(_plain(_with_unit("Difference", unit)))
     diff_ax.set_xlabel(ABSCISSAE["t"])
-    fig.suptitle(figure_title(compared), fontsize=10)
+    fig.suptitle(_plain(figure_title(compared)), fontsize=10)
     ax.legend(**LEGEND)
     diff_ax.legend(**LEGEND)
     return fig

@@ -433,3 +433,52 @@ def test_a_failure_while_logging_leaves_no_partial_rrd(tmp_path,
     assert (tmp_path / "compare.pdf").exists()
     assert [p.name for p in tmp_path.rglob("*")
             if p.name.startswith(".")] == []
+
+
+# -- long runs and any names ---------------------------------------------------
+
+def test_a_long_run_is_drawn_small_with_every_extreme(tmp_path):
+    """200 001 samples with one spike: the figure draws at most a few
+    points per slice, the spike among them, and its SVG stays small."""
+    t = np.linspace(0.0, 20.0, 200_001)
+    values = 100.0 * np.sin(t)
+    spiked = values.copy()
+    spiked[123_457] += 5.0
+    comparison = compare({"F": Signal("F", t, spiked)},
+                         [Signal("F", t, values)], reference="long.mat",
+                         run="long")
+    (compared,) = comparison.signals
+    fig = report.overlay_figure(compared)
+    top, bottom = fig.axes
+    difference = next(ln for ln in bottom.lines
+                      if ln.get_label() == "reproduction - reference")
+    assert len(difference.get_xdata()) <= 6 * report.SLICES
+    assert max(difference.get_ydata()) == pytest.approx(5.0)
+    ours = next(ln for ln in top.lines if ln.get_label().startswith(
+        "reproduction"))
+    assert max(ours.get_ydata()) == pytest.approx(np.max(spiked))
+    assert min(ours.get_ydata()) == pytest.approx(np.min(spiked))
+    svg, _ = report.save_figure(fig, tmp_path, "F")
+    assert svg.stat().st_size < 400_000
+    assert compared.result.max_abs_difference == pytest.approx(5.0)
+
+
+def test_any_signal_name_makes_files_paths_and_titles(tmp_path):
+    """Names as Simulink labels them: a slash, a dollar sign, angle
+    brackets; the file names are made safe and distinct, the recording's
+    paths escaped, the titles and the page show the names as given."""
+    t = np.linspace(0.0, 1.0, 101)
+    ours = {"a/b": Signal("a/b", t, t), "a_b": Signal("a_b", t, 2 * t)}
+    refs = [Signal("cost $x$ <1>", t, t), Signal("a_b", t, 2 * t)]
+    comparison = compare(ours, refs, mapping={"a/b": "cost $x$ <1>"},
+                         reference="names.csv", run="names")
+    paths = report.write_comparison(tmp_path, comparison)
+    names = [p.name for p in paths if p.parent.name == "figures"]
+    assert names == ["a_b.svg", "a_b.png", "a_b_2.svg", "a_b_2.png"]
+    page = (tmp_path / "compare.html").read_text(encoding="utf-8")
+    assert "cost $x$ &lt;1&gt;" in page
+    svg = (tmp_path / "figures" / "a_b.svg").read_text(encoding="utf-8")
+    assert "cost $x$ &lt;1&gt;" in svg          # not typeset as mathtext
+    series, _ = read_rrd(tmp_path / "compare.rrd")
+    assert {"/reference/a\\/b", "/reproduction/a\\/b",
+            "/reference/a_b"} <= set(series)
