@@ -9,8 +9,9 @@ when complete (:mod:`mrdamper.files`):
 - ``figures/<signal>.svg`` and ``.png``: per signal the reference and the
   reproduction against time with the tolerance band shaded, and below, on
   its own axis, the difference (reproduction - reference) with the band
-  about the reference; points out of tolerance marked, the compared window
-  marked when it is shorter than the run;
+  about the reference; points out of tolerance marked, the largest
+  difference circled, the compared window marked when it is shorter than
+  the run;
 - ``compare.html`` (one self-contained file, figures inline SVG) and
   ``compare.pdf`` (WeasyPrint), from ``templates/compare.html.j2``, built
   as the reproduction report is (:mod:`reports.report`): the verdict
@@ -285,7 +286,8 @@ def context(comparison, figures, title):
             "summary": summary(comparison),
             "tolerances": comparison.as_json()["tolerances"],
             "rules": items, "defaults": defaults,
-            "rows": verdict_rows(comparison), "figures": shown}
+            "rows": verdict_rows(comparison), "figures": shown,
+            "max_marks": MAX_MARKS, "slices": SLICES}
 
 
 def render_html(ctx):
