@@ -192,18 +192,52 @@ def add_output_options(parser, columns):
                              f"standard output")
     parser.add_argument("--rrd", metavar="FILE",
                         help="write the run's traces to this Rerun file")
+    parser.add_argument("--mat", metavar="FILE.mat",
+                        help="write the run to this MAT file (v7), as "
+                             "Simulink's Structure With Time (time, "
+                             "signals.values, .label, .blockName, "
+                             ".dimensions, .units)")
+    parser.add_argument("--sdi-csv", metavar="FILE.csv",
+                        help="write the run to this CSV file in the layout "
+                             "Simulink Data Inspector imports (a time "
+                             "column, Unit: and Interp: rows)")
     parser.add_argument("--max-output-mb", type=POSITIVE, default=1024.0,
                         metavar="MB",
-                        help="refuse a run whose CSV or Rerun file would be "
-                             "larger than this")
+                        help="refuse a run whose CSV, Rerun, MAT or SDI CSV "
+                             "file would be larger than this")
 
 
 def check_outputs(args):
     """The output options, checked before anything runs."""
     check_output("--csv", args.csv, stdout=True)
-    check_output("--rrd", args.rrd)
-    if args.rrd is not None and args.rrd == args.csv:
-        raise CommandError("argument --rrd: the same file as --csv")
+    given = [("--csv", args.csv)]
+    for option, path in (("--rrd", args.rrd), ("--mat", args.mat),
+                         ("--sdi-csv", args.sdi_csv)):
+        check_output(option, path)
+        for other, earlier in given:
+            if path is not None and earlier is not None and (
+                    path == earlier or _same_file(path, earlier)):
+                raise CommandError(f"argument {option}: the same file as "
+                                   f"{other}")
+        given.append((option, path))
+
+
+def print_exports(args, report):
+    """The lines that name the MATLAB and SDI files written."""
+    if args.mat:
+        print(f"wrote {args.mat} (in MATLAB: load('{args.mat}'))",
+              file=report)
+    if args.sdi_csv:
+        print(f"wrote {args.sdi_csv} (in MATLAB: Simulink.sdi.createRun("
+              f"'run', 'file', '{args.sdi_csv}'))", file=report)
+
+
+def _same_file(a, b):
+    """Whether paths ``a`` and ``b`` name one file (``run.mat`` and
+    ``./run.mat``); standard output is no file."""
+    if STDOUT in (a, b):
+        return False
+    return Path(a).resolve() == Path(b).resolve()
 
 
 #: Estimated bytes of one value in the CSV (``%.10g`` and a separator) and
@@ -213,13 +247,30 @@ def check_outputs(args):
 CSV_BYTES_PER_VALUE = 10
 RRD_BYTES_PER_VALUE = 25
 
+#: The same for the MAT file (a double before compression; compressed, 3.6
+#: to 3.8 bytes) and the SDI CSV (the shortest digits that read back as the
+#: same double, and a separator: 13.4 to 13.5 bytes), measured on
+#: ``simulate --duration 100`` and ``--duration 1000 --current 2``.
+MAT_BYTES_PER_VALUE = 8
+SDI_CSV_BYTES_PER_VALUE = 14
+
+#: The MAT file is written from the whole run in memory: the run's values
+#: (8 bytes each), then the file's uncompressed and compressed bytes, about
+#: three times the values in all (``simulate --duration 1000 --mat``: 56 MB
+#: of values, 166 MB more at the peak than without --mat).
+MAT_MEMORY_FACTOR = 3
+
 
 def check_size(args, rows, columns):
     """Refuse, before the run, an output larger than ``--max-output-mb``,
-    with the size it would have."""
+    with the size it would have, and a MAT file whose run would not fit in
+    the memory available."""
     limit = args.max_output_mb * 1e6
-    for option, path, per_value in (("--csv", args.csv, CSV_BYTES_PER_VALUE),
-                                    ("--rrd", args.rrd, RRD_BYTES_PER_VALUE)):
+    for option, path, per_value in (
+            ("--csv", args.csv, CSV_BYTES_PER_VALUE),
+            ("--rrd", args.rrd, RRD_BYTES_PER_VALUE),
+            ("--mat", args.mat, MAT_BYTES_PER_VALUE),
+            ("--sdi-csv", args.sdi_csv, SDI_CSV_BYTES_PER_VALUE)):
         size = rows * columns * per_value
         if path is not None and size > limit:
             raise CommandError(
@@ -228,6 +279,33 @@ def check_size(args, rows, columns):
                 f"more than --max-output-mb {args.max_output_mb:g}; shorten "
                 f"--duration, lower --samples-per-second or raise "
                 f"--max-output-mb")
+    if args.mat is not None:
+        need = rows * columns * MAT_BYTES_PER_VALUE * MAT_MEMORY_FACTOR
+        free = available_memory()
+        if free is not None and need > free:
+            raise CommandError(
+                f"argument --mat: the MAT file is written from the whole run "
+                f"in memory, about {need / 1e6:,.0f} MB ({rows:,} rows of "
+                f"{columns} signals), more than the {free / 1e6:,.0f} MB "
+                f"available; shorten --duration or lower "
+                f"--samples-per-second (--csv and --sdi-csv are written as "
+                f"the run proceeds)")
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (Linux's
+    MemAvailable; else the free pages), or None where neither is known."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
 
 
 class Progress:

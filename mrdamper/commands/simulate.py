@@ -8,7 +8,7 @@ from mrdamper.commands.common import (Progress, add_excitation_options,
                                       add_params_option, add_rate_option,
                                       check_outputs, check_size,
                                       excitation_of, model_and_params,
-                                      read_file)
+                                      print_exports, read_file)
 from mrdamper.errors import CommandError
 from mrdamper.options import CURRENT_HOLDS, POSITIVE, current_setting
 from mrdamper.thesis import DURATION_S, RATED_CURRENT_A
@@ -71,7 +71,8 @@ def run(args):
     diagram = scenario_diagram(scenario)
     progress = Progress("simulate", scenario.duration)
     peak, low, count = -np.inf, np.inf, 0
-    with _outputs(args, columns, scenario) as (write_csv, log_rrd):
+    with _outputs(args, columns, scenario) as (write_csv, log_rrd,
+                                               exports):
         for chunk in chunks(diagram, scenario):
             force = chunk.outputs["F"]
             peak, low = max(peak, force.max()), min(low, force.min())
@@ -82,6 +83,8 @@ def run(args):
                      for c in columns]))
             if log_rrd:
                 log_rrd(chunk)
+            for export in exports:
+                export(chunk)
             progress.update(float(chunk.time[-1]))
     print(f"{scenario.model}: {count} samples over {scenario.duration:g} s "
           f"({scenario.samples_per_second:g} per second), peak force "
@@ -91,11 +94,14 @@ def run(args):
     if args.rrd:
         print(f"wrote {args.rrd} (open it with: rerun {args.rrd})",
               file=report)
+    print_exports(args, report)
     return 0
 
 
 class _outputs:
-    """The CSV and Rerun writers of a run, both complete or neither."""
+    """The writers of a run (CSV, Rerun, SDI CSV, MAT), all complete or
+    none: yields the CSV writer, the Rerun logger and the list of export
+    writers, each called with every chunk."""
 
     def __init__(self, args, columns, scenario):
         import contextlib
@@ -114,7 +120,18 @@ class _outputs:
                 self.args.rrd, self.scenario.name,
                 title=f"mrdamper simulate --model {self.scenario.model}"))
             log_rrd = stream.log
-        return write_csv, log_rrd
+        exports = []
+        if self.args.sdi_csv:
+            from mrdamper.exports import sdi_csv_writer
+            exports.append(self.stack.enter_context(
+                sdi_csv_writer(self.args.sdi_csv)))
+        if self.args.mat:
+            # entered last, so it is written first when the run is done;
+            # if it fails, the other files are not kept either
+            from mrdamper.exports import mat_writer
+            exports.append(self.stack.enter_context(
+                mat_writer(self.args.mat, self.scenario.name)))
+        return write_csv, log_rrd, exports
 
     def __exit__(self, *error):
         return self.stack.__exit__(*error)

@@ -9,7 +9,8 @@ from mrdamper.commands.common import (add_excitation_options,
                                       add_params_option, add_rate_option,
                                       check_motion_covers, check_output,
                                       check_outputs, check_size,
-                                      excitation_of, model_and_params)
+                                      excitation_of, model_and_params,
+                                      print_exports)
 from mrdamper.errors import CommandError
 from mrdamper.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
 from mrdamper.files import write_text
@@ -175,7 +176,19 @@ def run_track(args):
             stream.log(response)
         print(f"wrote {args.rrd} (open it with: rerun {args.rrd})",
               file=report)
+    write_exports(args, scenario.name, response, report)
     return 0
+
+
+def write_exports(args, name, response, report):
+    """``--sdi-csv`` and ``--mat`` of a whole run."""
+    if args.sdi_csv:
+        from mrdamper.exports import write_sdi_csv
+        write_sdi_csv(args.sdi_csv, (name, response))
+    if args.mat:
+        from mrdamper.exports import write_mat
+        write_mat(args.mat, [(name, response)])
+    print_exports(args, report)
 
 
 def run_tune(args):
