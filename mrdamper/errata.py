@@ -123,6 +123,60 @@ BAD_INPUT = (
      "`tune --seed -1` (or `1.5`)",
      "`argument --global-points: 0 is outside the allowed range: expected "
      "a whole number >= 1`"),
+    ("`compare --reference FILE` where FILE is missing, a folder, empty "
+     "or unreadable",
+     "`FILE: no such file` / `FILE: a folder; expected a MAT or CSV file` / "
+     "`FILE: the file is empty` / `FILE: cannot be read (Permission "
+     "denied)`"),
+    ("`compare --reference FILE` neither a MAT file (v4 to v7.3) nor an SDI "
+     "CSV export, or a corrupt MAT file",
+     "`FILE: not a MAT file (v4 to v7.3) nor an SDI CSV export (the first "
+     "row does not start with a 'time' column, it starts 't')` / `FILE: not "
+     "a readable MAT v5-v7 file (...)`"),
+    ("`compare --reference FILE` an HDF5 file that is not a MAT v7.3 file",
+     "`FILE: an HDF5 file but not a MAT file (no 512-byte MATLAB header "
+     "before the HDF5 data); ...` (or `no variable has a MATLAB_class "
+     "attribute`)"),
+    ("`compare --reference FILE` holding a `timeseries`, a "
+     "`Simulink.SimulationData.Dataset` or a `Simulink.SimulationOutput`",
+     "`FILE: variable 'ts' is a MATLAB timeseries object, stored opaquely: "
+     "only MATLAB can decode it; save it as a struct in MATLAB: s.time = "
+     "ts.Time; s.signals.values = double(ts.Data); s.signals.label = "
+     "ts.Name; s.signals.dimensions = size(ts.Data, 2); save('ref.mat', "
+     "'s')` (for a Dataset the loop over its elements, for a "
+     "SimulationOutput `out.get('yout')`)"),
+    ("`compare --reference FILE` with no time (Simulink's Structure format, "
+     "vectors without `t` or `time`)",
+     "`FILE: yout: no time (yout.time is empty; Simulink's 'Structure' "
+     "format has none: export with 'Structure With Time')` / `FILE: no "
+     "time: expected a Structure With Time (time, signals), an Array export "
+     "(time in the first column) or a variable t or time with one vector "
+     "per signal; the file holds ...`"),
+    ("`compare --reference FILE` whose time decreases",
+     "`FILE: yout.time: time decreases at sample 3, 0.1 s after 0.2 s "
+     "(times must be non-decreasing)`"),
+    ("`compare --reference FILE` with a signal not as long as its time",
+     "`FILE: variable 'F': lengths differ: t has 4 samples, F 3`"),
+    ("`compare --reference FILE` with a NaN or infinite time or value (an "
+     "empty SDI CSV cell is a missing sample)",
+     "`FILE: variable 'F': sample 2 (t = 0.2 s) is nan; every value must be "
+     "a finite number` / `FILE: line 3, column 'F': 'NaN' is not a finite "
+     "number (leave the cell empty for a missing sample)`"),
+    ("`compare --reference FILE` with no signals (only a time, no data "
+     "rows)",
+     "`FILE: yout.signals: no signals` / `FILE: no signals: only the time "
+     "'t'; expected one vector per signal beside it, of its length`"),
+    ("`compare --reference FILE` an SDI CSV with a cell `abc`, a value "
+     "where the time cell is empty, or more cells than names",
+     "`FILE: line 3, column 'F': 'abc' is not a number` / `FILE: line 3, "
+     "column 2 ('F'): a value with no time (column 1 is empty)` / `FILE: "
+     "line 2: 3 cells, more than the 2 names of the first row`"),
+    ("`compare --reference FILE --columns t,x,F` for an Array of 6 columns, "
+     "or for a file whose signals have names",
+     "`FILE: variable 'simout' has 6 columns, time first; --columns names 3 "
+     "(t,x,F)` / `FILE: columns (--columns) name the columns of an Array "
+     "export; this file holds a Structure With Time layout, whose signals "
+     "have names`"),
     ("`bench --repeat 0`, `bench --duration -1`",
      "`argument --repeat: ...`, `argument --duration: ...`"),
     ("`reproduce --out FILE` where FILE is a file",
