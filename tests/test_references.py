@@ -709,3 +709,44 @@ def test_a_file_that_cannot_be_opened(tmp_path, monkeypatch):
     with pytest.raises(ReferenceFileError,
                        match=r"ref.mat: cannot be read \(Permission denied\)$"):
         read_reference(path)
+
+
+DOCUMENTED = {
+    # the bad-input table's examples (README, mrdamper.errata), with FILE
+    "no such file": None,
+    "empty": raw(b""),
+    "time decreases": v5(yout=structure(DECREASING, [{"values": FOUR,
+                                                      "label": "F"}])),
+    "lengths": v5(t=FOUR, F=np.ones((3, 1))),
+    "nan": v5(t=DECREASING[[0, 1, 3]], F=NAN[:3]),
+    "nan in csv": text("time,F\n0,1\n1,NaN\n"),
+    "no signals": v5(yout={"time": FOUR, "signals": np.zeros(
+        (0, 0), dtype=[("values", object)])}),
+    "plain, no signals": v5(t=FOUR),
+    "abc": text("time,F\n0,1\n1,abc\n"),
+    "no time cell": text("time,F\n0,1\n,2\n"),
+    "cells": text("time,F\n0,1,7\n"),
+    "structure without time": v5(yout=structure(np.zeros((0, 0)), [
+        {"values": FOUR, "label": "F"}])),
+    "opaque": lambda path: opaque_v5(path, "ts", "timeseries"),
+    "columns": v4(simout=np.hstack([T] * 6)),
+    "columns, named": v5(yout=structure(T, [{"values": T, "label": "F"}])),
+}
+
+
+@pytest.mark.parametrize("case", sorted(DOCUMENTED))
+def test_the_bad_input_table_quotes_the_messages(tmp_path, case):
+    from mrdamper import errata
+    path = tmp_path / "FILE"
+    if DOCUMENTED[case] is not None:
+        DOCUMENTED[case](path)
+    columns = ["t", "x", "F"] if case.startswith("columns") else None
+    with pytest.raises(ReferenceFileError) as caught:
+        read_reference(path, columns=columns)
+    message = str(caught.value).replace(str(path), "FILE")
+    quoted = [q for _, answer in errata.BAD_INPUT
+              for q in answer.split("`")[1::2]]
+    # quoted in full, or its start quoted with "..." for the rest
+    assert any(q == message or q.endswith("...")
+               and message.startswith(q[:-3].rstrip(" (")) for q in quoted), \
+        message
