@@ -226,7 +226,7 @@ def _read_mat(path, version):
     variables = {}
     for name, value in content.items():
         if name.startswith("__"):
-            continue            # __header__, __globals__, __function_workspace__
+            continue    # __header__, __globals__, __function_workspace__
         converted = _from_scipy(value)
         if isinstance(converted, _Opaque) and name == "None":
             # scipy names a top-level object 'None'; its name is s0
@@ -406,7 +406,8 @@ def _from_variables(path, variables, columns):
         signals = []
         for name, value in structures:
             for k, element in enumerate(value.elements):
-                where = name if len(value.elements) == 1 else f"{name}({k + 1})"
+                where = (name if len(value.elements) == 1
+                         else f"{name}({k + 1})")
                 signals += _structure_with_time(path, where, element)
         return _named_signals(path, signals)
     signals = variables.get("signals")

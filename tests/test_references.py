@@ -203,7 +203,8 @@ def test_octaves_numbers_agree_with_the_project():
 OCTAVE = shutil.which("octave-cli") or shutil.which("octave")
 needs_octave = pytest.mark.skipif(
     OCTAVE is None, reason="GNU Octave is not installed (apt-get install "
-                           "octave); the committed fixtures are used as they are")
+                           "octave); the committed fixtures are used as they "
+                           "are")
 
 
 def octave(tmp_path, *arguments, script=None):
@@ -620,8 +621,8 @@ BAD = {
     "NaN, csv": (text("time,F\n0,1\n1,NaN\n"),
                  r"line 3, column 'F': 'NaN' is not a finite number"),
     "inf, v73 array": (v73(a=np.hstack([T[:4], [[1], [np.inf], [1], [1]]])),
-                       r"variable 'a' column 2 \('col2', unnamed: name the columns with "
-                       r"--columns t,...\): sample 2 \(t = "
+                       r"variable 'a' column 2 \('col2', unnamed: name the "
+                       r"columns with --columns t,...\): sample 2 \(t = "
                        r"0.1 s\) is inf"),
     "not a number, csv": (text("time,F\n0,1\n1,abc\n"),
                           r"line 3, column 'F': 'abc' is not a number"),
@@ -706,8 +707,8 @@ def test_a_file_that_cannot_be_opened(tmp_path, monkeypatch):
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
     monkeypatch.setattr(references, "open", refuse, raising=False)
-    with pytest.raises(ReferenceFileError,
-                       match=r"ref.mat: cannot be read \(Permission denied\)$"):
+    with pytest.raises(ReferenceFileError, match=r"ref.mat: cannot be read "
+                                                 r"\(Permission denied\)$"):
         read_reference(path)
 
 
