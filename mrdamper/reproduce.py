@@ -349,20 +349,23 @@ def write_results(out_dir, stream=sys.stderr):
 
 
 #: What ``reproduce`` writes into its folder.
-OUTPUTS = ("results.json", "figures", "traces.rrd", "report.html",
-           "report.pdf")
+OUTPUTS = ("results.json", "figures", "traces.rrd", "matlab",
+           "report.html", "report.pdf")
 
 
 def reproduce(out_dir, stream=sys.stderr):
     """Run every scenario and write ``results.json``, ``figures/``,
-    ``traces.rrd`` (Rerun), ``report.html`` and ``report.pdf`` in
-    ``out_dir``.
+    ``traces.rrd`` (Rerun), ``matlab/`` (``runs.mat``, one Simulink
+    Structure With Time per run, and an SDI CSV file per run:
+    :func:`mrdamper.exports.write_matlab_folder`), ``report.html`` and
+    ``report.pdf`` in ``out_dir``.
 
     The whole output is built in a temporary folder beside ``out_dir`` and
     moved in only once every file of it is complete
     (:func:`mrdamper.files.staged_directory`): if a scenario or a stage
     fails, ``out_dir`` is left as it was and the error propagates.
     """
+    from mrdamper.exports import write_matlab_folder
     from reports.report import write_report
     from reports.traces import write_reproduction_traces
 
@@ -373,6 +376,11 @@ def reproduce(out_dir, stream=sys.stderr):
         write_reproduction_traces(build / "traces.rrd", responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
+        started = time.perf_counter()
+        written = write_matlab_folder(build / "matlab", responses)
+        print(f"matlab: matlab/runs.mat and {len(written) - 1} SDI CSV files "
+              f"in {time.perf_counter() - started:.1f} s", file=stream,
+              flush=True)
         write_report(build, results, stream=stream)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)

@@ -13,8 +13,10 @@ import pytest
 import scipy.io
 
 from cli_runner import mrdamper
+from mrdamper import scenarios
 from mrdamper.exports import (MATLAB_KEYWORDS, matlab_names, write_mat,
                               write_sdi_csv)
+from mrdamper.numbers import rounded
 from mrdamper.simulation import signal_values
 
 #: The run exported: the modified model (its y too) under current steps,
@@ -294,3 +296,43 @@ def test_a_mat_export_beyond_memory_is_refused(monkeypatch):
     args.mat = None                                 # the SDI CSV streams
     common.check_size(args, 3_000_001, 7)
 
+
+# -- reproduce ----------------------------------------------------------------
+
+def test_reproduce_writes_the_matlab_folder(reproduced):
+    out, results, done = reproduced
+    folder = out / "matlab"
+    runs = (list(scenarios.BW_VS_MBW.values())
+            + list(scenarios.TABLE_4_1.values())
+            + list(scenarios.TRACKING_RUNS.values()))
+    names = [s.name for s in runs]
+    expected_files = {"runs.mat"} | {n.replace("/", "__") + ".csv"
+                                     for n in names}
+    assert {p.name for p in folder.iterdir()} == expected_files
+    mat = scipy.io.loadmat(folder / "runs.mat")
+    variables = [k for k in mat if not k.startswith("__")]
+    assert sorted(variables) == sorted(matlab_names(names))
+    for name, variable in zip(names, matlab_names(names)):
+        struct = struct_of(mat, variable)
+        signals = struct["signals"]
+        assert signals.dtype.names == SIGNAL_FIELDS
+        labels = [text(s["label"]) for s in signals[0]]
+        assert labels[0] == "F" and "x" in labels and "i" in labels
+        n = struct["time"].shape[0]
+        assert struct["time"].shape == (n, 1) and n > 1000
+        csv_names, metadata, data = read_sdi(
+            folder / (name.replace("/", "__") + ".csv"))
+        check_sdi_layout(csv_names, metadata, labels)
+        assert np.array_equal(data[:, 0], struct["time"][:, 0]), name
+        for k, signal in enumerate(signals[0], 1):
+            assert signal["values"].shape == (n, 1)
+            assert text(signal["units"]) == UNITS[labels[k - 1]]
+            assert np.array_equal(data[:, k], signal["values"][:, 0]), name
+    # the numbers are the ones the results come from
+    for row in results["table_4_1"]:
+        scenario = scenarios.TABLE_4_1[row["current_A"]]
+        struct = struct_of(mat, matlab_names([scenario.name])[0])
+        force = struct["signals"][0, 0]["values"][:, 0]
+        assert rounded(float(force.max())) == row["peak_N"]
+    assert any(line.startswith("matlab: matlab/runs.mat and 11 SDI CSV")
+               for line in done.stderr.splitlines())
