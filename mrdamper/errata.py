@@ -157,11 +157,11 @@ BAD_INPUT = (
      "(times must be non-decreasing)`"),
     ("`compare --reference FILE` with a signal not as long as its time",
      "`FILE: variable 'F': lengths differ: t has 4 samples, F 3`"),
-    ("`compare --reference FILE` with a NaN or infinite time or value (an "
-     "empty SDI CSV cell is a missing sample)",
+    ("`compare --reference FILE` with a NaN or infinite time or value (in "
+     "an SDI CSV an empty or NaN value cell is a missing sample)",
      "`FILE: variable 'F': sample 2 (t = 0.2 s) is nan; every value must be "
-     "a finite number` / `FILE: line 3, column 'F': 'NaN' is not a finite "
-     "number (leave the cell empty for a missing sample)`"),
+     "a finite number` / `FILE: line 3, column 'F': 'inf' is not a finite "
+     "number (an empty or NaN cell is a missing sample)`"),
     ("`compare --reference FILE` with no signals (only a time, no data "
      "rows)",
      "`FILE: yout.signals: no signals` / `FILE: no signals: only the time "

@@ -11,10 +11,12 @@ name:
   struct arrays as datasets of object references;
 - the CSV export of Simulink Data Inspector (SDI): the first row holds the
   signal names; each ``time`` column (any case) covers the columns to its
-  right up to the next ``time`` column; metadata rows (``Type:``,
-  ``Unit:``, ``Interp:``, ``BlockPath:``, ``PortIndex:``: any row whose
-  first cell ends in ``:``) sit between the names and the data; an empty
-  cell is a missing sample of that signal.
+  right up to the next ``time`` column; metadata rows sit between the
+  names and the data, each cell labelled as SDI writes it (``Unit: m/s``,
+  also ``Type:``, ``Interp:``, ``BlockPath:``, ``PortIndex:``), or the
+  row labelled in its first cell (``Unit:,N,m``); an empty or NaN cell is
+  a missing sample of that signal (SDI's rule), an infinite one or a time
+  that is not finite an error.
 
 A MAT file holds one of Simulink's layouts:
 
@@ -64,9 +66,11 @@ MAT73_HEADER_BYTES = 512
 #: case-insensitively).
 TIME_NAMES = ("t", "time", "tout")
 
-#: The names of SDI CSV's metadata rows (first cell); any first cell ending
-#: in ':' is taken as metadata too.
-SDI_METADATA = ("Type:", "Unit:", "Interp:", "BlockPath:", "PortIndex:")
+#: The labels of SDI CSV's metadata cells, as SDI writes them in each
+#: signal's column ("Unit: m/s"; the time column's cell empty); a row whose
+#: first cell is one of them ("Unit:", then bare values) is read too.
+SDI_METADATA = ("Type:", "Enum:", "Unit:", "Interp:", "BlockPath:",
+                "PortIndex:")
 
 #: The MATLAB line that saves an object's data as a struct read here, by
 #: class, and what to add to it; ``{var}`` is the variable's name. The
@@ -718,12 +722,15 @@ def _read_sdi_csv(path, columns):
                 f"signal column after it")
     units = [""] * width
     first_data = 1
-    while first_data < len(rows) and rows[first_data] and \
-            rows[first_data][0].strip().endswith(":"):
+    while first_data < len(rows) and _metadata_row(rows[first_data]):
         row = rows[first_data]
-        if row[0].strip().lower() == "unit:":
-            for j, cell in enumerate(row[:width]):
-                units[j] = cell.strip()
+        whole_row = row[0].strip().lower() == "unit:"
+        for j, cell in enumerate(row[:width]):
+            label, _, value = cell.strip().partition(":")
+            if whole_row and j > 0:
+                units[j] = cell.strip()      # a row labelled in its first cell
+            elif label.strip().lower() == "unit" and value:
+                units[j] = value.strip()     # SDI's own: "Unit: m/s"
         first_data += 1
     cells = []
     lines = []
@@ -743,15 +750,14 @@ def _read_sdi_csv(path, columns):
     signals = []
     for time_column, members in groups:
         times = [_cell_number(path, lines[r], names[time_column],
-                              cells[r][time_column])
+                              cells[r][time_column], time=True)
                  for r in range(len(cells))]
         for j in members:
             t, values = [], []
             for r in range(len(cells)):
-                cell = cells[r][j]
-                if not cell:
+                value = _cell_number(path, lines[r], names[j], cells[r][j])
+                if value is None:
                     continue        # no sample of this signal at this time
-                value = _cell_number(path, lines[r], names[j], cell)
                 if times[r] is None:
                     raise ReferenceFileError(
                         f"{path}: line {lines[r]}, column {j + 1} "
@@ -770,7 +776,16 @@ def _read_sdi_csv(path, columns):
     return signals
 
 
-def _cell_number(path, line, name, cell):
+def _metadata_row(row):
+    """A metadata row: a cell labelled as :data:`SDI_METADATA` names."""
+    labels = tuple(label.lower() for label in SDI_METADATA)
+    return any(cell.strip().lower().startswith(labels) for cell in row)
+
+
+def _cell_number(path, line, name, cell, time=False):
+    """The number in a cell; None for an empty cell, or for a NaN in a
+    signal's column (SDI's missing data). A time must be finite, a value
+    not infinite."""
     if not cell:
         return None
     try:
@@ -779,10 +794,14 @@ def _cell_number(path, line, name, cell):
         raise ReferenceFileError(
             f"{path}: line {line}, column {name!r}: {cell[:40]!r} is not a "
             f"number") from None
+    if math.isnan(value) and not time:
+        return None
     if not math.isfinite(value):
+        why = ("a time must be one" if time
+               else "an empty or NaN cell is a missing sample")
         raise ReferenceFileError(
             f"{path}: line {line}, column {name!r}: {cell!r} is not a finite "
-            f"number (leave the cell empty for a missing sample)")
+            f"number ({why})")
     return value
 
 

@@ -149,7 +149,7 @@ def test_the_sdi_csv_fixture():
     assert_array_equal(signals[2].values, u[::10])
     lines = (FIXTURES / "bw_steps_sdi.csv").read_text().splitlines()
     assert lines[0] == "time,F,x,time,u"
-    assert lines[2] == "Unit:,N,m,,A"
+    assert lines[2] == ",Unit: N,Unit: m,,Unit: A"     # as SDI writes it
     assert lines[-1].endswith(",,")
 
 
@@ -399,14 +399,14 @@ def test_sdi_csv_groups_metadata_and_missing_cells(tmp_path):
     path = tmp_path / "sdi.csv"
     path.write_text(
         "\ufeffTime,a,\"b, c\",TIME,d\n"
-        "Type:,double,double,,single\n"
-        "Unit:,N,,s,m/s\n"
-        "Interp:,linear,zoh,,linear\n"
-        "BlockPath:,m/A,m/B,,m/D\n"
-        "PortIndex:,1,2,,1\n"
+        ",Type: double,Type: double,,Type: single\n"
+        ",Unit: N,,,Unit: m/s\n"
+        ",Interp: linear,Interp: zoh,,Interp: linear\n"
+        ",BlockPath: m/A,BlockPath: m/B,,BlockPath: m/D\n"
+        ",PortIndex: 1,PortIndex: 2,,PortIndex: 1\n"
         "0,1,10,0,5\n"
         "0.1,,11,1,6\n"
-        "0.2,3,,\n"
+        "0.2,3,NaN,\n"
         "0.3,4,13,,\n", encoding="utf-8")
     a, b, d = read_reference(path)
     assert (a.name, a.unit) == ("a", "N")
@@ -419,6 +419,15 @@ def test_sdi_csv_groups_metadata_and_missing_cells(tmp_path):
     assert_array_equal(d.t, [0, 1])
     assert_array_equal(d.values, [5, 6])
     assert "column 5 ('d')" in d.source
+
+
+def test_sdi_csv_metadata_rows_labelled_in_their_first_cell(tmp_path):
+    path = tmp_path / "sdi.csv"
+    path.write_text("time,F,x\nType:,double,double\nUnit:,N,m\n"
+                    "Interp:,linear,zoh\n0,1,2\n1,3,4\n")
+    f, x = read_reference(path)
+    assert (f.unit, x.unit) == ("N", "m")
+    assert_array_equal(x.values, [2, 4])
 
 
 def test_sdi_csv_without_metadata_rows(tmp_path):
@@ -618,8 +627,12 @@ BAD = {
     "NaN time, struct": (v5(y=structure(NAN, [{"values": FOUR,
                                                "label": "F"}])),
                          r"y.time: time sample 2 is nan"),
-    "NaN, csv": (text("time,F\n0,1\n1,NaN\n"),
-                 r"line 3, column 'F': 'NaN' is not a finite number"),
+    "NaN time, csv": (text("time,F\n0,1\nNaN,2\n"),
+                      r"line 3, column 'time': 'NaN' is not a finite number "
+                      r"\(a time must be one\)"),
+    "inf, csv": (text("time,F\n0,1\n1,inf\n"),
+                 r"line 3, column 'F': 'inf' is not a finite number \(an "
+                 r"empty or NaN cell is a missing sample\)"),
     "inf, v73 array": (v73(a=np.hstack([T[:4], [[1], [np.inf], [1], [1]]])),
                        r"variable 'a' column 2 \('col2', unnamed: name the "
                        r"columns with --columns t,...\): sample 2 \(t = "
@@ -720,7 +733,7 @@ DOCUMENTED = {
                                                       "label": "F"}])),
     "lengths": v5(t=FOUR, F=np.ones((3, 1))),
     "nan": v5(t=DECREASING[[0, 1, 3]], F=NAN[:3]),
-    "nan in csv": text("time,F\n0,1\n1,NaN\n"),
+    "inf in csv": text("time,F\n0,1\n1,inf\n"),
     "no signals": v5(yout={"time": FOUR, "signals": np.zeros(
         (0, 0), dtype=[("values", object)])}),
     "plain, no signals": v5(t=FOUR),
