@@ -10,13 +10,14 @@ command that runs imports the numerical libraries.
 import sys
 from importlib import metadata
 
-from mrdamper.commands import (bench, identify, reproduce, simulate,
-                               track)
+from mrdamper.commands import (bench, compare, identify, reproduce,
+                               simulate, track)
 from mrdamper.errors import InputError
 from mrdamper.options import Parser
 
 #: Each subcommand module's ``add``, in the order ``--help`` lists them.
-COMMANDS = [simulate.add, track.add, reproduce.add, identify.add, bench.add]
+COMMANDS = [simulate.add, track.add, reproduce.add, identify.add,
+            compare.add, bench.add]
 
 EXAMPLES = """examples:
   mrdamper reproduce --out out          every Chapter 4 result and the report

@@ -123,6 +123,30 @@ BAD_INPUT = (
      "`tune --seed -1` (or `1.5`)",
      "`argument --global-points: 0 is outside the allowed range: expected "
      "a whole number >= 1`"),
+    ("`compare` without `--reference` (and without `--list-scenarios`)",
+     "`argument --reference: required (the MATLAB or Simulink export to "
+     "compare with)`"),
+    ("`compare --scenario nothing`",
+     "`argument --scenario: no scenario 'nothing'; mrdamper compare "
+     "--list-scenarios prints their names`"),
+    ("`compare --gain-b 1` (or `--gain-g`, `--period`) without "
+     "`--waveform`; `compare --waveform sine --current 1`",
+     "`argument --gain-b: needs --waveform (a force-tracking run)` / "
+     "`argument --current: not with --waveform (the loop of Eq 3.1 "
+     "commands the current)`"),
+    ("`compare --map F` (no `=`), `--map F=absent`",
+     "`argument --map: 'F': expected OURS=THEIRS, e.g. F=damper_force` / "
+     "`argument --map: 'absent' is not a signal of the reference (it has "
+     "...)`"),
+    ("`compare --reference FILE` whose signals match none of the run's",
+     "`no signal of the reference (...) matches one of the run (...); name "
+     "them with --map OURS=THEIRS`"),
+    ("`compare --reference FILE` with no time in common with the run",
+     "`FILE: ...: no time in common with the run (reference 100 to 105 s, "
+     "run 0 to 5 s)`"),
+    ("`compare --rel-tol -1` (or `--abs-tol`, `--time-tol`)",
+     "`argument --rel-tol: -1 is outside the allowed range: expected a "
+     "finite number >= 0`"),
     ("`compare --reference FILE` where FILE is missing, a folder, empty "
      "or unreadable",
      "`FILE: no such file` / `FILE: a folder; expected a MAT or CSV file` / "

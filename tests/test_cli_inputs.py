@@ -268,7 +268,7 @@ def test_help_imports_no_numerical_library():
 
 
 @pytest.mark.parametrize("command", ["simulate", "track", "tune", "reproduce",
-                                     "identify", "bench"])
+                                     "identify", "compare", "bench"])
 def test_help_shows_defaults_and_an_example(command):
     done = mrdamper(command, "--help")
     assert done.returncode == 0

@@ -1,0 +1,128 @@
+"""``mrdamper compare`` against references written by GNU Octave (no code
+shared with the project): the thesis's equations solved by ``ode45``,
+saved in Simulink's export layouts (``tests/fixtures/simulink``)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cli_runner import mrdamper
+
+FIXTURES = Path(__file__).resolve().parent / "fixtures" / "simulink"
+
+#: The run the fixtures hold: Table 3.1's BW column, x = sin(t) m, 0 A
+#: then 3 A from t = 2 s, 5 s.
+RUN = ["--model", "bw", "--current", "0@0,3@2", "--duration", "5"]
+
+
+def compare(tmp_path, reference, *options):
+    out = tmp_path / "out"
+    done = mrdamper("compare", "--reference", str(FIXTURES / reference),
+                    *RUN, "--out", str(out), *options)
+    return done, out
+
+
+@pytest.mark.parametrize("reference, options", [
+    ("bw_steps_v7.mat", []),
+    ("bw_steps_v6.mat", []),
+    ("bw_steps_array_v4.mat", ["--columns", "t,x,xdot,u,z,F"]),
+    ("bw_steps_plain.mat", []),
+    ("bw_steps_v73.mat", []),
+])
+def test_a_correct_reference_is_within_tolerance(tmp_path, reference,
+                                                 options):
+    done, out = compare(tmp_path, reference, *options)
+    assert done.returncode == 0, done.stdout + done.stderr
+    result = json.loads((out / "compare.json").read_text())
+    assert result["status"] == "within"
+    names = {s["name"] for s in result["signals"]}
+    assert "F" in names and "x" in names
+    for signal in result["signals"]:
+        assert signal["status"] == "within"
+        assert signal["window"][0] == pytest.approx(0.0)
+
+
+def test_a_reference_with_eta_5_percent_off_fails_at_the_current_step(
+        tmp_path):
+    done, out = compare(tmp_path, "bw_steps_eta5.mat")
+    assert done.returncode == 1, done.stdout + done.stderr
+    result = json.loads((out / "compare.json").read_text())
+    force = next(s for s in result["signals"] if s["name"] == "F")
+    assert force["status"] == "out"
+    # the filter's rate shows where the current changes, at t = 2 s
+    assert 2.0 <= force["time_of_max"] <= 2.2, force
+    assert "F" in done.stdout and "OUT" in done.stdout
+
+
+def test_a_delayed_reference_needs_a_time_tolerance(tmp_path):
+    done, _ = compare(tmp_path, "bw_steps_delay2ms.mat")
+    assert done.returncode == 1, done.stdout + done.stderr
+    done, out = compare(tmp_path, "bw_steps_delay2ms.mat", "--time-tol",
+                        "0.005")
+    assert done.returncode == 0, done.stdout + done.stderr
+    tolerances = json.loads((out / "compare.json").read_text())["tolerances"]
+    assert tolerances["time_tol"] == 0.005
+
+
+def test_a_reference_covering_half_the_run_is_compared_on_that_half(
+        tmp_path):
+    done, out = compare(tmp_path, "bw_steps_half.mat")
+    assert done.returncode == 0, done.stdout + done.stderr
+    result = json.loads((out / "compare.json").read_text())
+    for signal in result["signals"]:
+        assert signal["window"][1] == pytest.approx(2.5, abs=2e-3)
+    assert "covers 50 %" in done.stdout
+
+
+def test_bad_input_exits_2_and_writes_nothing(tmp_path):
+    import scipy.io
+    shifted = tmp_path / "late.mat"
+    data = scipy.io.loadmat(FIXTURES / "bw_steps_plain.mat")
+    data = {k: v for k, v in data.items() if not k.startswith("__")}
+    data["t"] = data["t"] + 100.0
+    scipy.io.savemat(shifted, data)
+    cases = [
+        (["--reference", str(tmp_path / "missing.mat"), *RUN], "missing"),
+        (["--reference", str(FIXTURES / "bw_steps_v7.mat"), *RUN, "--map",
+          "F=absent"], "--map"),
+        (["--reference", str(shifted), *RUN], "no time in common"),
+        (["--reference", str(FIXTURES / "bw_steps_v7.mat"), *RUN,
+          "--gain-b", "1"], "--waveform"),
+        (["--reference", str(FIXTURES / "bw_steps_v7.mat"), "--scenario",
+          "nothing"], "--scenario"),
+        (["--reference", str(FIXTURES / "bw_steps_v7.mat"), *RUN,
+          "--rel-tol", "-1"], "--rel-tol"),
+        (["--reference", str(FIXTURES / "bw_steps_v7.mat"), *RUN,
+          "--map", "F"], "--map"),
+    ]
+    for args, says in cases:
+        out = tmp_path / "out"
+        done = mrdamper("compare", *args, "--out", str(out))
+        assert done.returncode == 2, (args, done.stdout, done.stderr)
+        assert done.stderr.count("\n") == 1 and says in done.stderr, \
+            done.stderr
+        assert not out.exists()
+
+
+def test_list_scenarios_names_what_reproduce_runs():
+    done = mrdamper("compare", "--list-scenarios")
+    assert done.returncode == 0
+    names = done.stdout.split()
+    assert "table_4_1/current_2A" in names and "tracking/sine" in names
+    assert len(names) == 2 + 6 + 3 + 3 + 42
+
+
+def test_a_scenario_of_reproduce_against_its_own_export(tmp_path):
+    """The round trip: a run written as SDI CSV by ``simulate
+    --sdi-csv`` and compared with the same run is within, and differs by
+    no more than the CSV's printed precision."""
+    csv = tmp_path / "run.csv"
+    done = mrdamper("simulate", *RUN, "--sdi-csv", str(csv))
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "out"
+    done = mrdamper("compare", "--reference", str(csv), *RUN, "--out",
+                    str(out), "--abs-tol", "1e-9", "--rel-tol", "1e-9")
+    # %.10g keeps 10 significant digits: within 5e-11 relative, 1e-9 N
+    assert done.returncode == 0, done.stdout + done.stderr
