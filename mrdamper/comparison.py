@@ -221,10 +221,13 @@ def match(ours, references, mapping=None):
             continue
         pairs.append((ours_lower[key], signal))
     if not pairs:
+        unnamed = all(s.name.startswith("col") for s in references)
         raise InputError(
             f"no signal of the reference ({', '.join(s.name for s in references)})"
             f" matches one of the run ({', '.join(ours)}); name them with "
-            f"--map OURS=THEIRS")
+            f"--map OURS=THEIRS"
+            + (", or an Array export's columns with --columns t,x,F"
+               if unnamed else ""))
     order = {name: k for k, name in enumerate(ours)}
     return sorted(pairs, key=lambda pair: order[pair[0]])
 

@@ -144,6 +144,9 @@ BAD_INPUT = (
     ("`compare --reference FILE` with no time in common with the run",
      "`FILE: ...: no time in common with the run (reference 100 to 105 s, "
      "run 0 to 5 s)`"),
+    ("`compare --signals F,w` naming a signal the run does not have",
+     "`argument --signals: 'w' is not a signal of the run (it has F, u, "
+     "...)`"),
     ("`compare --rel-tol -1` (or `--abs-tol`, `--time-tol`)",
      "`argument --rel-tol: -1 is outside the allowed range: expected a "
      "finite number >= 0`"),

@@ -44,6 +44,23 @@ def test_a_correct_reference_is_within_tolerance(tmp_path, reference,
         assert signal["window"][0] == pytest.approx(0.0)
 
 
+def test_an_sdi_export_with_a_coarse_group(tmp_path):
+    """The SDI CSV holds F and x at 500 samples/s and u, in a second time
+    group, at 50/s: F and x are within; u, interpolated linearly between
+    samples 20 ms apart across the filter's 10 ms rise at the current step,
+    is out there, as SDI finds it too; ``--signals F,x`` compares the
+    others only."""
+    done, out = compare(tmp_path, "bw_steps_sdi.csv")
+    assert done.returncode == 1, done.stdout + done.stderr
+    signals = {s["name"]: s for s in
+               json.loads((out / "compare.json").read_text())["signals"]}
+    assert signals["F"]["status"] == signals["x"]["status"] == "within"
+    assert signals["u"]["status"] == "out"
+    assert 2.0 <= signals["u"]["time_of_max"] <= 2.02
+    done, out = compare(tmp_path, "bw_steps_sdi.csv", "--signals", "F,x")
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
 def test_a_reference_with_eta_5_percent_off_fails_at_the_current_step(
         tmp_path):
     done, out = compare(tmp_path, "bw_steps_eta5.mat")

@@ -130,6 +130,13 @@ def run(args):
                            samples_per_second=reference_rate(references))
     from mrdamper.runs import run as simulate_run
     signals = run_signals(simulate_run(scenario))
+    if args.signals:
+        unknown = [n for n in args.signals if n not in signals]
+        if unknown:
+            raise CommandError(f"argument --signals: {unknown[0]!r} is not a "
+                               f"signal of the run (it has "
+                               f"{', '.join(signals)})")
+        signals = {n: signals[n] for n in args.signals}
     comparison = compare(signals, references, tolerances,
                          dict(args.map or ()), reference=str(args.reference),
                          run=scenario.name)
@@ -181,6 +188,10 @@ def add(sub):
                         type=lambda text: [c.strip() for c in text.split(",")],
                         help="names of an Array export's columns, time "
                              "first")
+    parser.add_argument("--signals", metavar="F,x",
+                        type=lambda text: [c.strip() for c in text.split(",")],
+                        help="compare only these signals of the run "
+                             "(default: every one the reference matches)")
     parser.add_argument("--map", action="append", type=mapping,
                         metavar="OURS=THEIRS",
                         help="pair our signal OURS with the reference's "
