@@ -48,6 +48,11 @@ MATLAB_KEYWORDS = frozenset(
 #: writing there; a fixed text makes two exports of one run the same bytes.
 MAT_DESCRIPTION = b"MATLAB 5.0 MAT-file, written by mrdamper"
 
+#: The largest variable a MAT v7 file holds: 2 GB (MATLAB's ``save``
+#: documentation: larger variables need v7.3, HDF5; the format's byte counts
+#: are 32-bit).
+MAT_V7_VARIABLE_BYTES = 2 ** 31
+
 #: SDI's interpolation of every signal between its samples (``Interp:``:
 #: linear, zoh or none): the outputs are samples of continuous signals.
 SDI_INTERPOLATION = "linear"
@@ -169,6 +174,12 @@ def write_mat(path, runs):
     names = matlab_names(name for name, _ in runs)
     variables = {var: structure_with_time(trace_of(response))
                  for var, (_, response) in zip(names, runs)}
+    for var, struct in variables.items():
+        size = struct["time"].nbytes + sum(
+            s["values"].nbytes for s in struct["signals"][0])
+        if size >= MAT_V7_VARIABLE_BYTES:
+            raise ValueError(f"run {var}: {size / 1e6:,.0f} MB of values; a "
+                             f"MAT v7 variable holds less than 2 GB")
     with atomic_path(path) as tmp:
         savemat(tmp, variables, do_compression=True, format="5",
                 long_field_names=False, oned_as="column")

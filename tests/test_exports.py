@@ -281,6 +281,21 @@ def test_an_export_beyond_max_output_mb_is_refused(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+def test_a_mat_export_beyond_the_v7_variable_limit_is_refused(tmp_path):
+    """MAT v7 holds less than 2 GB per variable (scipy cannot write more,
+    MATLAB needs v7.3 beyond), whatever --max-output-mb allows."""
+    done = mrdamper("simulate", "--duration", "40000", "--max-output-mb",
+                    "1e5", "--mat", str(tmp_path / "run.mat"))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "mrdamper simulate: error: argument --mat: the run would be about "
+        "2,240 MB of values (40,000,001 rows of 7 signals); a MAT v7 file "
+        "holds less than 2 GB per variable (MATLAB's limit; beyond it needs "
+        "v7.3); shorten --duration, lower --samples-per-second or write "
+        "--sdi-csv"]
+    assert not list(tmp_path.iterdir())
+
+
 def test_a_mat_export_beyond_memory_is_refused(monkeypatch):
     from mrdamper.commands import common
     from mrdamper.errors import CommandError

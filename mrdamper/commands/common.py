@@ -280,7 +280,16 @@ def check_size(args, rows, columns):
                 f"--duration, lower --samples-per-second or raise "
                 f"--max-output-mb")
     if args.mat is not None:
-        need = rows * columns * MAT_BYTES_PER_VALUE * MAT_MEMORY_FACTOR
+        from mrdamper.exports import MAT_V7_VARIABLE_BYTES
+        size = rows * columns * MAT_BYTES_PER_VALUE
+        if size >= MAT_V7_VARIABLE_BYTES:
+            raise CommandError(
+                f"argument --mat: the run would be about {size / 1e6:,.0f} "
+                f"MB of values ({rows:,} rows of {columns} signals); a MAT "
+                f"v7 file holds less than 2 GB per variable (MATLAB's "
+                f"limit; beyond it needs v7.3); shorten --duration, lower "
+                f"--samples-per-second or write --sdi-csv")
+        need = size * MAT_MEMORY_FACTOR
         free = available_memory()
         if free is not None and need > free:
             raise CommandError(
