@@ -79,7 +79,8 @@ BAD_INPUT = (
      "2 (line 3), column 'i': 7 is outside the damper's rated current, "
      "0-5 A`"),
     ("`simulate --csv DIR` (a folder), `--csv FILE/run.csv` (inside a "
-     "file), `--csv missing/run.csv`; the same for `--rrd`, `track --csv`, "
+     "file), `--csv missing/run.csv`; the same for `--rrd`, `--mat`, "
+     "`--sdi-csv`, `track --csv`, "
      "`tune --out`, `identify --out`, `bench --json`, `reproduce --out`",
      "`argument --csv: DIR is a folder; expected a file name` / `argument "
      "--csv: FILE is a file, so FILE/run.csv cannot be written` / `argument "
@@ -90,6 +91,19 @@ BAD_INPUT = (
      "`argument --csv: the output would be about 70,000 MB (1,000,000,001 "
      "rows of 7 signals), more than --max-output-mb 1024; shorten "
      "--duration, lower --samples-per-second or raise --max-output-mb`"),
+    ("`simulate --mat run.csv --csv run.csv` (one file for two outputs), "
+     "`simulate --sdi-csv -`",
+     "`argument --mat: the same file as --csv` / `argument --sdi-csv: '-' "
+     "(standard output) is not possible here; give a file name`"),
+    ("`simulate --duration 40000 --max-output-mb 1e5 --mat FILE` (a run "
+     "beyond MAT v7's 2 GB a variable, or whose values three times over "
+     "exceed the memory available)",
+     "`argument --mat: the run would be about 2,240 MB of values "
+     "(40,000,001 rows of 7 signals); a MAT v7 file holds less than 2 GB "
+     "per variable (MATLAB's limit; beyond it needs v7.3); shorten "
+     "--duration, lower --samples-per-second or write --sdi-csv` / "
+     "`argument --mat: the MAT file is written from the whole run in "
+     "memory, about ... MB (...), more than the ... MB available; ...`"),
     ("`track --waveform triangle`, or no `--waveform`",
      "`argument --waveform: invalid choice ...` / `the following arguments "
      "are required: --waveform`"),
