@@ -137,6 +137,11 @@ BAD_INPUT = (
      "`tune --seed -1` (or `1.5`)",
      "`argument --global-points: 0 is outside the allowed range: expected "
      "a whole number >= 1`"),
+    ("`reproduce --reference DIR` where DIR is not a folder, or holds a "
+     "bad reference file named after a scenario",
+     "`argument --reference: DIR is not a folder (of exports named after "
+     "scenarios, e.g. table_4_1__current_2A.mat)` / the file's own line, "
+     "before anything runs"),
     ("`compare` without `--reference` (and without `--list-scenarios`)",
      "`argument --reference: required (the MATLAB or Simulink export to "
      "compare with)`"),

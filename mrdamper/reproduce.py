@@ -350,15 +350,69 @@ def write_results(out_dir, stream=sys.stderr):
 
 #: What ``reproduce`` writes into its folder.
 OUTPUTS = ("results.json", "figures", "traces.rrd", "matlab",
-           "report.html", "report.pdf")
+           "against_simulink", "report.html", "report.pdf")
 
 
-def reproduce(out_dir, stream=sys.stderr):
+#: Where ``reproduce --reference`` writes each scenario's comparison.
+AGAINST_SIMULINK = "against_simulink"
+
+
+def reference_files(folder):
+    """The reference files of ``reproduce --reference``, by scenario:
+    each file of ``folder`` named after a scenario, ``/`` written ``__``
+    (``table_4_1__current_2A.mat``, ``tracking__sine.csv``), read at once
+    (:func:`mrdamper.references.read_reference`), so a bad file is refused
+    before anything runs. Returns (scenario name -> (file name, signals),
+    the names of the files that name no scenario)."""
+    from mrdamper.references import read_reference
+    known = scenarios.by_name()
+    found, unmatched = {}, []
+    for path in sorted(Path(folder).iterdir()):
+        if not path.is_file() or path.name.startswith("."):
+            continue
+        name = path.stem.replace("__", "/")
+        if name not in known:
+            unmatched.append(path.name)
+            continue
+        found[name] = (path.name, read_reference(path))
+    return found, unmatched
+
+
+def against_simulink(out_dir, references, unmatched, responses, stream):
+    """Compare each referenced scenario's run with its reference
+    (:mod:`mrdamper.comparison`, SDI's rules at the default tolerances),
+    write ``out_dir/against_simulink/<file stem>/`` as ``mrdamper
+    compare`` does, and return the results' entry."""
+    from mrdamper.commands.compare import run_signals
+    from mrdamper.comparison import compare
+    from reports.comparison import write_comparison
+    entries = []
+    for name, (file_name, signals) in references.items():
+        if name not in responses:
+            unmatched.append(file_name)
+            continue
+        comparison = compare(run_signals(responses[name]), signals,
+                             reference=file_name, run=name)
+        folder = Path(out_dir) / AGAINST_SIMULINK / Path(file_name).stem
+        folder.mkdir(parents=True)
+        written = write_comparison(folder, comparison)
+        entries.append({**comparison.as_json(), "figures": [
+            str(p.relative_to(out_dir)) for p in written
+            if p.suffix == ".svg"]})
+        print(f"against Simulink: {name} against {file_name}: "
+              f"{comparison.status}", file=stream, flush=True)
+    return {"comparisons": entries, "unmatched_files": sorted(unmatched)}
+
+
+def reproduce(out_dir, stream=sys.stderr, reference=None):
     """Run every scenario and write ``results.json``, ``figures/``,
     ``traces.rrd`` (Rerun), ``matlab/`` (``runs.mat``, one Simulink
     Structure With Time per run, and an SDI CSV file per run:
     :func:`mrdamper.exports.write_matlab_folder`), ``report.html`` and
-    ``report.pdf`` in ``out_dir``.
+    ``report.pdf`` in ``out_dir``; with ``reference`` (a folder of
+    MATLAB or SDI exports named after scenarios, :func:`reference_files`),
+    also ``against_simulink/``, a comparison per referenced scenario, and
+    the report's section "Against the Simulink model".
 
     The whole output is built in a temporary folder beside ``out_dir`` and
     moved in only once every file of it is complete
@@ -370,8 +424,15 @@ def reproduce(out_dir, stream=sys.stderr):
     from reports.traces import write_reproduction_traces
 
     out_dir = Path(out_dir)
+    references, unmatched = ({}, []) if reference is None \
+        else reference_files(reference)
     with staged_directory(out_dir, OUTPUTS) as build:
         results, responses = write_results(build, stream)
+        if reference is not None:
+            results["against_simulink"] = against_simulink(
+                build, references, unmatched, responses, stream)
+            write_text(build / "results.json",
+                       json.dumps(results, indent=2) + "\n")
         started = time.perf_counter()
         write_reproduction_traces(build / "traces.rrd", responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",

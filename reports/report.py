@@ -125,6 +125,21 @@ def result_figures(out_dir, results):
     return figures
 
 
+def against_figures(out_dir, results):
+    """The overlay figures of ``reproduce --reference``'s comparisons
+    (:func:`mrdamper.reproduce.against_simulink`), inlined."""
+    figures = []
+    entries = results.get("against_simulink", {}).get("comparisons", [])
+    for k, entry in enumerate(entries):
+        for j, svg_file in enumerate(entry["figures"]):
+            text = (Path(out_dir) / svg_file).read_text(encoding="utf-8")
+            figures.append({"run": entry["run"],
+                            "reference": entry["reference"],
+                            "file": svg_file,
+                            "svg": inline_svg(text, f"against-{k}-{j}")})
+    return figures
+
+
 def parameter_rows():
     """Table 3.1 as simulated: one row per parameter, both columns."""
     rows = []
@@ -184,6 +199,7 @@ def context(out_dir, results, generated=None):
         "parameters": parameter_rows(),
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
+        "against_figures": against_figures(out_dir, results),
         **errata_context(),
         "versions": found,
     }

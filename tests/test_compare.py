@@ -143,3 +143,40 @@ def test_a_scenario_of_reproduce_against_its_own_export(tmp_path):
                     str(out), "--abs-tol", "1e-9", "--rel-tol", "1e-9")
     # %.10g keeps 10 significant digits: within 5e-11 relative, 1e-9 N
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_reproduce_compares_the_runs_a_reference_folder_names(tmp_path):
+    """``reproduce --reference DIR``: each file named after a scenario is
+    compared with that run (here exports of the same runs by ``simulate``
+    and ``track``, so within), the others are listed, and the report gains
+    its section; a bad file in DIR is refused before anything runs."""
+    refs = tmp_path / "refs"
+    refs.mkdir()
+    assert mrdamper("simulate", "--current", "2", "--sdi-csv",
+                    str(refs / "table_4_1__current_2A.csv")).returncode == 0
+    assert mrdamper("track", "--waveform", "sine", "--mat",
+                    str(refs / "tracking__sine.mat")).returncode == 0
+    (refs / "notes.txt").write_text("not a reference\n")
+    (refs / "bw_vs_mbw__bw.csv").write_text("no,time,here\n1,2,3\n")
+    out = tmp_path / "out"
+    done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs),
+                    timeout=120)
+    assert done.returncode == 2 and "bw_vs_mbw__bw.csv" in done.stderr
+    assert not out.exists()
+    (refs / "bw_vs_mbw__bw.csv").unlink()
+    done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs))
+    assert done.returncode == 0, done.stderr
+    results = json.loads((out / "results.json").read_text())
+    against = results["against_simulink"]
+    assert against["unmatched_files"] == ["notes.txt"]
+    runs = {c["run"]: c for c in against["comparisons"]}
+    assert sorted(runs) == ["table_4_1/current_2A", "tracking/sine"]
+    for entry in runs.values():
+        assert entry["status"] == "within"
+        assert "F" in {s["name"] for s in entry["signals"]}
+    assert (out / "against_simulink" / "tracking__sine" /
+            "compare.json").exists()
+    html = (out / "report.html").read_text()
+    assert "Against the Simulink model" in html
+    assert html.count('<figure class="against">') == sum(
+        len(entry["figures"]) for entry in runs.values())
