@@ -348,9 +348,11 @@ def write_results(out_dir, stream=sys.stderr):
     return results, {**responses, **tracking_responses}
 
 
-#: What ``reproduce`` writes into its folder.
+#: What ``reproduce`` writes into its folder (``against_simulink`` only
+#: with ``--reference``: :data:`WITH_REFERENCE`).
 OUTPUTS = ("results.json", "figures", "traces.rrd", "matlab",
            "against_simulink", "report.html", "report.pdf")
+WITH_REFERENCE = ("against_simulink",)
 
 
 #: Where ``reproduce --reference`` writes each scenario's comparison.

@@ -5,7 +5,6 @@ saved in Simulink's export layouts (``tests/fixtures/simulink``)."""
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from cli_runner import mrdamper

@@ -22,8 +22,8 @@ import pytest
 
 from mrdamper.comparison import Signal, Tolerances, compare
 from reports import comparison as report
-from test_report import (LEAST_MARGIN_PT, PAGE, PROBE, WORD,
-                         _legends_clear_of_axes, chromium, tool)
+from test_report import (LEAST_MARGIN_PT, PAGE, WORD,
+                         _legends_clear_of_axes, probed, tool)
 from test_traces import read_rrd
 
 T_RUN = np.linspace(0.0, 10.0, 2001)
@@ -234,15 +234,8 @@ def test_svg_figures_carry_their_title_as_text(written):
 @pytest.fixture(scope="module")
 def page(written, tmp_path_factory):
     out, _, _ = written
-    source = (out / "compare.html").read_text(encoding="utf-8")
-    probe = tmp_path_factory.mktemp("compare-page") / "probe.html"
-    probe.write_text(source.replace("</body>", PROBE + "</body>"),
-                     encoding="utf-8")
-    done = chromium("--dump-dom", probe.as_uri())
-    assert done.returncode == 0, done.stderr[-2000:]
-    match = re.search(r'<pre id="probe">(.*?)</pre>', done.stdout, re.S)
-    assert match, "the probe script did not run"
-    return json.loads(html.unescape(match.group(1)))
+    return probed((out / "compare.html").read_text(encoding="utf-8"),
+                  tmp_path_factory.mktemp("compare-page"))
 
 
 def test_html_is_one_self_contained_file(written):

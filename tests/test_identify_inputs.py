@@ -47,7 +47,6 @@ def test_held_playback_holds_each_sample_and_jumps_at_the_next():
 
 
 def test_the_command_line_choices_are_the_library_s():
-    assert identify_command.CURRENT_HOLDS == CURRENT_HOLDS
     assert identify_command.INITIAL_STATES == INITIAL_STATES
 
 

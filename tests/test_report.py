@@ -22,7 +22,7 @@ from PIL import Image
 
 from mrdamper import cli, scenarios
 from mrdamper.files import staged_directory
-from mrdamper.reproduce import OUTPUTS
+from mrdamper.reproduce import OUTPUTS, WITH_REFERENCE
 from mrdamper.simulation import SimulationError
 from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
                              MODIFIED_BOUC_WEN, TABLE_4_1_PEAK_N, TRACKING)
@@ -83,12 +83,9 @@ PROBE = """<script>
 </script>"""
 
 
-@pytest.fixture(scope="module")
-def page(built, tmp_path_factory):
-    """What Chromium made of report.html: its figures, tables and text
-    (through a probe script added to a copy), and a screenshot."""
-    source = (built["out"] / "report.html").read_text(encoding="utf-8")
-    work = tmp_path_factory.mktemp("page")
+def probed(source, work):
+    """What headless Chromium made of the HTML ``source``: the probe
+    script's findings (figures, tables, text), from a copy in ``work``."""
     probe = work / "probe.html"
     probe.write_text(source.replace("</body>", PROBE + "</body>"),
                      encoding="utf-8")
@@ -96,7 +93,16 @@ def page(built, tmp_path_factory):
     assert done.returncode == 0, done.stderr[-2000:]
     match = re.search(r'<pre id="probe">(.*?)</pre>', done.stdout, re.S)
     assert match, "the probe script did not run"
-    state = json.loads(html.unescape(match.group(1)))
+    return json.loads(html.unescape(match.group(1)))
+
+
+@pytest.fixture(scope="module")
+def page(built, tmp_path_factory):
+    """What Chromium made of report.html: its figures, tables and text
+    (through a probe script added to a copy), and a screenshot."""
+    work = tmp_path_factory.mktemp("page")
+    state = probed((built["out"] / "report.html").read_text(encoding="utf-8"),
+                   work)
     shot = work / "screenshot.png"
     done = chromium(f"--screenshot={shot}", "--window-size=1280,2400",
                     (built["out"] / "report.html").as_uri())
@@ -147,7 +153,8 @@ def tracking_peaks(tracking_runs):
 
 def test_reproduce_writes_every_output_and_nothing_else(built):
     out = built["out"]
-    assert sorted(os.listdir(out)) == sorted(OUTPUTS)
+    assert sorted(os.listdir(out)) == sorted(set(OUTPUTS) -
+                                             set(WITH_REFERENCE))
     assert os.listdir(out.parent) == ["out"], "a temporary folder was left"
     for name in ("traces.rrd", "report.html", "report.pdf"):
         assert (out / name).stat().st_size > 10_000

@@ -176,6 +176,22 @@ def model_and_params(args):
     return read_params(args.params, args.model)
 
 
+def add_duration_option(parser):
+    """``--duration``: the simulated time, default 10 s or a recorded
+    motion's length."""
+    from mrdamper.thesis import DURATION_S
+    parser.add_argument("--duration", type=POSITIVE, default=None,
+                        help=f"simulated time, s (default {DURATION_S:g}, "
+                             f"or the --motion recording's length)")
+
+
+def add_hold_option(parser, help_text):
+    """``--current-hold``: how a recorded current is played back."""
+    from mrdamper.options import CURRENT_HOLDS
+    parser.add_argument("--current-hold", choices=CURRENT_HOLDS,
+                        default=CURRENT_HOLDS[0], help=help_text)
+
+
 def add_rate_option(parser):
     parser.add_argument(
         "--samples-per-second", type=POSITIVE, default=None,

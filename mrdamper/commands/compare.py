@@ -9,14 +9,14 @@ in common, a bad option).
 import argparse
 import sys
 
-from mrdamper.commands.common import (add_excitation_options,
+from mrdamper.commands.common import (add_duration_option,
+                                      add_excitation_options,
                                       add_model_option, add_params_option,
                                       check_output)
 from mrdamper.commands.simulate import add_current_options
 from mrdamper.commands.track import add_controller_options
 from mrdamper.errors import CommandError
 from mrdamper.options import POSITIVE, number
-from mrdamper.thesis import DURATION_S
 
 NON_NEGATIVE = number(0.0, False, "a finite number >= 0")
 
@@ -212,9 +212,7 @@ def add(sub):
     add_params_option(parser)
     add_excitation_options(parser)
     add_current_options(parser)
-    parser.add_argument("--duration", type=POSITIVE, default=None,
-                        help=f"simulated time, s (default {DURATION_S:g}, "
-                             f"or the --motion recording's length)")
+    add_duration_option(parser)
     parser.add_argument(
         "--samples-per-second", type=POSITIVE, default=None, metavar="RATE",
         help="the run's output rate (default: the reference's sampling "

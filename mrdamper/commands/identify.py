@@ -3,9 +3,10 @@
 import json
 import sys
 
-from mrdamper.commands.common import check_output, model_choices
+from mrdamper.commands.common import (add_hold_option, check_output,
+                                      model_choices)
 from mrdamper.files import write_text
-from mrdamper.options import CURRENT_HOLDS, POSITIVE, SEED, rated_current
+from mrdamper.options import POSITIVE, SEED, rated_current
 from mrdamper.thesis import RATED_CURRENT_A
 
 
@@ -61,9 +62,7 @@ def add(sub):
                          help="a constant commanded current, for a trace "
                               "without a current column (e.g. simulate's "
                               "output at --current A)")
-    parser.add_argument("--current-hold", choices=CURRENT_HOLDS,
-                        default="zoh",
-                        help="how the commanded current goes between "
+    add_hold_option(parser, "how the commanded current goes between "
                              "samples: held (zoh, as a DAC or Simulink's "
                              "From Workspace without interpolation) or "
                              "joined linearly")

@@ -2,7 +2,8 @@
 
 import sys
 
-from mrdamper.commands.common import (Progress, add_excitation_options,
+from mrdamper.commands.common import (add_duration_option, add_hold_option,
+                                      Progress, add_excitation_options,
                                       check_motion_covers,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
@@ -10,7 +11,7 @@ from mrdamper.commands.common import (Progress, add_excitation_options,
                                       excitation_of, model_and_params,
                                       print_exports, read_file)
 from mrdamper.errors import CommandError
-from mrdamper.options import CURRENT_HOLDS, POSITIVE, current_setting
+from mrdamper.options import current_setting
 from mrdamper.thesis import DURATION_S, RATED_CURRENT_A
 
 #: CSV columns of ``simulate``, by model.
@@ -152,9 +153,7 @@ def add(sub):
     add_params_option(sim)
     add_excitation_options(sim)
     add_current_options(sim)
-    sim.add_argument("--duration", type=POSITIVE, default=None,
-                     help=f"simulated time, s (default {DURATION_S:g}, or "
-                          f"the --motion recording's length)")
+    add_duration_option(sim)
     add_rate_option(sim)
     add_output_options(sim, "t,x,xdot,i,u,z,F (y for mbw, before F)")
     sim.set_defaults(func=run)
@@ -172,8 +171,7 @@ def add_current_options(parser):
     group.add_argument("--current-profile", metavar="FILE.csv",
                        help="a recorded current instead: columns t (s), i "
                             "(A)")
-    group.add_argument("--current-hold", choices=CURRENT_HOLDS, default="zoh",
-                       help="how the recorded current is played back "
-                            "between samples: zoh holds each sample (as a "
-                            "DAC or Simulink's From Workspace without "
-                            "interpolation), linear interpolates")
+    add_hold_option(group, "how the recorded current is played back "
+                           "between samples: zoh holds each sample (as a "
+                           "DAC or Simulink's From Workspace without "
+                           "interpolation), linear interpolates")

@@ -4,7 +4,8 @@ Fig 3.21 (Eq 3.1), run with given gains or with gains searched for."""
 import json
 import sys
 
-from mrdamper.commands.common import (add_excitation_options,
+from mrdamper.commands.common import (add_duration_option,
+                                      add_excitation_options,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
                                       check_motion_covers, check_output,
@@ -38,9 +39,7 @@ def add_loop_options(parser, with_gains):
     add_model_option(parser, "damper inside the loop")
     add_params_option(parser)
     add_excitation_options(parser)
-    parser.add_argument("--duration", type=POSITIVE, default=None,
-                        help=f"simulated time, s (default {DURATION_S:g}, "
-                             f"or the --motion recording's length)")
+    add_duration_option(parser)
     add_rate_option(parser)
 
 
