@@ -280,24 +280,23 @@ def draw(diagram, focus=(), loose=()):
             continue
         if not any(w.target == block.name for w in shown):
             sources.append(block.name)
+    def end(block, signal, side):
+        """The wire's end on ``block``'s port (``out`` on its east edge,
+        ``in`` on its west); the diagram's own inport or outport where
+        ``block`` is "" (drawn once, ranked with the sources or sinks)."""
+        if block == "":
+            block, ranked = ((INPORT, sources) if side == "out"
+                             else (OUTPORT, sinks))
+            block = block.format(signal)
+            if block not in ranked:
+                g.node(block, port_label(signal, side))
+                ranked.append(block)
+        return f"{block}:{side}_{signal}:{'e' if side == 'out' else 'w'}"
+
     for w in shown:
         label = w.signal if w.gain == 1.0 else f"{w.signal} × {w.gain:g}"
-        if w.source == "":
-            node = INPORT.format(w.signal)
-            if node not in sources:
-                g.node(node, port_label(w.signal, "out"))
-                sources.append(node)
-            tail = f"{node}:out_{w.signal}:e"
-        else:
-            tail = f"{w.source}:out_{w.signal}:e"
-        if w.target == "":
-            node = OUTPORT.format(w.signal)
-            if node not in sinks:
-                g.node(node, port_label(w.signal, "in"))
-                sinks.append(node)
-            head = f"{node}:in_{w.signal}:w"
-        else:
-            head = f"{w.target}:in_{w.signal}:w"
+        tail = end(w.source, w.signal, "out")
+        head = end(w.target, w.signal, "in")
         if w in loose:
             g.edge(tail, head, xlabel=label, constraint="false")
         else:
