@@ -118,16 +118,6 @@ class Excitation:
             return float(np.max(np.abs(self.recording.signals["x"])))
         return float(sum(abs(a) for a in self.amplitudes))
 
-    def describe(self):
-        if self.kind == "motion":
-            return f"recorded motion {self.recording.source}"
-        terms = " + ".join(f"{a:g} sin({w:g} t" + (f" + {p:g})" if p else ")")
-                           for a, w, p in zip(self.amplitudes, self.omegas,
-                                              self.phases or [0] * 99))
-        return (f"x = {terms} m" if self.kind == "sine" else
-                f"triangle wave, peak {self.amplitudes[0]:g} m, "
-                f"{self.omegas[0]:g} rad/s")
-
 
 def read_motion(path):
     """An :class:`Excitation` from a CSV file with columns ``t`` (s), ``x``
@@ -158,13 +148,10 @@ class Current:
         the first time and after the last, the nearest sample's value.
     hold : str
         ``"zoh"`` or ``"linear"``.
-    source_name : str
-        Where the samples came from, for messages.
     """
     times: tuple
     values: tuple
     hold: str = "zoh"
-    source_name: str = "steps"
 
     def __post_init__(self):
         if self.hold not in CURRENT_HOLDS:
@@ -183,14 +170,6 @@ class Current:
         return sampled_signals(self.times, [self.values], ["i"],
                                name="current")
 
-    def describe(self):
-        if self.source_name == "steps":
-            return "current steps " + ", ".join(
-                f"{v:g} A from {t:g} s" for t, v in zip(self.times,
-                                                          self.values))
-        return (f"recorded current {self.source_name} "
-                f"({'held between samples' if self.hold == 'zoh' else 'interpolated linearly'})")
-
 
 def read_current(path, hold="zoh"):
     """A :class:`Current` from a CSV file with columns ``t`` (s) and ``i``
@@ -200,8 +179,7 @@ def read_current(path, hold="zoh"):
         limits={"i": (0.0, RATED_CURRENT_A, (
             f"the damper's rated current, 0-{RATED_CURRENT_A:g} A"))})
     return Current(tuple(recording.t.tolist()),
-                   tuple(recording.signals["i"].tolist()), hold,
-                   recording.source)
+                   tuple(recording.signals["i"].tolist()), hold)
 
 
 def check_stroke(excitation, stroke=STROKE_M):
