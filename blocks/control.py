@@ -62,3 +62,177 @@ def force_tracking_controller(params=None, name="controller"):
                                                p["i_max"]))
     return leaf(block, inputs=["Fc", "F"], outputs=["i", "force_error"],
                 params=params, name=name)
+
+
+# Semi-active suspension laws (the outer loop of a car's damper). A
+# damper only dissipates: its force has the sign of its stroke rate
+# xdot = zs_dot - zu_dot. Each law asks for a force only where the damper
+# can give it, and declares where that changes (its signals through 0).
+
+def skyhook_force(zs_dot, xdot, c_sky):
+    """Skyhook (Karnopp, Crosby and Harwood 1974): the force of a damper
+    c_sky from the body to a fixed sky, F = c_sky zs_dot, where the damper
+    can give it (zs_dot xdot > 0), else 0."""
+    return c_sky * zs_dot if zs_dot * xdot > 0 else 0.0
+
+
+def groundhook_force(zu_dot, xdot, c_ground):
+    """Groundhook (Valasek et al. 1997): a damper c_ground from the wheel
+    to the ground, wheel force -c_ground zu_dot, i.e. damper force
+    F = -c_ground zu_dot, where the damper can give it (zu_dot xdot < 0),
+    else 0."""
+    return -c_ground * zu_dot if zu_dot * xdot < 0 else 0.0
+
+
+def hybrid_force(zs_dot, zu_dot, xdot, c_sky, c_ground, hybrid_weight):
+    """Hybrid (Ahmadian): the weighted mix w skyhook + (1 - w) groundhook."""
+    return (hybrid_weight * skyhook_force(zs_dot, xdot, c_sky)
+            + (1.0 - hybrid_weight) * groundhook_force(zu_dot, xdot,
+                                                       c_ground))
+
+
+def on_off_current(zs_dot, xdot, i_min, i_max):
+    """On-off skyhook: Imax where skyhook asks for a force, else Imin."""
+    return i_max if zs_dot * xdot > 0 else i_min
+
+
+def clipped_current(Fc, F, i_min, i_max, force_band):
+    """Clipped-optimal (Dyke, Spencer, Sain and Carlson 1996): Imax where
+    (Fc - F) F > 0 (the force must grow in magnitude towards Fc), else
+    Imin, the step smoothed over a band of force error ``force_band``;
+    and the force error Fc - F."""
+    sign = (F > 0) - (F < 0)
+    share = min(max((Fc - F) * sign / force_band, 0.0), 1.0)
+    return i_min + (i_max - i_min) * share, Fc - F
+
+
+def _zero_crossings(*signals):
+    return lambda p: tuple(Crossing(s, 0.0) for s in signals)
+
+
+def skyhook(params=None, name="skyhook"):
+    """Continuous skyhook: the desired force of the Eq 3.1 inner loop.
+
+    Signals
+    -------
+    inputs : ``zs_dot`` body velocity, ``xdot`` stroke rate (m/s)
+    outputs : ``Fc`` desired damper force (N)
+    params : ``c_sky`` (N s/m)
+
+    Equation
+    --------
+    Fc = c_sky zs_dot   if zs_dot xdot > 0
+    Fc = 0              otherwise
+    """
+    block = Block("blocks.control.skyhook",
+                  ("Fc = c_sky zs_dot   if zs_dot xdot > 0",
+                   "Fc = 0   otherwise"),
+                  output=skyhook_force, params=("c_sky",),
+                  crossings=_zero_crossings("zs_dot", "xdot"))
+    return leaf(block, inputs=["zs_dot", "xdot"], outputs=["Fc"],
+                params=params, name=name)
+
+
+def groundhook(params=None, name="groundhook"):
+    """Groundhook: the desired force of the Eq 3.1 inner loop.
+
+    Signals
+    -------
+    inputs : ``zu_dot`` wheel velocity, ``xdot`` stroke rate (m/s)
+    outputs : ``Fc`` desired damper force (N)
+    params : ``c_ground`` (N s/m)
+
+    Equation
+    --------
+    Fc = -c_ground zu_dot   if zu_dot xdot < 0
+    Fc = 0                  otherwise
+    """
+    block = Block("blocks.control.groundhook",
+                  ("Fc = -c_ground zu_dot   if zu_dot xdot < 0",
+                   "Fc = 0   otherwise"),
+                  output=groundhook_force, params=("c_ground",),
+                  crossings=_zero_crossings("zu_dot", "xdot"))
+    return leaf(block, inputs=["zu_dot", "xdot"], outputs=["Fc"],
+                params=params, name=name)
+
+
+def hybrid(params=None, name="hybrid"):
+    """Hybrid skyhook-groundhook: the desired force of the Eq 3.1 inner
+    loop.
+
+    Signals
+    -------
+    inputs : ``zs_dot``, ``zu_dot``, ``xdot`` (m/s)
+    outputs : ``Fc`` desired damper force (N)
+    params : ``c_sky``, ``c_ground`` (N s/m), ``hybrid_weight`` w (-)
+
+    Equation
+    --------
+    Fc = w Fc_skyhook + (1 - w) Fc_groundhook
+    """
+    block = Block("blocks.control.hybrid",
+                  ("Fc = w Fc_skyhook + (1 - w) Fc_groundhook",),
+                  output=hybrid_force,
+                  params=("c_sky", "c_ground", "hybrid_weight"),
+                  crossings=_zero_crossings("zs_dot", "zu_dot", "xdot"))
+    return leaf(block, inputs=["zs_dot", "zu_dot", "xdot"], outputs=["Fc"],
+                params=params, name=name)
+
+
+def skyhook_on_off(params=None, name="skyhook_on_off"):
+    """On-off skyhook: the current itself, no inner loop.
+
+    Signals
+    -------
+    inputs : ``zs_dot``, ``xdot`` (m/s)
+    outputs : ``i`` commanded current (A)
+    params : ``i_min``, ``i_max`` (A)
+
+    Equation
+    --------
+    i = Imax   if zs_dot xdot > 0
+    i = Imin   otherwise
+    """
+    block = Block("blocks.control.skyhook_on_off",
+                  ("i = Imax   if zs_dot xdot > 0", "i = Imin   otherwise"),
+                  output=on_off_current, params=("i_min", "i_max"),
+                  crossings=_zero_crossings("zs_dot", "xdot"))
+    return leaf(block, inputs=["zs_dot", "xdot"], outputs=["i"],
+                params=params, name=name)
+
+
+def clipped_optimal(params=None, name="clipped_optimal"):
+    """Clipped-optimal current law (Dyke et al. 1996): the current from the
+    LQR's desired force and the measured force, no inner loop.
+
+    Dyke's law is a step, i = Imax H((Fc - F) F). Between the step and the
+    current filter of Eq 2.4 the loop slides on F = Fc, switching
+    infinitely often (a located crossing at each switch would never end),
+    so the step is taken as the limit of a ramp over a band of force
+    error dF: the current rises from Imin to Imax as (Fc - F) sign(F)
+    goes from 0 to dF (:data:`mrdamper.vehicle.CLIPPED_FORCE_BAND_N`).
+    It is still a current only where (Fc - F) F > 0.
+
+    Signals
+    -------
+    inputs : ``Fc`` desired force (N), ``F`` damper force (N)
+    outputs : ``i`` commanded current (A); ``force_error`` Fc - F (N)
+    params : ``i_min``, ``i_max`` (A), ``force_band`` dF (N)
+
+    Equation
+    --------
+    i = Imin + (Imax - Imin) clip((Fc - F) sign(F) / dF, 0, 1)
+    (-> Imax H((Fc - F) F) as dF -> 0)
+    """
+    def surfaces(p):
+        band = abs(p["force_band"])
+        return (Crossing("F", 0.0), Crossing("force_error", 0.0),
+                Crossing("force_error", band), Crossing("force_error", -band))
+
+    block = Block("blocks.control.clipped_optimal",
+                  ("i = Imin + (Imax - Imin) clip((Fc - F) sign(F) / dF, 0, 1)",),
+                  output=clipped_current,
+                  params=("i_min", "i_max", "force_band"),
+                  crossings=surfaces)
+    return leaf(block, inputs=["Fc", "F"], outputs=["i", "force_error"],
+                params=params, name=name)

@@ -124,3 +124,55 @@ def internal_displacement(params=None, name="internal_displacement"):
         params=("k0",))
     return leaf(block, inputs=["z", "x", "xdot", "alpha", "c0", "c1"],
                 outputs=["y", "ydot"], states=["y"], params=params, name=name)
+
+
+def body_acceleration(zs, zu, F, ms, ks):
+    """The sprung mass's acceleration: ms zs'' = -ks (zs - zu) - F."""
+    return (-ks * (zs - zu) - F) / ms
+
+
+def quarter_car_rates(zs, zs_dot, zu, zu_dot, F, zr, ms, mu, ks, kt):
+    """d/dt (zs, zs_dot, zu, zu_dot) of the quarter car: Newton's second
+    law for the body and the wheel (the body's in
+    :func:`body_acceleration`)."""
+    wheel = (ks * (zs - zu) + F - kt * (zu - zr)) / mu
+    return zs_dot, body_acceleration(zs, zu, F, ms, ks), zu_dot, wheel
+
+
+def quarter_car(params=None, name="quarter_car"):
+    """The quarter car: sprung mass (body) and unsprung mass (wheel), the
+    suspension spring and the tyre, with the damper's force between body
+    and wheel (2 DOF).
+
+    Sign convention: displacements up from static equilibrium (gravity
+    balanced by the springs' preload); the damper's stroke is x = zs - zu,
+    so its force F (positive resisting extension, as the damper models of
+    Eqs 2.1 and 2.5 give it for xdot > 0) pulls the body down and the
+    wheel up.
+
+    Signals
+    -------
+    inputs : ``F`` damper force (N), ``zr`` road displacement under the
+        tyre (m)
+    outputs : the states (no feedthrough, so a damper fed from them and
+        feeding F back forms no algebraic loop)
+    states : ``zs``, ``zs_dot`` body displacement (m) and velocity (m/s);
+        ``zu``, ``zu_dot`` wheel displacement (m) and velocity (m/s)
+    params : ``ms``, ``mu`` (kg), ``ks``, ``kt`` (N/m)
+
+    Equation
+    --------
+    ms zs'' = -ks (zs - zu) - F
+    mu zu'' =  ks (zs - zu) + F - kt (zu - zr)
+
+    The tyre stays on the road (no lift-off): the dynamic tyre load
+    kt (zr - zu) is tracked, and the static load (ms + mu) g is not
+    modelled.
+    """
+    block = Block("blocks.dynamics.quarter_car",
+                  ("ms zs'' = -ks (zs - zu) - F",
+                   "mu zu'' = ks (zs - zu) + F - kt (zu - zr)"),
+                  update=quarter_car_rates, params=("ms", "mu", "ks", "kt"))
+    states = ["zs", "zs_dot", "zu", "zu_dot"]
+    return leaf(block, inputs=["F", "zr"], outputs=states, states=states,
+                params=params, name=name)

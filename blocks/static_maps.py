@@ -1,6 +1,7 @@
 """Static maps: memoryless subsystems (scheduling, sums, force equations)."""
 
 from blocks import Block, leaf
+from blocks.dynamics import body_acceleration
 
 
 def scheduled(u, offset, slope):
@@ -109,3 +110,118 @@ def spencer_force(params=None, name="force"):
                   params=("k1", "x0"), vectorized=True)
     return leaf(block, inputs=["c1", "ydot", "x"], outputs=["F"],
                 params=params, name=name)
+
+
+def stroke(zs, zu, zs_dot, zu_dot):
+    """The damper's stroke and its rate between body and wheel."""
+    return zs - zu, zs_dot - zu_dot
+
+
+def suspension_stroke(name="stroke"):
+    """The damper's displacement and velocity in the quarter car: the
+    body's relative to the wheel's.
+
+    Signals
+    -------
+    inputs : ``zs``, ``zu`` (m), ``zs_dot``, ``zu_dot`` (m/s)
+    outputs : ``x`` suspension travel (m), ``xdot`` (m/s), the damper's
+        inputs
+
+    Equation
+    --------
+    x = zs - zu,  xdot = zs_dot - zu_dot
+    """
+    block = Block("blocks.static_maps.suspension_stroke",
+                  ("x = zs - zu", "xdot = zs_dot - zu_dot"), output=stroke,
+                  vectorized=True)
+    return leaf(block, inputs=["zs", "zu", "zs_dot", "zu_dot"],
+                outputs=["x", "xdot"], name=name)
+
+
+def ride_loads(zs, zu, F, zr, ms, ks, kt):
+    """The body's acceleration and the dynamic tyre load."""
+    return body_acceleration(zs, zu, F, ms, ks), kt * (zr - zu)
+
+
+def ride_outputs(params=None, name="ride"):
+    """What ride comfort and road holding are judged by: the body's
+    acceleration and the dynamic tyre load (the quarter car's own
+    equation, :func:`blocks.dynamics.body_acceleration`).
+
+    Signals
+    -------
+    inputs : ``zs``, ``zu`` (m), ``F`` (N), ``zr`` (m)
+    outputs : ``zs_ddot`` body acceleration (m/s^2), ``tyre_load``
+        dynamic tyre load (N, positive pressing the tyre on the road)
+    params : ``ms`` (kg), ``ks``, ``kt`` (N/m)
+
+    Equation
+    --------
+    zs_ddot = (-ks (zs - zu) - F) / ms,  tyre_load = kt (zr - zu)
+    """
+    block = Block("blocks.static_maps.ride_outputs",
+                  ("zs_ddot = (-ks (zs - zu) - F) / ms",
+                   "tyre_load = kt (zr - zu)"),
+                  output=ride_loads, params=("ms", "ks", "kt"),
+                  vectorized=True)
+    return leaf(block, inputs=["zs", "zu", "F", "zr"],
+                outputs=["zs_ddot", "tyre_load"], params=params, name=name)
+
+
+def viscous(xdot, c):
+    """A linear viscous damper's force."""
+    return c * xdot
+
+
+def viscous_damper(params=None, name="viscous_damper"):
+    """A linear viscous damper, F = c xdot: the passive car damper the MR
+    damper is compared with, and the case with closed-form ride figures.
+
+    Signals
+    -------
+    inputs : ``xdot`` (m/s)
+    outputs : ``F`` (N)
+    params : ``c`` (N s/m)
+
+    Equation
+    --------
+    F = c xdot
+    """
+    block = Block("blocks.static_maps.viscous_damper", ("F = c xdot",),
+                  output=viscous, params=("c",), vectorized=True)
+    return leaf(block, inputs=["xdot"], outputs=["F"], params=params,
+                name=name)
+
+
+def state_feedback(x, zs_dot, zu, zr, zu_dot, k_travel, k_body, k_tyre,
+                   k_wheel):
+    """fc = -K (x, zs_dot, zu - zr, zu_dot)."""
+    return -(k_travel * x + k_body * zs_dot + k_tyre * (zu - zr)
+             + k_wheel * zu_dot)
+
+
+def optimal_force(params=None, name="lqr"):
+    """The desired force of an LQR design on the linear quarter car with an
+    ideal force actuator (the outer loop of clipped-optimal control, Dyke
+    et al. 1996), a full state feedback on the suspension travel, the body
+    velocity, the tyre deflection and the wheel velocity.
+
+    Signals
+    -------
+    inputs : ``x`` (m), ``zs_dot`` (m/s), ``zu``, ``zr`` (m), ``zu_dot`` (m/s)
+    outputs : ``Fc`` desired damper force (N)
+    params : ``k_travel``, ``k_tyre`` (N/m), ``k_body``, ``k_wheel``
+        (N s/m): the gain K (:func:`mrdamper.suspension.lqr_gains`)
+
+    Equation
+    --------
+    Fc = -(k_travel x + k_body zs_dot + k_tyre (zu - zr) + k_wheel zu_dot)
+    """
+    block = Block("blocks.static_maps.optimal_force",
+                  ("Fc = -(k_travel x + k_body zs_dot + k_tyre (zu - zr)"
+                   " + k_wheel zu_dot)",),
+                  output=state_feedback,
+                  params=("k_travel", "k_body", "k_tyre", "k_wheel"),
+                  vectorized=True)
+    return leaf(block, inputs=["x", "zs_dot", "zu", "zr", "zu_dot"],
+                outputs=["Fc"], params=params, name=name)

@@ -96,6 +96,7 @@ def gather(compiled, params, duration, extra=()):
         Further restart times.
     """
     times, located = [np.asarray(extra, dtype=float)], []
+    seen = set()
     for k, leaf in enumerate(compiled.leaves):
         block = block_of(leaf.system)
         if block is None:
@@ -112,7 +113,12 @@ def gather(compiled, params, duration, extra=()):
                                  duration)
             if known is not None:
                 times.append(known)
-            else:
+            elif (key := (tuple(sorted(combo.items())),
+                          float(crossing.level))) not in seen:
+                # one signal watched by two blocks (the quarter car's
+                # stroke rate, by the hysteresis and a controller) is
+                # located once
+                seen.add(key)
                 located.append(LocatedCrossing(leaf.path, crossing.signal,
                                                float(crossing.level), combo))
     return Discontinuities(distinct_times(np.concatenate(times), duration),

@@ -472,6 +472,11 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
 MAX_ZERO_CROSSINGS = 10_000
 
 
+#: What an event function gives for a signal exactly on its level (see
+#: :meth:`ZeroCrossings.events`).
+ON_THE_LEVEL = 1e-300
+
+
 class ZeroCrossings:
     """Terminal ``solve_ivp`` events where signals cross given levels.
 
@@ -487,15 +492,35 @@ class ZeroCrossings:
         self.names = list(names)
         self.directions = [0.0] * len(self.levels)
         self.count = 0
-        self._at, self._x, self._y = None, None, None
+        self._memo = {}
+
+    #: Times whose values :meth:`value` keeps.
+    REMEMBERED = 1024
 
     def value(self, t, x):
-        """The signals at (t, x), computed once for all the events that
-        ``solve_ivp`` evaluates at the same point one after the other."""
-        if t != self._at or not np.array_equal(x, self._x):
-            self._at, self._x = t, np.array(x)
-            self._y = self.probe(t, x).copy()
-        return self._y
+        """The signals at time t, computed once for all the events that
+        ``solve_ivp`` evaluates there one after the other.
+
+        Kept by time for the last few times: ``solve_ivp`` evaluates the
+        events at each step's end from the step's state, and then, to
+        locate a sign change, at the step's two ends again from the dense
+        output, which reproduces the state at the step's start only to
+        the local error. A signal within that error of its level there
+        (just after a restart on another crossing) could then take the
+        other sign, and the root bracket would fail; the values are the
+        ones at the accepted states. Enough times are kept that the root
+        searches of the other events active in the same step (each some
+        tens of evaluations) do not push out the step's two ends: a
+        signal that jumps where another crosses (a skyhook force where
+        the stroke rate reverses) would otherwise be taken, at the step's
+        start, on the jump's other side.
+        """
+        found = self._memo.get(t)
+        if found is None:
+            found = self._memo[t] = self.probe(t, x).copy()
+            if len(self._memo) > self.REMEMBERED:
+                del self._memo[next(iter(self._memo))]
+        return found
 
     def events(self, t0, x0):
         """The event functions for a solve starting at (t0, x0)."""
@@ -503,7 +528,10 @@ class ZeroCrossings:
         functions = []
         for j, level in enumerate(self.levels):
             def event(t, x, j=j, level=level):
-                return self.value(t, x)[j] - level
+                # a signal resting on its level (a car at rest before a
+                # bump) or leaving it from a standstill (from t = 0) does
+                # not cross it: exactly 0 counts as just above the level
+                return self.value(t, x)[j] - level or ON_THE_LEVEL
             event.terminal = True
             event.direction = self.directions[j]
             functions.append(event)
@@ -516,7 +544,8 @@ class ZeroCrossings:
                  if len(segment.t_events[k])),
                 key=lambda k: segment.t_events[k][0])
         if self.directions[j] == 0.0:
-            before = self.probe(*self.start)[j] - self.levels[j]
+            before = (self.probe(*self.start)[j] - self.levels[j]
+                      or ON_THE_LEVEL)
             self.directions[j] = float(np.sign(before))
         else:
             self.directions[j] = -self.directions[j]

@@ -20,4 +20,12 @@ SIGNALS = {
     "u": ("filtered current", "A"),
     "z": ("hysteretic variable", "-"),
     "y": ("internal displacement", "m"),
+    "zr": ("road displacement", "m"),
+    "zr_dot": ("road velocity", "m/s"),
+    "zs": ("body displacement", "m"),
+    "zs_dot": ("body velocity", "m/s"),
+    "zu": ("wheel displacement", "m"),
+    "zu_dot": ("wheel velocity", "m/s"),
+    "zs_ddot": ("body acceleration", "m/s^2"),
+    "tyre_load": ("dynamic tyre load", "N"),
 }

@@ -337,6 +337,28 @@ def run_views(runs, group=""):
                  group=group)]
 
 
+def ride_views(runs, group="ride"):
+    """The views of quarter-car runs (``mrdamper ride``, the report's
+    quarter-car tab): road and car motion, body acceleration, suspension
+    travel, tyre load, damper and desired force, current, and the damper's
+    force against its stroke rate."""
+    names = tuple(r.name for r in runs)
+    return [View("road, body and wheel (m)", "t", names,
+                 ordinates=("zr", "zs", "zu"), group=group),
+            View("body acceleration (m/s^2)", "t", names,
+                 ordinates=("zs_ddot",), group=group),
+            View("suspension travel (m)", "t", names, ordinates=("x",),
+                 group=group),
+            View("dynamic tyre load (N)", "t", names,
+                 ordinates=("tyre_load",), group=group),
+            View("damper force, desired and actual (N)", "t", names,
+                 ordinates=("Fc", "F"), group=group),
+            View("current, commanded and filtered (A)", "t", names,
+                 ordinates=("i", "u"), group=group),
+            View("damper force against stroke rate", "xdot", names,
+                 group=group)]
+
+
 def write_run_traces(path, scenario_responses, title="mrdamper traces"):
     """Log a few runs with the default views: what ``mrdamper simulate
     --rrd`` and ``mrdamper track --rrd`` write.
@@ -424,8 +446,9 @@ class RunStream:
 
     CURVES = ("xdot", "x")
 
-    def __init__(self, path, name, title="mrdamper traces"):
+    def __init__(self, path, name, title="mrdamper traces", views=None):
         self.path, self.title = path, title
+        self.views = views or (lambda runs: run_views(runs, group="runs"))
         self.run = Run(name, name, None, PALETTE[0])
         self.extent = {"samples": 0, "end": 0.0}
         self.parts, self.last = 0, None
@@ -467,8 +490,8 @@ class RunStream:
             if kind is None:
                 run = Run(self.run.name, self.run.label, None,
                           self.run.colour, self.extent)
-                views = run_views([run], group="runs")
-                for view in views[1:]:
+                views = self.views([run])
+                for view in (v for v in views if v.abscissa != "t"):
                     _scale_curve(self.rec, curve_path(run.name, view.abscissa),
                                  run, _xy_scale([run], view))
                 self.rec.log("/about", rr.TextDocument(

@@ -1,0 +1,72 @@
+"""Every number of the quarter-car study that does not come from the
+thesis, in one place, with where it comes from.
+
+The thesis studies its damper for semi-active suspension (Chapters 1-2)
+but never puts it in a vehicle; none of these values is the thesis's.
+The ISO road and weighting values are in :mod:`mrdamper.iso8608` and
+:mod:`mrdamper.iso2631`.
+"""
+
+from types import MappingProxyType
+
+#: The controllers ``mrdamper ride`` offers (:mod:`mrdamper.suspension`).
+CONTROLLERS = ("passive", "skyhook", "skyhook-on-off", "groundhook",
+               "hybrid", "clipped-optimal")
+#: The dampers: the thesis's two models, and the linear viscous one.
+DAMPER_KINDS = ("bw", "mbw", "linear")
+
+#: The quarter car (2 DOF): sprung mass ``ms`` (kg), unsprung mass ``mu``
+#: (kg), suspension spring ``ks`` (N/m), tyre stiffness ``kt`` (N/m). A
+#: widely used example passenger-car corner (body mode about 1.1 Hz, wheel
+#: hop about 9.3 Hz), as the project's
+#: domain notes (``NOTES-domain.md``, "Semi-active suspension") record it.
+QUARTER_CAR = MappingProxyType({
+    "ms": 300.0,        # kg
+    "mu": 60.0,         # kg
+    "ks": 16_000.0,     # N/m
+    "kt": 190_000.0,    # N/m
+})
+
+#: The keys a ``--vehicle`` file may hold, with their units.
+VEHICLE_UNITS = MappingProxyType({"ms": "kg", "mu": "kg", "ks": "N/m",
+                                  "kt": "N/m"})
+
+#: The passive damping of that car (N s/m), the same source: the linear
+#: viscous damper the MR damper is compared with (about 0.35 of the body
+#: mode's critical damping 2 sqrt(ks ms) = 4382 N s/m).
+PASSIVE_DAMPING_N_S_PER_M = 1000.0
+
+#: Outer-controller gains, the project's choices (not from a source; every
+#: one is a parameter of ``mrdamper ride``). The skyhook and groundhook
+#: dampings are about half the body's and the wheel's critical damping
+#: (4382 N s/m and 2 sqrt((ks + kt) mu) = 7031 N s/m), the hybrid weight
+#: an even mix.
+CONTROLLER_GAINS = MappingProxyType({
+    "c_sky": 2000.0,        # N s/m, skyhook damping (Karnopp et al. 1974)
+    "c_ground": 2000.0,     # N s/m, groundhook damping
+    "hybrid_weight": 0.5,   # -, 1 is skyhook only, 0 groundhook only
+})
+
+#: The Eq 3.1 inner loop's gains in the car, the project's choice: the
+#: thesis's Section 4.3 gains were found by trial for its 950 N test
+#: waveforms (two of them with a negative G, which does not track a
+#: desired force of 0 N); here G = 1, so the loop acts on the force error
+#: Fc - F itself, and B commands the full 5 A at an error of 100 N.
+INNER_LOOP_GAINS = MappingProxyType({"gain_b": 0.05, "gain_g": 1.0})
+
+#: The LQR design of the clipped-optimal controller (Dyke, Spencer, Sain
+#: and Carlson 1996), the project's choice by Bryson's rule: each output's
+#: weight is 1 / (its acceptable largest value)^2, for the body
+#: acceleration (m/s^2), the suspension travel (m), the dynamic tyre load
+#: (N) and the actuator force (N).
+LQR_LIMITS = MappingProxyType({
+    "body_acceleration": 1.0,   # m/s^2
+    "suspension_travel": 0.05,  # m
+    "tyre_load": 1000.0,        # N
+    "force": 1000.0,            # N
+})
+
+#: The band of force error over which the clipped-optimal law's step from
+#: Imin to Imax is spread (N), the project's choice: 1 % of the damper's
+#: force range at 5 A (:func:`blocks.control.clipped_optimal`).
+CLIPPED_FORCE_BAND_N = 10.0
