@@ -12,7 +12,8 @@ import pytest
 from blocks import Block, block_of
 from blocks.control import force_tracking_controller
 from blocks.dynamics import current_filter, hysteresis, internal_displacement
-from blocks.sources import (desired_force, sampled_signals, sine_excitation,
+from blocks.sources import (desired_force, haversine_bump, periodic_signal,
+                            sampled_signals, sine_excitation, sine_sweep,
                             steps, sum_of_sines_excitation,
                             triangle_excitation)
 from blocks.static_maps import (bouc_wen_force, relative_velocity,
@@ -64,6 +65,12 @@ CASES = [
                                  (_SAMPLE_T > 1).astype(float)],
                      ["x", "xdot", "i"], cubic=("x", "xdot")), {}, None),
     (sampled_signals(_SAMPLE_T, [_SAMPLE_T ** 2], ["i"]), {}, None),
+    (periodic_signal(2.0, np.sin(np.pi * _SAMPLE_T[:40])
+                     + 0.3 * np.cos(3 * np.pi * _SAMPLE_T[:40])), {}, None),
+    (haversine_bump(), {"height": 0.05, "length": 5.0, "start": 10.0,
+                        "speed": 20.0}, None),
+    (sine_sweep(), {"amplitude": 0.005, "f_start": 0.5, "f_stop": 25.0,
+                    "duration": 3.0}, None),
 ]
 
 
