@@ -10,19 +10,20 @@ command that runs imports the numerical libraries.
 import sys
 from importlib import metadata
 
-from mrdamper.commands import (bench, compare, identify, reproduce,
+from mrdamper.commands import (bench, compare, identify, reproduce, ride,
                                simulate, track)
 from mrdamper.errors import InputError
 from mrdamper.options import Parser
 
 #: Each subcommand module's ``add``, in the order ``--help`` lists them.
-COMMANDS = [simulate.add, track.add, reproduce.add, identify.add,
+COMMANDS = [simulate.add, track.add, ride.add, reproduce.add, identify.add,
             compare.add, bench.add]
 
 EXAMPLES = """examples:
   mrdamper reproduce --out out          every Chapter 4 result and the report
   mrdamper simulate --current 2 --csv run.csv
   mrdamper track --waveform sine --rrd sine.rrd
+  mrdamper ride --controller skyhook --json ride.json
   mrdamper <command> --help             the options of one command"""
 
 
@@ -38,7 +39,8 @@ def build_parser():
     parser = Parser(prog="mrdamper",
                     description="The Bouc-Wen MR damper thesis (Sanusi), "
                                 "reproduced: simulate the damper models, "
-                                "track a force, identify parameters, "
+                                "track a force, put the damper in a "
+                                "quarter car, identify parameters, "
                                 "reproduce every Chapter 4 result.",
                     epilog=EXAMPLES)
     parser.add_argument("--version", action="version",

@@ -61,34 +61,12 @@ from blocks.sources import (PeriodicQuintic, haversine, haversine_bump,
 from mrdamper.errors import InputError
 from mrdamper.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW, WAVINESS,
                               band_rms)
+from mrdamper.vehicle import (BUMP_HEIGHT_M, BUMP_LENGTH_M, BUMP_START_M,
+                              DURATIONS_S, SPEED_M_PER_S, SWEEP_AMPLITUDE_M,
+                              SWEEP_F_START_HZ, SWEEP_F_STOP_HZ)
 
 #: The kinds of road.
 KINDS = ("random", "bump", "sweep")
-
-#: Project choice: the speed (m/s, 72 km/h) of ``mrdamper ride``'s default
-#: road, issue #13's "road C at 20 m/s".
-SPEED_M_PER_S = 20.0
-
-#: Project choices: each kind's default duration (s). 100 s of random road
-#: (issue #13); the bump's 5 s leave the body mode (about 1.2 Hz, damping
-#: ratio 0.2 to 0.3) 4 s to die out after the bump; the sweep's 60 s take
-#: about 10 s per octave, slow beside the body mode's decay.
-DURATIONS_S = {"random": 100.0, "bump": 5.0, "sweep": 60.0}
-
-#: Project choices, not from a standard: the haversine bump's height (m),
-#: length along the road (m) and distance from the start to the bump (m):
-#: a speed-hump-like obstacle of 50 mm over 5 m, met 10 m (0.5 s at
-#: 20 m/s) after the start.
-BUMP_HEIGHT_M = 0.05
-BUMP_LENGTH_M = 5.0
-BUMP_START_M = 10.0
-
-#: Project choices, not from a standard: the sweep's displacement amplitude
-#: (m) and its frequency range (Hz), from below the body mode (about
-#: 1.2 Hz) to above the wheel hop (about 10 Hz).
-SWEEP_AMPLITUDE_M = 0.005
-SWEEP_F_START_HZ = 0.5
-SWEEP_F_STOP_HZ = 25.0
 
 #: Playback grid of the random road: samples per period of its fastest
 #: harmonic (the quintic spline's error is then below 1e-6 of the RMS).
@@ -239,7 +217,7 @@ class Road:
         """The source block: outputs ``zr`` (m) and ``zr_dot`` (m/s).
 
         ``"random"``: :func:`blocks.sources.periodic_signal`, the periodic
-        cubic spline through the harmonic sum and its own derivative (no
+        quintic spline through the harmonic sum and its own derivative (no
         time events); ``"bump"``: :func:`blocks.sources.haversine_bump`,
         zr = height/2 (1 - cos(2 pi (speed t - start) / length)) on the
         bump, whose two ends are its time events; ``"sweep"``:
@@ -311,7 +289,7 @@ class Road:
                 "harmonics": int(len(k)),
                 "spacing_cycles_per_m": 1.0 / (self.speed * self.period()),
                 "period_s": self.period(),
-                "playback": f"periodic cubic spline, {len(_grid(self))} "
+                "playback": f"periodic quintic spline, {len(_grid(self))} "
                             f"samples"}
 
 

@@ -26,7 +26,7 @@ from mrdamper.errors import InputError
 from mrdamper.simulation import DEFAULT_SOLVER, Scenario, Solver
 from mrdamper.thesis import CURRENT_MAX_A, CURRENT_MIN_A
 from mrdamper.vehicle import (CLIPPED_FORCE_BAND_N, CONTROLLER_GAINS,
-                              CONTROLLERS, DAMPER_KINDS, INNER_LOOP_GAINS, LQR_LIMITS,
+                              CONTROLLERS, DAMPER_KINDS, VEHICLE_UNITS, INNER_LOOP_GAINS, LQR_LIMITS,
                               PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
 
 #: The outer laws whose desired force the Eq 3.1 loop tracks.
@@ -128,20 +128,26 @@ def _positive(name, value, option):
                          f"allowed range: a finite number > 0")
 
 
-def check_vehicle(vehicle, where="--vehicle"):
+def check_vehicle(vehicle, where="vehicle", complete=False):
     """``vehicle`` with every key known and every value a finite positive
-    number; :class:`InputError` naming the key otherwise."""
+    number (and, ``complete``, every key of
+    :data:`mrdamper.vehicle.QUARTER_CAR` given); :class:`InputError`
+    naming the key otherwise."""
     unknown = sorted(set(vehicle) - set(QUARTER_CAR))
     if unknown:
         raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed: "
                          f"{', '.join(QUARTER_CAR)}")
+    missing = [k for k in QUARTER_CAR if k not in vehicle]
+    if complete and missing:
+        raise InputError(f"{where}: missing key {missing[0]!r}; a vehicle "
+                         f"gives all of {', '.join(QUARTER_CAR)}")
     for key, value in vehicle.items():
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            number = float("nan")
-        _positive(key, number if not isinstance(value, bool) else float("nan"),
-                  where)
+        good = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and np.isfinite(value) and value > 0)
+        if not good:
+            raise InputError(f"{where}: {key} = {value!r} is outside the "
+                             f"allowed range: a finite number > 0 "
+                             f"({VEHICLE_UNITS[key]})")
     return {k: float(v) for k, v in vehicle.items()}
 
 
@@ -301,17 +307,24 @@ def ride_rate(road):
 
 
 def initial_state(diagram, road):
-    """The car resting on the road at t = 0, moving with it: body and wheel
-    at zr(0) with velocity zr_dot(0), springs at their static deflection;
-    every other state (the damper's) 0. So a run starts without the jump
-    of tyre load a car dropped onto a road at zr(0) != 0 would have."""
-    zr, zr_dot = (float(np.ravel(v)[0]) for v in road.profile(np.zeros(1)))
-    start = {"zs": zr, "zu": zr, "zs_dot": zr_dot, "zu_dot": zr_dot}
+    """The car at rest on the road at t = 0: body and wheel at zr(0),
+    springs at their static deflection, every velocity and every other
+    state (the damper's) 0. So a run starts without the jump of tyre load
+    a car dropped onto a road at zr(0) != 0 would have.
+
+    At rest rather than moving with the road: with zs_dot = zu_dot =
+    zr_dot(0), the stroke rate xdot = zs_dot - zu_dot would start at 0
+    with zero slope, the difference of two equal numbers, and for the
+    first microseconds be rounding noise of either sign; a law that
+    switches on its sign (skyhook, groundhook) would then chatter at every
+    right-hand-side call. From rest, xdot grows from 0 as a small number
+    of one sign.
+    """
+    zr = float(np.ravel(road.profile(np.zeros(1))[0])[0])
     state = np.zeros(diagram.nstates)
-    prefix = "quarter_car_"
     for k, label in enumerate(diagram.state_labels):
-        if label.startswith(prefix) and label[len(prefix):] in start:
-            state[k] = start[label[len(prefix):]]
+        if label in ("quarter_car_zs", "quarter_car_zu"):
+            state[k] = zr
     return state
 
 
@@ -329,3 +342,22 @@ def run_ride(ride, diagram=None):
     """:func:`simulate_ride` whole: one response (a module-level function,
     so that worker processes can run rides)."""
     return next(simulate_ride(ride, diagram=diagram))
+
+
+def metrics_of(ride, response):
+    """The ride metrics of ``ride``'s response
+    (:func:`mrdamper.ridemetrics.ride_metrics`), over the whole run for a
+    bump or a sweep (from rest), after the Wk filter's settling time
+    (:data:`mrdamper.ridemetrics.WK_SETTLING_S`) for a random road."""
+    from mrdamper.simulation import signal_values
+    return metrics_from(ride, response.time,
+                        *(signal_values(response, s)
+                          for s in ("zs_ddot", "x", "tyre_load")))
+
+
+def metrics_from(ride, t, body_acceleration, travel, tyre_load):
+    """:func:`metrics_of` from the traces themselves."""
+    from mrdamper.ridemetrics import WK_SETTLING_S, ride_metrics
+    discard = WK_SETTLING_S if ride.road.kind == "random" else 0.0
+    return ride_metrics(t, body_acceleration, travel, tyre_load,
+                        discard=min(discard, 0.5 * ride.duration))

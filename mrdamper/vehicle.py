@@ -70,3 +70,31 @@ LQR_LIMITS = MappingProxyType({
 #: Imin to Imax is spread (N), the project's choice: 1 % of the damper's
 #: force range at 5 A (:func:`blocks.control.clipped_optimal`).
 CLIPPED_FORCE_BAND_N = 10.0
+
+# -- roads (the ISO 8608 numbers are in mrdamper.iso8608) --------------------
+
+#: Project choice: the speed (m/s, 72 km/h) of ``mrdamper ride``'s default
+#: road, issue #13's "road C at 20 m/s".
+SPEED_M_PER_S = 20.0
+
+#: Project choices: each kind's default duration (s). 100 s of random road
+#: (issue #13); the bump's 5 s leave the body mode (about 1.1 Hz, damping
+#: ratio 0.2 to 0.3) 4 s to die out after the bump; the sweep's 60 s take
+#: about 10 s per octave, slow beside the body mode's decay.
+DURATIONS_S = MappingProxyType({"random": 100.0, "bump": 5.0,
+                               "sweep": 60.0})
+
+#: Project choices, not from a standard: the haversine bump's height (m),
+#: length along the road (m) and distance from the start to the bump (m):
+#: a speed-hump-like obstacle of 50 mm over 5 m, met 10 m (0.5 s at
+#: 20 m/s) after the start.
+BUMP_HEIGHT_M = 0.05
+BUMP_LENGTH_M = 5.0
+BUMP_START_M = 10.0
+
+#: Project choices, not from a standard: the sweep's displacement amplitude
+#: (m) and its frequency range (Hz), from below the body mode (about
+#: 1.1 Hz) to above the wheel hop (about 10 Hz).
+SWEEP_AMPLITUDE_M = 0.005
+SWEEP_F_START_HZ = 0.5
+SWEEP_F_STOP_HZ = 25.0

@@ -10,15 +10,20 @@ import numpy as np
 import pytest
 
 from blocks import Block, block_of
-from blocks.control import force_tracking_controller
-from blocks.dynamics import current_filter, hysteresis, internal_displacement
+from blocks.control import (clipped_optimal, force_tracking_controller,
+                            groundhook, hybrid, skyhook, skyhook_on_off)
+from blocks.dynamics import (current_filter, hysteresis,
+                             internal_displacement, quarter_car)
 from blocks.sources import (desired_force, haversine_bump, periodic_signal,
                             sampled_signals, sine_excitation, sine_sweep,
                             steps, sum_of_sines_excitation,
                             triangle_excitation)
-from blocks.static_maps import (bouc_wen_force, relative_velocity,
+from blocks.static_maps import (bouc_wen_force, optimal_force,
+                                ride_outputs, suspension_stroke,
+                                viscous_damper, relative_velocity,
                                 scheduled_coefficient, spencer_force)
 from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.vehicle import QUARTER_CAR
 
 RNG = np.random.default_rng(3)
 T = 64
@@ -52,6 +57,30 @@ CASES = [
      lambda: (np.zeros((0, T)), np.vstack([RNG.uniform(-950, 950, (1, T)),
                                            RNG.uniform(-1500, 1500,
                                                        (1, T))]))),
+    (quarter_car(), QUARTER_CAR,
+     lambda: (RNG.normal(size=(4, T)) * 0.05,
+              np.vstack([RNG.uniform(-900, 900, (1, T)),
+                         RNG.normal(size=(1, T)) * 0.02]))),
+    (suspension_stroke(), {},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(4, T)) * 0.05)),
+    (ride_outputs(), QUARTER_CAR,
+     lambda: (np.zeros((0, T)), RNG.normal(size=(4, T))
+              * [[0.05], [0.05], [500.0], [0.02]])),
+    (viscous_damper(), {"c": 1000.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(1, T)))),
+    (optimal_force(), {"k_travel": 8600.0, "k_body": -1900.0,
+                       "k_tyre": 7500.0, "k_wheel": 940.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(5, T)) * 0.05)),
+    (skyhook(), {"c_sky": 2000.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)))),
+    (groundhook(), {"c_ground": 2000.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)))),
+    (hybrid(), {"c_sky": 2000.0, "c_ground": 1500.0, "hybrid_weight": 0.3},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(3, T)))),
+    (skyhook_on_off(), {"i_min": 0.5, "i_max": 4.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)))),
+    (clipped_optimal(), {"i_min": 0.5, "i_max": 4.0, "force_band": 10.0},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)) * 300)),
     (sine_excitation(), {"X": 0.3, "omega": 2.5}, None),
     (triangle_excitation(), {"X": 0.3, "omega": 2.5}, None),
     (sum_of_sines_excitation([0.1, 0.02], [1.0, 7.0], [0.3, 1.0]), {}, None),
