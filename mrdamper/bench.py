@@ -21,6 +21,11 @@ compiled diagram is measured against, in speed and in value.
 
 ``mrdamper bench --solvers`` also prints the solver evidence quoted in
 :mod:`mrdamper.simulation`.
+
+``quarter_car``: the damper in the quarter car of issue 13 with the
+force-tracking inner loop (skyhook through Eq 3.1), 100 s of ISO 8608
+road C at 20 m/s (ten times ``--duration``), timed once: no flat
+reference, as the point is what a ride costs.
 """
 
 import json
@@ -363,6 +368,61 @@ def help_seconds(repeat=5):
     return statistics.median(times)
 
 
+#: The quarter car's run is this many times the cases' duration (100 s of
+#: road at the default 10 s).
+QUARTER_CAR_SCALE = 10.0
+
+
+def quarter_car_case(duration, controller="skyhook"):
+    """The damper in the quarter car with the force-tracking inner loop
+    (:mod:`mrdamper.suspension`: skyhook's desired force through Eq 3.1),
+    on ISO 8608 road C at 20 m/s for ``duration`` s, the default solver
+    with every stroke reversal and switching located: wall time, its ratio
+    to the simulated time, the located crossings and the cost of one
+    right-hand-side call."""
+    from mrdamper import simulation
+    from mrdamper.roads import Road
+    from mrdamper.suspension import Ride, run_ride
+    ride = Ride(Road(kind="random", road_class="C", duration=duration),
+                controller=controller)
+    counts = {"crossings": 0}
+    original = simulation.ZeroCrossings.fired
+
+    def fired(self, segment):
+        counts["crossings"] += 1
+        return original(self, segment)
+
+    diagram = ride.diagram()
+    compiled = simulation.compile_system(diagram)
+    rhs = compiled.bind(ride.scenario().params).rhs
+    simulation.ZeroCrossings.fired = fired
+    try:
+        start = time.perf_counter()
+        response = run_ride(ride, diagram=diagram)
+        seconds = time.perf_counter() - start
+    finally:
+        simulation.ZeroCrossings.fired = original
+    state = np.full(diagram.nstates, 1e-3)
+    per_call = _per_call_us(lambda: rhs(0.1, state))
+    return {"description": f"quarter car, {controller} through the Eq 3.1 "
+                           f"loop, road C at 20 m/s",
+            "simulated_s": duration, "wall_s": seconds,
+            "wall_over_simulated": seconds / duration,
+            "samples": len(response.time),
+            "located_crossings": counts["crossings"],
+            "rhs_us_per_call": per_call,
+            "solver": ride.solver.as_dict()}
+
+
+def format_quarter_car(result):
+    return (f"quarter_car: {result['description']}, "
+            f"{result['simulated_s']:g} s simulated in "
+            f"{result['wall_s']:.1f} s ({result['wall_over_simulated']:.2f} "
+            f"s per simulated second), {result['located_crossings']} located "
+            f"crossings, {result['rhs_us_per_call']:.0f} us per "
+            f"right-hand-side call")
+
+
 def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
               stream=sys.stdout):
     """Run every case (and the solver evidence if asked), print the
@@ -372,6 +432,9 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
         result = bench_case(description, build, scenario, flat, repeat)
         results["cases"][name] = result
         print(format_case(name, result), file=stream, flush=True)
+    results["quarter_car"] = quarter_car_case(QUARTER_CAR_SCALE * duration)
+    print(format_quarter_car(results["quarter_car"]), file=stream,
+          flush=True)
     seconds = help_seconds(repeat)
     results["help_s"] = seconds
     print(f"mrdamper --help: {seconds:.3f} s (target "

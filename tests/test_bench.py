@@ -33,6 +33,15 @@ def test_bench_prints_and_writes_every_case(tmp_path):
         # The three ways integrate the same equations with the same solver.
         assert max(case["max_abs_force_difference_N"].values()) < 1e-6
     assert "fast/flat" in done.stdout and "plain/fast" in done.stdout
+    ride = results["quarter_car"]
+    # 20 samples per period of the road's fastest harmonic, ISO 8608's
+    # 2.83 cycles/m at 20 m/s
+    assert ride["simulated_s"] == 15.0
+    assert ride["samples"] == round(15.0 * 20 * 2.83 * 20.0) + 1
+    assert ride["wall_over_simulated"] == pytest.approx(
+        ride["wall_s"] / ride["simulated_s"])
+    assert ride["located_crossings"] > 100     # reversals and switchings
+    assert "quarter_car:" in done.stdout
 
 
 @pytest.mark.parametrize("value", ["0", "-1", "2.5", "many"])
