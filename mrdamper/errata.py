@@ -271,6 +271,21 @@ BAD_INPUT = (
      "range: ...`, `FILE: key 'params.c1a': not a parameter of the bw "
      "model ...`, `FILE: key 'model': ...`, `FILE: not valid JSON at line 1 "
      "column 2`"),
+    ("`ride --controller sky` (or `--road Z`)",
+     "`argument --controller: invalid choice: 'sky' (choose from 'passive', "
+     "'skyhook', 'skyhook-on-off', 'groundhook', 'hybrid', "
+     "'clipped-optimal')`"),
+    ("`ride --speed 0` (or `--duration 0`, `--damping -1`)",
+     "`argument --speed: 0 is outside the allowed range: expected a finite "
+     "number > 0`"),
+    ("`ride --vehicle FILE` with a bad file",
+     "`argument --vehicle: FILE: ms = 0 is outside the allowed range: a "
+     "finite number > 0 (kg)`, `... FILE: missing key 'kt'; a vehicle gives "
+     "all of ms, mu, ks, kt`, `... FILE: unknown key 'mass'; allowed: ms, "
+     "mu, ks, kt`"),
+    ("`ride --damper linear --controller skyhook`",
+     "`argument --controller: skyhook needs a damper with a current input; "
+     "--damper linear takes --controller passive only`"),
     ("a parameter out of its physical range (Python API, parameter files)",
      "`parameter eta = -1 is outside the allowed range: a finite number > 0` "
      "(`mrdamper.validation.ParameterError`)"),
