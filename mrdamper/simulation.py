@@ -82,6 +82,7 @@ within 8.6e-7 N of LSODA stepping at most 0.1 ms (without located
 crossings), at 0.2-0.5 s a run.
 """
 
+import collections
 from dataclasses import dataclass, field, replace
 from math import isfinite, pi
 from typing import Mapping
@@ -317,7 +318,8 @@ def simulate(system, scenario, initial_state=None, fast=True):
         physical range (checked before anything runs).
     SimulationError
         If the solver fails, any output or state is not finite, or a
-        zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`).
+        zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`
+        crossings within :data:`CHATTER_WINDOW_S`).
     """
     return next(iter(chunks(system, scenario, initial_state, fast,
                             rows=None)))
@@ -455,11 +457,12 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
             if event is None:
                 state = seg_y[:, -1]
                 break
-            if crossings.count > MAX_ZERO_CROSSINGS:
+            if crossings.chattering():
                 raise SimulationError(
                     f"scenario {scenario.name!r}: more than "
                     f"{MAX_ZERO_CROSSINGS} crossings of "
-                    f"{crossings.names} by t = {end:g} s (chattering)")
+                    f"{crossings.names} within {CHATTER_WINDOW_S:g} s, by "
+                    f"t = {end:g} s (chattering)")
             t0, state = event
         else:
             # an event within a rounding error of the segment's end: the
@@ -468,8 +471,14 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
             yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
 
 
-#: More zero crossings than this in one run is chattering, an error.
+#: More zero crossings than this within :data:`CHATTER_WINDOW_S` of
+#: simulated time is chattering, an error. A legitimate run crosses at
+#: most some hundreds of times a second (the quarter car of issue 13 on a
+#: rough road, with a law switching on three velocities and the force:
+#: about 150 a second); a chattering one, in a sliding mode that never
+#: leaves its surface, thousands of times within microseconds.
 MAX_ZERO_CROSSINGS = 10_000
+CHATTER_WINDOW_S = 1.0
 
 
 #: What an event function gives for a signal exactly on its level (see
@@ -492,6 +501,7 @@ class ZeroCrossings:
         self.names = list(names)
         self.directions = [0.0] * len(self.levels)
         self.count = 0
+        self.recent = collections.deque(maxlen=MAX_ZERO_CROSSINGS + 1)
         self._memo = {}
 
     #: Times whose values :meth:`value` keeps.
@@ -550,7 +560,14 @@ class ZeroCrossings:
         else:
             self.directions[j] = -self.directions[j]
         self.count += 1
+        self.recent.append(segment.t_events[j][0])
         return segment.t_events[j][0], segment.y_events[j][0]
+
+    def chattering(self):
+        """Whether the last :data:`MAX_ZERO_CROSSINGS` crossings fell
+        within :data:`CHATTER_WINDOW_S`."""
+        return (len(self.recent) == self.recent.maxlen
+                and self.recent[-1] - self.recent[0] < CHATTER_WINDOW_S)
 
 
 def signal_values(response, name):

@@ -80,3 +80,24 @@ def test_diagrams_refuse_parameters_out_of_range():
 def test_unknown_input_is_refused():
     with pytest.raises(ValueError, match="current"):
         simulate(MODELS["bw"](), Scenario("bad", inputs={"current": 1.0}))
+
+
+
+def test_chattering_is_many_crossings_within_the_window_not_in_all():
+    """More than MAX_ZERO_CROSSINGS crossings within CHATTER_WINDOW_S is
+    chattering; as many or more spread at 200 a second (a quarter car on a
+    rough road) is not."""
+    from mrdamper.simulation import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
+                                     ZeroCrossings)
+
+    def after(times):
+        probe = ZeroCrossings(None, [0.0], ["s through 0"])
+        for t in times:
+            probe.recent.append(t)
+        return probe.chattering()
+
+    n = MAX_ZERO_CROSSINGS + 1
+    assert after(np.linspace(5.0, 5.0 + 0.5 * CHATTER_WINDOW_S, n))
+    assert after(np.full(n, 5.0))
+    assert not after(np.arange(3 * n) / 200.0)
+    assert not after(np.linspace(5.0, 5.0 + 0.5 * CHATTER_WINDOW_S, n - 1))
