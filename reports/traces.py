@@ -71,12 +71,16 @@ class Run:
     extent : dict, optional
         Signal -> its largest magnitude, where ``response`` does not hold
         the whole run (a streamed one).
+    colours : dict, optional
+        Signal -> RGB, for the signals drawn in another colour than the
+        run's (a ride's road and wheel beside its body).
     """
     name: str
     label: str
     response: object
     colour: tuple = PALETTE[0]
     extent: dict = None
+    colours: dict = None
 
     def has(self, signal):
         """Whether the run has ``signal``."""
@@ -140,7 +144,8 @@ def _log_series(rec, run, traces, first=True):
         if values is None:
             continue
         path = entity_path(run.name, signal)
-        colour = DESIRED_COLOUR if signal == "Fc" else run.colour
+        colour = (run.colours or {}).get(signal) or (
+            DESIRED_COLOUR if signal == "Fc" else run.colour)
         if first:
             rec.log(path, rr.SeriesLines(names=series_name(run, signal),
                                          colors=[colour], widths=1.5),
@@ -337,6 +342,12 @@ def run_views(runs, group=""):
                  group=group)]
 
 
+#: The colours of a single ride's signals that share a view with others:
+#: the road grey (the input every other is read against), the wheel and
+#: the filtered current beside the body and the commanded current.
+RIDE_COLOURS = {"zr": DESIRED_COLOUR, "zu": PALETTE[1], "u": PALETTE[1]}
+
+
 def ride_views(runs, group="ride"):
     """The views of quarter-car runs (``mrdamper ride``, the report's
     quarter-car tab): road and car motion, body acceleration, suspension
@@ -446,10 +457,11 @@ class RunStream:
 
     CURVES = ("xdot", "x")
 
-    def __init__(self, path, name, title="mrdamper traces", views=None):
+    def __init__(self, path, name, title="mrdamper traces", views=None,
+                 colours=None):
         self.path, self.title = path, title
         self.views = views or (lambda runs: run_views(runs, group="runs"))
-        self.run = Run(name, name, None, PALETTE[0])
+        self.run = Run(name, name, None, PALETTE[0], colours=colours)
         self.extent = {"samples": 0, "end": 0.0}
         self.parts, self.last = 0, None
 
@@ -462,7 +474,8 @@ class RunStream:
 
     def log(self, response):
         """Log the next chunk of the run."""
-        run = Run(self.run.name, self.run.label, response, self.run.colour)
+        run = Run(self.run.name, self.run.label, response, self.run.colour,
+                  colours=self.run.colours)
         _log_series(self.rec, run, None, first=self.parts == 0)
         for signal in SIGNALS:
             values = signal_values(response, signal)
@@ -489,7 +502,7 @@ class RunStream:
         try:
             if kind is None:
                 run = Run(self.run.name, self.run.label, None,
-                          self.run.colour, self.extent)
+                          self.run.colour, self.extent, self.run.colours)
                 views = self.views([run])
                 for view in (v for v in views if v.abscissa != "t"):
                     _scale_curve(self.rec, curve_path(run.name, view.abscissa),

@@ -136,10 +136,10 @@ def run(args):
         if args.csv:
             write_csv = stack.enter_context(csv_rows(args.csv, columns))
         if args.rrd:
-            from reports.traces import RunStream, ride_views
+            from reports.traces import RIDE_COLOURS, RunStream, ride_views
             log_rrd = stack.enter_context(RunStream(
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
-                views=ride_views)).log
+                views=ride_views, colours=RIDE_COLOURS)).log
         for chunk in simulate_ride(ride, rows=50_000, diagram=diagram):
             values = {c: chunk.time if c == "t" else signal_values(chunk, c)
                       for c in columns}
