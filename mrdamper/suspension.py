@@ -361,3 +361,27 @@ def metrics_from(ride, t, body_acceleration, travel, tyre_load):
     discard = WK_SETTLING_S if ride.road.kind == "random" else 0.0
     return ride_metrics(t, body_acceleration, travel, tyre_load,
                         discard=min(discard, 0.5 * ride.duration))
+
+
+def validity_warnings(ride, travel, tyre_load):
+    """Where the run left what the model holds for: the stroke beyond the
+    damper's +-:data:`mrdamper.thesis.STROKE_M`, and the tyre lifting off
+    the road (the dynamic tyre load below minus the static load
+    (ms + mu) g; the model keeps the tyre on the road). One line each,
+    none when the run stayed inside."""
+    from mrdamper.thesis import STROKE_M
+    from mrdamper.vehicle import STANDARD_GRAVITY
+    car = ride.vehicle_params()
+    static = (car["ms"] + car["mu"]) * STANDARD_GRAVITY
+    warnings = []
+    largest = float(np.max(np.abs(travel)))
+    if largest > STROKE_M:
+        warnings.append(f"the suspension travel reaches {largest:.3g} m, "
+                        f"beyond the damper's stroke of +-{STROKE_M:g} m")
+    lifted = float(np.mean(np.asarray(tyre_load) < -static))
+    if lifted > 0:
+        warnings.append(f"the tyre would leave the road for {100 * lifted:.3g}"
+                        f" % of the run (dynamic tyre load below -{static:.0f}"
+                        f" N, the static load); the model keeps it on the "
+                        f"road")
+    return warnings

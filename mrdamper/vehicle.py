@@ -27,6 +27,11 @@ QUARTER_CAR = MappingProxyType({
     "kt": 190_000.0,    # N/m
 })
 
+#: Standard gravity (m/s^2), the 3rd CGPM's (1901) conventional value: the
+#: static tyre load (ms + mu) g the dynamic one is judged against (the
+#: tyre leaves the road where kt (zr - zu) < -(ms + mu) g).
+STANDARD_GRAVITY = 9.80665
+
 #: The keys a ``--vehicle`` file may hold, with their units.
 VEHICLE_UNITS = MappingProxyType({"ms": "kg", "mu": "kg", "ks": "N/m",
                                   "kt": "N/m"})

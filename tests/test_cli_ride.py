@@ -121,3 +121,25 @@ def test_a_bad_vehicle_file_is_refused(tmp_path, content, message):
     assert len(lines) == 1 and "argument --vehicle" in lines[0] \
         and message in lines[0], done.stderr
     assert not target.exists()
+
+
+def test_a_ride_beyond_the_model_warns_and_says_so_in_the_json(tmp_path):
+    """Road H at 20 m/s throws the car beyond the damper's stroke and off
+    the road, which the model does not follow: warnings, not silence; the
+    JSON's warnings agree with the CSV it wrote."""
+    target, trace = tmp_path / "ride.json", tmp_path / "ride.csv"
+    done = mrdamper("ride", "--road", "H", "--duration", "2", "--json",
+                    str(target), "--csv", str(trace))
+    assert done.returncode == 0, done.stderr
+    data = json.loads(target.read_text())
+    values = np.genfromtxt(trace, delimiter=",", names=True)
+    static = (QUARTER_CAR["ms"] + QUARTER_CAR["mu"]) * 9.80665
+    lifted = np.mean(values["tyre_load"] < -static)
+    assert lifted > 0 and np.abs(values["x"]).max() > 1.0
+    assert len(data["warnings"]) == 2
+    assert f"{100 * lifted:.3g} %" in data["warnings"][1]
+    assert "warning: the suspension travel reaches" in done.stderr
+    calm = mrdamper("ride", "--road", "A", "--duration", "2", "--json",
+                    str(target))
+    assert json.loads(target.read_text())["warnings"] == []
+    assert "warning" not in calm.stderr

@@ -114,7 +114,8 @@ def run(args):
     import numpy as np
     from mrdamper.files import csv_rows
     from mrdamper.simulation import signal_values
-    from mrdamper.suspension import metrics_from, simulate_ride
+    from mrdamper.suspension import (metrics_from, simulate_ride,
+                                     validity_warnings)
 
     check_outputs(args)
     check_output("--json", args.json)
@@ -153,12 +154,15 @@ def run(args):
         trace = {k: np.concatenate(v) for k, v in kept.items()}
         metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
                                trace["x"], trace["tyre_load"])
+        warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
         if args.json:
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
-                **ride.describe(),
+                **ride.describe(), "warnings": warnings,
                 "force_range_N": [float(np.min(trace["F"])),
                                   float(np.max(trace["F"]))]}))
+    for warning in warnings:
+        print(f"mrdamper ride: warning: {warning}", file=sys.stderr)
     print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
     units = {"body_acceleration_rms": "m/s^2",
              "body_acceleration_wk_rms": "m/s^2",
