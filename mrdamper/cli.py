@@ -11,13 +11,13 @@ import sys
 from importlib import metadata
 
 from mrdamper.commands import (bench, compare, identify, reproduce, ride,
-                               simulate, track)
+                               simulate, sweep, track)
 from mrdamper.errors import InputError
 from mrdamper.options import Parser
 
 #: Each subcommand module's ``add``, in the order ``--help`` lists them.
-COMMANDS = [simulate.add, track.add, ride.add, reproduce.add, identify.add,
-            compare.add, bench.add]
+COMMANDS = [simulate.add, track.add, ride.add, sweep.add, reproduce.add,
+            identify.add, compare.add, bench.add]
 
 EXAMPLES = """examples:
   mrdamper reproduce --out out          every Chapter 4 result and the report

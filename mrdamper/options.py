@@ -124,3 +124,43 @@ def current_setting(rated):
             steps.insert(0, (0.0, 0.0))
         return tuple(steps)
     return parse
+
+
+def grid_list(low=-math.inf, strict=False, what="a finite number",
+              high=math.inf):
+    """An argparse type for a sweep's axis: comma-separated values
+    (``0,1,2.5``) or a range ``start:stop:count`` (``count`` values evenly
+    from start to stop, both included), each a finite number >= low (> low
+    if ``strict``) and <= high; a tuple of distinct values, in order."""
+    one = number(low, strict, what, high)
+    how = "comma-separated values or start:stop:count"
+
+    def parse(text):
+        text = text.strip()
+        if not text:
+            raise argparse.ArgumentTypeError(f"empty list; expected {how}")
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise argparse.ArgumentTypeError(
+                    f"{text!r} is not start:stop:count")
+            start, stop = one(parts[0].strip()), one(parts[1].strip())
+            count = integer(1, "a whole number >= 1 of values")(
+                parts[2].strip())
+            if count == 1:
+                values = (start,)
+            else:
+                step = (stop - start) / (count - 1)
+                values = tuple(start + k * step for k in range(count - 1)) \
+                    + (stop,)
+        else:
+            parts = [p.strip() for p in text.split(",")]
+            if any(not p for p in parts):
+                raise argparse.ArgumentTypeError(
+                    f"{text!r} has an empty value; expected {how}")
+            values = tuple(one(p) for p in parts)
+        if len(set(values)) != len(values):
+            raise argparse.ArgumentTypeError(
+                f"{text!r} repeats a value; expected distinct values")
+        return values
+    return parse

@@ -24,11 +24,15 @@ def run(args):
     check_output("--out", args.out)
     trace = read_trace(args.csv, current_column=args.current_column,
                        current=args.current, current_hold=args.current_hold)
-    fit = identify(trace, args.model, fit_n=args.fit_n,
-                   budget_s=args.budget, seed=args.seed,
-                   initial_state=args.initial_state,
-                   progress=lambda line: print(line, file=sys.stderr,
-                                               flush=True))
+    from mrdamper.executors import check_scheduler, remote_or_local
+    check_scheduler(args.scheduler)
+    with remote_or_local(args.scheduler) as executor:
+        fit = identify(trace, args.model, fit_n=args.fit_n,
+                       budget_s=args.budget, seed=args.seed,
+                       initial_state=args.initial_state,
+                       executor=executor, workers=args.workers,
+                       progress=lambda line: print(line, file=sys.stderr,
+                                                   flush=True))
     for line in fit.summary():
         print(line)
     if args.out:
@@ -78,4 +82,6 @@ def add(sub):
                         help="wall-clock budget, s")
     parser.add_argument("--seed", type=SEED, default=0,
                         help="seed of the global stage")
+    from mrdamper.commands.sweep import add_scheduler_options
+    add_scheduler_options(parser)
     parser.set_defaults(func=run)

@@ -195,12 +195,16 @@ def run_tune(args):
     check_output("--out", args.out)
     base = scenario_of(args)
     options = loop_options(args)
-    tuned = tune(args.waveform, seed=args.seed,
-                 global_points=args.global_points,
-                 local_evaluations=args.local_evaluations,
-                 progress=lambda line: print(line, file=sys.stderr,
-                                             flush=True),
-                 **options)
+    from mrdamper.executors import check_scheduler, remote_or_local
+    check_scheduler(args.scheduler)
+    with remote_or_local(args.scheduler) as executor:
+        tuned = tune(args.waveform, seed=args.seed,
+                     global_points=args.global_points,
+                     local_evaluations=args.local_evaluations,
+                     executor=executor, workers=args.workers,
+                     progress=lambda line: print(line, file=sys.stderr,
+                                                 flush=True),
+                     **options)
     (no, b, g, score), _ = best_trial(args.waveform, **options)
     print(window_line(tuned["score"], base.duration))
     print(f"{tuned['evaluations']} runs: {tuned['global_evaluations']} "
@@ -252,4 +256,6 @@ def add(sub):
                       help="runs, exactly, in the local stage (Nelder-Mead)")
     tune.add_argument("--out", default="tune.json", metavar="FILE.json",
                       help="write the tuned gains and scores to this file")
+    from mrdamper.commands.sweep import add_scheduler_options
+    add_scheduler_options(tune)
     tune.set_defaults(func=run_tune)
