@@ -26,9 +26,14 @@ compiled diagram is measured against, in speed and in value.
 force-tracking inner loop (skyhook through Eq 3.1), 100 s of ISO 8608
 road C at 20 m/s (ten times ``--duration``), timed once: no flat
 reference, as the point is what a ride costs.
+
+``sweep``: the throughput of ``mrdamper sweep`` (points per second) on a
+small grid (:data:`SWEEP_GRID`), on local worker processes and on a Dask
+LocalCluster with as many workers.
 """
 
 import json
+import os
 import statistics
 import sys
 import time
@@ -414,6 +419,65 @@ def quarter_car_case(duration, controller="skyhook"):
             "solver": ride.solver.as_dict()}
 
 
+#: The sweep timed by the bench (``mrdamper sweep`` on this grid): 2
+#: currents x 3 frequencies x 2 amplitudes, 3 periods a point.
+SWEEP_GRID = {"currents": (0.0, 5.0), "frequencies": (0.5, 1.0, 2.0),
+              "amplitudes": (0.01, 0.02), "cycles": 3}
+
+
+def sweep_case(grid=SWEEP_GRID):
+    """Sweep throughput (points per second) on local worker processes and
+    on a Dask LocalCluster of as many single-threaded worker processes,
+    the same grid from scratch each time (the cluster's start-up not
+    counted), and whether the two gave the same table."""
+    import tempfile
+    from mrdamper.characterisation import csv_text, grid as grid_of, run_sweep
+    from mrdamper.executors import executor_for
+    from mrdamper.sweep import default_workers
+    points = grid_of("bw", grid["currents"], grid["frequencies"],
+                     grid["amplitudes"], grid["cycles"])
+    workers = default_workers()
+    result = {"points": len(points), "workers": workers, "grid": grid}
+    tables = {}
+    quiet = open(os.devnull, "w")
+
+    def timed(executor, name):
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            rows = run_sweep(points, folder, executor, quiet)
+            seconds = time.perf_counter() - start
+        tables[name] = csv_text([row for row, _ in rows])
+        result[name] = {"s": seconds, "points_per_s": len(points) / seconds}
+
+    with executor_for(None, workers) as pool:
+        timed(pool, "local")
+    try:
+        from distributed import LocalCluster
+    except ImportError:
+        result["dask"] = None
+    else:
+        with LocalCluster(n_workers=workers, threads_per_worker=1,
+                          processes=True, dashboard_address=None) as cluster:
+            with executor_for(cluster.scheduler_address) as executor:
+                timed(executor, "dask")
+        result["same_table"] = tables["dask"] == tables["local"]
+    quiet.close()
+    return result
+
+
+def format_sweep(result):
+    line = (f"sweep: {result['points']} points on {result['workers']} "
+            f"local processes: {result['local']['points_per_s']:.2f} points/s")
+    if result.get("dask"):
+        line += (f"; on a Dask LocalCluster of {result['workers']} workers: "
+                 f"{result['dask']['points_per_s']:.2f} points/s (dask/local "
+                 f"{result['dask']['points_per_s'] / result['local']['points_per_s']:.2f}), "
+                 f"same table: {result['same_table']}")
+    else:
+        line += "; Dask not installed (pip install 'mrdamper[dask]')"
+    return line
+
+
 def format_quarter_car(result):
     return (f"quarter_car: {result['description']}, "
             f"{result['simulated_s']:g} s simulated in "
@@ -435,6 +499,8 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
     results["quarter_car"] = quarter_car_case(QUARTER_CAR_SCALE * duration)
     print(format_quarter_car(results["quarter_car"]), file=stream,
           flush=True)
+    results["sweep"] = sweep_case()
+    print(format_sweep(results["sweep"]), file=stream, flush=True)
     seconds = help_seconds(repeat)
     results["help_s"] = seconds
     print(f"mrdamper --help: {seconds:.3f} s (target "

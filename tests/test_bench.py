@@ -42,6 +42,12 @@ def test_bench_prints_and_writes_every_case(tmp_path):
         ride["wall_s"] / ride["simulated_s"])
     assert ride["located_crossings"] > 100     # reversals and switchings
     assert "quarter_car:" in done.stdout
+    swept = results["sweep"]
+    assert swept["points"] == 12
+    assert swept["local"]["points_per_s"] == pytest.approx(
+        12 / swept["local"]["s"])
+    assert swept["dask"]["points_per_s"] > 0 and swept["same_table"]
+    assert "points/s" in done.stdout
 
 
 @pytest.mark.parametrize("value", ["0", "-1", "2.5", "many"])
