@@ -286,6 +286,18 @@ BAD_INPUT = (
     ("`ride --damper linear --controller skyhook`",
      "`argument --controller: skyhook needs a damper with a current input; "
      "--damper linear takes --controller passive only`"),
+    ("`sweep --current 1,,2` (or an empty LIST, `--frequency 1:2`)",
+     "`argument --current: '1,,2' has an empty value; expected "
+     "comma-separated values or start:stop:count`"),
+    ("`sweep --frequency 0,1` (or `--amplitude=-0.01`, `--current=-1`, "
+     "`--cycles 0`)",
+     "`argument --frequency: 0 is outside the allowed range: expected a "
+     "finite number > 0 Hz`"),
+    ("`sweep --scheduler tcp://HOST:PORT` that does not answer",
+     "`argument --scheduler: cannot reach tcp://HOST:PORT within 5 s "
+     "(OSError: ...)`"),
+    ("`sweep --out FILE` (a file, not a folder)",
+     "`argument --out: FILE is a file; expected a folder`"),
     ("a parameter out of its physical range (Python API, parameter files)",
      "`parameter eta = -1 is outside the allowed range: a finite number > 0` "
      "(`mrdamper.validation.ParameterError`)"),
