@@ -199,3 +199,23 @@ def test_tune_and_identify_take_a_scheduler():
     done = mrdamper("tune", "--waveform", "sine", "--scheduler", "nowhere")
     assert done.returncode == 2
     assert "argument --scheduler" in done.stderr
+
+
+def test_tune_on_a_dask_cluster_gives_the_local_result(tmp_path):
+    """Tuning's global stage through the same executor: the same gains
+    and score from a LocalCluster as from local processes."""
+    distributed = pytest.importorskip("distributed")
+    small = ["tune", "--waveform", "sine", "--global-points", "4",
+             "--local-evaluations", "2", "--duration", "8"]
+    local = mrdamper(*small, "--out", str(tmp_path / "local.json"))
+    assert local.returncode == 0, local.stderr
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1,
+                                  processes=True, dashboard_address=None
+                                  ) as cluster:
+        remote = mrdamper(*small, "--out", str(tmp_path / "dask.json"),
+                          "--scheduler", cluster.scheduler_address)
+    assert remote.returncode == 0, remote.stderr
+    a, b = (json.loads((tmp_path / f"{k}.json").read_text())
+            for k in ("local", "dask"))
+    assert (a["gain_b"], a["gain_g"], a["score"]) == \
+        (b["gain_b"], b["gain_g"], b["score"])
