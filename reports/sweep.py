@@ -22,6 +22,16 @@ def _axes(rows, column):
     return sorted({row[column] for row in rows})
 
 
+def _short(value):
+    """A cell's value in at most four characters: 460, 8.6k, 17k."""
+    size = abs(value)
+    if size >= 9999.5:
+        return f"{value / 1000:.0f}k"
+    if size >= 999.5:
+        return f"{value / 1000:.1f}k"
+    return f"{value:.3g}"
+
+
 def map_figure(rows, column, label):
     """``column`` over current (x) and frequency (y), one panel per
     amplitude; each cell a point, coloured by its value."""
@@ -42,6 +52,13 @@ def map_figure(rows, column, label):
         mesh = ax.pcolormesh(np.arange(len(currents) + 1) - 0.5,
                              np.arange(len(frequencies) + 1) - 0.5, table,
                              vmin=low, vmax=high, cmap="viridis")
+        ax.grid(False)
+        if table.size <= 120:               # the values, where they fit
+            for (k, j), value in np.ndenumerate(table):
+                if np.isfinite(value):
+                    ax.text(j, k, _short(value), ha="center",
+                            va="center", fontsize=6.5, color="white" if
+                            value < (low + high) / 2 else "black")
         ax.set_xticks(range(len(currents)), [f"{c:g}" for c in currents])
         ax.set_yticks(range(len(frequencies)), [f"{f:g}" for f in
                                                 frequencies])
