@@ -111,6 +111,10 @@ def point_entity(row):
     return "/" + "/".join(rr.escape_entity_path_part(p) for p in parts)
 
 
+#: The loops' views: both axes scaled to [-1, 1], with a margin.
+BOUNDS = rrb.VisualBounds2D(x_range=[-1.08, 1.08], y_range=[-1.08, 1.08])
+
+
 def write_sweep_traces(path, points, results, title):
     """``sweep.rrd``: each point's last cycle, its force against time
     from the cycle's start and its force-velocity and force-displacement
@@ -126,9 +130,13 @@ def write_sweep_traces(path, points, results, title):
                                origin="/points",
                                plot_legend=rrb.PlotLegend(visible=False)),
             rrb.Spatial2DView(name="force against velocity (scaled)",
-                              origin="/", contents=["/points/**/F_vs_xdot"]),
+                              origin="/", contents=[
+                                  f"{point_entity(row)}/F_vs_xdot"
+                                  for row in rows], visual_bounds=BOUNDS),
             rrb.Spatial2DView(name="force against displacement (scaled)",
-                              origin="/", contents=["/points/**/F_vs_x"]),
+                              origin="/", contents=[
+                                  f"{point_entity(row)}/F_vs_x"
+                                  for row in rows], visual_bounds=BOUNDS),
             name="last cycles", grid_columns=3),
         rrb.TextDocumentView(name="about", origin="/about")),
         collapse_panels=False)
