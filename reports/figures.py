@@ -180,3 +180,162 @@ def tracking_figure(number, response):
         labels += lab
     ax.legend(handles, labels, **LEGEND)
     return fig
+
+
+# -- the quarter car (mrdamper.ridestudy) -----------------------------------
+
+#: The bump figure's panels: (signal, axis label, scale from SI).
+BUMP_PANELS = (
+    ("zs_ddot", "Body accel. (m/s²)", 1.0),
+    ("x", "Susp. travel (mm)", 1e3),
+    ("tyre_load", "Dyn. tyre load (N)", 1.0),
+    ("F", "Damper force (N)", 1.0),
+    ("u", "Current u (A)", 1.0),
+)
+
+#: The window of road C drawn (s): its length, and where it starts when
+#: the run is long enough.
+ROAD_WINDOW_S = 3.0
+ROAD_WINDOW_START_S = 10.0
+
+#: gid (SVG id) of the closed-form transmissibility of the linear car.
+CLOSED_FORM_GID = "closed-form-linear"
+
+
+def _study_runs(entry, road):
+    """The study's runs on ``road``, each with its colour (the k-th of
+    matplotlib's cycle, k its variant's place in the study, as in the
+    Rerun traces)."""
+    variants = list(dict.fromkeys(r["variant"] for r in entry["runs"]))
+    return [(run, f"C{variants.index(run['variant'])}")
+            for run in entry["runs"] if run["road"] == road]
+
+
+def road_window(duration):
+    """The window (start, end) of road C that the report draws, inside a
+    run of ``duration`` s: from :data:`ROAD_WINDOW_START_S` when the run is
+    long enough, else its last :data:`ROAD_WINDOW_S` s."""
+    start = min(ROAD_WINDOW_START_S, max(0.0, duration - ROAD_WINDOW_S))
+    return start, min(duration, start + ROAD_WINDOW_S)
+
+
+def linear_transmissibility(f, vehicle, c):
+    """|Zs/Zr| of the linear quarter car (masses ``ms``, ``mu``, springs
+    ``ks``, ``kt`` of ``vehicle``, a viscous damper ``c`` N s/m) at the
+    frequencies ``f`` (Hz), from its closed form
+
+        Zs/Zr = kt (c s + ks) / [(ms s^2 + c s + ks)(mu s^2 + c s + ks + kt)
+                                 - (c s + ks)^2],
+
+    as a python-control transfer function."""
+    import control as ct
+    s = ct.tf("s")
+    ms, mu, ks, kt = (vehicle[k] for k in ("ms", "mu", "ks", "kt"))
+    h = kt * (c * s + ks) / ((ms * s ** 2 + c * s + ks)
+                             * (mu * s ** 2 + c * s + ks + kt)
+                             - (c * s + ks) ** 2)
+    return np.abs(h(2j * np.pi * np.asarray(f, dtype=float)))
+
+
+def quarter_car_bump_figure(entry, responses):
+    """The bump: body acceleration, suspension travel, dynamic tyre load,
+    damper force and filtered current against time, every variant of the
+    study (``entry`` its results entry, ``responses`` its thinned
+    traces)."""
+    from mrdamper.simulation import signal_values
+    fig, axes = plt.subplots(len(BUMP_PANELS), 1, sharex=True,
+                             figsize=(7.0, 7.6), layout="constrained")
+    for run, colour in _study_runs(entry, "bump"):
+        response = responses[run["name"]]
+        for ax, (name, _, scale) in zip(axes, BUMP_PANELS):
+            values = signal_values(response, name)
+            if values is not None:
+                ax.plot(response.time, scale * values, color=colour,
+                        linewidth=1.0, label=run["variant"])
+    for ax, (_, label, _) in zip(axes, BUMP_PANELS):
+        ax.set_ylabel(label, fontsize=8)
+        ax.tick_params(labelsize=8)
+    span = CURRENT_MAX_A - CURRENT_MIN_A
+    axes[-1].set_ylim(CURRENT_MIN_A - 0.08 * span,
+                      CURRENT_MAX_A + 0.08 * span)
+    axes[-1].set_xlabel(ABSCISSAE["t"])
+    road = entry["roads"]["bump"]
+    fig.suptitle(f"Quarter car over a {1e3 * road['height_m']:g} mm bump at "
+                 f"{road['speed_m_per_s']:g} m/s", fontsize=10)
+    axes[0].legend(**LEGEND)
+    return fig
+
+
+def quarter_car_road_figure(entry, responses):
+    """Road C: the body acceleration of a few variants
+    (:data:`mrdamper.ridestudy.ROAD_FIGURE_VARIANTS`) over a window of a
+    few seconds (:func:`road_window`), one axes each on one scale, each
+    labelled with the run's RMS and Wk-weighted RMS."""
+    from mrdamper.ridestudy import ROAD_FIGURE_VARIANTS
+    from mrdamper.simulation import signal_values
+    runs = {run["variant"]: (run, colour)
+            for run, colour in _study_runs(entry, "C")}
+    shown = [runs[v] for v in ROAD_FIGURE_VARIANTS if v in runs]
+    start, end = road_window(entry["roads"]["C"]["duration_s"])
+    fig, axes = plt.subplots(len(shown), 1, sharex=True, sharey=True,
+                             figsize=(7.0, 5.6), layout="constrained",
+                             squeeze=False)
+    for ax, (run, colour) in zip(axes[:, 0], shown):
+        response = responses[run["name"]]
+        t = response.time
+        keep = (t >= start) & (t <= end)
+        ax.plot(t[keep], signal_values(response, "zs_ddot")[keep],
+                color=colour, linewidth=1.0)
+        m = run["metrics"]
+        ax.text(0.01, 0.95, f"{run['variant']}: RMS "
+                f"{m['body_acceleration_rms']:.3f}, Wk "
+                f"{m['body_acceleration_wk_rms']:.3f} m/s²",
+                transform=ax.transAxes, fontsize=8, va="top",
+                bbox={"facecolor": "white", "edgecolor": "none",
+                      "alpha": 0.8, "pad": 1.5})
+        ax.tick_params(labelsize=8)
+    axes[-1, 0].set_xlabel(ABSCISSAE["t"])
+    axes[-1, 0].set_xlim(start, end)
+    fig.supylabel("Body acceleration (m/s²)", fontsize=9)
+    road = entry["roads"]["C"]
+    fig.suptitle(f"Quarter car on ISO 8608 road {road['class']} at "
+                 f"{road['speed_m_per_s']:g} m/s: body acceleration, "
+                 f"{start:g}-{end:g} s", fontsize=10)
+    return fig
+
+
+def quarter_car_transmissibility_figure(entry, responses=None):
+    """|Zs/Zr| against frequency (log-log) from the sine sweep, every
+    variant, with the closed form of the linear car
+    (:func:`linear_transmissibility`) dashed."""
+    fig, ax = plt.subplots(layout="constrained")
+    f = None
+    for run, colour in _study_runs(entry, "sweep"):
+        found = run["transmissibility"]
+        f = np.asarray(found["f_Hz"])
+        ax.loglog(f, found["magnitude"], color=colour, linewidth=1.2,
+                  label=run["variant"])
+    c = entry["linear_damping_N_s_per_m"]
+    grid = np.geomspace(f[0], f[-1], 400)
+    ax.loglog(grid, linear_transmissibility(grid, entry["vehicle"], c),
+              color="black", linestyle=(0, (5, 3)), linewidth=1.0,
+              gid=CLOSED_FORM_GID, label=f"closed form, linear {c:g} N s/m")
+    ax.set_xlabel("Frequency (Hz)")
+    ax.set_ylabel("|Zs / Zr|")
+    road = entry["roads"]["sweep"]
+    fig.suptitle(f"Quarter car: transmissibility from a "
+                 f"{road['f_start_Hz']:g}-{road['f_stop_Hz']:g} Hz sweep of "
+                 f"{1e3 * road['amplitude_m']:g} mm, {road['duration_s']:g} s",
+                 fontsize=10)
+    ax.legend(**LEGEND)
+    return fig
+
+
+#: The quarter-car figures: key in ``results["figures"]`` -> (file stem,
+#: builder of (study entry, thinned responses)).
+QUARTER_CAR_FIGURES = {
+    "quarter_car.bump": ("quarter_car_bump", quarter_car_bump_figure),
+    "quarter_car.road_C": ("quarter_car_road_C", quarter_car_road_figure),
+    "quarter_car.transmissibility": ("quarter_car_transmissibility",
+                                     quarter_car_transmissibility_figure),
+}

@@ -348,25 +348,26 @@ def run_views(runs, group=""):
 RIDE_COLOURS = {"zr": DESIRED_COLOUR, "zu": PALETTE[1], "u": PALETTE[1]}
 
 
-def ride_views(runs, group="ride"):
+def ride_views(runs, group="ride", prefix=""):
     """The views of quarter-car runs (``mrdamper ride``, the report's
     quarter-car tab): road and car motion, body acceleration, suspension
     travel, tyre load, damper and desired force, current, and the damper's
-    force against its stroke rate."""
+    force against its stroke rate; each title after ``prefix`` (e.g.
+    ``"bump: "``, where one tab shows the runs of several roads)."""
     names = tuple(r.name for r in runs)
-    return [View("road, body and wheel (m)", "t", names,
+    return [View(prefix + "road, body and wheel (m)", "t", names,
                  ordinates=("zr", "zs", "zu"), group=group),
-            View("body acceleration (m/s^2)", "t", names,
+            View(prefix + "body acceleration (m/s^2)", "t", names,
                  ordinates=("zs_ddot",), group=group),
-            View("suspension travel (m)", "t", names, ordinates=("x",),
-                 group=group),
-            View("dynamic tyre load (N)", "t", names,
+            View(prefix + "suspension travel (m)", "t", names,
+                 ordinates=("x",), group=group),
+            View(prefix + "dynamic tyre load (N)", "t", names,
                  ordinates=("tyre_load",), group=group),
-            View("damper force, desired and actual (N)", "t", names,
+            View(prefix + "damper force, desired and actual (N)", "t", names,
                  ordinates=("Fc", "F"), group=group),
-            View("current, commanded and filtered (A)", "t", names,
+            View(prefix + "current, commanded and filtered (A)", "t", names,
                  ordinates=("i", "u"), group=group),
-            View("damper force against stroke rate", "xdot", names,
+            View(prefix + "damper force against stroke rate", "xdot", names,
                  group=group)]
 
 
@@ -434,12 +435,56 @@ def thesis_views(responses):
     return runs, views
 
 
-def write_reproduction_traces(path, responses):
+#: The tab of the quarter-car study in the reproduction's blueprint.
+QUARTER_CAR_TAB = "quarter car"
+
+#: The roads of the study the tab shows, by key, with their titles' prefix.
+QUARTER_CAR_ROADS = {"bump": "bump: ", "C": "road C: "}
+
+
+def quarter_car_views(responses):
+    """The runs of the quarter-car study (:mod:`mrdamper.ridestudy`) in
+    ``responses`` (run name ``quarter_car/<road>/<variant>`` -> thinned
+    response) and the views of its tab, :data:`QUARTER_CAR_TAB`: those of
+    :func:`ride_views` for the bump's runs and for road C's, and the
+    sweep's road and body. A run's colour is its variant's, as in the
+    report's figures (the road's grey: every run of a road has the same);
+    its label names the road and the variant."""
+    from mrdamper.ridestudy import ROADS, VARIANTS, run_name
+    runs, views = [], []
+    for key in ROADS:
+        present = [Run(run_name(key, label), f"{key}: {label}",
+                       responses[run_name(key, label)],
+                       PALETTE[k % len(PALETTE)],
+                       colours={"zr": DESIRED_COLOUR})
+                   for k, label in enumerate(VARIANTS)
+                   if run_name(key, label) in responses]
+        runs += present
+        if not present:
+            continue
+        if key in QUARTER_CAR_ROADS:
+            views += ride_views(present, group=QUARTER_CAR_TAB,
+                                prefix=QUARTER_CAR_ROADS[key])
+        else:
+            views.append(View(f"{key}: road and body (m)", "t",
+                              tuple(r.name for r in present),
+                              ordinates=("zr", "zs"),
+                              group=QUARTER_CAR_TAB))
+    return runs, views
+
+
+def write_reproduction_traces(path, responses, ride_responses=None):
     """``DIR/traces.rrd`` of ``mrdamper reproduce``: every Chapter 4 run,
-    with a view per thesis figure (:func:`thesis_views`)."""
+    with a view per thesis figure (:func:`thesis_views`), and the
+    quarter-car study's runs ``ride_responses`` (thinned; run name ->
+    response) with their tab (:func:`quarter_car_views`)."""
     runs, views = thesis_views(responses)
+    if ride_responses:
+        ride_runs, ride = quarter_car_views(ride_responses)
+        runs, views = runs + ride_runs, views + ride
     return write_traces(path, runs, views,
-                        title="mrdamper: the thesis's Chapter 4 runs")
+                        title="mrdamper: the thesis's Chapter 4 runs and "
+                              "the damper in a quarter car")
 
 
 class RunStream:
