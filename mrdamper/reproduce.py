@@ -3,6 +3,7 @@
 import json
 from concurrent.futures import ThreadPoolExecutor
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from mrdamper import scenarios
 from mrdamper.files import staged_directory, write_text
 from mrdamper.identification.study import identification_results
 from mrdamper.numbers import rounded
+from mrdamper.ridestudy import ROADS, VARIANTS, quarter_car_study
 from mrdamper.runs import run
 from mrdamper.simulation import DEFAULT_SOLVER
 from mrdamper.sweep import default_workers, process_pool, sweep
@@ -21,8 +23,9 @@ from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
                              TRACKING)
 from mrdamper.tracking import (TUNING_BOUNDS, score_scenario, scoring_run,
                                trace_of, tracking_score, tune_quietly)
-from reports.figures import (DAMPER_FIGURES, force_figure, save_figure,
-                             tracking_figure)
+from mrdamper.vehicle import DURATIONS_S
+from reports.figures import (DAMPER_FIGURES, QUARTER_CAR_FIGURES,
+                             force_figure, save_figure, tracking_figure)
 
 #: Deviation (relative) below which a thesis number counts as reproduced:
 #: the thesis prints four significant figures.
@@ -179,6 +182,59 @@ TRACKING_NOTES = [
 ]
 
 
+class StudyProgress:
+    """Progress lines of the quarter-car study's runs, as each ends in a
+    worker (called from the executor's thread), and the worker seconds
+    they took."""
+
+    def __init__(self, total, stream=sys.stderr):
+        self.total, self.stream = total, stream
+        self.done, self.seconds = 0, 0.0
+        self.lock = threading.Lock()
+
+    def __call__(self, name, seconds):
+        with self.lock:
+            self.done += 1
+            self.seconds += seconds
+            print(f"quarter car [{self.done}/{self.total}] {name}: "
+                  f"{seconds:.1f} s", file=self.stream, flush=True)
+
+
+def submit_study(executor, ride_duration, stream):
+    """Start the quarter-car study (:mod:`mrdamper.ridestudy`, 24 runs, the
+    longest work of ``reproduce``) on ``executor``; returns a function that
+    waits for it and gives (its results entry, its thinned responses)."""
+    started = time.perf_counter()
+    progress = StudyProgress(len(ROADS) * len(VARIANTS), stream)
+    collect = quarter_car_study(executor, ride_duration, finished=progress)
+
+    def collected():
+        entry, responses = collect()
+        roads = ", ".join(f"{key} {road['duration_s']:g} s"
+                          for key, road in entry["roads"].items())
+        print(f"quarter car: {progress.total} runs ({roads}), "
+              f"{progress.seconds:.1f} s in the workers, done "
+              f"{time.perf_counter() - started:.1f} s after its start",
+              file=stream, flush=True)
+        return entry, responses
+    return collected
+
+
+def quarter_car_figures(out_dir, entry, responses):
+    """The quarter-car study's figures (:data:`reports.figures.
+    QUARTER_CAR_FIGURES`), saved in ``out_dir/figures``; their entries of
+    ``results["figures"]``."""
+    figures = {}
+    for key, (stem, builder) in QUARTER_CAR_FIGURES.items():
+        paths = save_figure(builder(entry, responses), out_dir / "figures",
+                            stem)
+        figures[key] = {"files": [str(p.relative_to(out_dir))
+                                  for p in paths],
+                        "built_by": f"{builder.__module__}."
+                                    f"{builder.__name__}"}
+    return figures
+
+
 def submit_tunings(executor):
     """Start the three tunings (the longest tasks) on ``executor``."""
     return [executor.submit(tune_quietly, w) for w in TRACKING]
@@ -275,10 +331,14 @@ def tracking_results(progress, stream, executor=None, tunings=None):
             "tracking_notes": TRACKING_NOTES}, responses
 
 
-def write_results(out_dir, stream=sys.stderr):
-    """Run every scenario, write ``results.json`` and the figures into
-    ``out_dir``; return the results and every run's response by scenario
-    name.
+def write_results(out_dir, stream=sys.stderr,
+                  ride_duration=DURATIONS_S["random"]):
+    """Run every scenario and the quarter-car study (its random road
+    ``ride_duration`` s long), write ``results.json`` and the figures into
+    ``out_dir``; return the results, every scenario's response by scenario
+    name, and the quarter-car study's thinned responses by run name
+    (``quarter_car/<road>/<variant>``, for the traces only: they are no
+    scenarios).
 
     Every result is computed before any file is written; each file is then
     written to a temporary name and renamed.
@@ -292,12 +352,14 @@ def write_results(out_dir, stream=sys.stderr):
     responses = {s.name: progress(s) for s in all_scenarios}
 
     rows, analysis = table_4_1(responses)
-    # One pool for the sweeps, the longest first: the tunings, then the
-    # identification's two fits (submitted from a thread), then the trials.
-    # The thread pool is the outer one, so that an interrupt stops the
-    # process pool's workers first and the background thread then ends.
+    # One pool for the sweeps, the longest first: the quarter-car study,
+    # the tunings, then the identification's two fits (submitted from a
+    # thread), then the trials. The thread pool is the outer one, so that
+    # an interrupt stops the process pool's workers first and the
+    # background thread then ends.
     with ThreadPoolExecutor(max_workers=1) as background, \
             process_pool(default_workers()) as pool:
+        study = submit_study(pool, ride_duration, stream)
         tunings = submit_tunings(pool)
         identification = background.submit(identification_results, stream,
                                            executor=pool)
@@ -305,6 +367,7 @@ def write_results(out_dir, stream=sys.stderr):
             progress, stream, executor=pool, tunings=tunings)
         converged = convergence(responses, progress)
         identified = identification.result()
+        quarter_car, ride_responses = study()
     results = {
         "solver": {**DEFAULT_SOLVER.as_dict(),
                    "restarts": "at every velocity reversal and input edge",
@@ -319,6 +382,7 @@ def write_results(out_dir, stream=sys.stderr):
         **tracking,
     }
     results["identification"] = identified
+    results["quarter_car"] = quarter_car
 
     curves = {
         "bw_vs_mbw": [("BW", responses[scenarios.BW_VS_MBW["bw"].name]),
@@ -341,11 +405,12 @@ def write_results(out_dir, stream=sys.stderr):
             out_dir / "figures", stem)
         figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
                            "built_by": "reports.figures.tracking_figure"}
+    figures.update(quarter_car_figures(out_dir, quarter_car, ride_responses))
     results["figures"] = figures
     write_text(out_dir / "results.json", json.dumps(results, indent=2) + "\n")
     print(f"reproduce: results.json and {2 * len(figures)} figure files in "
           f"{time.perf_counter() - started:.1f} s", file=stream, flush=True)
-    return results, {**responses, **tracking_responses}
+    return results, {**responses, **tracking_responses}, ride_responses
 
 
 #: What ``reproduce`` writes into its folder (``against_simulink`` only
@@ -406,15 +471,19 @@ def against_simulink(out_dir, references, unmatched, responses, stream):
     return {"comparisons": entries, "unmatched_files": sorted(unmatched)}
 
 
-def reproduce(out_dir, stream=sys.stderr, reference=None):
-    """Run every scenario and write ``results.json``, ``figures/``,
-    ``traces.rrd`` (Rerun), ``matlab/`` (``runs.mat``, one Simulink
-    Structure With Time per run, and an SDI CSV file per run:
-    :func:`mrdamper.exports.write_matlab_folder`), ``report.html`` and
-    ``report.pdf`` in ``out_dir``; with ``reference`` (a folder of
-    MATLAB or SDI exports named after scenarios, :func:`reference_files`),
-    also ``against_simulink/``, a comparison per referenced scenario, and
-    the report's section "Against the Simulink model".
+def reproduce(out_dir, stream=sys.stderr, reference=None,
+              ride_duration=DURATIONS_S["random"]):
+    """Run every scenario and the quarter-car study
+    (:mod:`mrdamper.ridestudy`, its random road ``ride_duration`` s long)
+    and write ``results.json``, ``figures/``, ``traces.rrd`` (Rerun, the
+    study's runs included), ``matlab/`` (``runs.mat``, one Simulink
+    Structure With Time per scenario, and an SDI CSV file per scenario:
+    :func:`mrdamper.exports.write_matlab_folder`; the study's runs are no
+    scenarios and are not there), ``report.html`` and ``report.pdf`` in
+    ``out_dir``; with ``reference`` (a folder of MATLAB or SDI exports
+    named after scenarios, :func:`reference_files`), also
+    ``against_simulink/``, a comparison per referenced scenario, and the
+    report's section "Against the Simulink model".
 
     The whole output is built in a temporary folder beside ``out_dir`` and
     moved in only once every file of it is complete
@@ -429,14 +498,16 @@ def reproduce(out_dir, stream=sys.stderr, reference=None):
     references, unmatched = ({}, []) if reference is None \
         else reference_files(reference)
     with staged_directory(out_dir, OUTPUTS) as build:
-        results, responses = write_results(build, stream)
+        results, responses, ride_responses = write_results(
+            build, stream, ride_duration=ride_duration)
         if reference is not None:
             results["against_simulink"] = against_simulink(
                 build, references, unmatched, responses, stream)
             write_text(build / "results.json",
                        json.dumps(results, indent=2) + "\n")
         started = time.perf_counter()
-        write_reproduction_traces(build / "traces.rrd", responses)
+        write_reproduction_traces(build / "traces.rrd", responses,
+                                  ride_responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
         started = time.perf_counter()

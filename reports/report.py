@@ -106,10 +106,18 @@ def start_up_note(params=BOUC_WEN):
     return text + "; from then on the curve is the periodic loop."
 
 
+def _thesis_number(key):
+    """Whether a key of ``results["figures"]`` is a thesis figure's number
+    (``4.1``), not a figure of the quarter-car study."""
+    return re.fullmatch(r"\d+(\.\d+)*", key) is not None
+
+
 def result_figures(out_dir, results):
     """The Chapter 4 figures ``reproduce`` wrote, in thesis order."""
     figures = []
-    for number, entry in sorted(results.get("figures", {}).items(),
+    thesis = {k: v for k, v in results.get("figures", {}).items()
+              if _thesis_number(k)}
+    for number, entry in sorted(thesis.items(),
                                 key=lambda kv: [int(p) for p in
                                                 kv[0].split(".")]):
         svg_file = next(f for f in entry["files"] if f.endswith(".svg"))
@@ -123,6 +131,154 @@ def result_figures(out_dir, results):
                      if number in START_UP_FIGURES else ""),
             "svg": inline_svg(text, _figure_id(number))})
     return figures
+
+
+#: The quarter-car tables' columns: (key of a run's entry or of its
+#: ``metrics``, heading, unit, scale from SI, decimals, whether the lowest
+#: value is the best and marked).
+RIDE_COLUMNS = [
+    ("body_acceleration_rms", "RMS body acceleration", "m/s²", 1.0, 3, True),
+    ("body_acceleration_wk_rms", "Wk-weighted RMS body acceleration",
+     "m/s²", 1.0, 3, True),
+    ("suspension_travel_rms", "RMS suspension travel", "mm", 1e3, 2, True),
+    ("suspension_travel_max", "largest suspension travel", "mm", 1e3, 2,
+     True),
+    ("tyre_load_rms", "RMS dynamic tyre load", "N", 1.0, 1, True),
+    ("force_peak_N", "peak damper force", "N", 1.0, 1, False),
+    ("current_mean_A", "mean current", "A", 1.0, 2, False),
+]
+
+#: The roads of the quarter-car tables, by key, with their captions.
+RIDE_TABLE_ROADS = {"C": "ISO 8608 road C", "bump": "the bump"}
+
+#: The units of the controllers' gains.
+GAIN_UNITS = {"c_sky": "N s/m", "c_ground": "N s/m", "hybrid_weight": "",
+              "gain_b": "A/N", "gain_g": "", "i_min": "A", "i_max": "A",
+              "k_travel": "N/m", "k_body": "N s/m", "k_tyre": "N/m",
+              "k_wheel": "N s/m", "force_band": "N"}
+
+#: Captions of the quarter-car figures, by key of ``results["figures"]``
+#: (``{start}``, ``{end}``: the window of road C drawn).
+QUARTER_CAR_CAPTIONS = {
+    "quarter_car.bump": (
+        "The bump: body acceleration, suspension travel (zs - zu from the "
+        "static deflection), dynamic tyre load, damper force and filtered "
+        "current u against time, every variant (the linear damper has no "
+        "current)."),
+    "quarter_car.road_C": (
+        "Road C: the body acceleration of five of the variants from {start:g} "
+        "to {end:g} s, on one scale; each label gives the run's RMS and "
+        "Wk-weighted RMS over the whole run."),
+    "quarter_car.transmissibility": (
+        "Transmissibility |Zs/Zr| from the sine sweep (H1, the ratio of the "
+        "record's Fourier transforms), every variant; dashed, the closed "
+        "form of the linear quarter car with the linear damper, "
+        "kt (c s + ks) / [(ms s² + c s + ks)(mu s² + c s + ks + kt) "
+        "- (c s + ks)²]. The MR damper is not linear: below its yield "
+        "force it is a stiff spring (z short of its bound), above it it "
+        "slides, so its curves hold for this sweep's amplitude only; the "
+        "linear car's holds for any."),
+}
+
+
+def _ride_cell(run, key, scale, digits):
+    value = run["metrics"].get(key, run.get(key))
+    if value is None:
+        return None
+    return round(scale * value, digits)
+
+
+def ride_tables(entry):
+    """The quarter-car metrics, one table per road of
+    :data:`RIDE_TABLE_ROADS`: a row per variant, a cell per column of
+    :data:`RIDE_COLUMNS` (the shown value, rounded), the lowest value of
+    each marked column marked ``best``."""
+    tables = []
+    for road, title in RIDE_TABLE_ROADS.items():
+        runs = [r for r in entry["runs"] if r["road"] == road]
+        values = {key: [_ride_cell(r, key, scale, digits) for r in runs]
+                  for key, _, _, scale, digits, _ in RIDE_COLUMNS}
+        best = {key: min(v for v in values[key] if v is not None)
+                for key, *_, lowest in RIDE_COLUMNS if lowest}
+        rows = []
+        for k, run in enumerate(runs):
+            cells = []
+            for key, _, _, _, digits, _ in RIDE_COLUMNS:
+                value = values[key][k]
+                cells.append({"value": value, "digits": digits,
+                              "best": key in best and value == best[key]})
+            rows.append({"variant": run["variant"], "cells": cells})
+        tables.append({"road": road, "id": f"quarter-car-{road}",
+                       "title": title, "description": entry["roads"][road],
+                       "rows": rows})
+    return tables
+
+
+def natural_frequencies(vehicle):
+    """The undamped quarter car's two natural frequencies (Hz), body mode
+    and wheel hop: the eigenvalues of M^-1 K."""
+    ms, mu, ks, kt = (vehicle[k] for k in ("ms", "mu", "ks", "kt"))
+    stiffness = np.array([[ks, -ks], [-ks, ks + kt]])
+    omega2 = np.linalg.eigvals(np.diag([1 / ms, 1 / mu]) @ stiffness)
+    return sorted(float(np.sqrt(w.real)) / (2 * np.pi) for w in omega2)
+
+
+def quarter_car_context(out_dir, results):
+    """What the section "The damper in a quarter car" shows, from
+    ``results["quarter_car"]`` and its figures; None without the study."""
+    from reports.figures import road_window
+    entry = results.get("quarter_car")
+    if entry is None:
+        return None
+    start, end = road_window(entry["roads"]["C"]["duration_s"])
+    figures = []
+    for key, found in results.get("figures", {}).items():
+        if _thesis_number(key):
+            continue
+        svg_file = next(f for f in found["files"] if f.endswith(".svg"))
+        text = (Path(out_dir) / svg_file).read_text(encoding="utf-8")
+        fid = _figure_id(key)
+        figures.append({
+            "id": fid, "key": key, "file": svg_file,
+            "built_by": found.get("built_by", ""),
+            "caption": QUARTER_CAR_CAPTIONS.get(key, "").format(
+                start=start, end=end),
+            "svg": inline_svg(text, fid)})
+    from blocks import block_of
+    from mrdamper.ridestudy import VARIANTS
+    from mrdamper.suspension import controller_blocks
+    controllers = []
+    on_c = {r["variant"]: r for r in entry["runs"] if r["road"] == "C"}
+    for variant, params in entry["controller_params"].items():
+        run = on_c[variant]
+        if run["damper"] == "linear":
+            from blocks.static_maps import viscous_damper
+            equations = list(block_of(viscous_damper()).equation)
+        elif run["controller"] == "passive":
+            equations = [f"i = {VARIANTS[variant][2]:g} A"]
+        else:
+            equations = [line for b in controller_blocks(run["controller"])
+                         for line in block_of(b).equation]
+        controllers.append({
+            "variant": variant, "equations": equations,
+            "crossings": run.get("located_crossings", []),
+            "gains": [f"{k} = {_number(v)}" + (f" {GAIN_UNITS[k]}"
+                                                if GAIN_UNITS.get(k) else "")
+                      for k, v in params.items()]})
+    body_hz, wheel_hz = natural_frequencies(entry["vehicle"])
+    on_road = [r for r in entry["runs"] if r["road"] == "C"]
+    smoothest = min(on_road,
+                    key=lambda r: r["metrics"]["body_acceleration_wk_rms"])
+    linear = next(r for r in on_road if r["damper"] == "linear")
+    largest = max(entry["runs"], key=lambda r: r["force_peak_N"])
+    held = [r for r in entry["runs"] if r["road"] == "bump"
+            and abs(r.get("suspension_travel_end_m", 0.0)) > 1e-3]
+    return {"entry": entry, "tables": ride_tables(entry),
+            "columns": RIDE_COLUMNS, "figures": figures,
+            "controllers": controllers, "body_hz": body_hz,
+            "wheel_hz": wheel_hz, "largest_force": largest, "held": held,
+            "smoothest": smoothest, "linear": linear,
+            "window": (start, end)}
 
 
 def against_figures(out_dir, results):
@@ -200,6 +356,7 @@ def context(out_dir, results, generated=None):
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
         "against_figures": against_figures(out_dir, results),
+        "quarter_car": quarter_car_context(out_dir, results),
         **errata_context(),
         "versions": found,
     }

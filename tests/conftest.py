@@ -11,13 +11,22 @@ import subprocess
 import pytest
 
 
+#: ``reproduce --ride-duration`` in the tests: a short quarter-car study
+#: (4 s of road C, a 10 s sweep), so that the suite does not run the
+#: report's 100 s one; every test that runs ``reproduce`` passes
+#: :data:`SHORT_STUDY`.
+RIDE_DURATION_S = "4"
+SHORT_STUDY = ("--ride-duration", RIDE_DURATION_S)
+
+
 @pytest.fixture(scope="session")
 def reproduced(tmp_path_factory):
-    """One ``mrdamper reproduce`` run for the whole session:
-    (output folder, parsed results.json, the finished process)."""
+    """One ``mrdamper reproduce`` run for the whole session, with the
+    short quarter-car study (:data:`SHORT_STUDY`): (output folder, parsed
+    results.json, the finished process)."""
     out = tmp_path_factory.mktemp("reproduce") / "out"
     done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                           "--out", str(out)], capture_output=True, text=True,
-                          timeout=1800)
+                           "--out", str(out), *SHORT_STUDY],
+                          capture_output=True, text=True, timeout=1800)
     assert done.returncode == 0, done.stderr
     return out, json.loads((out / "results.json").read_text()), done

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from cli_runner import mrdamper
+from conftest import SHORT_STUDY
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "simulink"
 
@@ -163,7 +164,8 @@ def test_reproduce_compares_the_runs_a_reference_folder_names(tmp_path):
     assert done.returncode == 2 and "bw_vs_mbw__bw.csv" in done.stderr
     assert not out.exists()
     (refs / "bw_vs_mbw__bw.csv").unlink()
-    done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs))
+    done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs),
+                    *SHORT_STUDY)
     assert done.returncode == 0, done.stderr
     results = json.loads((out / "results.json").read_text())
     against = results["against_simulink"]

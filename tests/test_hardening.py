@@ -10,10 +10,15 @@ from pathlib import Path
 
 import pytest
 
+from conftest import SHORT_STUDY
+
 
 def reproduce(out, **kwargs):
+    """``mrdamper reproduce`` as the session's (the short quarter-car
+    study), started."""
     return subprocess.Popen([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                             "--out", str(out)], stdout=subprocess.PIPE,
+                             "--out", str(out), *SHORT_STUDY],
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kwargs)
 
 
