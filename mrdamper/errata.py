@@ -298,6 +298,10 @@ BAD_INPUT = (
      "(OSError: ...)`"),
     ("`sweep --out FILE` (a file, not a folder)",
      "`argument --out: FILE is a file; expected a folder`"),
+    ("`reproduce --ride-duration 0` (or longer than the random road's "
+     "playback allows, about 1760 s)",
+     "`argument --ride-duration: 0 is outside the allowed range: expected a "
+     "finite number > 0`"),
     ("a parameter out of its physical range (Python API, parameter files)",
      "`parameter eta = -1 is outside the allowed range: a finite number > 0` "
      "(`mrdamper.validation.ParameterError`)"),
