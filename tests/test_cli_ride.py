@@ -90,14 +90,27 @@ BAD = [
 @pytest.mark.parametrize("args, message", BAD, ids=[" ".join(a) for a, _ in
                                                      BAD])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, args,
-                                                            message):
+                                                            message, capsys):
+    # in this process (the command line's own main, as a new process runs
+    # it), to spare a process start per case
     target = tmp_path / "ride.json"
-    done = mrdamper("ride", *args, "--json", str(target), "--csv",
-                    str(tmp_path / "ride.csv"), timeout=120)
-    assert done.returncode == 2, done.stderr
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and message in lines[0], done.stderr
+    code = _main(["ride", *args, "--json", str(target), "--csv",
+                  str(tmp_path / "ride.csv")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], err
     assert list(tmp_path.iterdir()) == []
+
+
+def _main(argv):
+    """``mrdamper.cli.main(argv)``'s exit status, argparse's exits
+    included."""
+    from mrdamper.cli import main
+    try:
+        return main(argv)
+    except SystemExit as stop:
+        return stop.code
 
 
 @pytest.mark.parametrize("content, message", [
@@ -110,16 +123,16 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, args,
     ({"ms": "heavy", "mu": 60, "ks": 16000, "kt": 190000}, "ms = 'heavy'"),
     ([300, 60], "must hold a JSON object"),
 ])
-def test_a_bad_vehicle_file_is_refused(tmp_path, content, message):
+def test_a_bad_vehicle_file_is_refused(tmp_path, content, message, capsys):
     vehicle = tmp_path / "car.json"
     vehicle.write_text(json.dumps(content))
     target = tmp_path / "ride.json"
-    done = mrdamper("ride", "--vehicle", str(vehicle), "--json", str(target),
-                    timeout=120)
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
+    code = _main(["ride", "--vehicle", str(vehicle), "--json", str(target)])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
     assert len(lines) == 1 and "argument --vehicle" in lines[0] \
-        and message in lines[0], done.stderr
+        and message in lines[0], err
     assert not target.exists()
 
 
