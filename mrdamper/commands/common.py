@@ -153,12 +153,13 @@ def read_file(option, reader, *args):
         raise CommandError(f"argument {option}: {err}") from None
 
 
-def add_params_option(parser):
+def add_params_option(parser, model_option="--model"):
     parser.add_argument(
         "--params", metavar="FILE.json",
         help="the damper's parameters from this JSON file ({\"model\": ..., "
              "\"params\": {...}}, as identify writes it; any subset, the "
-             "rest Table 3.1's); its model is used unless --model is given")
+             f"rest Table 3.1's); its model is used unless {model_option} is "
+             f"given")
 
 
 def add_model_option(parser, what="damper model"):

@@ -211,7 +211,7 @@ def add(sub):
                       help="bw Bouc-Wen (Fig 3.11), mbw modified (Fig 3.19), "
                            "linear viscous (default: the --params file's "
                            "model, else bw)")
-    add_params_option(ride)
+    add_params_option(ride, model_option="--damper")
     ride.add_argument("--current", type=rated_current(RATED_CURRENT_A),
                       default=None, metavar="A",
                       help="the passive MR damper's constant current, A "
