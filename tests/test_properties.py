@@ -9,7 +9,10 @@ from mrdamper.simulation import Scenario, simulate
 from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
 from mrdamper.validation import validate_params
 
-SETTINGS = settings(max_examples=25, deadline=None,
+# derandomized: the same 25 examples every run, so that the suite's time
+# does not depend on which random parameter set a run draws (one drew a
+# parameter set that took minutes)
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
