@@ -1,7 +1,7 @@
 """Physical invariants over random valid parameters and excitations."""
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from blocks.dynamics import hysteresis_bound
 from mrdamper.runs import MODELS
@@ -49,10 +49,21 @@ excitation = st.tuples(st.floats(0.01, 1.0), st.floats(0.5, 8.0))
 @SETTINGS
 @given(bouc_wen_params(), excitation, st.floats(0.0, 5.0),
        st.floats(-1.5, 1.5))
+@example({**BOUC_WEN, "alpha_a": 1.0, "alpha_b": 0.0, "c0a": 1.0,
+          "c0b": 0.0, "k0a": 0.0, "k0b": 0.0, "gamma": 50.0, "beta": 141.0,
+          "A": 100.0, "n": 2.0, "eta": 5.0}, (1.0, 1.0), 0.0, -1.5)
 def test_z_never_exceeds_its_start_or_z_max(p, exc, current, z0_fraction):
     X, w = exc
     z_max = hysteresis_bound(p)
     z0 = z0_fraction * z_max
+    # For beta > gamma, dz/dt = v (A - (beta - gamma) |z|^n) on the branch
+    # where v z < 0: a start beyond (A / (beta - gamma))^(1/n) (possible
+    # for beta > 2.6 gamma at 1.5 z_max, n = 2) diverges in finite time,
+    # which Eq 2.2 does (and the simulation reports); the property is
+    # claimed inside.
+    if p["beta"] > p["gamma"]:
+        runaway = (p["A"] / (p["beta"] - p["gamma"])) ** (1 / p["n"])
+        z0 = float(np.clip(z0, -0.99 * runaway, 0.99 * runaway))
     scenario = Scenario("z", inputs={"i": current},
                         duration=2.5 * 2 * np.pi / w, samples_per_second=200,
                         params={**p, "X": X, "omega": w})
