@@ -84,6 +84,15 @@ def hysteresis_bound(params):
     return (params["A"] / (params["beta"] + params["gamma"])) ** (1.0 / params["n"])
 
 
+def saturated_peak(params, current, velocity):
+    """Peak force the Bouc-Wen equations give on the saturated branch at a
+    converged constant current: alpha(I) z_max + c0(I) * velocity (Eqs
+    2.1-2.3, x = 0 at peak velocity)."""
+    return ((params["alpha_a"] + params["alpha_b"] * current)
+            * hysteresis_bound(params)
+            + (params["c0a"] + params["c0b"] * current) * velocity)
+
+
 def internal_velocity(y, z, x, xdot, alpha, c0, c1, k0):
     """dy/dt of the modified model's internal displacement, Eq 2.7.
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from blocks.dynamics import hysteresis_bound
+from blocks.dynamics import saturated_peak
 from mrdamper import scenarios
 from mrdamper.files import staged_directory, write_text
 from mrdamper.identification.study import identification_results
@@ -61,15 +61,6 @@ class Progress:
               f"{time.perf_counter() - start:.1f} s", file=self.stream,
               flush=True)
         return response
-
-
-def saturated_peak(params, current, velocity):
-    """Peak force the Bouc-Wen equations give on the saturated branch at a
-    converged constant current: alpha(I) z_max + c0(I) * velocity (Eqs
-    2.1-2.3, x = 0 at peak velocity)."""
-    return ((params["alpha_a"] + params["alpha_b"] * current)
-            * hysteresis_bound(params)
-            + (params["c0a"] + params["c0b"] * current) * velocity)
 
 
 def table_4_1(responses):

@@ -122,13 +122,10 @@ def damper_force_range(velocities=FORCE_RANGE_VELOCITIES):
     """The Bouc-Wen damper's force on its saturated branch at 0 A and 5 A
     (N), alpha(I) z_max + c0(I) v (Eqs 2.1-2.3), at each of
     ``velocities`` (m/s), with Table 3.1's column."""
-    from blocks.dynamics import hysteresis_bound
+    from blocks.dynamics import saturated_peak
     from mrdamper.thesis import BOUC_WEN, CURRENT_MAX_A, CURRENT_MIN_A
-    p = BOUC_WEN
     return {f"{v:g} m/s": {
-        f"{i:g} A": float((p["alpha_a"] + p["alpha_b"] * i)
-                          * hysteresis_bound(p) + (p["c0a"] + p["c0b"] * i)
-                          * v)
+        f"{i:g} A": float(saturated_peak(BOUC_WEN, i, v))
         for i in (CURRENT_MIN_A, CURRENT_MAX_A)} for v in velocities}
 
 
