@@ -1,0 +1,283 @@
+"""The compiled integrator (mrdamper.integrator) against analytic solutions
+and SciPy: accuracy, SciPy RK45's step sequence, events, max_step, a stiff
+problem, failures, and numba's on-disk cache. ``python3
+tests/test_integrator.py`` prints the timings quoted in the module's
+docstring."""
+
+import os
+import subprocess
+import sys
+import timeit
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+
+from mrdamper.integrator import (KERNEL, METHODS, Kernel, integrate, kernel,
+                                 no_probe, solve)
+
+ROOT = Path(__file__).resolve().parents[1]
+A = np.array([[-0.1, 2.0, 0.3], [-2.0, -0.1, 0.0], [0.0, 0.5, -0.5]])
+
+
+@numba.njit(KERNEL, cache=True)
+def linear(t, x, p, dx):
+    """x' = A x (eigenvalues -0.1 +- 2i and about -0.5)."""
+    dx[0] = -0.1 * x[0] + 2.0 * x[1] + 0.3 * x[2]
+    dx[1] = -2.0 * x[0] - 0.1 * x[1]
+    dx[2] = 0.5 * x[1] - 0.5 * x[2]
+
+
+@numba.njit(KERNEL, cache=True)
+def forced(t, x, p, dx):
+    """x' = -x + sin(w t), w = p[0]: non-autonomous."""
+    dx[0] = -x[0] + np.sin(p[0] * t)
+
+
+@numba.njit(KERNEL, cache=True)
+def van_der_pol(t, x, p, dx):
+    """x'' = mu (1 - x^2) x' - x, mu = p[0]."""
+    dx[0] = x[1]
+    dx[1] = p[0] * (1.0 - x[0] * x[0]) * x[1] - x[0]
+
+
+@numba.njit(KERNEL, cache=True)
+def oscillator(t, x, p, dx):
+    """x1' = x2, x2' = -x1."""
+    dx[0] = x[1]
+    dx[1] = -x[0]
+
+
+@numba.njit(KERNEL, cache=True)
+def still(t, x, p, dx):
+    """x' = 0."""
+    dx[0] = 0.0
+
+
+@numba.njit(KERNEL, cache=True)
+def decay(t, x, p, dx):
+    """x' = -x."""
+    dx[0] = -x[0]
+
+
+@numba.njit(KERNEL, cache=True)
+def square(t, x, p, dx):
+    """x' = x^2: from x(0) = 1, x = 1 / (1 - t), infinite at t = 1."""
+    dx[0] = x[0] * x[0]
+
+
+@numba.njit(KERNEL, cache=True)
+def root_of_time(t, x, p, dx):
+    """x' = sqrt(0.5 - t): NaN beyond t = 0.5."""
+    dx[0] = np.sqrt(0.5 - t)
+
+
+@numba.njit(KERNEL, cache=True)
+def first_state(t, x, p, g):
+    """Every watched signal is x1."""
+    for j in range(g.size):
+        g[j] = x[0]
+
+
+def vdp_py(mu):
+    return lambda t, x: [x[1], mu * (1 - x[0] ** 2) * x[1] - x[0]]
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_linear_system_matches_the_matrix_exponential(method):
+    x0 = np.array([1.0, 0.0, -0.5])
+    t_eval = np.linspace(0.0, 10.0, 21)
+    seg = integrate(linear, x0, (0.0, 10.0), t_eval, method=method,
+                    rtol=1e-10, atol=1e-10)
+    assert seg.status == 0 and seg.event == -1 and seg.t_event == 10.0
+    exact = np.stack([expm(A * t) @ x0 for t in t_eval], axis=1)
+    assert np.abs(seg.y - exact).max() < 1e-8
+    # t_eval at t0 is x0, at t_end the end state, both exactly
+    assert np.array_equal(seg.y[:, 0], x0)
+    assert np.array_equal(seg.y[:, -1], seg.x_event)
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_non_autonomous_rhs_matches_the_analytic_solution(method):
+    w = 10.0
+    t = np.linspace(0.0, 5.0, 51)
+    seg = integrate(forced, [1.0], (0.0, 5.0), t, p=[w], method=method,
+                    rtol=1e-9, atol=1e-11)
+    particular = (np.sin(w * t) - w * np.cos(w * t)) / (1 + w * w)
+    exact = (1.0 + w / (1 + w * w)) * np.exp(-t) + particular
+    assert np.abs(seg.y[0] - exact).max() < 1e-7
+
+
+def test_rk45_follows_scipy_step_for_step():
+    t_eval = np.linspace(0.0, 20.0, 41)
+    ref = solve_ivp(vdp_py(1.0), (0.0, 20.0), [2.0, 0.0], t_eval=t_eval,
+                    rtol=1e-8, atol=1e-10)
+    seg = integrate(van_der_pol, [2.0, 0.0], (0.0, 20.0), t_eval, p=[1.0],
+                    rtol=1e-8, atol=1e-10)
+    assert abs(seg.nfev - ref.nfev) <= 0.02 * ref.nfev
+    assert np.abs(seg.y - ref.y).max() < 1e-9
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+@pytest.mark.parametrize("direction, expected", [
+    (0, np.arcsin(0.5)), (1, np.arcsin(0.5)), (-1, np.pi - np.arcsin(0.5))])
+def test_event_time_and_the_outputs_before_it(method, direction, expected):
+    t_eval = np.linspace(0.0, 10.0, 101)
+    seg = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), t_eval,
+                    probe=first_state, levels=[0.5], directions=[direction],
+                    method=method, rtol=1e-13, atol=1e-14)
+    assert seg.status == 1 and seg.event == 0
+    assert abs(seg.t_event - expected) < 1e-12
+    assert abs(seg.x_event[0] - 0.5) < 1e-12
+    assert np.array_equal(seg.t, t_eval[t_eval <= seg.t_event])
+    assert np.abs(seg.y[0] - np.sin(seg.t)).max() < 1e-11
+
+
+def test_a_signal_starting_on_its_level_does_not_fire():
+    # x1 = 0.5 cos t + sin t starts on 0.5 and rises: the first crossing
+    # is its fall back through 0.5
+    seg = integrate(oscillator, [0.5, 1.0], (0.0, 10.0), probe=first_state,
+                    levels=[0.5], rtol=1e-12, atol=1e-14)
+    r, phase = np.hypot(0.5, 1.0), np.arctan2(0.5, 1.0)
+    assert seg.status == 1
+    assert abs(seg.t_event - (np.pi - np.arcsin(0.5 / r) - phase)) < 1e-10
+    # a signal resting on its level never crosses it
+    seg = integrate(still, [0.5], (0.0, 3.0), probe=first_state,
+                    levels=[0.5])
+    assert seg.status == 0 and seg.event == -1
+
+
+def test_the_earliest_of_two_roots_in_one_step_wins():
+    seg = integrate(oscillator, [0.0, 1.0], (0.0, 3.0), probe=first_state,
+                    levels=[0.5 + 1e-7, 0.5], rtol=1e-10, atol=1e-12)
+    assert seg.event == 1 and abs(seg.t_event - np.arcsin(0.5)) < 1e-10
+
+
+@pytest.mark.parametrize("method, calls_per_step", [("RK45", 6),
+                                                    ("Rodas4", 8)])
+def test_max_step_is_honoured_and_the_end_hit_exactly(method,
+                                                      calls_per_step):
+    seg = integrate(decay, [1.0], (0.0, 10.0), [10.0], method=method,
+                    max_step=0.1)
+    assert seg.status == 0 and seg.t_event == 10.0
+    assert seg.nfev >= calls_per_step * 10.0 / 0.1
+    assert seg.y[0, 0] == seg.x_event[0]
+    assert abs(seg.x_event[0] - np.exp(-10.0)) < 1e-6
+
+
+def test_stiff_van_der_pol():
+    mu, t_eval = 1000.0, np.linspace(0.0, 1000.0, 11)
+
+    def jac(t, x):
+        return [[0, 1], [-2 * mu * x[0] * x[1] - 1, mu * (1 - x[0] ** 2)]]
+
+    ref = solve_ivp(vdp_py(mu), (0.0, 1000.0), [2.0, 0.0], method="Radau",
+                    t_eval=t_eval, jac=jac, rtol=1e-10, atol=1e-10)
+    stiff = integrate(van_der_pol, [2.0, 0.0], (0.0, 1000.0), t_eval,
+                      p=[mu], method="Rodas4", rtol=1e-8, atol=1e-8)
+    explicit = integrate(van_der_pol, [2.0, 0.0], (0.0, 1000.0), [1000.0],
+                         p=[mu], method="RK45", rtol=1e-8, atol=1e-8)
+    assert stiff.status == 0 and explicit.status == 0
+    assert stiff.nfev * 100 < explicit.nfev
+    assert np.abs(stiff.y[0] - ref.y[0]).max() < 1e-5
+    assert np.abs(stiff.y[1] - ref.y[1]).max() < 1e-6
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_blow_up_stops_near_its_time(method):
+    seg = integrate(square, [1.0], (0.0, 2.0), method=method)
+    assert seg.status in (-1, -2) and abs(seg.t_event - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_a_non_finite_derivative_is_reported_where_it_happens(method):
+    seg = integrate(root_of_time, [0.0], (0.0, 1.0), method=method)
+    assert seg.status == -2 and abs(seg.t_event - 0.5) < 1e-6
+    seg = integrate(root_of_time, [0.0], (0.6, 1.0), method=method)
+    assert seg.status == -2 and seg.t_event == 0.6 and seg.nfev == 1
+
+
+def test_edge_cases_of_the_arguments():
+    empty = integrate(decay, [1.0], (0.0, 1.0), t_eval=[])
+    assert empty.status == 0 and empty.y.shape == (1, 0)
+    ref = solve_ivp(lambda t, x: -x, (0.0, 1.0), [1.0])   # default tols
+    assert abs(empty.x_event[0] - ref.y[0, -1]) < 1e-12
+    out = solve(kernel(decay), kernel(no_probe), np.zeros(0), np.ones(1),
+                0.0, 1.0, np.zeros(0), np.zeros(0), np.zeros(0), 7, 1e-3,
+                1e-6, np.inf)
+    assert out[0] == -3
+    # a dispatcher works as well as a Kernel
+    direct = solve(decay, no_probe, np.zeros(0), np.ones(1), 0.0, 1.0,
+                   np.zeros(0), np.zeros(0), np.zeros(0), 0, 1e-3, 1e-6,
+                   np.inf)
+    assert direct[0] == 0 and direct[6][0] == empty.x_event[0]
+    assert isinstance(kernel(decay), Kernel) and kernel(decay) is kernel(
+        kernel(decay))
+
+
+def test_solve_is_loaded_from_the_disk_cache():
+    code = ("import mrdamper.integrator as m;"
+            "print(len(m.solve.stats.cache_hits),"
+            " len(m.solve.stats.cache_misses))")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for _ in range(2):
+        done = subprocess.run([sys.executable, "-c", code], cwd=ROOT,
+                              env=env, capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["1", "0"]
+
+
+def best_ms(call, repeat=5):
+    """The best of ``repeat`` wall times of ``call()``, in ms."""
+    return min(timeit.repeat(call, number=1, repeat=repeat)) * 1e3
+
+
+def measure():
+    """The numbers quoted in mrdamper.integrator's docstring."""
+    f, g = kernel(decay), kernel(no_probe)
+    args = (np.zeros(0), np.ones(1), 0.0, 1e-3, np.array([1e-3]),
+            np.zeros(0), np.zeros(0), 0, 1e-3, 1e-6, np.inf)
+    for name, call in [("solve, Kernels", lambda: solve(f, g, *args)),
+                       ("solve, dispatchers",
+                        lambda: solve(decay, no_probe, *args)),
+                       ("integrate", lambda: integrate(decay, [1.0],
+                                                       (0, 1e-3)))]:
+        per_call = min(timeit.repeat(call, number=2000, repeat=5)) / 2000
+        print(f"per call, {name}: {per_call * 1e6:.1f} us")
+    p1, compiled = np.array([1.0]), van_der_pol.py_func
+
+    def python_rhs(t, x):
+        dx = np.empty(2)
+        compiled(t, x, p1, dx)
+        return dx
+
+    def numba_rhs(t, x):
+        dx = np.empty(2)
+        van_der_pol(t, x, p1, dx)
+        return dx
+    cases = [("mu=1, [0, 20], rtol 1e-8, atol 1e-10", 1.0, 20.0, 1e-8,
+              1e-10, [("RK45", python_rhs, "Python rhs"),
+                      ("RK45", numba_rhs, "numba rhs")]),
+             ("mu=1000, [0, 1000], rtol = atol = 1e-6", 1000.0, 1000.0,
+              1e-6, 1e-6, [("Radau", vdp_py(1000.0), "Python rhs")])]
+    for label, mu, t_end, rtol, atol, references in cases:
+        for method in METHODS:
+            def run():
+                return integrate(van_der_pol, [2.0, 0.0], (0.0, t_end),
+                                 p=[mu], method=method, rtol=rtol, atol=atol)
+            print(f"vdp {label}, {method}: {run().nfev} rhs calls, "
+                  f"{best_ms(run):.2f} ms")
+        for method, fun, what in references:
+            def run():
+                return solve_ivp(fun, (0.0, t_end), [2.0, 0.0],
+                                 method=method, rtol=rtol, atol=atol)
+            print(f"vdp {label}, SciPy {method} ({what}): {run().nfev} rhs "
+                  f"calls, {best_ms(run, 3):.1f} ms")
+
+
+if __name__ == "__main__":
+    measure()
