@@ -5,6 +5,7 @@ Grouped by role, as Simulink's library groups them:
 
 - :mod:`blocks.sources`: signals that depend on time only (the excitation,
   the desired forces, playback of recorded samples).
+- :mod:`blocks.roads`: the road under the quarter car's tyre.
 - :mod:`blocks.dynamics`: blocks with states (current filter, hysteresis,
   internal displacement of the modified model).
 - :mod:`blocks.static_maps`: memoryless maps (parameter scheduling, sums,

@@ -93,7 +93,15 @@ def triangle_excitation(params=None, name="excitation"):
 
 
 def sine_sum(t, amplitudes, omegas, phases):
-    """x = sum_k X_k sin(omega_k t + phi_k) and its derivative."""
+    """x = sum_k X_k sin(omega_k t + phi_k) and its derivative, at one
+    time."""
+    theta = omegas * t + phases
+    return (np.sum(amplitudes * np.sin(theta)),
+            np.sum(amplitudes * omegas * np.cos(theta)))
+
+
+def sine_sum_many(t, amplitudes, omegas, phases):
+    """:func:`sine_sum` at many times (the same arithmetic)."""
     theta = np.multiply.outer(t, omegas) + phases
     return (np.sum(amplitudes * np.sin(theta), axis=-1),
             np.sum(amplitudes * omegas * np.cos(theta), axis=-1))
@@ -126,18 +134,22 @@ def sum_of_sines_excitation(amplitudes, omegas, phases=None,
     block = Block("blocks.sources.sum_of_sines_excitation",
                   ("x = sum_k X_k sin(omega_k t + phi_k)",
                    "xdot = sum_k X_k omega_k cos(omega_k t + phi_k)"),
-                  output=sine_sum, constants=(amplitudes, omegas, phases),
-                  time=True, vectorized=True)
+                  output=sine_sum, array_output=sine_sum_many,
+                  constants=(amplitudes, omegas, phases), time=True,
+                  vectorized=True)
     return leaf(block, inputs=[], outputs=["x", "xdot"], name=name)
 
 
 def held_value(t, starts, values):
     """The value of a piecewise-constant signal at ``t``: ``values[k]``
     from ``starts[k]`` on (the first value before ``starts[0]``)."""
-    if isinstance(t, np.ndarray):
-        k = np.searchsorted(starts, t, side="right") - 1
-        return np.asarray(values)[np.maximum(k, 0)]
     return values[max(bisect.bisect_right(starts, t) - 1, 0)]
+
+
+def held_values(t, starts, values):
+    """:func:`held_value` at many times."""
+    k = np.searchsorted(starts, t, side="right") - 1
+    return np.asarray(values)[np.maximum(k, 0)]
 
 
 def steps(starts, values, signal="i", name="steps"):
@@ -171,7 +183,8 @@ def steps(starts, values, signal="i", name="steps"):
     block = Block("blocks.sources.steps",
                   (f"{signal}(t) = values[k] for starts[k] <= t < "
                    f"starts[k + 1]",),
-                  output=held_value, constants=(starts, values), time=True,
+                  output=held_value, array_output=held_values,
+                  constants=(starts, values), time=True,
                   vectorized=True, time_events=time_events)
     return leaf(block, inputs=[], outputs=[signal], name=name)
 
@@ -231,10 +244,31 @@ SIGN_MATCHING_PHASE = {"sine": np.pi / 2, "square": np.pi / 2,
                        "sawtooth": 3 * np.pi / 2}
 
 
-def desired_force_value(t, Fc_amplitude, Fc_period, Fc_phase, wave):
-    """Fc = Fc_amplitude * wave(2 pi t / Fc_period + Fc_phase), Fig 3.20."""
-    theta = 2 * np.pi * t / Fc_period + Fc_phase
-    return Fc_amplitude * wave(theta)
+def force_phase(t, Fc_period, Fc_phase):
+    """theta = 2 pi t / Fc_period + Fc_phase, the desired force's phase."""
+    return 2 * np.pi * t / Fc_period + Fc_phase
+
+
+def desired_sine(t, Fc_amplitude, Fc_period, Fc_phase):
+    """Fc = Fc_amplitude sin(theta), Fig 3.20."""
+    return Fc_amplitude * np.sin(force_phase(t, Fc_period, Fc_phase))
+
+
+def desired_square(t, Fc_amplitude, Fc_period, Fc_phase):
+    """Fc = Fc_amplitude square(theta), Fig 3.20."""
+    return Fc_amplitude * _square(force_phase(t, Fc_period, Fc_phase))
+
+
+def desired_sawtooth(t, Fc_amplitude, Fc_period, Fc_phase):
+    """Fc = Fc_amplitude sawtooth(theta), Fig 3.20."""
+    return Fc_amplitude * _sawtooth(force_phase(t, Fc_period, Fc_phase))
+
+
+#: The desired force's kernel per waveform (of :data:`WAVEFORMS`): one
+#: kernel each rather than the waveform passed as data, so that a
+#: compiled backend sees a plain function call.
+DESIRED_FORCES = {"sine": desired_sine, "square": desired_square,
+                  "sawtooth": desired_sawtooth}
 
 
 def desired_force(waveform, params=None, name="desired_force"):
@@ -261,9 +295,9 @@ def desired_force(waveform, params=None, name="desired_force"):
     block = Block(
         "blocks.sources.desired_force",
         (f"Fc = Fc_amplitude {waveform}(2 pi t / Fc_period + Fc_phase)",),
-        output=desired_force_value,
+        output=DESIRED_FORCES[waveform],
         params=("Fc_amplitude", "Fc_period", "Fc_phase"),
-        constants=(WAVEFORMS[waveform],), time=True, vectorized=True,
+        time=True, vectorized=True,
         time_events=lambda p, duration: desired_force_edges(
             waveform, p["Fc_period"], p["Fc_phase"], duration))
     return leaf(block, inputs=[], outputs=["Fc"], params=params, name=name)
@@ -318,7 +352,8 @@ def playback(t, samples):
     held = min(max(t, samples.first), samples.end)
     k = min(bisect.bisect_right(samples.grid, held) - 1, samples.last)
     dt = held - samples.grid[k]
-    return np.dot((dt * dt * dt, dt * dt, dt, 1.0), samples.cubics[k])
+    c3, c2, c1, c0 = samples.cubics[k]
+    return ((c3 * dt + c2) * dt + c1) * dt + c0
 
 
 def playback_one(t, samples):
@@ -499,102 +534,3 @@ def sampled_steps(times, values, fraction=0.01, held=False):
     if held:
         return times[jumps + 1]
     return np.unique(np.concatenate([times[jumps], times[jumps + 1]]))
-
-
-class PeriodicQuintic:
-    """The periodic quintic spline through ``values`` at k period / M."""
-
-    def __init__(self, period, values):
-        import array
-        from scipy.interpolate import PPoly, make_interp_spline
-        self.period, self.count = float(period), len(values)
-        self.step = self.period / self.count
-        spline = PPoly.from_spline(make_interp_spline(
-            np.arange(self.count + 1) * self.step,
-            np.append(values, values[0]), k=5, bc_type="periodic"))
-        first = int(np.searchsorted(spline.x, 0.0))
-        self.c = np.ascontiguousarray(spline.c[:, first:first + self.count])
-        self.rows = [array.array("d", r.tobytes()) for r in self.c]
-
-
-def periodic_quintic(t, s):
-    """The spline of a :class:`PeriodicQuintic` at ``t``, and its slope."""
-    tm = t % s.period
-    k = min(int(tm / s.step), s.count - 1)
-    d = tm - k * s.step
-    r5, r4, r3, r2, r1, r0 = s.rows
-    c5, c4, c3, c2, c1 = r5[k], r4[k], r3[k], r2[k], r1[k]
-    return ((((c5 * d + c4) * d + c3) * d + c2) * d + c1) * d + r0[k], (
-        (((5 * c5 * d + 4 * c4) * d + 3 * c3) * d + 2 * c2) * d + c1)
-
-
-def periodic_quintic_many(t, s):
-    """:func:`periodic_quintic` at many times (the same arithmetic)."""
-    tm = np.mod(t, s.period)
-    k = np.minimum((tm / s.step).astype(np.int64), s.count - 1)
-    d = tm - k * s.step
-    c5, c4, c3, c2, c1, c0 = s.c[:, k]
-    return np.array([((((c5 * d + c4) * d + c3) * d + c2) * d + c1) * d + c0,
-                     (((5 * c5 * d + 4 * c4) * d + 3 * c3) * d + 2 * c2) * d
-                     + c1])
-
-
-def periodic_signal(period, values, signal="zr", name="road"):
-    """Outputs ``signal`` s(t), the periodic quintic spline through values[k]
-    at k period / M, and ``signal_dot``, its own slope: C4, no time events."""
-    block = Block("blocks.sources.periodic_signal",
-                  (f"{signal}(t) = periodic quintic spline through samples",
-                   f"{signal}_dot(t) = d{signal}/dt of that spline"),
-                  output=periodic_quintic, array_output=periodic_quintic_many,
-                  constants=(PeriodicQuintic(period, values),), time=True,
-                  vectorized=True)
-    return leaf(block, inputs=[], outputs=[signal, signal + "_dot"], name=name)
-
-
-def haversine(t, height, length, start, speed):
-    """zr = height/2 (1 - cos(2 pi s)), s = (speed t - start) / length in
-    [0, 1], and zr_dot."""
-    s = np.minimum(np.maximum((speed * t - start) / length, 0.0), 1.0)
-    return (0.5 * height * (1.0 - np.cos(2 * np.pi * s)),
-            np.pi * height * speed / length * np.sin(2 * np.pi * s))
-
-
-def haversine_bump(params=None, name="road"):
-    """A haversine bump at constant speed: outputs ``zr`` (m), ``zr_dot``
-    (m/s), params ``height``, ``length``, ``start`` (m), ``speed`` (m/s), as
-    :func:`haversine`; zr'' jumps at the bump's ends, its time events."""
-    def time_events(p, duration):
-        times = np.array([p["start"], p["start"] + p["length"]]) / p["speed"]
-        return times[(times > 0) & (times < duration)]
-    block = Block("blocks.sources.haversine_bump",
-                  ("zr = height/2 (1 - cos(2 pi (speed t - start) / length))",
-                   "zr_dot = pi height speed / length sin(...), on the bump"),
-                  output=haversine, params=("height", "length", "start",
-                                            "speed"), time=True,
-                  vectorized=True, time_events=time_events)
-    return leaf(block, inputs=[], outputs=["zr", "zr_dot"], params=params,
-                name=name)
-
-
-def log_chirp(t, amplitude, f_start, f_stop, duration):
-    """zr = amplitude sin(phi), phi = 2 pi f_start (e^(a t) - 1) / a, a =
-    ln(f_stop / f_start) / duration; zr_dot = amplitude cos(phi) phi'."""
-    rate = np.log(f_stop / f_start) / duration    # the a of e^(a t)
-    grow = np.exp(rate * t)
-    phi = 2 * np.pi * f_start * (grow - 1.0) / rate
-    return (amplitude * np.sin(phi),
-            amplitude * np.cos(phi) * 2 * np.pi * f_start * grow)
-
-
-def sine_sweep(params=None, name="road"):
-    """A log sine sweep of zr (a shaker rig), outputs ``zr``, ``zr_dot``:
-    :func:`log_chirp` of amplitude (m), f_start, f_stop (Hz), duration (s)."""
-    block = Block("blocks.sources.sine_sweep",
-                  ("zr = amplitude sin(phi), phi' = 2 pi f_start "
-                   "(f_stop / f_start)^(t / duration)",
-                   "zr_dot = amplitude cos(phi) phi'"),
-                  output=log_chirp, params=("amplitude", "f_start", "f_stop",
-                                            "duration"), time=True,
-                  vectorized=True)
-    return leaf(block, inputs=[], outputs=["zr", "zr_dot"], params=params,
-                name=name)

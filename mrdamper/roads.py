@@ -30,7 +30,7 @@ Playback: the sum is evaluated once on a uniform grid of
 :data:`SAMPLES_PER_PERIOD` samples per period of the fastest harmonic (an
 inverse real FFT, as the frequencies are multiples of 1 / T_p) and played
 back by the periodic quintic spline through the grid
-(:func:`blocks.sources.periodic_signal`); ``zr_dot`` is that spline's own
+(:func:`blocks.roads.periodic_signal`); ``zr_dot`` is that spline's own
 derivative, so that the work the road does is exactly the integral of the
 tyre force times the zr_dot it plays. Measured on this machine (class C,
 20 m/s, 100 s: 5639 harmonics, a grid of 115 200 samples):
@@ -55,9 +55,9 @@ from functools import lru_cache
 import numpy as np
 from scipy import fft
 
-from blocks.sources import (PeriodicQuintic, haversine, haversine_bump,
-                            log_chirp, periodic_quintic_many, periodic_signal,
-                            sine_sweep)
+from blocks.roads import (PeriodicQuintic, haversine, haversine_bump,
+                          log_chirp, periodic_quintic_many, periodic_signal,
+                          sine_sweep)
 from mrdamper.errors import InputError
 from mrdamper.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW, WAVINESS,
                               band_rms)
@@ -216,12 +216,12 @@ class Road:
     def source(self, name="road"):
         """The source block: outputs ``zr`` (m) and ``zr_dot`` (m/s).
 
-        ``"random"``: :func:`blocks.sources.periodic_signal`, the periodic
+        ``"random"``: :func:`blocks.roads.periodic_signal`, the periodic
         quintic spline through the harmonic sum and its own derivative (no
-        time events); ``"bump"``: :func:`blocks.sources.haversine_bump`,
+        time events); ``"bump"``: :func:`blocks.roads.haversine_bump`,
         zr = height/2 (1 - cos(2 pi (speed t - start) / length)) on the
         bump, whose two ends are its time events; ``"sweep"``:
-        :func:`blocks.sources.sine_sweep`, zr = amplitude sin(phi(t)) with
+        :func:`blocks.roads.sine_sweep`, zr = amplitude sin(phi(t)) with
         phi' = 2 pi f_start (f_stop / f_start)^(t / duration).
         """
         if self.kind == "bump":

@@ -14,8 +14,8 @@ from blocks.control import (clipped_optimal, force_tracking_controller,
                             groundhook, hybrid, skyhook, skyhook_on_off)
 from blocks.dynamics import (current_filter, hysteresis,
                              internal_displacement, quarter_car)
-from blocks.sources import (desired_force, haversine_bump, periodic_signal,
-                            sampled_signals, sine_excitation, sine_sweep,
+from blocks.roads import haversine_bump, periodic_signal, sine_sweep
+from blocks.sources import (desired_force, sampled_signals, sine_excitation,
                             steps, sum_of_sines_excitation,
                             triangle_excitation)
 from blocks.static_maps import (bouc_wen_force, optimal_force,
