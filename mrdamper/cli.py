@@ -67,11 +67,16 @@ def main(argv=None):
     if args.command is None:
         parser.print_help()
         return 0
+    import os
+    from mrdamper.options import BACKEND_VARIABLE
+    previous = os.environ.get(BACKEND_VARIABLE)
+    if getattr(args, "backend", None):
+        # the environment, so that worker processes follow it
+        os.environ[BACKEND_VARIABLE] = args.backend
     try:
         return args.func(args)
     except BrokenPipeError:
         # the reader of standard output stopped (``| head``): not an error
-        import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except InputError as err:
@@ -83,6 +88,11 @@ def main(argv=None):
             raise
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 1
+    finally:
+        if previous is None:
+            os.environ.pop(BACKEND_VARIABLE, None)
+        else:
+            os.environ[BACKEND_VARIABLE] = previous
 
 
 if __name__ == "__main__":

@@ -15,8 +15,10 @@ Methods (:data:`METHODS`): ``RK45`` (0), Dormand-Prince 5(4) as SciPy's
 4th-order dense output ``P``), so it takes SciPy's steps; ``Rodas4`` (2),
 Hairer and Wanner's stiffly accurate Rosenbrock method of order 4(3)
 (``rodas.f``, METH=1) with its 3rd-order dense output, step-size rule and
-Gustafsson's predictive controller, the Jacobian and df/dt by forward
-differences (kept across a rejected step), n + 7 rhs calls a step. Code 1
+Gustafsson's predictive controller, the Jacobian and df/dt by one-sided
+differences, forward or backward per column, whichever is smaller (so a
+restart on a switching surface does not difference across the switch;
+kept across a rejected step), 2 n + 7 rhs calls a step. Code 1
 (DOP853) is reserved, not built.
 
 Events as ``solve_ivp``'s, all terminal: g_j = probe[j] - levels[j] (an
@@ -263,9 +265,13 @@ def _rk45_dense(K, h, D):
 
 @_jit
 def _jacobian(rhs, p, t, y, f0, J, fx, tmp, ft):
-    """Forward-difference df/dy into J and df/dt into fx at (t, y), f0 =
-    f(t, y), with rodas.f's increments sqrt(eps max(1e-5, |.|)). Returns
-    False when a value is not finite; n + 1 rhs calls."""
+    """One-sided differences df/dy into J and df/dt into fx at (t, y), f0
+    = f(t, y), with rodas.f's increments sqrt(eps max(1e-5, |.|)). Each
+    column is taken forward and backward and the smaller kept: right at a
+    located crossing (a restart) the state sits on a switching surface,
+    and the difference towards the surface's other side holds the jump
+    of the switch divided by the increment, not the slope. Returns False
+    when a value is not finite; 2 n + 2 rhs calls."""
     n = y.size
     for j in range(n):
         tmp[j] = y[j]
@@ -273,13 +279,26 @@ def _jacobian(rhs, p, t, y, f0, J, fx, tmp, ft):
         delta = np.sqrt(EPS * max(1e-5, abs(y[j])))
         tmp[j] = y[j] + delta
         rhs(t, tmp, p, ft)
+        tmp[j] = y[j] - delta
+        rhs(t, tmp, p, fx)
         tmp[j] = y[j]
+        forward, backward = 0.0, 0.0
         for i in range(n):
-            J[i, j] = (ft[i] - f0[i]) / delta
+            forward = max(forward, abs(ft[i] - f0[i]))
+            backward = max(backward, abs(f0[i] - fx[i]))
+        for i in range(n):
+            J[i, j] = ((ft[i] - f0[i]) if forward <= backward
+                       else (f0[i] - fx[i])) / delta
     delta = np.sqrt(EPS * max(1e-5, abs(t)))
     rhs(t + delta, y, p, ft)
+    rhs(t - delta, y, p, tmp)
+    forward, backward = 0.0, 0.0
     for i in range(n):
-        fx[i] = (ft[i] - f0[i]) / delta
+        forward = max(forward, abs(ft[i] - f0[i]))
+        backward = max(backward, abs(f0[i] - tmp[i]))
+    for i in range(n):
+        fx[i] = ((ft[i] - f0[i]) if forward <= backward
+                 else (f0[i] - tmp[i])) / delta
     return _finite(fx) and _finite(J.reshape(n * n))
 
 
@@ -539,7 +558,7 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             finite = _finite(f0)
             if finite:
                 finite = _jacobian(rhs, p, t, y, f0, J, fx, tmp, scale)
-                nfev += n + 1
+                nfev += 2 * n + 2
             if not finite:
                 return -2, nfev, ie, y_out, -1, t, y
         min_step = 10 * (np.nextafter(t, np.inf) - t)

@@ -83,6 +83,12 @@ def integer(low, what):
 #: no numerical library.
 CURRENT_HOLDS = ("zoh", "linear")
 
+#: The backends that integrate a run (:mod:`mrdamper.backends`), and the
+#: environment variable holding the default one; here, so that ``--help``
+#: imports no numerical library.
+BACKENDS = ("python", "compiled")
+BACKEND_VARIABLE = "MRDAMPER_BACKEND"
+
 FINITE = number()
 NON_NEGATIVE = number(0.0, False, "a finite number >= 0")
 POSITIVE = number(0.0, True, "a finite number > 0")

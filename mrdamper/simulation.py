@@ -83,6 +83,7 @@ crossings), at 0.2-0.5 s a run.
 """
 
 import collections
+import functools
 from dataclasses import dataclass, field, replace
 from math import isfinite, pi
 from typing import Mapping
@@ -91,16 +92,14 @@ import numpy as np
 import control as ct
 from scipy.integrate import solve_ivp
 
-from mrdamper import interconnects
+from mrdamper import backends, interconnects
 from mrdamper.discontinuities import TIME_TOLERANCE_S, gather
 from mrdamper.fastpath import CompiledSystem, compile_system
 from mrdamper.inputs import output_rate
+from mrdamper.restarts import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
+                               ON_THE_LEVEL, SimulationError, segments)
 from mrdamper.thesis import DURATION_S, EXCITATION
 from mrdamper.validation import validate_params
-
-
-class SimulationError(RuntimeError):
-    """A simulation that did not finish, or finished with non-finite values."""
 
 
 @dataclass(frozen=True)
@@ -210,32 +209,6 @@ class Scenario:
         return np.linspace(0.0, self.duration, max(count, 2))
 
 
-def segments(times, breakpoints, duration):
-    """The integration segments between ``breakpoints``.
-
-    Yields
-    ------
-    start, stop : float
-        The segment; no solver step crosses either end.
-    t_eval : ndarray
-        The times the solver reports: ``start``, the output ``times``
-        inside and ``stop`` (so the next segment starts from the state at
-        ``stop``).
-    wanted : ndarray
-        The output times this segment gives (each output time belongs to
-        one segment; the last includes its end).
-    """
-    times = np.asarray(times, dtype=float)
-    bounds = np.concatenate([[0.0], breakpoints, [duration]])
-    # each output time in [start, stop), the last segment's in [start, stop]
-    cuts = np.searchsorted(times, bounds, side="left")
-    cuts[-1] = np.searchsorted(times, duration, side="right")
-    for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
-        inside = times[cuts[k]:cuts[k + 1]]
-        t_eval = np.unique(np.concatenate([[start], inside, [stop]]))
-        yield start, stop, t_eval, inside
-
-
 def input_vector(system, scenario):
     """The diagram's constant input vector under ``scenario``."""
     unknown = set(scenario.inputs) - set(system.input_labels)
@@ -271,7 +244,7 @@ def discontinuities(system, scenario):
 CHUNK_ROWS = 50_000
 
 
-def simulate(system, scenario, initial_state=None, fast=True):
+def simulate(system, scenario, initial_state=None, fast=True, backend=None):
     """Simulate ``system`` under ``scenario``.
 
     The integration runs segment by segment between the restart times the
@@ -304,6 +277,12 @@ def simulate(system, scenario, initial_state=None, fast=True):
         Defaults to all zeros (the damper at rest, z = 0, u = 0).
     fast : bool
         Compile the diagram (default) or run python-control's interconnect.
+    backend : {"python", "compiled"}, optional
+        Integrate with SciPy's ``solve_ivp`` (``"python"``) or with the
+        diagram generated as compiled code inside a compiled integrator
+        (``"compiled"``, :mod:`mrdamper.backends`); by default the
+        ``MRDAMPER_BACKEND`` environment variable's, else ``"python"``.
+        ``fast=False`` runs the Python backend.
 
     Returns
     -------
@@ -322,10 +301,11 @@ def simulate(system, scenario, initial_state=None, fast=True):
         crossings within :data:`CHATTER_WINDOW_S`).
     """
     return next(iter(chunks(system, scenario, initial_state, fast,
-                            rows=None)))
+                            rows=None, backend=backend)))
 
 
-def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS):
+def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
+           backend=None):
     """:func:`simulate`, the outputs given in consecutive chunks of at
     least ``rows`` output times as the integration proceeds (all at once
     when ``rows`` is None), so that a long run is written out without being
@@ -347,17 +327,27 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS):
     crossings = found.crossings if scenario.locate_crossings else ()
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
-    if fast:
-        rhs, output = bound.rhs, bound.outputs
+    native = None
+    if fast and backends.chosen(backend) == "compiled":
+        native = backends.native_for(compiled, crossings, bound.params, u)
+    if native is not None:
+        packed = native.pack(bound.params, u)
+        run = backends.native_pieces(native, packed, state, scenario,
+                                     found.times, crossings)
+        output = functools.partial(native.outputs, p=packed)
     else:
-        rhs, plain_output = interconnects.plain_functions(system, params, u)
+        if fast:
+            rhs, output = bound.rhs, bound.outputs
+        else:
+            rhs, plain_output = interconnects.plain_functions(system, params,
+                                                              u)
 
-        def output(t, x):
-            return np.column_stack([plain_output(tk, xk)
-                                    for tk, xk in zip(t, x.T)])
-    probe = ZeroCrossings(bound.probe([c.combo for c in crossings]),
-                          [c.level for c in crossings],
-                          [c.describe() for c in crossings])
+            def output(t, x):
+                return np.column_stack([plain_output(tk, xk)
+                                        for tk, xk in zip(t, x.T)])
+        run = pieces(rhs, state, scenario, found.times, ZeroCrossings(
+            bound.probe([c.combo for c in crossings]),
+            [c.level for c in crossings], [c.describe() for c in crossings]))
 
     def response(parts):
         t, x = (np.concatenate(p, axis=-1) for p in zip(*parts))
@@ -377,7 +367,7 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS):
             title=f"{scenario.name}: {system.name}")
 
     parts, held = [], 0
-    for piece in pieces(rhs, state, scenario, found.times, probe):
+    for piece in run:
         parts.append(piece[:2])
         held += len(piece[0])
         if rows is not None and held >= rows:
@@ -469,21 +459,6 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
             # output time there, if any, is the state at the event
             at_end = wanted[wanted >= t0]
             yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
-
-
-#: More zero crossings than this within :data:`CHATTER_WINDOW_S` of
-#: simulated time is chattering, an error. A legitimate run crosses at
-#: most some hundreds of times a second (the quarter car of issue 13 on a
-#: rough road, with a law switching on three velocities and the force:
-#: about 150 a second); a chattering one, in a sliding mode that never
-#: leaves its surface, thousands of times within microseconds.
-MAX_ZERO_CROSSINGS = 10_000
-CHATTER_WINDOW_S = 1.0
-
-
-#: What an event function gives for a signal exactly on its level (see
-#: :meth:`ZeroCrossings.events`).
-ON_THE_LEVEL = 1e-300
 
 
 class ZeroCrossings:

@@ -193,6 +193,17 @@ def add_hold_option(parser, help_text):
                         default=CURRENT_HOLDS[0], help=help_text)
 
 
+def add_backend_option(parser):
+    """``--backend``: which code integrates the runs
+    (:mod:`mrdamper.backends`)."""
+    from mrdamper.options import BACKENDS
+    parser.add_argument(
+        "--backend", choices=BACKENDS, default=None,
+        help="integrate with SciPy (python, the default) or with the "
+             "diagrams generated as compiled code inside a compiled "
+             "integrator (compiled: numba)")
+
+
 def add_rate_option(parser):
     parser.add_argument(
         "--samples-per-second", type=POSITIVE, default=None,

@@ -83,5 +83,7 @@ def add(sub):
     parser.add_argument("--seed", type=SEED, default=0,
                         help="seed of the global stage")
     from mrdamper.commands.sweep import add_scheduler_options
+    from mrdamper.commands.common import add_backend_option
+    add_backend_option(parser)
     add_scheduler_options(parser)
     parser.set_defaults(func=run)

@@ -63,4 +63,6 @@ def add(sub):
                           "quarter-car study (the sweep takes min(60, "
                           "max(10, S)) s, the bump 5 s); a short study "
                           "is for tests")
+    from mrdamper.commands.common import add_backend_option
+    add_backend_option(rep)
     rep.set_defaults(func=run)

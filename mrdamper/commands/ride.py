@@ -279,4 +279,6 @@ def add(sub):
                       metavar="MB",
                       help="refuse a run whose CSV or Rerun file would be "
                            "larger than this")
+    from mrdamper.commands.common import add_backend_option
+    add_backend_option(ride)
     ride.set_defaults(func=run, mat=None, sdi_csv=None)

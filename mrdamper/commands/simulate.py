@@ -2,7 +2,8 @@
 
 import sys
 
-from mrdamper.commands.common import (add_duration_option, add_hold_option,
+from mrdamper.commands.common import (add_backend_option,
+                                      add_duration_option, add_hold_option,
                                       Progress, add_excitation_options,
                                       check_motion_covers,
                                       add_model_option, add_output_options,
@@ -155,6 +156,7 @@ def add(sub):
     add_current_options(sim)
     add_duration_option(sim)
     add_rate_option(sim)
+    add_backend_option(sim)
     add_output_options(sim, "t,x,xdot,i,u,z,F (y for mbw, before F)")
     sim.set_defaults(func=run)
 

@@ -102,5 +102,7 @@ def add(sub):
                        help="periods per point, the last measured")
     sweep.add_argument("--out", default="sweep", metavar="DIR",
                        help="output folder")
+    from mrdamper.commands.common import add_backend_option
+    add_backend_option(sweep)
     add_scheduler_options(sweep)
     sweep.set_defaults(func=run)

@@ -4,7 +4,8 @@ Fig 3.21 (Eq 3.1), run with given gains or with gains searched for."""
 import json
 import sys
 
-from mrdamper.commands.common import (add_duration_option,
+from mrdamper.commands.common import (add_backend_option,
+                                      add_duration_option,
                                       add_excitation_options,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
@@ -41,6 +42,7 @@ def add_loop_options(parser, with_gains):
     add_excitation_options(parser)
     add_duration_option(parser)
     add_rate_option(parser)
+    add_backend_option(parser)
 
 
 def add_controller_options(parser, with_gains, required):

@@ -1,0 +1,167 @@
+"""Which code integrates a run: the Python backend or the compiled one.
+
+``simulate(..., backend="python")`` integrates the diagram compiled to one
+Python right-hand side (:mod:`mrdamper.fastpath`) with SciPy's
+``solve_ivp``; ``backend="compiled"`` integrates the same diagram with its
+right-hand side generated from the blocks and compiled by numba
+(:mod:`mrdamper.codegen`) inside an integrator that is compiled too
+(:mod:`mrdamper.integrator`), so no step returns to the interpreter. Both
+backends restart at the same times (the velocity reversals and edges known
+in advance, the located crossings), report the same output times (the
+outputs are evaluated by the same Python code from the states), and fail
+the same way (:class:`mrdamper.simulation.SimulationError` on a solver
+failure, a non-finite value or chattering).
+
+The backend a call uses is its ``backend`` argument, else the environment
+variable ``MRDAMPER_BACKEND`` (which ``--backend`` sets, so that worker
+processes follow the command line), else ``"python"``.
+
+If numba cannot be imported, or a diagram holds a leaf the code generator
+cannot take, ``"compiled"`` runs the Python backend and says why, once.
+"""
+
+import collections
+import os
+import warnings
+
+import numpy as np
+
+from mrdamper.options import BACKEND_VARIABLE, BACKENDS
+
+
+class BackendUnavailable(UserWarning):
+    """The compiled backend cannot run here; the Python backend runs."""
+
+
+_EXPLAINED = set()
+
+
+def explain_once(reason):
+    """Warn, once per reason, that the Python backend runs instead."""
+    if reason not in _EXPLAINED:
+        _EXPLAINED.add(reason)
+        warnings.warn(BackendUnavailable(
+            f"the compiled backend is not available ({reason}); running "
+            f"the Python backend"), stacklevel=3)
+
+
+def chosen(backend=None):
+    """The backend a call uses (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        For a name that is not one of :data:`BACKENDS`.
+    """
+    name = backend or os.environ.get(BACKEND_VARIABLE) or "python"
+    if name not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, "
+                         f"got {name!r}")
+    return name
+
+
+def compiled_engine():
+    """None if numba can be imported, else why not."""
+    try:
+        import numba
+        del numba
+    except ImportError as err:
+        return f"numba cannot be imported: {err}; pip install numba"
+    return None
+
+
+def native_for(compiled, crossings, params, inputs):
+    """The generated, compiled diagram (:class:`mrdamper.codegen.NativeSystem`),
+    or None after explaining once why it cannot be had."""
+    reason = compiled_engine()
+    if reason is None:
+        from mrdamper.codegen import NotCompilable, native_system
+        try:
+            return native_system(compiled, [c.combo for c in crossings],
+                                 params, inputs)
+        except NotCompilable as err:
+            reason = f"{compiled.name}: {err}"
+    explain_once(reason)
+    return None
+
+
+def native_pieces(native, p, state, scenario, breakpoints, crossings):
+    """:func:`mrdamper.simulation.pieces` on the compiled backend: yields
+    ``(times, states, rhs_calls)`` for consecutive runs of output times,
+    one compiled solve between restarts, restarting at every one of
+    ``breakpoints`` and at every located crossing of ``crossings`` (the
+    :class:`mrdamper.discontinuities.LocatedCrossing` s), each watched, as
+    on the Python backend, in both directions until it first fires and
+    then in the direction opposite to its last crossing."""
+    from mrdamper import integrator
+    from mrdamper.discontinuities import TIME_TOLERANCE_S
+    from mrdamper.restarts import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
+                                   ON_THE_LEVEL, SimulationError, segments)
+    method, rtol, atol, max_step = native_solver(scenario.solver)
+    levels = np.array([c.level for c in crossings], dtype=float)
+    directions = np.zeros(len(levels))
+    values = np.zeros(len(levels))
+    recent = collections.deque(maxlen=MAX_ZERO_CROSSINGS + 1)
+    state = np.ascontiguousarray(state, dtype=float)
+    for start, stop, t_eval, wanted in segments(
+            scenario.times(), breakpoints, scenario.duration):
+        t0 = start
+        while stop - t0 > TIME_TOLERANCE_S:
+            times = np.ascontiguousarray(t_eval[t_eval >= t0])
+            status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
+                native.rhs, native.probe, p, state, t0, stop, times, levels,
+                directions, method, rtol, atol, max_step)
+            if status < 0:
+                what = ("non-finite state derivative" if status == -2
+                        else "the step size fell below the spacing of "
+                             "numbers")
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: compiled solver failed: "
+                    f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
+            seg_t, seg_y = times[:n_out], y[:, :n_out]
+            keep = np.isin(seg_t, wanted)
+            if event >= 0:
+                keep &= seg_t < t_event
+            yield seg_t[keep], seg_y[:, keep], nfev
+            if event < 0:
+                state = np.ascontiguousarray(seg_y[:, -1])
+                break
+            if directions[event] == 0.0:
+                native.probe_values(t0, state, p, values)
+                before = values[event] - levels[event] or ON_THE_LEVEL
+                directions[event] = float(np.sign(before))
+            else:
+                directions[event] = -directions[event]
+            recent.append(t_event)
+            if (len(recent) == recent.maxlen
+                    and recent[-1] - recent[0] < CHATTER_WINDOW_S):
+                names = [c.describe() for c in crossings]
+                raise SimulationError(
+                    f"scenario {scenario.name!r}: more than "
+                    f"{MAX_ZERO_CROSSINGS} crossings of {names} within "
+                    f"{CHATTER_WINDOW_S:g} s, by t = {t_event:g} s "
+                    f"(chattering)")
+            t0, state = t_event, np.ascontiguousarray(x_event)
+        else:
+            at_end = wanted[wanted >= t0]
+            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
+
+
+def native_solver(solver):
+    """(method code, rtol, atol, max_step) of the compiled integrator for a
+    scenario's :class:`mrdamper.simulation.Solver`: its own method where
+    the integrator has it, else :data:`NATIVE_METHOD`, with the solver's
+    tolerances and step bound."""
+    from mrdamper import integrator
+    if solver.method in integrator.METHODS:
+        return (integrator.METHODS[solver.method], solver.rtol, solver.atol,
+                solver.max_step)
+    return (integrator.METHODS[NATIVE_METHOD], solver.rtol / NATIVE_TIGHTENING,
+            solver.atol / NATIVE_TIGHTENING, solver.max_step)
+
+
+#: The compiled integrator's method for a solver it does not have (SciPy's
+#: LSODA, the Python backend's default), with the solver's tolerances
+#: divided by :data:`NATIVE_TIGHTENING`: see the module docstring.
+NATIVE_METHOD = "RK45"
+NATIVE_TIGHTENING = 100.0
