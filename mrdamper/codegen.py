@@ -260,8 +260,10 @@ class NativeSystem:
         self.rhs = first_class(module.rhs)
         self.probe = first_class(module.probe)
         self.output = first_class(module.output)
-        #: ``probe`` callable from Python
+        #: the three, callable from Python
+        self.rhs_values = module.rhs
         self.probe_values = module.probe
+        self.output_values = module.output
 
     def pack(self, params, inputs):
         """The vector ``p`` for one run: each leaf's resolved parameters

@@ -1,0 +1,316 @@
+"""The compiled backend (mrdamper.codegen, mrdamper.integrator,
+mrdamper.backends) against the Python backend: the generated right-hand
+side is the blocks' own, every diagram and scenario of the project gives
+the Python backend's forces and states to 1e-6, the located switching stays
+exact, failures are errors, and a machine without the engine runs the
+Python backend and says so once."""
+
+import warnings
+from dataclasses import replace
+
+import control as ct
+import numpy as np
+import pytest
+
+from blocks import Block, leaf
+from diagrams.force_tracking import force_tracking_loop
+from diagrams.recorded import driven_damper
+from mrdamper import backends, scenarios
+from mrdamper.codegen import native_system
+from mrdamper.discontinuities import gather
+from mrdamper.fastpath import compile_system
+from mrdamper.inputs import Current, Excitation
+from mrdamper.recordings import Recording
+from mrdamper.runs import DAMPERS, MODELS, diagram_for, scenario_diagram
+from mrdamper.simulation import (Scenario, SimulationError, Solver, bind,
+                                 input_vector, simulate)
+
+#: How closely the two backends must agree: N on the force, the state's
+#: own unit on every state (the issue's 1e-6 N).
+AGREEMENT = 1e-6
+
+
+def assert_backends_agree(diagram, scenario, python_solver=None,
+                          initial_state=None):
+    """Both backends on one run: same times, forces and states within
+    :data:`AGREEMENT`. ``python_solver`` replaces the Python backend's
+    solver where its own default is not converged to 1e-6 N."""
+    compiled = simulate(diagram, scenario, initial_state, backend="compiled")
+    python = simulate(diagram, scenario if python_solver is None
+                      else replace(scenario, solver=python_solver),
+                      initial_state, backend="python")
+    assert np.array_equal(compiled.time, python.time)
+    assert compiled.output_labels == python.output_labels
+    force = diagram.output_labels.index("F")
+    assert np.max(np.abs(compiled.outputs[force] - python.outputs[force])) \
+        <= AGREEMENT
+    assert np.max(np.abs(compiled.states - python.states)) <= AGREEMENT
+    return compiled, python
+
+
+# -- the generated code is the blocks' code ------------------------------------
+
+def _quarter_cars():
+    from mrdamper.roads import Road
+    from mrdamper.suspension import Ride
+    from mrdamper.vehicle import CONTROLLERS
+    road = Road(kind="random", road_class="C", duration=2.0)
+    return [Ride(road, controller=c).diagram() for c in CONTROLLERS] + [
+        Ride(road, controller="passive", damper=d).diagram()
+        for d in ("mbw", "linear")] + [
+        Ride(Road(kind=kind, duration=2.0), controller="passive").diagram()
+        for kind in ("bump", "sweep")]
+
+
+def _recorded():
+    """The damper fed a recorded motion (cubic playback) and a recorded
+    current (linear playback)."""
+    times = np.linspace(0.0, 2.0, 201)
+    motion = Excitation(kind="motion", recording=Recording(times, {
+        "x": 0.01 * np.sin(3 * times), "xdot": 0.03 * np.cos(3 * times)}))
+    current = Current(tuple(times[::20]), tuple(
+        1.0 + np.sin(times[::20])), hold="linear")
+    return [driven_damper(DAMPERS[m](), motion.source(), current.source())
+            for m in DAMPERS]
+
+
+def _diagrams():
+    return ([MODELS[m]() for m in MODELS]
+            + [force_tracking_loop(DAMPERS[m](), w)
+               for w in ("sine", "square", "sawtooth") for m in MODELS]
+            + _recorded() + _quarter_cars())
+
+
+@pytest.mark.parametrize("diagram", _diagrams(), ids=lambda d: d.name)
+def test_generated_rhs_probe_and_outputs_are_the_python_backends(diagram):
+    """At random states and times the compiled rhs, the located signals and
+    the outputs equal the Python backend's (the same kernels, the same
+    wiring; only the rounding of numba's and NumPy's sin and pow may
+    differ)."""
+    rng = np.random.default_rng(7)
+    compiled = compile_system(diagram)
+    scenario = Scenario("random points", inputs={
+        label: 1.5 for label in diagram.input_labels})
+    bound = bind(compiled, scenario)
+    found = gather(compiled, bound.params, 2.0)
+    inputs = input_vector(diagram, scenario)
+    native = native_system(compiled, [c.combo for c in found.crossings],
+                           bound.params, inputs)
+    p = native.pack(bound.params, inputs)
+    probe = bound.probe([c.combo for c in found.crossings])
+    times = rng.uniform(0.0, 2.0, 12)
+    states = rng.normal(size=(diagram.nstates, 12)) * 0.05
+    for t, x in zip(times, states.T):
+        dx = np.empty(diagram.nstates)
+        native.rhs_values(t, np.ascontiguousarray(x), p, dx)
+        np.testing.assert_allclose(dx, bound.rhs(t, x), rtol=1e-12,
+                                   atol=1e-9)
+        g = np.empty(len(found.crossings))
+        native.probe_values(t, np.ascontiguousarray(x), p, g)
+        np.testing.assert_allclose(g, probe(t, x), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(native.outputs(times, states, p),
+                               bound.outputs(times, states), rtol=1e-12,
+                               atol=1e-9)
+
+
+def test_a_diagram_compiles_once_for_all_its_parameters():
+    """Parameters and inputs are data (the vector p), not code: another
+    current or another Table 3.1 gives the same module; another wiring a
+    new one."""
+    def module(diagram, params):
+        compiled = compile_system(diagram)
+        resolved = compiled.resolve_params(params)
+        return native_system(compiled, [], resolved,
+                             np.ones(diagram.ninputs)).path
+    bw = module(MODELS["bw"](), {})
+    assert module(MODELS["bw"](), {"alpha_a": 50.0, "omega": 3.0}) == bw
+    assert module(MODELS["mbw"](), {}) != bw
+    assert not list(bw.parent.glob("*.tmp"))
+
+
+# -- every scenario of the project ------------------------------------------------
+
+@pytest.mark.parametrize("scenario", list(scenarios.by_name().values()),
+                         ids=lambda s: s.name)
+def test_every_thesis_scenario_agrees_with_the_python_backend(scenario):
+    """Chapter 4's runs in full (Table 4.1, Figs 4.1-4.3, Section 4.3's
+    tracking runs and the appendix's 42 trials), each backend at its
+    default."""
+    assert_backends_agree(scenario_diagram(scenario), scenario)
+
+
+INPUTS = [
+    Scenario("triangle", model="bw", inputs={"i": 2.0}, duration=4.0,
+             excitation=Excitation(kind="triangle", amplitudes=(0.01,),
+                                   omegas=(3.0,))),
+    Scenario("sum of sines", model="mbw", duration=3.0,
+             excitation=Excitation(kind="sine", amplitudes=(0.01, 0.004),
+                                   omegas=(2.0, 7.0)),
+             current=Current.from_steps([(0.0, 0.0), (1.0, 3.0)])),
+]
+
+
+@pytest.mark.parametrize("scenario", INPUTS, ids=lambda s: s.name)
+def test_user_motions_and_currents_agree(scenario):
+    assert_backends_agree(scenario_diagram(scenario), scenario)
+
+
+def test_a_recorded_run_agrees():
+    """The damper fed a recorded motion and a recorded current."""
+    diagram = _recorded()[1]
+    assert_backends_agree(diagram, Scenario("recorded", model="mbw",
+                                            duration=2.0))
+
+
+#: The Python backend's default (LSODA, rtol = atol = 1e-10) is itself
+#: about 1e-5 N from converged on the quarter car, and 2e-6 N at 1e-12 on
+#: the bump (against LSODA at 1e-13 and the compiled backend at RK45
+#: 1e-14, which agree to 1e-7 N), so the quarter car is compared with the
+#: Python backend at 1e-13.
+QUARTER_CAR_PYTHON = Solver("LSODA", 1e-13, 1e-13, 0.01)
+
+
+def _rides():
+    from mrdamper.roads import Road
+    from mrdamper.suspension import Ride
+    from mrdamper.vehicle import CONTROLLERS
+    road = Road(kind="random", road_class="C", duration=1.0)
+    rides = [Ride(road, controller=c) for c in CONTROLLERS]
+    rides += [Ride(road, controller="passive", damper="mbw", current=2.0),
+              Ride(road, controller="passive", damper="linear")]
+    rides += [Ride(Road(kind=kind, duration=1.5), controller=c)
+              for kind in ("bump", "sweep") for c in ("passive", "skyhook")]
+    return rides
+
+
+@pytest.mark.parametrize("ride", _rides(), ids=lambda r: r.name)
+def test_quarter_car_rides_agree(ride):
+    """Every controller on road C, the other dampers, the bump and the
+    sweep (short runs)."""
+    from mrdamper.suspension import initial_state
+    diagram = ride.diagram()
+    assert_backends_agree(diagram, ride.scenario(), QUARTER_CAR_PYTHON,
+                          initial_state(diagram, ride.road))
+
+
+# -- located switching, failures --------------------------------------------------
+
+@pytest.mark.parametrize("number", range(7, 12))
+def test_located_switching_matches_fine_steps_in_trials_7_to_11(number):
+    """The square-wave trials whose Imin windows (5.5-9.6 ms) a solver
+    stepping 10 ms steps over: located, they agree with steps of at most
+    20 us that locate nothing."""
+    trial = scenarios.TRIALS["square"][number - 1]
+    diagram = scenario_diagram(trial)
+    located = simulate(diagram, trial, backend="compiled")
+    fine = simulate(diagram, replace(trial, locate_crossings=False,
+                                     solver=Solver("RK45", 1e-12, 1e-12,
+                                                   2e-5)),
+                    backend="compiled")
+    assert np.max(np.abs(located.outputs["F"] - fine.outputs["F"])) <= 1e-6
+
+
+def growth(x):
+    """dx/dt = x^2: from x = 1 it blows up at t = 1."""
+    return x * x
+
+
+def test_a_diverging_run_is_an_error_naming_the_scenario():
+    blowup = leaf(Block("tests.test_compiled.growth", ("dx/dt = x^2",),
+                        update=growth), inputs=[], outputs=["x"],
+                  states=["x"], name="blowup")
+    with pytest.raises(SimulationError, match="runaway.*compiled solver"):
+        simulate(blowup, Scenario("runaway", duration=2.0), [1.0],
+                 backend="compiled")
+
+
+def test_the_stiff_method_gives_the_same_forces():
+    """Rodas4, the compiled stiff method, on Table 4.1's 5 A run and the
+    modified model: the forces of RK45."""
+    for scenario in (scenarios.TABLE_4_1[5],
+                     scenarios.BW_VS_MBW["mbw"]):
+        diagram = scenario_diagram(scenario)
+        stiff = simulate(diagram, replace(scenario, solver=Solver(
+            "Rodas4", 1e-10, 1e-10, 0.01)), backend="compiled")
+        explicit = simulate(diagram, scenario, backend="compiled")
+        assert np.max(np.abs(stiff.outputs["F"] - explicit.outputs["F"])) \
+            <= AGREEMENT
+
+
+# -- choosing the backend, falling back -------------------------------------------
+
+def test_without_the_engine_the_python_backend_runs_and_says_why_once(
+        monkeypatch):
+    monkeypatch.setattr(backends, "compiled_engine",
+                        lambda: "numba cannot be imported: a test")
+    monkeypatch.setattr(backends, "_EXPLAINED", set())
+    scenario = replace(scenarios.TABLE_4_1[1], duration=2.0)
+    diagram = scenario_diagram(scenario)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        first = simulate(diagram, scenario, backend="compiled")
+        simulate(diagram, scenario, backend="compiled")
+    said = [w for w in caught if issubclass(w.category,
+                                            backends.BackendUnavailable)]
+    assert len(said) == 1
+    assert "numba cannot be imported" in str(said[0].message)
+    python = simulate(diagram, scenario, backend="python")
+    assert np.array_equal(first.outputs, python.outputs)
+
+
+def test_a_leaf_that_is_not_a_block_runs_on_python_and_is_named(monkeypatch):
+    """A python-control system of the user's (no block kernels) cannot be
+    generated: the run goes on, on the Python backend, naming the leaf."""
+    monkeypatch.setattr(backends, "_EXPLAINED", set())
+    source = ct.nlsys(None, lambda t, x, u, p: np.array([1.0 + 0.0 * t]),
+                      inputs=0, outputs=["i"], name="user_current")
+    diagram = ct.interconnect([source, MODELS["bw"]()], inplist=[],
+                              inputs=[], outlist=["F"], outputs=["F"],
+                              name="with_user_block", check_unused=False)
+    scenario = Scenario("user block", inputs={}, duration=1.0)
+    with pytest.warns(backends.BackendUnavailable, match="user_current"):
+        compiled = simulate(diagram, scenario, backend="compiled")
+    assert np.array_equal(compiled.outputs,
+                          simulate(diagram, scenario).outputs)
+
+
+def test_the_backend_follows_the_environment_and_refuses_unknown_names(
+        monkeypatch):
+    monkeypatch.setenv(backends.BACKEND_VARIABLE, "compiled")
+    assert backends.chosen() == "compiled"
+    assert backends.chosen("python") == "python"
+    monkeypatch.delenv(backends.BACKEND_VARIABLE)
+    assert backends.chosen() == "python"
+    with pytest.raises(ValueError, match="python, compiled"):
+        backends.chosen("fortran")
+
+
+def test_the_command_line_takes_the_backend(tmp_path, capsys):
+    """``simulate --backend compiled`` writes the Python backend's table
+    (at the CSV's printed precision); a wrong name exits 2 naming the
+    choices."""
+    from mrdamper import cli
+    paths = {b: tmp_path / f"{b}.csv" for b in backends.BACKENDS}
+    for backend, path in paths.items():
+        assert cli.main(["simulate", "--current", "2", "--duration", "3",
+                         "--backend", backend, "--csv", str(path)]) == 0
+    python = np.loadtxt(paths["python"], delimiter=",", skiprows=1)
+    compiled = np.loadtxt(paths["compiled"], delimiter=",", skiprows=1)
+    np.testing.assert_allclose(compiled, python, rtol=0, atol=1e-5)
+    with pytest.raises(SystemExit) as exit:
+        cli.main(["simulate", "--backend", "fortran"])
+    assert exit.value.code == 2
+    assert "python" in capsys.readouterr().err
+    assert backends.BACKEND_VARIABLE not in __import__("os").environ
+
+
+def test_tracking_loop_diagram_compiles_from_its_wiring():
+    """The generated module names every block it calls, in the Python
+    backend's order."""
+    compiled = compile_system(diagram_for("bw", "sine"))
+    native = native_system(compiled, [], compiled.resolve_params(),
+                           np.zeros(0))
+    rhs = native.source.split("def rhs")[1].split("def probe")[0]
+    paths = [compiled.leaves[k].path for k in compiled.rhs_order]
+    positions = [rhs.index(f"# {path}\n") for path in paths]
+    assert positions == sorted(positions)
