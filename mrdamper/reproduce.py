@@ -111,6 +111,22 @@ def bw_vs_mbw(responses):
     }
 
 
+def backend_entry():
+    """Which backend integrated the runs (:mod:`mrdamper.backends`) and,
+    for the compiled one, the integrator's settings for the default
+    solver."""
+    from mrdamper import backends
+    backend = backends.chosen()
+    entry = {"backend": backend}
+    if backend == "compiled" and backends.compiled_engine() is None:
+        method, rtol, atol, max_step = backends.native_solver(DEFAULT_SOLVER)
+        entry["compiled_integrator"] = (
+            f"{backends.NATIVE_METHOD}, rtol = {rtol:g}, atol = {atol:g}, "
+            f"max_step = {max_step:g} s (the tolerances "
+            f"{backends.NATIVE_TIGHTENING:g} times tighter)")
+    return entry
+
+
 def convergence(responses, progress):
     """Table 4.1 again with a tightened solver: how much the peaks move."""
     tight = DEFAULT_SOLVER.tightened()
@@ -360,7 +376,7 @@ def write_results(out_dir, stream=sys.stderr,
         identified = identification.result()
         quarter_car, ride_responses = study()
     results = {
-        "solver": {**DEFAULT_SOLVER.as_dict(),
+        "solver": {**DEFAULT_SOLVER.as_dict(), **backend_entry(),
                    "restarts": "at every velocity reversal and input edge",
                    "closed_loop": "the switching of Eq 3.1 located and "
                                   "restarted at (F through 0, the force "

@@ -148,7 +148,7 @@ def test_a_scenario_of_reproduce_against_its_own_export(tmp_path):
 def test_reproduce_compares_the_runs_a_reference_folder_names(tmp_path):
     """``reproduce --reference DIR``: each file named after a scenario is
     compared with that run (here exports of the same runs by ``simulate``
-    and ``track``, so within), the others are listed, and the report gains
+    and ``track``, so within, though reproduce runs the compiled backend), the others are listed, and the report gains
     its section; a bad file in DIR is refused before anything runs."""
     refs = tmp_path / "refs"
     refs.mkdir()
@@ -164,10 +164,13 @@ def test_reproduce_compares_the_runs_a_reference_folder_names(tmp_path):
     assert done.returncode == 2 and "bw_vs_mbw__bw.csv" in done.stderr
     assert not out.exists()
     (refs / "bw_vs_mbw__bw.csv").unlink()
+    # on the compiled backend, against exports of the Python backend's
+    # runs (and a third of the Python run's time)
     done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs),
-                    *SHORT_STUDY)
+                    "--backend", "compiled", *SHORT_STUDY)
     assert done.returncode == 0, done.stderr
     results = json.loads((out / "results.json").read_text())
+    assert results["solver"]["backend"] == "compiled"
     against = results["against_simulink"]
     assert against["unmatched_files"] == ["notes.txt"]
     runs = {c["run"]: c for c in against["comparisons"]}
