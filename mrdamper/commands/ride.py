@@ -155,10 +155,12 @@ def run(args):
         metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
                                trace["x"], trace["tyre_load"])
         warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
+        from mrdamper.backends import chosen
         if args.json:
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
-                **ride.describe(), "warnings": warnings,
+                **ride.describe(), "backend": chosen(),
+                "warnings": warnings,
                 "force_range_N": [float(np.min(trace["F"])),
                                   float(np.max(trace["F"]))]}))
     for warning in warnings:
