@@ -9,23 +9,26 @@ Two cases, each 10 s under x = sin(t) m:
   :data:`mrdamper.simulation.CLOSED_LOOP_SOLVER` (the open loop with the
   default solver).
 
-Each case is integrated three ways with the same solver, tolerances and
-restarts (:func:`mrdamper.simulation.integrate`, restarted where the
-diagram's blocks declare): ``plain``,
+Each case is integrated three ways on the Python backend with the same
+solver, tolerances and restarts (:func:`mrdamper.simulation.integrate`,
+restarted where the diagram's blocks declare): ``plain``,
 ``simulate(..., fast=False)`` (python-control's interconnect); ``fast``,
-``simulate(...)`` (the diagram compiled by :mod:`mrdamper.fastpath`, all
-outputs evaluated); ``flat``, the equations written out below as one
-function, the force evaluated at the output times. The flat functions
-re-write the model's equations on purpose: they are the reference the
-compiled diagram is measured against, in speed and in value.
+``simulate(..., backend="python")`` (the diagram compiled by
+:mod:`mrdamper.fastpath`, all outputs evaluated); ``flat``, the equations
+written out below as one function, the force evaluated at the output
+times. The flat functions re-write the model's equations on purpose: they
+are the reference the compiled diagram is measured against, in speed and
+in value. Two more ways run on the compiled backend, ``compiled`` and its
+hand-written ``reference`` (:mod:`mrdamper.bench_compiled`), which also
+times the compilation once per run of the bench (cold and warm caches).
 
 ``mrdamper bench --solvers`` also prints the solver evidence quoted in
 :mod:`mrdamper.simulation`.
 
 ``quarter_car``: the damper in the quarter car of issue 13 with the
 force-tracking inner loop (skyhook through Eq 3.1), 100 s of ISO 8608
-road C at 20 m/s (ten times ``--duration``), timed once: no flat
-reference, as the point is what a ride costs.
+road C at 20 m/s (ten times ``--duration``), timed once on each backend:
+no flat reference, as the point is what a ride costs.
 
 ``sweep``: the throughput of ``mrdamper sweep`` (points per second) on a
 small grid (:data:`SWEEP_GRID`), on local worker processes and on a Dask
@@ -39,19 +42,22 @@ import sys
 import time
 import timeit
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 
-from mrdamper import scenarios
+from mrdamper import bench_compiled, scenarios
 from mrdamper.files import write_text
 from mrdamper.runs import diagram_for
 from mrdamper.simulation import (CLOSED_LOOP_SOLVER, Scenario, Solver, bind,
                                  discontinuities, integrate, simulate)
 from mrdamper.thesis import DURATION_S
 
-#: What the compiled diagram has to show against the flat right-hand side.
+#: What the compiled diagram has to show against the flat right-hand side,
+#: and the compiled backend against its hand-written reference and the
+#: Python backend (:data:`mrdamper.bench_compiled.TARGETS`).
 TARGETS = {"fast_over_flat_max": 1.5, "plain_over_fast_min": 5.0,
-           "help_s_max": 0.5}
+           "help_s_max": 0.5, **bench_compiled.TARGETS}
 
 
 # -- hand-written flat right-hand sides (the reference) ----------------------
@@ -131,7 +137,9 @@ def integrate_flat(rhs, diagram, scenario, nstates):
 
 def cases(duration=DURATION_S):
     """The benchmark's runs: name -> (description, diagram builder,
-    scenario, flat builder)."""
+    scenario, flat builder, compiled reference builder); the builders take
+    the run's parameters, the last also the scenario
+    (:func:`mrdamper.bench_compiled.reference`)."""
     open_loop = Scenario("bench/open_loop", model="bw", inputs={"i": 1.0},
                          duration=duration)
     # The flat right-hand side has no zero-crossing location, so all three
@@ -143,11 +151,12 @@ def cases(duration=DURATION_S):
         "open_loop": (
             f"open-loop Bouc-Wen (Fig 3.11), {duration:g} s, 1 A, x = sin(t) m",
             lambda: diagram_for("bw"), open_loop,
-            lambda p: flat_open_loop(p, open_loop.inputs["i"])),
+            lambda p: flat_open_loop(p, open_loop.inputs["i"]),
+            partial(bench_compiled.reference, "open_loop")),
         "closed_loop": (
             f"closed-loop force tracking (Fig 3.21), Bouc-Wen, sine, "
             f"{duration:g} s", lambda: diagram_for("bw", "sine"), closed_loop,
-            flat_closed_loop),
+            flat_closed_loop, partial(bench_compiled.reference, "closed_loop")),
     }
 
 
@@ -160,15 +169,19 @@ def _median_time(function, repeat):
     return statistics.median(times), times, result
 
 
-def bench_case(description, build, scenario, flat, repeat=5):
-    """Time one case three ways; see the module docstring.
+def bench_case(description, build, scenario, flat, reference=None,
+               repeat=5):
+    """Time one case three ways, and two more on the compiled backend with
+    a ``reference`` builder; see the module docstring.
 
     Returns
     -------
     dict
         Median seconds per way, every run's seconds, the ratios fast/flat
         and plain/fast, the largest force difference between each pair of
-        ways (N), and whether the targets are met.
+        ways (N), and whether the targets are met; with ``reference``
+        also :func:`mrdamper.bench_compiled.compiled_summary`'s entries
+        (merged into ``ratios`` and ``max_abs_force_difference_N``).
     """
     diagram = build()
     params = {**diagram.params, **scenario.params}
@@ -180,28 +193,47 @@ def bench_case(description, build, scenario, flat, repeat=5):
 
     ways = {
         "plain": lambda: simulate(diagram, scenario, fast=False).outputs["F"],
-        "fast": lambda: simulate(diagram, scenario).outputs["F"],
+        "fast": lambda: simulate(diagram, scenario,
+                                 backend="python").outputs["F"],
         "flat": run_flat,
     }
+    if reference is not None:
+        compiled, counters = bench_compiled.compiled_ways(
+            diagram, scenario, force, reference(params, scenario))
+        ways.update(compiled)
     medians, runs, forces = {}, {}, {}
     for way, function in ways.items():
         medians[way], runs[way], forces[way] = _median_time(function, repeat)
-    costs = rhs_costs(diagram, scenario, rhs, simulate(diagram, scenario))
+    costs = rhs_costs(diagram, scenario, rhs,
+                      simulate(diagram, scenario, backend="python"))
     ratios = {"fast_over_flat": medians["fast"] / medians["flat"],
               "plain_over_fast": medians["plain"] / medians["fast"]}
     diff = {f"{a}_{b}": float(np.max(np.abs(forces[a] - forces[b])))
             for a, b in (("plain", "fast"), ("fast", "flat"),
                          ("plain", "flat"))}
-    return {
+    met = {"fast_over_flat": ratios["fast_over_flat"]
+           <= TARGETS["fast_over_flat_max"],
+           "plain_over_fast": ratios["plain_over_fast"]
+           >= TARGETS["plain_over_fast_min"]}
+    result = {
         "description": description, "scenario": scenario.name,
         "solver": scenario.solver.as_dict(), "repeat": repeat,
         "samples": int(len(forces["fast"])),
         "median_s": medians, "runs_s": runs, "ratios": ratios,
-        "max_abs_force_difference_N": diff, "rhs_call": costs,
-        "meets_targets": bool(
-            ratios["fast_over_flat"] <= TARGETS["fast_over_flat_max"]
-            and ratios["plain_over_fast"] >= TARGETS["plain_over_fast_min"]),
-    }
+        "max_abs_force_difference_N": diff, "rhs_call": costs}
+    if reference is not None:
+        summary = bench_compiled.compiled_summary(medians, forces, counters)
+        ratios.update(summary.pop("ratios"))
+        diff.update(summary.pop("max_abs_force_difference_N"))
+        result.update(summary)
+        result["compiled_solver"] = bench_compiled.solver_settings(
+            scenario.solver)
+        met["compiled_over_reference"] = (
+            ratios["compiled_over_reference"]
+            <= TARGETS["compiled_over_reference_max"])
+    result["targets_met"] = met
+    result["meets_targets"] = all(met.values())
+    return result
 
 
 def _per_call_us(function, number=2000, repeat=5):
@@ -246,7 +278,8 @@ def format_case(name, result):
         f"  per rhs call: flat {c['flat_us']:.1f} us; fast {c['fast_us']:.1f}"
         f" us = blocks' own functions {c['blocks_us']:.1f} us + wiring "
         f"{c['fast_us'] - c['blocks_us']:.1f} us",
-    ])
+    ] + ([bench_compiled.format_compiled(result)] if "compiled" in m
+         else []))
 
 
 # -- solver evidence ------------------------------------------------------------
@@ -378,13 +411,15 @@ def help_seconds(repeat=5):
 QUARTER_CAR_SCALE = 10.0
 
 
-def quarter_car_case(duration, controller="skyhook"):
+def quarter_car_case(duration, controller="skyhook", compiled=True):
     """The damper in the quarter car with the force-tracking inner loop
     (:mod:`mrdamper.suspension`: skyhook's desired force through Eq 3.1),
     on ISO 8608 road C at 20 m/s for ``duration`` s, the default solver
     with every stroke reversal and switching located: wall time, its ratio
     to the simulated time, the located crossings and the cost of one
-    right-hand-side call."""
+    right-hand-side call, on the Python backend; with ``compiled``, the
+    same on the compiled backend under ``"compiled"``
+    (:func:`mrdamper.bench_compiled.quarter_car_compiled`)."""
     from mrdamper import simulation
     from mrdamper.roads import Road
     from mrdamper.suspension import Ride, run_ride
@@ -402,21 +437,28 @@ def quarter_car_case(duration, controller="skyhook"):
     rhs = compiled.bind(ride.scenario().params).rhs
     simulation.ZeroCrossings.fired = fired
     try:
-        start = time.perf_counter()
-        response = run_ride(ride, diagram=diagram)
-        seconds = time.perf_counter() - start
+        with bench_compiled.backend_environment("python"):
+            start = time.perf_counter()
+            response = run_ride(ride, diagram=diagram)
+            seconds = time.perf_counter() - start
     finally:
         simulation.ZeroCrossings.fired = original
     state = np.full(diagram.nstates, 1e-3)
     per_call = _per_call_us(lambda: rhs(0.1, state))
-    return {"description": f"quarter car, {controller} through the Eq 3.1 "
-                           f"loop, road C at 20 m/s",
-            "simulated_s": duration, "wall_s": seconds,
-            "wall_over_simulated": seconds / duration,
-            "samples": len(response.time),
-            "located_crossings": counts["crossings"],
-            "rhs_us_per_call": per_call,
-            "solver": ride.solver.as_dict()}
+    result = {"description": f"quarter car, {controller} through the Eq "
+                             f"3.1 loop, road C at 20 m/s",
+              "simulated_s": duration, "wall_s": seconds,
+              "wall_over_simulated": seconds / duration,
+              "samples": len(response.time),
+              "located_crossings": counts["crossings"],
+              "rhs_us_per_call": per_call,
+              "solver": ride.solver.as_dict()}
+    if compiled:
+        result["compiled"] = bench_compiled.quarter_car_compiled(ride,
+                                                                 diagram)
+        result["python_over_compiled"] = (seconds
+                                          / result["compiled"]["wall_s"])
+    return result
 
 
 #: The sweep timed by the bench (``mrdamper sweep`` on this grid): 2
@@ -479,23 +521,44 @@ def format_sweep(result):
 
 
 def format_quarter_car(result):
-    return (f"quarter_car: {result['description']}, "
+    line = (f"quarter_car: {result['description']}, "
             f"{result['simulated_s']:g} s simulated in "
             f"{result['wall_s']:.1f} s ({result['wall_over_simulated']:.2f} "
             f"s per simulated second), {result['located_crossings']} located "
             f"crossings, {result['rhs_us_per_call']:.0f} us per "
             f"right-hand-side call")
+    if "compiled" in result:
+        line += "\n" + bench_compiled.format_quarter_car_compiled(
+            result, result["compiled"])
+    return line
 
 
 def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
-              stream=sys.stdout):
+              stream=sys.stdout, compile_cost=True, reproduce=False,
+              ride_duration=None):
     """Run every case (and the solver evidence if asked), print the
-    results and write them as JSON to ``json_path`` if given."""
-    results = {"cases": {}, "targets": TARGETS}
-    for name, (description, build, scenario, flat) in cases(duration).items():
-        result = bench_case(description, build, scenario, flat, repeat)
+    results and write them as JSON to ``json_path`` if given; with
+    ``compile_cost``, time the compilation on cold and warm caches
+    (:func:`mrdamper.bench_compiled.compile_cost`). With ``reproduce``,
+    only ``mrdamper reproduce`` on both backends instead
+    (:func:`mrdamper.bench_compiled.reproduce_case`, its random road
+    ``ride_duration`` s long, reproduce's default if None)."""
+    results = {"targets": TARGETS}
+    if reproduce:
+        results["reproduce"] = bench_compiled.reproduce_case(ride_duration,
+                                                             stream)
+        print(bench_compiled.format_reproduce(results["reproduce"]),
+              file=stream, flush=True)
+        return _written(results, json_path, stream)
+    results["cases"] = {}
+    for name, case in cases(duration).items():
+        result = bench_case(*case, repeat=repeat)
         results["cases"][name] = result
         print(format_case(name, result), file=stream, flush=True)
+    if compile_cost:
+        results["compile_cost"] = bench_compiled.compile_cost()
+        print(bench_compiled.format_compile_cost(results["compile_cost"]),
+              file=stream, flush=True)
     results["quarter_car"] = quarter_car_case(QUARTER_CAR_SCALE * duration)
     print(format_quarter_car(results["quarter_car"]), file=stream,
           flush=True)
@@ -509,6 +572,10 @@ def run_bench(repeat=5, duration=DURATION_S, json_path=None, solvers=False,
           file=stream, flush=True)
     if solvers:
         results["solver_evidence"] = solver_evidence(stream=stream)
+    return _written(results, json_path, stream)
+
+
+def _written(results, json_path, stream):
     if json_path:
         write_text(json_path, json.dumps(results, indent=2) + "\n")
         print(f"wrote {json_path}", file=stream)

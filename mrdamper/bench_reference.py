@@ -7,8 +7,12 @@ As :func:`mrdamper.bench.flat_open_loop` and
 these are the compiled backend's: they re-write the model's equations on
 purpose, so that the generated code is measured against what a person
 would write. Each takes ``p``, the numbers of :func:`packed`, in that
-order.
+order; :func:`reference` gives a bench case's function and numbers, and
+:func:`integrate_reference` integrates it as the compiled backend
+integrates the case's diagram.
 """
+
+from types import SimpleNamespace
 
 import numba
 import numpy as np
@@ -69,3 +73,34 @@ def closed_loop(t, s, p, ds):
 def no_probe(t, s, p, g):
     """Nothing watched (the reference locates nothing)."""
     return
+
+
+def reference(case, params, scenario):
+    """``(rhs, p)``: the hand-written compiled right-hand side of a bench
+    case (``"open_loop"`` or ``"closed_loop"``) and its parameter vector
+    (the open loop's current is the scenario's input ``i``)."""
+    function, names = {"open_loop": (open_loop, OPEN_LOOP),
+                       "closed_loop": (closed_loop, CLOSED_LOOP)}[case]
+    return function, packed(names, {**params,
+                                    "current": scenario.inputs.get("i", 0.0)})
+
+
+def integrate_reference(rhs, p, diagram, scenario, nstates):
+    """Integrate the compiled ``rhs(t, x, p, dx)`` from rest as the
+    compiled backend integrates ``diagram`` (the same integrator, solver
+    settings, restarts and output times; nothing located).
+
+    Returns
+    -------
+    times, states, rhs_calls
+    """
+    from mrdamper import integrator
+    from mrdamper.backends import native_pieces
+    from mrdamper.simulation import discontinuities
+    native = SimpleNamespace(rhs=integrator.kernel(rhs),
+                             probe=integrator.kernel(no_probe))
+    parts = list(native_pieces(native, p, np.zeros(nstates), scenario,
+                               discontinuities(diagram, scenario).times, ()))
+    return (np.concatenate([part[0] for part in parts]),
+            np.concatenate([part[1] for part in parts], axis=1),
+            sum(part[2] for part in parts))

@@ -1,5 +1,6 @@
-"""``mrdamper bench``: it runs, reports what it promises, and its flat
-reference right-hand sides are right. (No timing is asserted: speed is
+"""``mrdamper bench``: it runs, reports what it promises, its flat and
+compiled reference right-hand sides are right, and its comparison of two
+``reproduce`` outputs sees a difference. (No timing is asserted: speed is
 what the benchmark shows, not what a test checks.)"""
 
 import json
@@ -7,32 +8,42 @@ import json
 import numpy as np
 import pytest
 
-from mrdamper import bench
+from mrdamper import bench, bench_compiled, bench_reference
 from flat_models import flat_force, flat_tracking
 from cli_runner import mrdamper
-
-
 
 
 def test_bench_prints_and_writes_every_case(tmp_path):
     path = tmp_path / "bench.json"
     done = mrdamper("bench", "--repeat", "1", "--duration", "1.5",
-                    "--json", str(path))
+                    "--no-compile-cost", "--json", str(path))
     assert done.returncode == 0, done.stderr
     results = json.loads(path.read_text())
     assert set(results["cases"]) == {"open_loop", "closed_loop"}
     for name, case in results["cases"].items():
         assert name in done.stdout
-        assert set(case["median_s"]) == {"plain", "fast", "flat"}
+        assert set(case["median_s"]) == {"plain", "fast", "flat", "compiled",
+                                         "reference"}
         assert all(len(runs) == 1 for runs in case["runs_s"].values())
-        assert case["ratios"]["fast_over_flat"] == pytest.approx(
-            case["median_s"]["fast"] / case["median_s"]["flat"])
-        assert case["ratios"]["plain_over_fast"] == pytest.approx(
-            case["median_s"]["plain"] / case["median_s"]["fast"])
+        m, ratios = case["median_s"], case["ratios"]
+        assert ratios["fast_over_flat"] == pytest.approx(m["fast"] / m["flat"])
+        assert ratios["plain_over_fast"] == pytest.approx(
+            m["plain"] / m["fast"])
+        assert ratios["compiled_over_reference"] == pytest.approx(
+            m["compiled"] / m["reference"])
+        assert ratios["python_over_compiled"] == pytest.approx(
+            m["fast"] / m["compiled"])
+        # the same integrator, settings and restarts: the same steps
+        calls = case["rhs_calls"]
+        assert calls["compiled"] == calls["reference"] > 1000
+        assert np.isfinite(list(case["per_rhs_call_us"].values())).all()
         assert case["samples"] == 1501
-        # The three ways integrate the same equations with the same solver.
+        # The ways integrate the same equations with the same solver (the
+        # compiled ones with theirs).
         assert max(case["max_abs_force_difference_N"].values()) < 1e-6
     assert "fast/flat" in done.stdout and "plain/fast" in done.stdout
+    assert "compiled/reference" in done.stdout
+    assert "python/compiled" in done.stdout
     ride = results["quarter_car"]
     # 20 samples per period of the road's fastest harmonic, ISO 8608's
     # 2.83 cycles/m at 20 m/s
@@ -41,7 +52,12 @@ def test_bench_prints_and_writes_every_case(tmp_path):
     assert ride["wall_over_simulated"] == pytest.approx(
         ride["wall_s"] / ride["simulated_s"])
     assert ride["located_crossings"] > 100     # reversals and switchings
+    assert ride["compiled"]["located_crossings"] > 100
+    assert ride["compiled"]["samples"] == ride["samples"]
+    assert ride["python_over_compiled"] == pytest.approx(
+        ride["wall_s"] / ride["compiled"]["wall_s"])
     assert "quarter_car:" in done.stdout
+    assert "quarter_car compiled:" in done.stdout
     swept = results["sweep"]
     assert swept["points"] == 12
     assert swept["local"]["points_per_s"] == pytest.approx(
@@ -57,10 +73,16 @@ def test_bench_refuses_a_bad_repeat_count(value):
     assert "--repeat" in done.stderr
 
 
+def test_bench_refuses_a_ride_duration_without_reproduce():
+    done = mrdamper("bench", "--ride-duration", "4")
+    assert done.returncode == 2
+    assert "--ride-duration" in done.stderr
+
+
 def test_flat_open_loop_reference_matches_the_independent_flat_model():
     """The benchmark's flat function against tests/flat_models.py (written
     separately, integrated with DOP853 at 1e-12)."""
-    description, build, scenario, flat = bench.cases(4.0)["open_loop"]
+    description, build, scenario, flat, _ = bench.cases(4.0)["open_loop"]
     diagram = build()
     params = {**diagram.params, **scenario.params}
     rhs, force = flat(params)
@@ -70,10 +92,70 @@ def test_flat_open_loop_reference_matches_the_independent_flat_model():
 
 
 def test_flat_closed_loop_reference_matches_the_independent_flat_loop():
-    description, build, scenario, flat = bench.cases(4.0)["closed_loop"]
+    description, build, scenario, flat, _ = bench.cases(4.0)["closed_loop"]
     diagram = build()
     params = {**diagram.params, **scenario.params}
     rhs, force = flat(params)
     t, s, _ = bench.integrate_flat(rhs, diagram, scenario, 2)
     reference = flat_tracking("sine", params["gain_b"], params["gain_g"], t)
     assert np.max(np.abs(force(t, s[0], s[1]) - reference[1])) < 1e-3
+
+
+@pytest.mark.parametrize("name", ["open_loop", "closed_loop"])
+def test_compiled_reference_matches_the_independent_flat_models(name):
+    """The hand-written numba functions, on the compiled integrator,
+    against tests/flat_models.py."""
+    description, build, scenario, flat, reference = bench.cases(4.0)[name]
+    diagram = build()
+    params = {**diagram.params, **scenario.params}
+    rhs, p = reference(params, scenario)
+    t, s, calls = bench_reference.integrate_reference(rhs, p, diagram,
+                                                      scenario, 2)
+    force = flat(params)[1](t, s[0], s[1])
+    expected = (flat_force("bw", 1.0, 1.0, 1.0, t) if name == "open_loop"
+                else flat_tracking("sine", params["gain_b"], params["gain_g"],
+                                   t)[1])
+    assert calls > 0 and np.array_equal(t, scenario.times())
+    assert np.max(np.abs(force - expected)) < 1e-3
+
+
+def test_results_are_compared_at_the_printed_precision():
+    """Equal to 6 significant figures (the report's): equal; a changed
+    number, a changed string, a missing key: each path named."""
+    ours = {"peak": 1234.5671, "runs": [{"rms": 0.1, "name": "a"}],
+            "count": 3, "ok": True}
+    same = {"peak": 1234.5674, "runs": [{"rms": 0.1000001, "name": "a"}],
+            "count": 3, "ok": True}
+    assert bench_compiled.differing_numbers(ours, same) == []
+    other = {"peak": 1234.58, "runs": [{"rms": 0.1, "name": "b"}],
+             "count": 3}
+    assert bench_compiled.differing_numbers(ours, other) == [
+        "/ok", "/peak", "/runs[0]/name"]
+
+
+def test_traces_are_compared_sample_by_sample(tmp_path):
+    """The largest difference per force trace of two recordings; other
+    signals left out; other sample times flagged."""
+    import rerun as rr
+
+    def recording(name, force, times=np.arange(5) * 0.1):
+        path = tmp_path / name
+        rec = rr.RecordingStream("test")
+        rec.save(path)
+        for leaf, values in (("F", force), ("x", force + 1.0)):
+            rec.send_columns(f"/run/{leaf}",
+                             indexes=[rr.TimeColumn("time", duration=times)],
+                             columns=rr.Scalars.columns(scalars=values))
+        rec.flush()
+        rec.disconnect()
+        return path
+
+    force = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    ours = recording("ours.rrd", force)
+    theirs = recording("theirs.rrd", force + np.array([0, 0, 2e-6, 0, 0]))
+    shifted = recording("shifted.rrd", force, np.arange(5) * 0.2)
+    found = bench_compiled.trace_differences(ours, theirs)
+    assert list(found) == ["/run/F"]
+    assert found["/run/F"] == pytest.approx(2e-6)
+    assert bench_compiled.trace_differences(ours, ours) == {"/run/F": 0.0}
+    assert bench_compiled.trace_differences(ours, shifted) == {"/run/F": None}

@@ -6,17 +6,26 @@ from mrdamper.thesis import DURATION_S
 
 
 def run(args):
-    from mrdamper.bench import run_bench
+    if args.ride_duration is not None and not args.reproduce:
+        from mrdamper.errors import CommandError
+        raise CommandError("argument --ride-duration: only with --reproduce")
     check_output("--json", args.json)
-    run_bench(args.repeat, args.duration, args.json, args.solvers)
+    if args.ride_duration is not None:
+        from mrdamper.commands.reproduce import check_ride_duration
+        check_ride_duration(args.ride_duration)
+    from mrdamper.bench import run_bench
+    run_bench(args.repeat, args.duration, args.json, args.solvers,
+              compile_cost=not args.no_compile_cost,
+              reproduce=args.reproduce, ride_duration=args.ride_duration)
     return 0
 
 
 def add(sub):
     bench = sub.add_parser(
-        "bench", help="time the plain interconnect, the compiled diagram and "
-                      "a flat right-hand side",
-        epilog="example: mrdamper bench --repeat 3 --json bench.json")
+        "bench", help="time the plain interconnect, the compiled diagram, "
+                      "a flat right-hand side and the compiled backend",
+        epilog="example: mrdamper bench --repeat 3 --json bench.json; "
+               "mrdamper bench --reproduce --ride-duration 4")
     bench.add_argument("--json", help="also write the results to this file")
     bench.add_argument("--repeat", type=COUNT, default=5,
                        help="runs per way; the median is reported")
@@ -25,4 +34,16 @@ def add(sub):
     bench.add_argument("--solvers", action="store_true",
                        help="also compare solvers per scenario class against "
                             "a fine reference (several minutes)")
+    bench.add_argument("--no-compile-cost", action="store_true",
+                       help="do not time the compiled backend's compilation "
+                            "in new processes on empty caches (about 20 s)")
+    bench.add_argument("--reproduce", action="store_true",
+                       help="instead of the cases: time 'mrdamper "
+                            "reproduce' on each backend and compare their "
+                            "results.json and traces (the Python run takes "
+                            "minutes)")
+    bench.add_argument("--ride-duration", metavar="S", type=POSITIVE,
+                       default=None,
+                       help="with --reproduce: reproduce's --ride-duration "
+                            "(default: reproduce's own)")
     bench.set_defaults(func=run)
