@@ -106,8 +106,10 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
     for start, stop, t_eval, wanted in segments(
             scenario.times(), breakpoints, scenario.duration):
         t0 = start
+        is_wanted = np.isin(t_eval, wanted)
         while stop - t0 > TIME_TOLERANCE_S:
-            times = np.ascontiguousarray(t_eval[t_eval >= t0])
+            first = np.searchsorted(t_eval, t0, side="left")
+            times = t_eval[first:]
             status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
                 native.rhs, native.probe, p, state, t0, stop, times, levels,
                 directions, method, rtol, atol, max_step)
@@ -119,7 +121,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
                     f"scenario {scenario.name!r}: compiled solver failed: "
                     f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
             seg_t, seg_y = times[:n_out], y[:, :n_out]
-            keep = np.isin(seg_t, wanted)
+            keep = is_wanted[first:first + n_out].copy()
             if event >= 0:
                 keep &= seg_t < t_event
             yield seg_t[keep], seg_y[:, keep], nfev

@@ -421,12 +421,16 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
     for start, stop, t_eval, wanted in segments(
             scenario.times(), breakpoints, scenario.duration):
         t0 = start
+        # which of t_eval are output times, found once per segment (a
+        # road's segment holds every output time and thousands of restarts)
+        is_wanted = np.isin(t_eval, wanted)
         while stop - t0 > TIME_TOLERANCE_S:
+            first = np.searchsorted(t_eval, t0, side="left")
             try:
                 with np.errstate(over="raise", invalid="raise",
                                  divide="raise"):
                     segment = solve_ivp(
-                        checked, (t0, stop), state, t_eval=t_eval[t_eval >= t0],
+                        checked, (t0, stop), state, t_eval=t_eval[first:],
                         events=crossings.events(t0, state), **options)
             except FloatingPointError as err:
                 raise SimulationError(f"scenario {scenario.name!r}: {err} in "
@@ -440,7 +444,8 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
             # a solve stopped by an event before any t_eval point gives lists
             seg_t = np.asarray(segment.t, dtype=float)
             seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
-            keep = np.isin(seg_t, wanted) & (seg_t >= t0)
+            # the times solved are t_eval[first:], as far as the solve went
+            keep = is_wanted[first:first + len(seg_t)].copy()
             if event is not None:
                 keep &= seg_t < end
             yield seg_t[keep], seg_y[:, keep], segment.nfev
