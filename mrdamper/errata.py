@@ -51,6 +51,9 @@ BAD_INPUT = (
     ("`simulate --excitation triangle --omega 1,2`",
      "`argument --excitation: a triangle has one --amplitude and one "
      "--omega, and no --phase`"),
+    ("`simulate --backend fortran` (any command taking `--backend`)",
+     "`argument --backend: invalid choice: 'fortran' (choose from "
+     "'python', 'compiled')`"),
     ("`simulate --omega 0` (or `-1`, `nan`)",
      "`argument --omega: 0 is outside the allowed range: expected finite "
      "numbers > 0`"),
