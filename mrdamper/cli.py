@@ -58,6 +58,32 @@ def _terminate(signum, frame):
     sys.exit(128 + signum)
 
 
+def _available(command, backend):
+    """``backend``, or ``"python"`` after saying once why the compiled
+    backend cannot run here (so that no worker process says it again)."""
+    if backend == "compiled":
+        from mrdamper.backends import compiled_engine
+        reason = compiled_engine()
+        if reason is not None:
+            print(f"mrdamper {command}: the compiled backend is not "
+                  f"available ({reason}); running the Python backend",
+                  file=sys.stderr)
+            return "python"
+    return backend
+
+
+def _show_warning(command, show):
+    """Warnings of the backends as one line naming the command; others as
+    Python shows them."""
+    def showwarning(message, category, filename, lineno, file=None,
+                    line=None):
+        if category.__name__ == "BackendUnavailable":
+            print(f"mrdamper {command}: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+    return showwarning
+
+
 def main(argv=None):
     import signal
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
@@ -72,7 +98,10 @@ def main(argv=None):
     previous = os.environ.get(BACKEND_VARIABLE)
     if getattr(args, "backend", None):
         # the environment, so that worker processes follow it
-        os.environ[BACKEND_VARIABLE] = args.backend
+        os.environ[BACKEND_VARIABLE] = _available(args.command, args.backend)
+    import warnings
+    show = warnings.showwarning
+    warnings.showwarning = _show_warning(args.command, show)
     try:
         return args.func(args)
     except BrokenPipeError:
@@ -89,6 +118,7 @@ def main(argv=None):
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 1
     finally:
+        warnings.showwarning = show
         if previous is None:
             os.environ.pop(BACKEND_VARIABLE, None)
         else:

@@ -314,3 +314,23 @@ def test_tracking_loop_diagram_compiles_from_its_wiring():
     paths = [compiled.leaves[k].path for k in compiled.rhs_order]
     positions = [rhs.index(f"# {path}\n") for path in paths]
     assert positions == sorted(positions)
+
+
+def test_the_command_line_says_once_that_the_engine_is_missing(
+        monkeypatch, tmp_path, capsys):
+    """Without numba, ``--backend compiled`` says why in one line and runs
+    the Python backend (its worker processes told so through the
+    environment): the same table as ``--backend python``."""
+    from mrdamper import cli
+    monkeypatch.setattr(backends, "compiled_engine",
+                        lambda: "numba cannot be imported: a test")
+    out = {b: tmp_path / f"{b}.csv" for b in backends.BACKENDS}
+    for backend, path in out.items():
+        assert cli.main(["simulate", "--duration", "1", "--backend",
+                         backend, "--csv", str(path)]) == 0
+    said = [line for line in capsys.readouterr().err.splitlines()
+            if "not available" in line]
+    assert said == ["mrdamper simulate: the compiled backend is not "
+                    "available (numba cannot be imported: a test); running "
+                    "the Python backend"]
+    assert out["compiled"].read_bytes() == out["python"].read_bytes()
