@@ -435,7 +435,14 @@ def _event_values(probe, p, t, x, levels, g):
 def _brentq(probe, p, levels, j, xa, xb, fa, fb, t_old, h, y_old, D, xs,
             gs):
     """SciPy's ``brentq`` (scipy/optimize/Zeros/brentq.c), xtol = rtol =
-    4 eps, on event j bracketed by (xa, fa), (xb, fb) of opposite signs."""
+    4 eps, on event j bracketed by (xa, fa), (xb, fb) of opposite signs.
+
+    Of the final bracket's two ends (within 4 eps of each other) the one
+    on the crossing's far side (the sign of fb) is returned, so the
+    restart there evaluates the right-hand side after the switch: a stiff
+    method's first step, built on f and its Jacobian at the restart,
+    would otherwise carry the jump of the switch in every stage and its
+    step shrink to nothing."""
     xtol = rtol = 4 * EPS
     xpre, xcur, fpre, fcur = xa, xb, fa, fb
     xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
@@ -449,7 +456,7 @@ def _brentq(probe, p, levels, j, xa, xb, fa, fb, t_old, h, y_old, D, xs,
         delta = (xtol + rtol * abs(xcur)) / 2
         sbis = (xblk - xcur) / 2
         if fcur == 0 or abs(sbis) < delta:
-            return xcur
+            return xcur if (fcur < 0) == (fb < 0) else xblk
         if abs(spre) > delta and abs(fcur) < abs(fpre):
             if xpre == xblk:                      # interpolate
                 stry = -fcur * (xcur - xpre) / (fcur - fpre)
@@ -470,7 +477,7 @@ def _brentq(probe, p, levels, j, xa, xb, fa, fb, t_old, h, y_old, D, xs,
         _dense_at(xcur, t_old, h, y_old, D, xs)
         _event_values(probe, p, xcur, xs, levels, gs)
         fcur = gs[j]
-    return xcur
+    return xcur if (fcur < 0) == (fb < 0) else xblk
 
 
 @_jit
