@@ -7,6 +7,10 @@ fixed point, and the outputs are evaluated at the output times only.
 ``simulate(..., fast=False)`` runs the plain interconnect; both give the
 same states and outputs (``tests/test_fastpath.py``), and ``mrdamper
 bench`` times them against a hand-written flat right-hand side.
+``simulate(..., backend="compiled")`` integrates the same diagram as
+compiled code in a compiled integrator, restarted at the same times
+(:mod:`mrdamper.backends`, which states its own solver evidence); what
+follows is the Python backend's.
 
 Solver choice, from evidence, per scenario class (``mrdamper bench
 --solvers`` prints both tables; ``tests/test_simulation.py`` and the
