@@ -56,7 +56,6 @@ its error estimate there needs steps below the spacing of numbers, and
 the run ends with that error rather than stepping over the switch.
 """
 
-import collections
 import os
 import warnings
 
@@ -126,63 +125,37 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
     ``(times, states, rhs_calls)`` for consecutive runs of output times,
     one compiled solve between restarts, restarting at every one of
     ``breakpoints`` and at every located crossing of ``crossings`` (the
-    :class:`mrdamper.discontinuities.LocatedCrossing` s), each watched, as
-    on the Python backend, in both directions until it first fires and
-    then in the direction opposite to its last crossing."""
+    :class:`mrdamper.discontinuities.LocatedCrossing` s), each watched as
+    on the Python backend (:func:`mrdamper.restarts.restarted`)."""
     from mrdamper import integrator
-    from mrdamper.discontinuities import TIME_TOLERANCE_S
-    from mrdamper.restarts import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
-                                   ON_THE_LEVEL, SimulationError, segments)
+    from mrdamper.restarts import SimulationError, Watched, restarted
     method, rtol, atol, max_step = native_solver(scenario.solver)
-    levels = np.array([c.level for c in crossings], dtype=float)
-    directions = np.zeros(len(levels))
+    watched = Watched([c.level for c in crossings],
+                      [c.describe() for c in crossings])
+    levels = np.array(watched.levels, dtype=float)
     values = np.zeros(len(levels))
-    recent = collections.deque(maxlen=MAX_ZERO_CROSSINGS + 1)
-    state = np.ascontiguousarray(state, dtype=float)
-    for start, stop, t_eval, wanted in segments(
-            scenario.times(), breakpoints, scenario.duration):
-        t0 = start
-        is_wanted = np.isin(t_eval, wanted)
-        while stop - t0 > TIME_TOLERANCE_S:
-            first = np.searchsorted(t_eval, t0, side="left")
-            times = t_eval[first:]
-            status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
-                native.rhs, native.probe, p, state, t0, stop, times, levels,
-                directions, method, rtol, atol, max_step)
-            if status < 0:
-                what = ("non-finite state derivative" if status == -2
-                        else "the step size fell below the spacing of "
-                             "numbers")
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: compiled solver failed: "
-                    f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
-            seg_t, seg_y = times[:n_out], y[:, :n_out]
-            keep = is_wanted[first:first + n_out].copy()
-            if event >= 0:
-                keep &= seg_t < t_event
-            yield seg_t[keep], seg_y[:, keep], nfev
-            if event < 0:
-                state = np.ascontiguousarray(seg_y[:, -1])
-                break
-            if directions[event] == 0.0:
-                native.probe_values(t0, state, p, values)
-                before = values[event] - levels[event] or ON_THE_LEVEL
-                directions[event] = float(np.sign(before))
-            else:
-                directions[event] = -directions[event]
-            recent.append(t_event)
-            if (len(recent) == recent.maxlen
-                    and recent[-1] - recent[0] < CHATTER_WINDOW_S):
-                names = [c.describe() for c in crossings]
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: more than "
-                    f"{MAX_ZERO_CROSSINGS} crossings of {names} within "
-                    f"{CHATTER_WINDOW_S:g} s, by t = {t_event:g} s "
-                    f"(chattering)")
-            t0, state = t_event, np.ascontiguousarray(x_event)
-        else:
-            at_end = wanted[wanted >= t0]
-            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
+
+    def solve(t0, stop, times, state):
+        state = np.ascontiguousarray(state, dtype=float)
+        status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
+            native.rhs, native.probe, p, state, t0, stop, times, levels,
+            np.array(watched.directions), method, rtol, atol, max_step)
+        if status < 0:
+            what = ("non-finite state derivative" if status == -2
+                    else "the step size fell below the spacing of numbers")
+            raise SimulationError(
+                f"scenario {scenario.name!r}: compiled solver failed: "
+                f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
+        if event < 0:
+            return times[:n_out], y[:, :n_out], nfev, None
+        before = None
+        if watched.directions[event] == 0.0:
+            native.probe_values(t0, state, p, values)
+            before = values[event] - levels[event]
+        watched.crossed(event, t_event, before)
+        return times[:n_out], y[:, :n_out], nfev, (t_event, x_event)
+
+    yield from restarted(solve, state, scenario, breakpoints, watched)
 
 
 def native_solver(solver):

@@ -86,7 +86,6 @@ within 8.6e-7 N of LSODA stepping at most 0.1 ms (without located
 crossings), at 0.2-0.5 s a run.
 """
 
-import collections
 import functools
 from dataclasses import dataclass, field, replace
 from math import isfinite, pi
@@ -97,11 +96,11 @@ import control as ct
 from scipy.integrate import solve_ivp
 
 from mrdamper import backends, interconnects
-from mrdamper.discontinuities import TIME_TOLERANCE_S, gather
+from mrdamper.discontinuities import gather
 from mrdamper.fastpath import CompiledSystem, compile_system
 from mrdamper.inputs import output_rate
-from mrdamper.restarts import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
-                               ON_THE_LEVEL, SimulationError, segments)
+from mrdamper.restarts import (ON_THE_LEVEL, SimulationError, Watched,
+                               restarted)
 from mrdamper.thesis import DURATION_S, EXCITATION
 from mrdamper.validation import validate_params
 
@@ -301,8 +300,9 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
         physical range (checked before anything runs).
     SimulationError
         If the solver fails, any output or state is not finite, or a
-        zero-crossing signal chatters (more than :data:`MAX_ZERO_CROSSINGS`
-        crossings within :data:`CHATTER_WINDOW_S`).
+        zero-crossing signal chatters (more than
+        :data:`mrdamper.restarts.MAX_ZERO_CROSSINGS` crossings within
+        :data:`mrdamper.restarts.CHATTER_WINDOW_S`).
     """
     return next(iter(chunks(system, scenario, initial_state, fast,
                             rows=None, backend=backend)))
@@ -408,7 +408,7 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
 def pieces(rhs, state, scenario, breakpoints, crossings=None):
     """:func:`integrate` as it proceeds: yields ``(times, states,
     rhs_calls)`` for consecutive runs of output times, from each solve
-    between restarts."""
+    between restarts (:func:`mrdamper.restarts.restarted`)."""
     crossings = crossings or ZeroCrossings(None, [], [])
     options = scenario.solver.as_dict()
 
@@ -422,70 +422,40 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
                                      f"t = {t:g} s")
         return dx
 
-    for start, stop, t_eval, wanted in segments(
-            scenario.times(), breakpoints, scenario.duration):
-        t0 = start
-        # which of t_eval are output times, found once per segment (a
-        # road's segment holds every output time and thousands of restarts)
-        is_wanted = np.isin(t_eval, wanted)
-        while stop - t0 > TIME_TOLERANCE_S:
-            first = np.searchsorted(t_eval, t0, side="left")
-            try:
-                with np.errstate(over="raise", invalid="raise",
-                                 divide="raise"):
-                    segment = solve_ivp(
-                        checked, (t0, stop), state, t_eval=t_eval[first:],
-                        events=crossings.events(t0, state), **options)
-            except FloatingPointError as err:
-                raise SimulationError(f"scenario {scenario.name!r}: {err} in "
-                                      f"[{t0:g}, {stop:g}] s") from err
-            if segment.status == -1:
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: solve_ivp failed: "
-                    f"{segment.message} in [{t0:g}, {stop:g}] s")
-            event = crossings.fired(segment) if segment.status == 1 else None
-            end = stop if event is None else event[0]
-            # a solve stopped by an event before any t_eval point gives lists
-            seg_t = np.asarray(segment.t, dtype=float)
-            seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
-            # the times solved are t_eval[first:], as far as the solve went
-            keep = is_wanted[first:first + len(seg_t)].copy()
-            if event is not None:
-                keep &= seg_t < end
-            yield seg_t[keep], seg_y[:, keep], segment.nfev
-            if event is None:
-                state = seg_y[:, -1]
-                break
-            if crossings.chattering():
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: more than "
-                    f"{MAX_ZERO_CROSSINGS} crossings of "
-                    f"{crossings.names} within {CHATTER_WINDOW_S:g} s, by "
-                    f"t = {end:g} s (chattering)")
-            t0, state = event
-        else:
-            # an event within a rounding error of the segment's end: the
-            # output time there, if any, is the state at the event
-            at_end = wanted[wanted >= t0]
-            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
+    def solve(t0, stop, times, state):
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                segment = solve_ivp(checked, (t0, stop), state, t_eval=times,
+                                    events=crossings.events(t0, state),
+                                    **options)
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} in "
+                                  f"[{t0:g}, {stop:g}] s") from err
+        if segment.status == -1:
+            raise SimulationError(
+                f"scenario {scenario.name!r}: solve_ivp failed: "
+                f"{segment.message} in [{t0:g}, {stop:g}] s")
+        event = crossings.fired(segment) if segment.status == 1 else None
+        # a solve stopped by an event before any t_eval point gives lists
+        seg_t = np.asarray(segment.t, dtype=float)
+        seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
+        return seg_t, seg_y, segment.nfev, event
+
+    yield from restarted(solve, state, scenario, breakpoints, crossings)
 
 
-class ZeroCrossings:
+class ZeroCrossings(Watched):
     """Terminal ``solve_ivp`` events where signals cross given levels.
 
     ``probe(t, x)`` gives the signals' values at once. After a crossing
     the integration restarts on it, where the signal is zero to rounding;
     each event then watches only the opposite direction, so the restart
-    does not find the same crossing again.
+    does not find the same crossing again (:class:`Watched`).
     """
 
     def __init__(self, probe, levels, names):
+        super().__init__(levels, names)
         self.probe = probe
-        self.levels = list(levels)
-        self.names = list(names)
-        self.directions = [0.0] * len(self.levels)
-        self.count = 0
-        self.recent = collections.deque(maxlen=MAX_ZERO_CROSSINGS + 1)
         self._memo = {}
 
     #: Times whose values :meth:`value` keeps.
@@ -537,21 +507,10 @@ class ZeroCrossings:
         j = min((k for k in range(len(self.levels))
                  if len(segment.t_events[k])),
                 key=lambda k: segment.t_events[k][0])
-        if self.directions[j] == 0.0:
-            before = (self.probe(*self.start)[j] - self.levels[j]
-                      or ON_THE_LEVEL)
-            self.directions[j] = float(np.sign(before))
-        else:
-            self.directions[j] = -self.directions[j]
-        self.count += 1
-        self.recent.append(segment.t_events[j][0])
+        before = (self.probe(*self.start)[j] - self.levels[j]
+                  if self.directions[j] == 0.0 else None)
+        self.crossed(j, segment.t_events[j][0], before)
         return segment.t_events[j][0], segment.y_events[j][0]
-
-    def chattering(self):
-        """Whether the last :data:`MAX_ZERO_CROSSINGS` crossings fell
-        within :data:`CHATTER_WINDOW_S`."""
-        return (len(self.recent) == self.recent.maxlen
-                and self.recent[-1] - self.recent[0] < CHATTER_WINDOW_S)
 
 
 def signal_values(response, name):

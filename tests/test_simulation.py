@@ -87,8 +87,8 @@ def test_chattering_is_many_crossings_within_the_window_not_in_all():
     """More than MAX_ZERO_CROSSINGS crossings within CHATTER_WINDOW_S is
     chattering; as many or more spread at 200 a second (a quarter car on a
     rough road) is not."""
-    from mrdamper.simulation import (CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS,
-                                     ZeroCrossings)
+    from mrdamper.restarts import CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS
+    from mrdamper.simulation import ZeroCrossings
 
     def after(times):
         probe = ZeroCrossings(None, [0.0], ["s through 0"])
