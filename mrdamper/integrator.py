@@ -25,7 +25,9 @@ Events as ``solve_ivp``'s, all terminal: g_j = probe[j] - levels[j] (an
 exact 0.0 counts as +1e-300: a signal resting on its level does not cross)
 compared at the start and end of each accepted step, ``directions`` as
 ``event.direction``, the root by SciPy's ``brentq`` (ported, xtol = rtol =
-4 eps) on the step's dense output, the earliest root of a step winning.
+4 eps) on the step's dense output, the earliest root of a step winning;
+of brentq's final bracket the end past the crossing is the event's time,
+so a restart there sees the right-hand side after the switch.
 ``t_eval`` is served by the dense output, except a time equal to t0 (x0)
 or to a step's end (its state, so t_end's column is the end state).
 
