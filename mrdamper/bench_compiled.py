@@ -387,13 +387,20 @@ def printed(value):
     return value
 
 
-def differing_numbers(ours, theirs):
+#: The entries of ``results.json`` that name the backend (which differ
+#: between the backends by design).
+BACKEND_ENTRIES = ("/solver/backend", "/solver/compiled_integrator")
+
+
+def differing_numbers(ours, theirs, ignore=BACKEND_ENTRIES):
     """The paths of two ``results.json`` values whose leaves differ as the
-    report prints them (:func:`printed`), or that only one holds."""
+    report prints them (:func:`printed`), or that only one holds, but for
+    those in ``ignore``."""
     a, b = flat_numbers(ours), flat_numbers(theirs)
     return sorted(path for path in a.keys() | b.keys()
-                  if path not in a or path not in b
-                  or printed(a[path]) != printed(b[path]))
+                  if path not in ignore and (
+                      path not in a or path not in b
+                      or printed(a[path]) != printed(b[path])))
 
 
 def read_series(path, leaves):
@@ -460,8 +467,8 @@ def reproduce_case(ride_duration=None, stream=None):
     -------
     dict
         Seconds per run, python/compiled (warm and cold), the differing
-        ``results.json`` paths, the largest difference per trace and
-        whether the targets are met.
+        ``results.json`` paths and their values (python, compiled), the
+        largest difference per trace and whether the targets are met.
     """
     from mrdamper.codegen import CACHE_VARIABLE
     result = {"ride_duration_s": ride_duration, "seconds": {}}
@@ -482,6 +489,10 @@ def reproduce_case(ride_duration=None, stream=None):
                    for run in result["seconds"]}
         result["differing_results"] = differing_numbers(results["python"],
                                                         results["compiled"])
+        flat = {run: flat_numbers(results[run]) for run in results}
+        result["differing_values"] = {
+            path: [flat["python"].get(path), flat["compiled"].get(path)]
+            for path in result["differing_results"]}
         result["cold_equals_warm"] = (results["compiled_cold"]
                                       == results["compiled"])
         result["trace_difference_N"] = trace_differences(

@@ -131,6 +131,11 @@ def test_results_are_compared_at_the_printed_precision():
              "count": 3}
     assert bench_compiled.differing_numbers(ours, other) == [
         "/ok", "/peak", "/runs[0]/name"]
+    # which backend ran is no result
+    assert bench_compiled.differing_numbers(
+        {"solver": {"backend": "python"}},
+        {"solver": {"backend": "compiled", "compiled_integrator": "RK45"}}
+    ) == []
 
 
 def test_traces_are_compared_sample_by_sample(tmp_path):
