@@ -36,18 +36,32 @@ at the precision the report prints (:func:`differing_numbers`), every
 trace of ``traces.rrd`` in N compared sample by sample
 (:func:`trace_differences`).
 
-Measured (2 cores shared with other work, numba 0.68, SciPy 1.17,
-``mrdamper bench`` at the default 10 s, median of 5):
-
-- open loop: compiled 0.012 s, reference 0.008 s, compiled/reference
-  1.5 (the integration alone 1.0: the rest is ``simulate``'s own work,
-  binding the diagram and evaluating the outputs), python/compiled 5;
-  closed loop: 0.035 s and 0.032 s, 1.1, python/compiled 25; forces
-  equal to the reference's bit for bit (the generated code computes what
-  the hand-written one does), to the Python backend's within 1.2e-7 N.
-- compilation, cold: ~15 s for the integrator, ~1.3 s for each diagram;
-  warm: ~0.5 s in all.
-- reproduce: see :data:`MEASURED_REPRODUCE`.
+Measured (2 cores, numba 0.68, SciPy 1.17, shared with other work, so
++-20 %): ``mrdamper bench`` (10 s runs, median of 5): open loop compiled
+0.006 s, reference 0.005 s, compiled/reference 1.22, python/compiled 6.6;
+closed loop 0.031 s and 0.026 s, 1.20, python/compiled 17; the same rhs
+calls (28736, 124724), per call inside the integrator 0.99 and 1.15 times
+the reference's; outside it 2.5 and 5.8 ms per run (the reference's 1.4
+and 3.9 ms): ``simulate`` building the Python fast path, regenerating the
+native module's source and evaluating every output on every call. Forces
+equal to the reference's bit for bit, within 1.2e-7 N of the Python
+backend's. Quarter car, 100 s: 78.5 s Python, 2.9 s compiled (27 times),
+9988 and 7181 located crossings (10006 compiled before the integrator
+took an event's far side: a crossing coinciding with the located one is
+then stepped over, and the next one of the same signal too, watched the
+wrong way). Compilation, cold: the integrator 14.6 s, each case's diagram
+1.3-1.6 s; warm: 0.5 s in all. ``--reproduce`` at the default 100 s of
+road: Python 625 s, compiled 57 s warm (11.0 times), 108 s cold (5.8);
+results.json differs in 84 of about 3200 numbers at 6 significant
+figures: the convergence check's two (each backend's own tightening),
+31 of the identification (fits to noisy runs, parameters within 7e-6
+relative), 51 of the quarter car (mostly the sweep's transmissibility at
+high frequency, and the skyhook on-off bump); the traces of every thesis
+run agree within 3.6e-7 N, the quarter car's within 2e-3 N but for
+skyhook on-off (the sweep 0.27 N; the bump 214 N near 4 s, where neither
+backend's default is converged: LSODA at 1e-13, RK45 at 1e-14 and Rodas4
+at 1e-10 agree within 7 N, and are 190 N from the Python backend's LSODA
+at 1e-10 and 162 N from the compiled backend's RK45 at 1e-12).
 """
 
 import contextlib
