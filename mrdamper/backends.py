@@ -125,10 +125,15 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
     ``(times, states, rhs_calls)`` for consecutive runs of output times,
     one compiled solve between restarts, restarting at every one of
     ``breakpoints`` and at every located crossing of ``crossings`` (the
-    :class:`mrdamper.discontinuities.LocatedCrossing` s), each watched as
-    on the Python backend (:func:`mrdamper.restarts.restarted`)."""
+    :class:`mrdamper.discontinuities.LocatedCrossing` s;
+    :func:`mrdamper.restarts.restarted`). After each restart every signal
+    is watched for leaving the side it is on (the integrator restarts on a
+    crossing's far side), where the Python backend, whose restart may sit
+    on either side of its crossing, turns the fired event's direction
+    around."""
     from mrdamper import integrator
-    from mrdamper.restarts import SimulationError, Watched, restarted
+    from mrdamper.restarts import (ON_THE_LEVEL, SimulationError, Watched,
+                                   restarted)
     method, rtol, atol, max_step = native_solver(scenario.solver)
     watched = Watched([c.level for c in crossings],
                       [c.describe() for c in crossings])
@@ -148,11 +153,18 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
                 f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
         if event < 0:
             return times[:n_out], y[:, :n_out], nfev, None
-        before = None
-        if watched.directions[event] == 0.0:
-            native.probe_values(t0, state, p, values)
-            before = values[event] - levels[event]
-        watched.crossed(event, t_event, before)
+        watched.crossed(event, t_event)
+        # The integrator restarts on the crossing's far side, so every
+        # signal's side there is its side after the restart: each is
+        # watched for leaving it. This also turns a signal that crossed at
+        # the same instant (skyhook's desired force jumps across a limit
+        # of Eq 3.1 where the stroke rate reverses), whose own crossing
+        # the restart has passed by a few ulps and no step will see.
+        native.probe_values(t_event, np.ascontiguousarray(x_event), p,
+                            values)
+        sides = values - levels
+        sides[sides == 0.0] = ON_THE_LEVEL
+        watched.directions = [-float(np.sign(v)) for v in sides]
         return times[:n_out], y[:, :n_out], nfev, (t_event, x_event)
 
     yield from restarted(solve, state, scenario, breakpoints, watched)

@@ -334,3 +334,70 @@ def test_the_command_line_says_once_that_the_engine_is_missing(
                     "available (numba cannot be imported: a test); running "
                     "the Python backend"]
     assert out["compiled"].read_bytes() == out["python"].read_bytes()
+
+
+def test_a_dask_cluster_runs_the_backend_the_command_names(tmp_path):
+    """Local worker processes inherit ``--backend`` through the
+    environment; a cluster's workers are told it when the command
+    connects, and its sweep equals the local compiled one."""
+    import subprocess
+    import sys
+    distributed = pytest.importorskip("distributed")
+    grid = ["--current", "0,2", "--frequency", "1", "--amplitude", "0.01",
+            "--cycles", "2", "--backend", "compiled"]
+
+    def sweep(out, *more):
+        done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "sweep",
+                               *grid, "--out", str(out), *more],
+                              capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr
+        return (out / "sweep.csv").read_bytes()
+
+    local = sweep(tmp_path / "local")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1,
+                                  processes=True, dashboard_address=None
+                                  ) as cluster:
+        remote = sweep(tmp_path / "dask", "--scheduler",
+                       cluster.scheduler_address)
+        with distributed.Client(cluster.scheduler_address) as client:
+            # backends.chosen reads the worker's own environment
+            told = client.run(backends.chosen)
+    assert set(told.values()) == {"compiled"}
+    assert remote == local
+
+
+def test_every_reversal_is_a_restart_when_crossings_coincide(monkeypatch):
+    """Skyhook's desired force jumps across Eq 3.1's limits where the
+    stroke rate reverses, so two watched signals cross at one instant; the
+    compiled backend restarts on the far side of the first, past the
+    other's crossing by a few ulps. Every reversal of the stroke rate must
+    still be a restart (none stepped over, none left watched the wrong
+    way), and the force the converged Python backend's."""
+    from mrdamper import restarts
+    from mrdamper.roads import Road
+    from mrdamper.suspension import Ride, initial_state
+    times = []
+    crossed = restarts.Watched.crossed
+
+    def recording(self, j, t, before=None):
+        times.append(t)
+        return crossed(self, j, t, before)
+
+    monkeypatch.setattr(restarts.Watched, "crossed", recording)
+    ride = Ride(Road(kind="random", road_class="C", duration=4.0),
+                controller="skyhook")
+    diagram = ride.diagram()
+    scenario = ride.scenario()
+    start = initial_state(diagram, ride.road)
+    run = simulate(diagram, scenario, start, backend="compiled")
+    xdot = run.outputs["xdot"]
+    changes = np.nonzero(np.sign(xdot[1:]) * np.sign(xdot[:-1]) < 0)[0]
+    assert len(changes) > 20
+    restarts_at = np.sort(times)
+    for k in changes:
+        a, b = run.time[k], run.time[k + 1]
+        assert np.any((restarts_at >= a) & (restarts_at <= b)), (a, b)
+    converged = simulate(diagram, replace(scenario, solver=QUARTER_CAR_PYTHON),
+                         start, backend="python")
+    assert np.max(np.abs(run.outputs["F"] - converged.outputs["F"])) <= \
+        AGREEMENT
