@@ -13,6 +13,9 @@ def run(args):
     if args.ride_duration is not None:
         from mrdamper.commands.reproduce import check_ride_duration
         check_ride_duration(args.ride_duration)
+    if args.engines:
+        from mrdamper.engines import engine_evidence, format_evidence
+        print(format_evidence(engine_evidence(args.repeat)), flush=True)
     from mrdamper.bench import run_bench
     run_bench(args.repeat, args.duration, args.json, args.solvers,
               compile_cost=not args.no_compile_cost,
@@ -34,6 +37,11 @@ def add(sub):
     bench.add_argument("--solvers", action="store_true",
                        help="also compare solvers per scenario class against "
                             "a fine reference (several minutes)")
+    bench.add_argument("--engines", action="store_true",
+                       help="also time the compiled engines the compiled "
+                            "backend was chosen from (SciPy driving numba "
+                            "code, CyRK if installed, the project's "
+                            "integrator)")
     bench.add_argument("--no-compile-cost", action="store_true",
                        help="do not time the compiled backend's compilation "
                             "in new processes on empty caches (about 20 s)")
