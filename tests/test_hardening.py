@@ -10,14 +10,14 @@ from pathlib import Path
 
 import pytest
 
-from conftest import SHORT_STUDY
+from conftest import COMPILED, SHORT_STUDY
 
 
 def reproduce(out, **kwargs):
     """``mrdamper reproduce`` as the session's (the short quarter-car
-    study), started."""
+    study, the compiled backend), started."""
     return subprocess.Popen([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                             "--out", str(out), *SHORT_STUDY],
+                             "--out", str(out), *SHORT_STUDY, *COMPILED],
                             stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kwargs)
 

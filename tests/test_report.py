@@ -667,7 +667,8 @@ def test_chapter_3_equations_print_at_7_pt_or_more(pdf_pages):
 def test_reproduction_traces_hold_every_run(built):
     from rerun.chunk import RrdReader
     from test_traces import read_rrd
-    from mrdamper.runs import run
+    from mrdamper.runs import scenario_diagram
+    from mrdamper.simulation import simulate
 
     path = built["out"] / "traces.rrd"
     done = subprocess.run([tool("rerun"), "rrd", "verify", str(path)],
@@ -680,8 +681,10 @@ def test_reproduction_traces_hold_every_run(built):
     for name in names:
         for signal in ("F", "x", "xdot", "i", "u", "z"):
             assert f"/{name}/{signal}" in series, (name, signal)
-    # The runs are the thesis's: a fresh run of 3 A, and the saturated peak.
-    fresh = run(scenarios.TABLE_4_1[3])
+    # The runs are the thesis's: a fresh run of 3 A (on the backend the
+    # session's reproduce runs, conftest.COMPILED), and the saturated peak.
+    three = scenarios.TABLE_4_1[3]
+    fresh = simulate(scenario_diagram(three), three, backend="compiled")
     logged = series["/table_4_1/current_3A/F"]["scalars"]
     np.testing.assert_allclose(logged, fresh.outputs["F"], rtol=0, atol=1e-9)
     assert logged.max() == pytest.approx(saturated_peak(3), abs=0.05)
