@@ -280,9 +280,11 @@ def test_bw_with_noise_is_within_its_confidence():
         assert error <= 0.03 * abs(P2[name]), name
 
 
-def test_mbw_noise_free():
+def test_mbw_noise_free(monkeypatch):
     """P3, noise-free: every invariant and scale-free parameter of the
-    modified model within 2 % from a cold start."""
+    modified model within 2 % from a cold start (on the compiled backend,
+    for the suite's time)."""
+    monkeypatch.setenv("MRDAMPER_BACKEND", "compiled")
     data = make_trace("mbw", P3, duration=5.0)
     trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
                               data["xdot"], "p3")
@@ -293,8 +295,10 @@ def test_mbw_noise_free():
     assert fit.rms_error_N < 1e-3 * fit.rms_force_N
 
 
-def test_fit_n():
-    """With --fit-n the exponent is fitted too: P1 with n = 1.5."""
+def test_fit_n(monkeypatch):
+    """With --fit-n the exponent is fitted too: P1 with n = 1.5 (on the
+    compiled backend, for the suite's time)."""
+    monkeypatch.setenv("MRDAMPER_BACKEND", "compiled")
     truth = {**P1, "n": 1.5}
     data = make_trace("bw", truth, duration=4.0)
     trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
