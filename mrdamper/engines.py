@@ -42,19 +42,7 @@ operations, and diffrax's events stop a solve, leaving the thousands of
 restarts of a ride to Python.
 """
 
-import statistics
-import time
-
 import numpy as np
-
-
-def _timed(function, repeat):
-    times, result = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
 
 
 def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
@@ -73,6 +61,7 @@ def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
 
     from mrdamper import bench_reference as ref
     from mrdamper import integrator, scenarios
+    from mrdamper.bench import _median_time
     from mrdamper.runs import scenario_diagram
     from mrdamper.simulation import discontinuities
 
@@ -126,7 +115,7 @@ def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
     result = {}
     for name, run in ways.items():
         run()                                       # compile, warm up
-        seconds, calls = _timed(run, repeat)
+        seconds, _, calls = _median_time(run, repeat)
         result[name] = {"s": seconds,
                         "rhs_calls": None if calls is None else int(calls)}
     if cyrk is None:
