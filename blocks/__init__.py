@@ -48,8 +48,8 @@ themselves.
   (a square wave's edges, a recorded current's steps), and, where it knows
   them, ``crossing_times(signal, level, params, duration)``, the times one
   of its outputs crosses a level (the sine's velocity reversals). The
-  diagram gathers them (:func:`mrdamper.discontinuities.gather`) and
-  :func:`mrdamper.simulation.simulate` restarts the integration at every
+  diagram gathers them (:func:`mrdamper.engine.discontinuities.gather`) and
+  :func:`mrdamper.engine.simulation.simulate` restarts the integration at every
   one: at the times known in advance, and at each located crossing of the
   others, so a velocity reversal that depends on the state is found the
   same way as one that depends on time.

@@ -210,7 +210,7 @@ def clipped_optimal(params=None, name="clipped_optimal"):
     infinitely often (a located crossing at each switch would never end),
     so the step is taken as the limit of a ramp over a band of force
     error dF: the current rises from Imin to Imax as (Fc - F) sign(F)
-    goes from 0 to dF (:data:`mrdamper.vehicle.CLIPPED_FORCE_BAND_N`).
+    goes from 0 to dF (:data:`mrdamper.constants.vehicle.CLIPPED_FORCE_BAND_N`).
     It is still a current only where (Fc - F) F > 0.
 
     Signals

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from blocks import Block, leaf
-from mrdamper.thesis import EXCITATION
+from mrdamper.constants.thesis import EXCITATION
 
 
 def sine_wave(t, X, omega):

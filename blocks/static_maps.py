@@ -211,7 +211,7 @@ def optimal_force(params=None, name="lqr"):
     inputs : ``x`` (m), ``zs_dot`` (m/s), ``zu``, ``zr`` (m), ``zu_dot`` (m/s)
     outputs : ``Fc`` desired damper force (N)
     params : ``k_travel``, ``k_tyre`` (N/m), ``k_body``, ``k_wheel``
-        (N s/m): the gain K (:func:`mrdamper.suspension.lqr_gains`)
+        (N s/m): the gain K (:func:`mrdamper.studies.suspension.lqr_gains`)
 
     Equation
     --------

@@ -3,14 +3,14 @@ python-control transfer functions (a Simulink Transfer Fcn block).
 
 A weighting is not part of a vehicle's dynamics: it turns a simulated or
 measured acceleration into the number a standard asks for
-(:func:`mrdamper.ridemetrics.weighted_rms`).
+(:func:`mrdamper.studies.ridemetrics.weighted_rms`).
 """
 
 import math
 
 import control as ct
 
-from mrdamper.iso2631 import WK
+from mrdamper.constants.iso2631 import WK
 
 
 def _quadratic(omega, q):
@@ -26,7 +26,7 @@ def wk_weighting(params=None, name="wk"):
     inputs : ``a`` acceleration (m/s^2)
     outputs : ``a_wk`` Wk-weighted acceleration (m/s^2)
     params : ``f1, Q1, f2, Q2, f3, f4, Q4, f5, Q5, f6, Q6`` (Hz, -), default
-        :data:`mrdamper.iso2631.WK` (ISO 2631-1:1997 Annex A)
+        :data:`mrdamper.constants.iso2631.WK` (ISO 2631-1:1997 Annex A)
 
     Equations
     ---------

@@ -5,9 +5,9 @@
 
 def merge_params(params, *defaults):
     """The ``defaults`` mappings, in order, overridden by ``params``, checked
-    against the physical ranges (:func:`mrdamper.validation.validate_params`
+    against the physical ranges (:func:`mrdamper.constants.validation.validate_params`
     raises ``ParameterError`` naming the parameter)."""
-    from mrdamper.validation import validate_params
+    from mrdamper.constants.validation import validate_params
     merged = {}
     for mapping in defaults:
         merged.update(mapping)

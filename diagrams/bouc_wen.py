@@ -16,7 +16,7 @@ from diagrams import merge_params
 from blocks.dynamics import current_filter, hysteresis
 from blocks.sources import sine_excitation
 from blocks.static_maps import bouc_wen_force, scheduled_coefficient
-from mrdamper.thesis import BOUC_WEN, EXCITATION
+from mrdamper.constants.thesis import BOUC_WEN, EXCITATION
 
 #: Signals a Bouc-Wen diagram exposes, besides the excitation.
 OUTPUTS = ["F", "u", "z", "alpha", "c0", "k0"]

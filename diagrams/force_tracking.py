@@ -19,7 +19,7 @@ import control as ct
 from blocks.control import force_tracking_controller
 from blocks.sources import SIGN_MATCHING_PHASE, desired_force, sine_excitation
 from diagrams import merge_params
-from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
+from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
                              DESIRED_FORCE_AMPLITUDE_N, EXCITATION, TRACKING)
 
 #: Signals the loop exposes (the ``track`` CSV columns, after ``t``).

@@ -18,7 +18,7 @@ from blocks.sources import sine_excitation
 from blocks.static_maps import (relative_velocity, scheduled_coefficient,
                                 spencer_force)
 from diagrams import merge_params
-from mrdamper.thesis import EXCITATION, MODIFIED_BOUC_WEN
+from mrdamper.constants.thesis import EXCITATION, MODIFIED_BOUC_WEN
 
 #: Signals a modified Bouc-Wen diagram exposes, besides the excitation.
 OUTPUTS = ["F", "u", "z", "y", "ydot", "alpha", "c0", "c1"]

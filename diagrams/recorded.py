@@ -11,7 +11,7 @@ damper is the caller's, unchanged.
 
 import control as ct
 
-from mrdamper.options import CURRENT_HOLDS
+from mrdamper.constants.choices import CURRENT_HOLDS
 
 from blocks.sources import sampled_signals
 
@@ -21,7 +21,7 @@ RECORDED = ["i", "x", "xdot"]
 #: The recorded signals played back by the cubic spline (the motion).
 SMOOTH = ("x", "xdot")
 
-#: The default of :data:`mrdamper.options.CURRENT_HOLDS` (how the
+#: The default of :data:`mrdamper.constants.choices.CURRENT_HOLDS` (how the
 #: commanded current is played back between its samples): held from each
 #: sample to the next, as Simulink's From Workspace without interpolation
 #: or a DAC holds a command.
@@ -37,10 +37,10 @@ def recorded_damper(damper, recording, name=None,
     damper : control.InterconnectedSystem
         Inputs ``i``, ``x``, ``xdot``, e.g.
         :func:`diagrams.bouc_wen.bouc_wen_damper`.
-    recording : mrdamper.recordings.Recording
+    recording : mrdamper.files.recordings.Recording
         Strictly increasing sample times ``t`` (s, the run's time from 0)
         and ``signals`` ``i`` (A), ``x`` (m) and ``xdot`` (m/s), one
-        sample per time (as :func:`mrdamper.recordings.read_csv` reads
+        sample per time (as :func:`mrdamper.files.recordings.read_csv` reads
         them).
     name : str, optional
     current_hold : str

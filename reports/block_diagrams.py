@@ -4,7 +4,7 @@ interconnect objects that are simulated.
 Each figure is one diagram (the complete model, or the force-tracking loop)
 and, for a subsystem figure, the names of its blocks inside that diagram.
 The drawing reads the diagram's connections through
-:func:`mrdamper.interconnects.wires`, so a wire drawn is a wire simulated;
+:func:`mrdamper.engine.interconnects.wires`, so a wire drawn is a wire simulated;
 each block's builder, equation and parameters come from the block's own
 description (:class:`blocks.Block`). Graphviz (``dot``) lays the graph out
 as SVG.
@@ -19,8 +19,8 @@ from blocks import block_of
 from diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
 from diagrams.force_tracking import force_tracking_loop
 from diagrams.modified_bouc_wen import modified_bouc_wen_model
-from mrdamper.interconnects import is_interconnect, subsystems, wires
-from mrdamper.thesis import CHAPTER_3_CAPTIONS
+from mrdamper.engine.interconnects import is_interconnect, subsystems, wires
+from mrdamper.constants.thesis import CHAPTER_3_CAPTIONS
 
 FONT = "DejaVu Sans"
 

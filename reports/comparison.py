@@ -1,11 +1,11 @@
 """The outputs of ``mrdamper compare``: a run against a reference (a
 Simulink or MATLAB export), by Simulink Data Inspector's rules
-(:mod:`mrdamper.comparison`).
+(:mod:`mrdamper.files.comparison`).
 
 Written into one folder, each file to a temporary name first and renamed
-when complete (:mod:`mrdamper.files`):
+when complete (:mod:`mrdamper.files.staging`):
 
-- ``compare.json``: :meth:`mrdamper.comparison.Comparison.as_json`;
+- ``compare.json``: :meth:`mrdamper.files.comparison.Comparison.as_json`;
 - ``figures/<signal>.svg`` and ``.png``: per signal the reference and the
   reproduction against time with the tolerance band shaded, and below, on
   its own axis, the difference (reproduction - reference) with the band
@@ -31,9 +31,9 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from mrdamper import comparison as sdi
-from mrdamper.files import atomic_path, write_text
-from mrdamper.units import SIGNALS
+from mrdamper.files import comparison as sdi
+from mrdamper.files.staging import atomic_path, write_text
+from mrdamper.constants.units import SIGNALS
 from reports.figures import ABSCISSAE, LEGEND, plt, save_figure
 from reports.report import environment, inline_svg, write_pdf
 from reports.traces import PALETTE, TIMELINE
@@ -71,7 +71,7 @@ def _hex(rgb):
 
 
 def signal_unit(compared):
-    """The unit of a compared signal: :data:`mrdamper.units.SIGNALS`' for
+    """The unit of a compared signal: :data:`mrdamper.constants.units.SIGNALS`' for
     our signals, else the signal's own (``"-"`` for none)."""
     name = compared.result.name
     if name in SIGNALS:
@@ -215,7 +215,7 @@ def overlay_figure(compared):
 
 
 def rules():
-    """SDI's rules as :mod:`mrdamper.comparison` states them: (the list
+    """SDI's rules as :mod:`mrdamper.files.comparison` states them: (the list
     items, the paragraph on the defaults)."""
     doc = sdi.__doc__
     items = []
@@ -395,8 +395,8 @@ def write_comparison(out_dir, comparison, title=None):
     ----------
     out_dir : path-like
         An existing folder; ``figures/`` in it is made if need be.
-    comparison : mrdamper.comparison.Comparison
-        What :func:`mrdamper.comparison.compare` found.
+    comparison : mrdamper.files.comparison.Comparison
+        What :func:`mrdamper.files.comparison.compare` found.
     title : str, optional
         Heading of the page and of the recording's about text; by default
         "<run> against <the reference's file name>".

@@ -18,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from mrdamper.files import atomic_path  # noqa: E402
-from mrdamper.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,  # noqa: E402
+from mrdamper.files.staging import atomic_path  # noqa: E402
+from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,  # noqa: E402
                              FIGURE_CAPTIONS, TABLE_4_1_PEAK_N, TRACKING)
 
 plt.rcParams.update({
@@ -182,7 +182,7 @@ def tracking_figure(number, response):
     return fig
 
 
-# -- the quarter car (mrdamper.ridestudy) -----------------------------------
+# -- the quarter car (mrdamper.studies.ridestudy) -----------------------------------
 
 #: The bump figure's panels: (signal, axis label, scale from SI).
 BUMP_PANELS = (
@@ -242,7 +242,7 @@ def quarter_car_bump_figure(entry, responses):
     damper force and filtered current against time, every variant of the
     study (``entry`` its results entry, ``responses`` its thinned
     traces)."""
-    from mrdamper.simulation import signal_values
+    from mrdamper.engine.simulation import signal_values
     fig, axes = plt.subplots(len(BUMP_PANELS), 1, sharex=True,
                              figsize=(7.0, 7.6), layout="constrained")
     for run, colour in _study_runs(entry, "bump"):
@@ -268,11 +268,11 @@ def quarter_car_bump_figure(entry, responses):
 
 def quarter_car_road_figure(entry, responses):
     """Road C: the body acceleration of a few variants
-    (:data:`mrdamper.ridestudy.ROAD_FIGURE_VARIANTS`) over a window of a
+    (:data:`mrdamper.studies.ridestudy.ROAD_FIGURE_VARIANTS`) over a window of a
     few seconds (:func:`road_window`), one axes each on one scale, each
     labelled with the run's RMS and Wk-weighted RMS."""
-    from mrdamper.ridestudy import ROAD_FIGURE_VARIANTS
-    from mrdamper.simulation import signal_values
+    from mrdamper.studies.ridestudy import ROAD_FIGURE_VARIANTS
+    from mrdamper.engine.simulation import signal_values
     runs = {run["variant"]: (run, colour)
             for run, colour in _study_runs(entry, "C")}
     shown = [runs[v] for v in ROAD_FIGURE_VARIANTS if v in runs]

@@ -1,10 +1,10 @@
 """The reproduction report: ``report.html`` (one self-contained file) and
 ``report.pdf``, both from the Jinja2 template ``templates/report.html.j2``.
 
-Everything shown comes from ``results.json`` (as :func:`mrdamper.reproduce.
+Everything shown comes from ``results.json`` (as :func:`mrdamper.pipelines.reproduce.
 reproduce` computes it), the figures it wrote, Table 3.1 in
-:mod:`mrdamper.thesis`, the misprints and the bad-input table in
-:mod:`mrdamper.errata` (which the README repeats), and drawings of the
+:mod:`mrdamper.constants.thesis`, the misprints and the bad-input table in
+:mod:`mrdamper.studies.errata` (which the README repeats), and drawings of the
 Chapter 3 diagrams generated from the interconnect objects
 (:mod:`reports.block_diagrams`). Figures are inline SVG, so their text is
 text in the HTML page and vectors in the PDF (WeasyPrint).
@@ -20,11 +20,11 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-from mrdamper import errata
-from mrdamper.files import atomic_path
-from mrdamper.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
+from mrdamper.studies import errata
+from mrdamper.files.staging import atomic_path
+from mrdamper.constants.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
                              MODIFIED_BOUC_WEN, TABLE_3_1_PRINTED_UNITS)
-from mrdamper.units import UNITS
+from mrdamper.constants.units import UNITS
 from reports import block_diagrams
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -245,8 +245,8 @@ def quarter_car_context(out_dir, results):
                 start=start, end=end),
             "svg": inline_svg(text, fid)})
     from blocks import block_of
-    from mrdamper.ridestudy import VARIANTS
-    from mrdamper.suspension import controller_blocks
+    from mrdamper.studies.ridestudy import VARIANTS
+    from mrdamper.studies.suspension import controller_blocks
     controllers = []
     on_c = {r["variant"]: r for r in entry["runs"] if r["road"] == "C"}
     for variant, params in entry["controller_params"].items():
@@ -283,7 +283,7 @@ def quarter_car_context(out_dir, results):
 
 def against_figures(out_dir, results):
     """The overlay figures of ``reproduce --reference``'s comparisons
-    (:func:`mrdamper.reproduce.against_simulink`), inlined."""
+    (:func:`mrdamper.pipelines.reproduce.against_simulink`), inlined."""
     figures = []
     entries = results.get("against_simulink", {}).get("comparisons", [])
     for k, entry in enumerate(entries):
@@ -308,7 +308,7 @@ def parameter_rows():
 
 
 def errata_context():
-    """The context's errata entries, from :mod:`mrdamper.errata`:
+    """The context's errata entries, from :mod:`mrdamper.studies.errata`:
     ``misprints`` (markdown lines) and ``bad_input`` (rows of cell texts,
     markdown source, header row first)."""
     return {

@@ -9,7 +9,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from mrdamper.files import atomic_path
+from mrdamper.files.staging import atomic_path
 from reports.figures import plt, save_figure
 
 #: The maps drawn: column -> its label.

@@ -27,9 +27,9 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from mrdamper.files import atomic_path
-from mrdamper.simulation import signal_values
-from mrdamper.units import SIGNALS as SIGNAL_UNITS
+from mrdamper.files.staging import atomic_path
+from mrdamper.engine.simulation import signal_values
+from mrdamper.constants.units import SIGNALS as SIGNAL_UNITS
 
 #: Name of the time index (a duration, seconds from the start of a run).
 TIMELINE = "time"
@@ -392,8 +392,8 @@ def thesis_views(responses):
     response) and one view per thesis figure: Figs 4.1-4.6 (force against
     time, velocity, displacement) and Figs 4.7-4.9 (desired and actual force
     against time) when the force-tracking runs are there."""
-    from mrdamper import scenarios
-    from mrdamper.thesis import FIGURE_CAPTIONS, TRACKING
+    from mrdamper.studies import scenarios
+    from mrdamper.constants.thesis import FIGURE_CAPTIONS, TRACKING
     from reports.figures import DAMPER_FIGURES
 
     groups = {
@@ -443,14 +443,14 @@ QUARTER_CAR_ROADS = {"bump": "bump: ", "C": "road C: "}
 
 
 def quarter_car_views(responses):
-    """The runs of the quarter-car study (:mod:`mrdamper.ridestudy`) in
+    """The runs of the quarter-car study (:mod:`mrdamper.studies.ridestudy`) in
     ``responses`` (run name ``quarter_car/<road>/<variant>`` -> thinned
     response) and the views of its tab, :data:`QUARTER_CAR_TAB`: those of
     :func:`ride_views` for the bump's runs and for road C's, and the
     sweep's road and body. A run's colour is its variant's, as in the
     report's figures (the road's grey: every run of a road has the same);
     its label names the road and the variant."""
-    from mrdamper.ridestudy import ROADS, VARIANTS, run_name
+    from mrdamper.studies.ridestudy import ROADS, VARIANTS, run_name
     runs, views = [], []
     for key in ROADS:
         present = [Run(run_name(key, label), f"{key}: {label}",

@@ -8,7 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from mrdamper import bench, bench_compiled, bench_reference
+import mrdamper.bench.suite as bench
+
+import mrdamper.bench.compiled as bench_compiled
+
+import mrdamper.bench.reference as bench_reference
 from flat_models import flat_force, flat_tracking
 from cli_runner import mrdamper
 

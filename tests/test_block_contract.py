@@ -22,8 +22,8 @@ from blocks.static_maps import (bouc_wen_force, optimal_force,
                                 ride_outputs, suspension_stroke,
                                 viscous_damper, relative_velocity,
                                 scheduled_coefficient, spencer_force)
-from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
-from mrdamper.vehicle import QUARTER_CAR
+from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.constants.vehicle import QUARTER_CAR
 
 RNG = np.random.default_rng(3)
 T = 64

@@ -9,9 +9,9 @@ from blocks.dynamics import (current_filter, hysteresis, hysteresis_bound,
 from blocks.sources import sine_excitation, velocity_reversals
 from blocks.static_maps import (bouc_wen_force, relative_velocity,
                                 scheduled_coefficient, spencer_force)
-from mrdamper.runs import MODELS
-from mrdamper.simulation import Scenario, simulate
-from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.engine.runs import MODELS
+from mrdamper.engine.simulation import Scenario, simulate
+from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
 
 TIGHT = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-12}
 

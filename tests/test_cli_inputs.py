@@ -307,8 +307,8 @@ def test_recorded_diagram_simulates_with_the_defaults():
     give."""
     from diagrams.bouc_wen import bouc_wen_damper
     from diagrams.recorded import recorded_damper
-    from mrdamper.recordings import Recording
-    from mrdamper.simulation import Scenario, simulate
+    from mrdamper.files.recordings import Recording
+    from mrdamper.engine.simulation import Scenario, simulate
     t = np.linspace(0, 2, 2001)
     recording = Recording(t, {"i": np.full_like(t, 1.0),
                               "x": 0.2 * np.sin(3 * t),
@@ -324,8 +324,8 @@ def test_recorded_diagram_simulates_with_the_defaults():
 
 
 def test_streamed_chunks_are_the_whole_run():
-    from mrdamper.runs import MODELS
-    from mrdamper.simulation import Scenario, chunks, simulate
+    from mrdamper.engine.runs import MODELS
+    from mrdamper.engine.simulation import Scenario, chunks, simulate
     scenario = Scenario("chunks", inputs={"i": 1.5}, duration=7.0)
     whole = simulate(MODELS["mbw"](), scenario)
     parts = list(chunks(MODELS["mbw"](), scenario, rows=999))

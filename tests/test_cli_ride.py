@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cli_runner import mrdamper
-from mrdamper.vehicle import QUARTER_CAR
+from mrdamper.constants.vehicle import QUARTER_CAR
 
 
 def test_a_short_ride_writes_json_csv_and_rrd_that_agree(tmp_path):

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mrdamper.comparison import Signal, Tolerances, compare
+from mrdamper.files.comparison import Signal, Tolerances, compare
 from reports import comparison as report
 from test_report import (LEAST_MARGIN_PT, PAGE, WORD,
                          _legends_clear_of_axes, probed, tool)

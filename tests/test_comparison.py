@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from mrdamper.comparison import (Signal, Tolerances, align, compare_signal,
+from mrdamper.files.comparison import (Signal, Tolerances, align, compare_signal,
                                  match)
-from mrdamper.errors import InputError
+from mrdamper.constants.errors import InputError
 
 
 def signal(name, t, values):

@@ -1,5 +1,5 @@
-"""The compiled backend (mrdamper.codegen, mrdamper.integrator,
-mrdamper.backends) against the Python backend: the generated right-hand
+"""The compiled backend (mrdamper.engine.codegen, mrdamper.engine.integrator,
+mrdamper.engine.backends) against the Python backend: the generated right-hand
 side is the blocks' own, every diagram and scenario of the project gives
 the Python backend's forces and states to 1e-6, the located switching stays
 exact, failures are errors, and a machine without the engine runs the
@@ -15,14 +15,15 @@ import pytest
 from blocks import Block, leaf
 from diagrams.force_tracking import force_tracking_loop
 from diagrams.recorded import driven_damper
-from mrdamper import backends, scenarios
-from mrdamper.codegen import native_system
-from mrdamper.discontinuities import gather
-from mrdamper.fastpath import compile_system
-from mrdamper.inputs import Current, Excitation
-from mrdamper.recordings import Recording
-from mrdamper.runs import DAMPERS, MODELS, diagram_for, scenario_diagram
-from mrdamper.simulation import (Scenario, SimulationError, Solver, bind,
+from mrdamper.engine import backends
+from mrdamper.studies import scenarios
+from mrdamper.engine.codegen import native_system
+from mrdamper.engine.discontinuities import gather
+from mrdamper.engine.fastpath import compile_system
+from mrdamper.files.inputs import Current, Excitation
+from mrdamper.files.recordings import Recording
+from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, scenario_diagram
+from mrdamper.engine.simulation import (Scenario, SimulationError, Solver, bind,
                                  input_vector, simulate)
 
 #: How closely the two backends must agree: N on the force, the state's
@@ -51,9 +52,9 @@ def assert_backends_agree(diagram, scenario, python_solver=None,
 # -- the generated code is the blocks' code ------------------------------------
 
 def _quarter_cars():
-    from mrdamper.roads import Road
-    from mrdamper.suspension import Ride
-    from mrdamper.vehicle import CONTROLLERS
+    from mrdamper.studies.roads import Road
+    from mrdamper.studies.suspension import Ride
+    from mrdamper.constants.vehicle import CONTROLLERS
     road = Road(kind="random", road_class="C", duration=2.0)
     return [Ride(road, controller=c).diagram() for c in CONTROLLERS] + [
         Ride(road, controller="passive", damper=d).diagram()
@@ -171,9 +172,9 @@ QUARTER_CAR_PYTHON = Solver("LSODA", 1e-13, 1e-13, 0.01)
 
 
 def _rides():
-    from mrdamper.roads import Road
-    from mrdamper.suspension import Ride
-    from mrdamper.vehicle import CONTROLLERS
+    from mrdamper.studies.roads import Road
+    from mrdamper.studies.suspension import Ride
+    from mrdamper.constants.vehicle import CONTROLLERS
     road = Road(kind="random", road_class="C", duration=1.0)
     rides = [Ride(road, controller=c) for c in CONTROLLERS]
     rides += [Ride(road, controller="passive", damper="mbw", current=2.0),
@@ -187,7 +188,7 @@ def _rides():
 def test_quarter_car_rides_agree(ride):
     """Every controller on road C, the other dampers, the bump and the
     sweep (short runs)."""
-    from mrdamper.suspension import initial_state
+    from mrdamper.studies.suspension import initial_state
     diagram = ride.diagram()
     assert_backends_agree(diagram, ride.scenario(), QUARTER_CAR_PYTHON,
                           initial_state(diagram, ride.road))
@@ -373,9 +374,9 @@ def test_every_reversal_is_a_restart_when_crossings_coincide(monkeypatch):
     other's crossing by a few ulps. Every reversal of the stroke rate must
     still be a restart (none stepped over, none left watched the wrong
     way), and the force the converged Python backend's."""
-    from mrdamper import restarts
-    from mrdamper.roads import Road
-    from mrdamper.suspension import Ride, initial_state
+    from mrdamper.engine import restarts
+    from mrdamper.studies.roads import Road
+    from mrdamper.studies.suspension import Ride, initial_state
     times = []
     crossed = restarts.Watched.crossed
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from mrdamper.runs import DAMPERS, MODELS
-from mrdamper.simulation import Scenario, simulate
+from mrdamper.engine.runs import DAMPERS, MODELS
+from mrdamper.engine.simulation import Scenario, simulate
 from flat_models import flat_force
 
 EXCITATIONS = [(1.0, 1.0, 10.0), (0.02, 10.0, 2.0), (0.3, 3.0, 4.0)]

@@ -10,8 +10,8 @@ from blocks.sources import (steps, sum_of_sines_excitation,
                             triangle_excitation, velocity_reversals)
 from diagrams.bouc_wen import bouc_wen_damper
 from diagrams.recorded import driven_damper
-from mrdamper.runs import MODELS
-from mrdamper.simulation import Scenario, discontinuities, simulate
+from mrdamper.engine.runs import MODELS
+from mrdamper.engine.simulation import Scenario, discontinuities, simulate
 from flat_models import flat_force_located
 
 #: A stepped commanded current: (start s, level A).

@@ -1,5 +1,5 @@
 """README.md against the data it repeats: the "Known misprints" bullets and
-the "Bad input" table are :mod:`mrdamper.errata`, which the report shows,
+the "Bad input" table are :mod:`mrdamper.studies.errata`, which the report shows,
 and the report's errata entries come from that module alone, with no
 README beside the package."""
 
@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from mrdamper import errata
+from mrdamper.studies import errata
 from reports.report import errata_context
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,7 +62,7 @@ def test_readme_misprints_are_the_errata():
     assert bullets, "README.md's 'Known misprints' section has no bullets"
     assert tuple(bullets) == errata.MISPRINTS, (
         "README.md's 'Known misprints' bullets differ from "
-        "mrdamper/errata.py's MISPRINTS: update whichever is out of date "
+        "mrdamper/studies/errata.py's MISPRINTS: update whichever is out of date "
         "(the report shows MISPRINTS)")
 
 
@@ -71,10 +71,10 @@ def test_readme_bad_input_table_is_the_errata():
     assert rows, "README.md's 'Bad input' section has no table"
     assert rows[0] == errata.BAD_INPUT_HEADER, (
         "README.md's 'Bad input' table header differs from "
-        "mrdamper/errata.py's BAD_INPUT_HEADER: update whichever is out of "
+        "mrdamper/studies/errata.py's BAD_INPUT_HEADER: update whichever is out of "
         "date")
     assert tuple(rows[1:]) == errata.BAD_INPUT, (
-        "README.md's 'Bad input' table rows differ from mrdamper/errata.py's "
+        "README.md's 'Bad input' table rows differ from mrdamper/studies/errata.py's "
         "BAD_INPUT: update whichever is out of date (the report shows "
         "BAD_INPUT)")
 

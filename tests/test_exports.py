@@ -13,11 +13,11 @@ import pytest
 import scipy.io
 
 from cli_runner import mrdamper
-from mrdamper import scenarios
-from mrdamper.exports import (MATLAB_KEYWORDS, matlab_names, write_mat,
+from mrdamper.studies import scenarios
+from mrdamper.files.exports import (MATLAB_KEYWORDS, matlab_names, write_mat,
                               write_sdi_csv)
-from mrdamper.numbers import rounded
-from mrdamper.simulation import signal_values
+from mrdamper.studies.numbers import rounded
+from mrdamper.engine.simulation import signal_values
 
 #: The run exported: the modified model (its y too) under current steps,
 #: 60,001 rows, so the streamed run comes in two chunks of 50,000 and more.
@@ -36,8 +36,8 @@ SIGNAL_FIELDS = ("values", "label", "blockName", "dimensions", "units")
 def reference_run(argv):
     """The run ``mrdamper ARGV`` makes, simulated here in one piece."""
     from mrdamper.cli import build_parser
-    from mrdamper.commands.simulate import scenario_of
-    from mrdamper.runs import run
+    from mrdamper.cli.commands.simulate import scenario_of
+    from mrdamper.engine.runs import run
     scenario = scenario_of(build_parser().parse_args(argv))
     return scenario.name, run(scenario)
 
@@ -297,8 +297,8 @@ def test_a_mat_export_beyond_the_v7_variable_limit_is_refused(tmp_path):
 
 
 def test_a_mat_export_beyond_memory_is_refused(monkeypatch):
-    from mrdamper.commands import common
-    from mrdamper.errors import CommandError
+    from mrdamper.cli.commands import common
+    from mrdamper.constants.errors import CommandError
     monkeypatch.setattr(common, "available_memory", lambda: 200e6)
     args = argparse.Namespace(csv=None, rrd=None, mat="run.mat",
                               sdi_csv="run.csv", max_output_mb=1024.0)

@@ -1,4 +1,4 @@
-"""The compiled diagrams of mrdamper.fastpath against python-control's own
+"""The compiled diagrams of mrdamper.engine.fastpath against python-control's own
 interconnect: same outputs, same states, same parameters, loops refused."""
 
 import pickle
@@ -10,11 +10,11 @@ import pytest
 
 from blocks.sources import sine_excitation
 from diagrams.force_tracking import force_tracking_loop
-from mrdamper.runs import DAMPERS, MODELS, diagram_for, run
-from mrdamper import scenarios
-from mrdamper.fastpath import AlgebraicLoopError, compile_system
-from mrdamper.simulation import Scenario, SimulationError, simulate
-from mrdamper.sweep import sweep
+from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, run
+from mrdamper.studies import scenarios
+from mrdamper.engine.fastpath import AlgebraicLoopError, compile_system
+from mrdamper.engine.simulation import Scenario, SimulationError, simulate
+from mrdamper.studies.sweep import sweep
 
 RELATIVE = 1e-9
 
@@ -95,7 +95,7 @@ def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
     """The identification's diagram: the damper fed recorded i, x, xdot
     (the playback block vectorises its output over many times)."""
     from diagrams.recorded import recorded_damper
-    from mrdamper.recordings import Recording
+    from mrdamper.files.recordings import Recording
     times = np.linspace(0.0, 2.0, 401)
     signals = {"x": 0.5 * np.sin(3 * times), "xdot": 1.5 * np.cos(3 * times),
                "i": np.where(times < 1.0, 0.0, 2.0)}
@@ -376,7 +376,7 @@ def test_sweeps_over_processes_use_the_fast_path():
 
 def test_a_single_block_compiles_too():
     from blocks.dynamics import hysteresis
-    from mrdamper.thesis import BOUC_WEN
+    from mrdamper.constants.thesis import BOUC_WEN
     block = hysteresis(params=dict(BOUC_WEN))
     bound = compile_system(block).bind({"A": 1000.0})
     for z, v in [(0.5, 1.0), (-2.0, 0.3), (3.0, -1.0)]:

@@ -5,10 +5,10 @@ import pytest
 
 from blocks.sources import desired_force, desired_force_edges
 from diagrams.force_tracking import force_tracking_loop
-from mrdamper.thesis import TRACKING
-from mrdamper.runs import DAMPERS, diagram_for, run as run_tracking
-from mrdamper.simulation import discontinuities
-from mrdamper.tracking import score_run, tracking_scenario
+from mrdamper.constants.thesis import TRACKING
+from mrdamper.engine.runs import DAMPERS, diagram_for, run as run_tracking
+from mrdamper.engine.simulation import discontinuities
+from mrdamper.studies.tracking import score_run, tracking_scenario
 from flat_models import PHASES, flat_tracking, flat_wave
 
 CASES = [(w, TRACKING[w]["gain_b"], TRACKING[w]["gain_g"]) for w in TRACKING]

@@ -10,9 +10,9 @@ import pytest
 from blocks.sources import sampled_reversals, sampled_signals, sampled_steps
 from diagrams.recorded import recorded_damper
 from flat_models import flat_force
-from mrdamper.recordings import Recording
-from mrdamper.runs import DAMPERS
-from mrdamper.simulation import Scenario, discontinuities, simulate
+from mrdamper.files.recordings import Recording
+from mrdamper.engine.runs import DAMPERS
+from mrdamper.engine.simulation import Scenario, discontinuities, simulate
 
 
 # -- playback of recorded signals --------------------------------------------
@@ -113,8 +113,8 @@ from scipy.optimize import brentq
 
 from flat_models import flat_driven_force
 from mrdamper.cli import main
-from mrdamper.identification import Trace, identify
-from mrdamper.thesis import TABLE_3_1
+from mrdamper.studies.identification import Trace, identify
+from mrdamper.constants.thesis import TABLE_3_1
 
 #: Two Bouc-Wen sets and a modified Bouc-Wen set, each far from Table 3.1's
 #: column and from each other (P2 has beta > gamma; every coefficient moves

@@ -16,17 +16,17 @@ import pytest
 from blocks.sources import (sampled_signals, sampled_steps, steps,
                             sum_of_sines_excitation)
 from diagrams.recorded import driven_damper
-from mrdamper.options import CURRENT_HOLDS
+from mrdamper.cli.options import CURRENT_HOLDS
 from mrdamper.cli import main
-from mrdamper.commands import identify as identify_command
-from mrdamper.identification import (Trace, TraceError, identify,
+from mrdamper.cli.commands import identify as identify_command
+from mrdamper.studies.identification import (Trace, TraceError, identify,
                                      read_trace, simulated_trace)
-from mrdamper.identification.fit import _undetermined
-from mrdamper.identification.search import INITIAL_STATES
-from mrdamper.paramfiles import read_params, warn_outside_fit
-from mrdamper.runs import DAMPERS
-from mrdamper.simulation import Scenario, Solver, simulate
-from mrdamper.thesis import CURRENT_MAX_A
+from mrdamper.studies.identification.fit import _undetermined
+from mrdamper.studies.identification.search import INITIAL_STATES
+from mrdamper.files.paramfiles import read_params, warn_outside_fit
+from mrdamper.engine.runs import DAMPERS
+from mrdamper.engine.simulation import Scenario, Solver, simulate
+from mrdamper.constants.thesis import CURRENT_MAX_A
 from test_identify import (AMPLITUDES, OMEGAS, PHASES, P1, _play,
                            make_trace)
 

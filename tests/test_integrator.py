@@ -1,4 +1,4 @@
-"""The compiled integrator (mrdamper.integrator) against analytic solutions
+"""The compiled integrator (mrdamper.engine.integrator) against analytic solutions
 and SciPy: accuracy, SciPy RK45's step sequence, events, max_step, a stiff
 problem, failures, and numba's on-disk cache. ``python3
 tests/test_integrator.py`` prints the timings quoted in the module's
@@ -16,7 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from mrdamper.integrator import (KERNEL, METHODS, Kernel, integrate, kernel,
+from mrdamper.engine.integrator import (KERNEL, METHODS, Kernel, integrate, kernel,
                                  no_probe, solve)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -219,7 +219,7 @@ def test_edge_cases_of_the_arguments():
 
 
 def test_solve_is_loaded_from_the_disk_cache():
-    code = ("import mrdamper.integrator as m;"
+    code = ("import mrdamper.engine.integrator as m;"
             "print(len(m.solve.stats.cache_hits),"
             " len(m.solve.stats.cache_misses))")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -237,7 +237,7 @@ def best_ms(call, repeat=5):
 
 
 def measure():
-    """The numbers quoted in mrdamper.integrator's docstring."""
+    """The numbers quoted in mrdamper.engine.integrator's docstring."""
     f, g = kernel(decay), kernel(no_probe)
     args = (np.zeros(0), np.ones(1), 0.0, 1e-3, np.array([1e-3]),
             np.zeros(0), np.zeros(0), 0, 1e-3, 1e-6, np.inf)

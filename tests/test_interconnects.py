@@ -11,10 +11,10 @@ import pytest
 
 from diagrams.force_tracking import force_tracking_loop
 from diagrams.recorded import recorded_damper
-from mrdamper import interconnects
-from mrdamper.interconnects import LayoutError, layout, resolve_params
-from mrdamper.recordings import Recording
-from mrdamper.runs import DAMPERS, MODELS
+from mrdamper.engine import interconnects
+from mrdamper.engine.interconnects import LayoutError, layout, resolve_params
+from mrdamper.files.recordings import Recording
+from mrdamper.engine.runs import DAMPERS, MODELS
 
 
 def project_diagrams():

@@ -4,10 +4,10 @@ import numpy as np
 from hypothesis import HealthCheck, example, given, settings, strategies as st
 
 from blocks.dynamics import hysteresis_bound
-from mrdamper.runs import MODELS
-from mrdamper.simulation import Scenario, simulate
-from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
-from mrdamper.validation import validate_params
+from mrdamper.engine.runs import MODELS
+from mrdamper.engine.simulation import Scenario, simulate
+from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.constants.validation import validate_params
 
 # derandomized: the same 25 examples every run, so that the suite's time
 # does not depend on which random parameter set a run draws (one drew a

@@ -11,10 +11,10 @@ from blocks.control import (clipped_current, groundhook_force, hybrid_force,
                             on_off_current, skyhook_force)
 from blocks.static_maps import viscous_damper
 from diagrams.quarter_car import quarter_car_subsystems
-from mrdamper.roads import Road
-from mrdamper.simulation import Solver, signal_values
-from mrdamper.suspension import Ride, linear_quarter_car, lqr_gains, run_ride
-from mrdamper.vehicle import (CONTROLLERS, LQR_LIMITS,
+from mrdamper.studies.roads import Road
+from mrdamper.engine.simulation import Solver, signal_values
+from mrdamper.studies.suspension import Ride, linear_quarter_car, lqr_gains, run_ride
+from mrdamper.constants.vehicle import (CONTROLLERS, LQR_LIMITS,
                               PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
 
 MS, MU, KS, KT = (QUARTER_CAR[k] for k in ("ms", "mu", "ks", "kt"))
@@ -83,7 +83,7 @@ def test_the_lqr_gain_is_the_one_designed_on_the_hand_written_car():
 def _stationary_rms(c=C, road_class="C", speed=20.0):
     """RMS of (zs_ddot, x, tyre_load) on a white road velocity, from the
     Lyapunov equation of the hand-written car."""
-    from mrdamper.iso8608 import GD_N0, N0
+    from mrdamper.constants.iso8608 import GD_N0, N0
     A, G, Cq = hand_written_car(c)
     W = 4 * np.pi**2 * GD_N0[road_class] * N0**2 * speed   # one-sided
     P = ct.lyap(A, G @ G.T * W / 2)
@@ -93,7 +93,7 @@ def _stationary_rms(c=C, road_class="C", speed=20.0):
 def _band_rms(c=C, road_class="C", speed=20.0):
     """The same over the road's band only (the generated road has no
     power outside it): the integral of |H|^2 times the road's PSD."""
-    from mrdamper.iso8608 import N_HIGH, N_LOW, temporal_psd
+    from mrdamper.constants.iso8608 import N_HIGH, N_LOW, temporal_psd
     f = np.logspace(np.log10(N_LOW * speed), np.log10(N_HIGH * speed), 20001)
     zs, zu = road_transfer(f, c)
     s = 2j * np.pi * f
@@ -109,7 +109,7 @@ def test_random_road_rms_matches_the_closed_form_linear_car():
     road's Lyapunov values differ from the band's by less than 2 % (0.02 %
     for the acceleration and travel, 1.6 % for the tyre load, which has
     power beyond the band's 56.6 Hz)."""
-    from mrdamper.ridemetrics import rms, rms_standard_error
+    from mrdamper.studies.ridemetrics import rms, rms_standard_error
     road = Road(kind="random", road_class="C", speed=20.0, seed=4,
                 duration=100.0)
     ride = Ride(road, damper="linear", damping=C,
@@ -153,8 +153,8 @@ def test_stroke_reversals_are_located_not_stepped_over():
     located = run_ride(ride)
     xdot = signal_values(located, "xdot")
     assert np.count_nonzero(np.diff(np.sign(xdot))) >= 5
-    from mrdamper.simulation import simulate
-    from mrdamper.suspension import initial_state
+    from mrdamper.engine.simulation import simulate
+    from mrdamper.studies.suspension import initial_state
     from dataclasses import replace
     diagram = ride.diagram()
     fine = simulate(diagram, replace(

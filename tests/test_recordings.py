@@ -4,7 +4,7 @@ headers converted to SI, uniform or not, and every fault named."""
 import numpy as np
 import pytest
 
-from mrdamper.recordings import RecordingError, read_csv
+from mrdamper.files.recordings import RecordingError, read_csv
 
 
 def write(path, header, rows):

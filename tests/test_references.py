@@ -1,4 +1,4 @@
-"""Reading MATLAB and Simulink exports (:mod:`mrdamper.references`).
+"""Reading MATLAB and Simulink exports (:mod:`mrdamper.files.references`).
 
 The fixtures (``tests/fixtures/simulink``) come from GNU Octave, which
 shares no code with the project: ``make_fixtures.m`` solves the thesis's
@@ -22,9 +22,9 @@ import pytest
 from numpy.testing import assert_array_equal
 from scipy.io import loadmat, savemat
 
-from mrdamper.comparison import Signal
-from mrdamper.errors import InputError
-from mrdamper.references import (CONVERSIONS, ReferenceFileError,
+from mrdamper.files.comparison import Signal
+from mrdamper.constants.errors import InputError
+from mrdamper.files.references import (CONVERSIONS, ReferenceFileError,
                                  read_reference)
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "simulink"
@@ -37,7 +37,7 @@ UNITS = {"F": "N", "x": "m", "xdot": "m/s", "u": "A", "z": "1"}
 
 def raw_v7(name="bw_steps_v7.mat"):
     """The v7 fixture's time and signals as scipy.io.loadmat reads them,
-    label -> (t, values, unit), without mrdamper.references."""
+    label -> (t, values, unit), without mrdamper.files.references."""
     yout = loadmat(FIXTURES / name)["yout"][0, 0]
     t = yout["time"][:, 0]
     return {str(s["label"][0]): (t, s["values"][:, 0], str(s["units"][0]))
@@ -182,9 +182,9 @@ def test_make_v73_writes_the_committed_file(tmp_path):
 def test_octaves_numbers_agree_with_the_project():
     """Octave's ode45 and the project's run of the same scenario agree in F
     within 1e-6 of its peak: the fixtures hold the thesis's model."""
-    from mrdamper.inputs import Current
-    from mrdamper.runs import run
-    from mrdamper.simulation import Scenario, signal_values
+    from mrdamper.files.inputs import Current
+    from mrdamper.engine.runs import run
+    from mrdamper.engine.simulation import Scenario, signal_values
     response = run(Scenario(name="bw_steps",
                             current=Current.from_steps(((0, 0), (2, 3))),
                             duration=5.0))
@@ -713,7 +713,7 @@ def test_an_unreadable_file(tmp_path):
 
 
 def test_a_file_that_cannot_be_opened(tmp_path, monkeypatch):
-    import mrdamper.references as references
+    import mrdamper.files.references as references
     path = tmp_path / "ref.mat"
     path.write_bytes(b"time,F\n0,1\n1,2\n")
 
@@ -726,7 +726,7 @@ def test_a_file_that_cannot_be_opened(tmp_path, monkeypatch):
 
 
 DOCUMENTED = {
-    # the bad-input table's examples (README, mrdamper.errata), with FILE
+    # the bad-input table's examples (README, mrdamper.studies.errata), with FILE
     "no such file": None,
     "empty": raw(b""),
     "time decreases": v5(yout=structure(DECREASING, [{"values": FOUR,
@@ -750,7 +750,7 @@ DOCUMENTED = {
 
 @pytest.mark.parametrize("case", sorted(DOCUMENTED))
 def test_the_bad_input_table_quotes_the_messages(tmp_path, case):
-    from mrdamper import errata
+    from mrdamper.studies import errata
     path = tmp_path / "FILE"
     if DOCUMENTED[case] is not None:
         DOCUMENTED[case](path)

@@ -20,11 +20,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mrdamper import cli, scenarios
-from mrdamper.files import staged_directory
-from mrdamper.reproduce import OUTPUTS, WITH_REFERENCE
-from mrdamper.simulation import SimulationError
-from mrdamper.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
+from mrdamper import cli
+
+from mrdamper.studies import scenarios
+from mrdamper.files.staging import staged_directory
+from mrdamper.pipelines.reproduce import OUTPUTS, WITH_REFERENCE
+from mrdamper.engine.simulation import SimulationError
+from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
                              MODIFIED_BOUC_WEN, TABLE_4_1_PEAK_N, TRACKING)
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu",
@@ -132,8 +134,8 @@ def saturated_peak(current):
 @pytest.fixture(scope="module")
 def tracking_runs():
     """Section 4.3's runs simulated here, by waveform."""
-    from mrdamper.runs import run as run_tracking
-    from mrdamper.tracking import tracking_scenario
+    from mrdamper.engine.runs import run as run_tracking
+    from mrdamper.studies.tracking import tracking_scenario
     return {waveform: run_tracking(tracking_scenario(waveform))
             for waveform in TRACKING}
 
@@ -248,7 +250,7 @@ def test_start_up_stroke_is_explained_under_figs_4_2_to_4_5(page):
     captions say it is the start from rest, and what they say holds for a
     fresh Bouc-Wen run at 0 A (the first force, the travel until z is
     within 1 % of its bound)."""
-    from mrdamper.runs import run
+    from mrdamper.engine.runs import run
     figures = {f["id"]: " ".join(f["caption"].split())
                for f in page["figures"]}
     response = run(scenarios.BW_VS_MBW["bw"])
@@ -299,7 +301,7 @@ def test_table_4_1_peaks_are_marked_where_the_curves_peak():
     Table 4.1's peak (thesis.py), placed at the abscissa of the run's own
     largest force; legends clear of the plot."""
     import matplotlib.pyplot as plt
-    from mrdamper.runs import run
+    from mrdamper.engine.runs import run
     from reports.figures import PEAK_GID, force_figure
     responses = {current: run(s) for current, s in scenarios.TABLE_4_1.items()}
     curves = [(f"{current} A", r) for current, r in responses.items()]
@@ -527,7 +529,7 @@ def test_pdf_every_word_lies_inside_the_page(pdf_pages):
 def test_pdf_solver_settings_are_all_visible(pdf_pages):
     """Each solver setting, name and value, is a word on the page of the
     solver table (a cell pushed off the page is no word at all)."""
-    from mrdamper.simulation import DEFAULT_SOLVER
+    from mrdamper.engine.simulation import DEFAULT_SOLVER
     def texts_of(words):
         return [w[4] for w in words]
 
@@ -636,7 +638,7 @@ def test_chapter_3_equations_print_at_7_pt_or_more(pdf_pages):
     """The block equations of the complete diagrams (Figs 3.11 and 3.19),
     as printed in the PDF: each equation's first word is at least 7 pt
     tall, measured against the page footer's 8 pt."""
-    from mrdamper.interconnects import subsystems
+    from mrdamper.engine.interconnects import subsystems
     from reports.block_diagrams import DIAGRAMS, FIGURES, block_equation
     for number in ("3.11", "3.19"):
         figure = next(f for f in FIGURES if f.number == number)
@@ -667,8 +669,8 @@ def test_chapter_3_equations_print_at_7_pt_or_more(pdf_pages):
 def test_reproduction_traces_hold_every_run(built):
     from rerun.chunk import RrdReader
     from test_traces import read_rrd
-    from mrdamper.runs import scenario_diagram
-    from mrdamper.simulation import simulate
+    from mrdamper.engine.runs import scenario_diagram
+    from mrdamper.engine.simulation import simulate
 
     path = built["out"] / "traces.rrd"
     done = subprocess.run([tool("rerun"), "rrd", "verify", str(path)],
@@ -703,7 +705,7 @@ def test_a_failing_scenario_exits_non_zero_and_keeps_the_old_folder(
     out = tmp_path / "out"
     out.mkdir()
     (out / "results.json").write_text("previous")
-    import mrdamper.reproduce as reproduce_module
+    import mrdamper.pipelines.reproduce as reproduce_module
     real_run, calls = reproduce_module.run, []
 
     def failing(scenario):

@@ -17,8 +17,8 @@ import pytest
 from rerun.chunk import RrdReader
 
 from conftest import RIDE_DURATION_S
-from mrdamper.ridestudy import ROADS, VARIANTS, run_name, sweep_duration
-from mrdamper.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
+from mrdamper.studies.ridestudy import ROADS, VARIANTS, run_name, sweep_duration
+from mrdamper.constants.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
                               QUARTER_CAR)
 
 METRICS = ("body_acceleration_rms", "body_acceleration_wk_rms",
@@ -63,7 +63,7 @@ def test_every_variant_on_every_road_with_finite_metrics(study):
                                                                   abs=0.01)
     assert 0.0 < on_c["skyhook on-off"]["current_mean_A"] < 5.0
     # the damper's force range, from Table 3.1 here: alpha(I) z_max + c0 v
-    from mrdamper.thesis import BOUC_WEN as p
+    from mrdamper.constants.thesis import BOUC_WEN as p
     z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
     for speed, forces in entry["damper"]["saturated_force_N"].items():
         v = float(speed.split()[0])

@@ -1,5 +1,5 @@
 """The ISO 2631-1 Wk weighting (``blocks.weighting``) against the
-standard's table, and the ride metrics (``mrdamper.ridemetrics``) against
+standard's table, and the ride metrics (``mrdamper.studies.ridemetrics``) against
 closed forms: sines, an AR(1) process, a second-order system."""
 
 import math
@@ -10,11 +10,11 @@ import pytest
 from scipy import signal
 
 from blocks.weighting import wk_weighting
-from mrdamper.iso2631 import WK_TABLE, WK_TABLE_FIRST_BAND, WK_TABLE_SCALE
-from mrdamper.ridemetrics import (WK_SETTLING_S, ride_metrics, rms,
+from mrdamper.constants.iso2631 import WK_TABLE, WK_TABLE_FIRST_BAND, WK_TABLE_SCALE
+from mrdamper.studies.ridemetrics import (WK_SETTLING_S, ride_metrics, rms,
                                   rms_standard_error, transmissibility,
                                   weighted_rms)
-from mrdamper.roads import Road
+from mrdamper.studies.roads import Road
 
 H = wk_weighting()
 

@@ -6,13 +6,13 @@ import pytest
 from scipy.integrate import trapezoid
 
 from flat_models import flat_tracking
-from mrdamper import tracking
-from mrdamper.runs import run
-from mrdamper.simulation import Scenario
-from mrdamper.tracking import (TrackingScore, check_scorable, score_run,
+from mrdamper.studies import tracking
+from mrdamper.engine.runs import run
+from mrdamper.engine.simulation import Scenario
+from mrdamper.studies.tracking import (TrackingScore, check_scorable, score_run,
                                score_scenario, scoring_run, tracking_scenario,
                                tracking_score, tune)
-from mrdamper.validation import ParameterError
+from mrdamper.constants.validation import ParameterError
 
 T = 2 * np.pi
 GAINS = {"sine": (0.004, 0.2), "square": (0.003, -0.1),

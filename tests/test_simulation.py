@@ -5,11 +5,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mrdamper.runs import MODELS
-from mrdamper import scenarios
-from mrdamper.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
+from mrdamper.engine.runs import MODELS
+from mrdamper.studies import scenarios
+from mrdamper.engine.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
                                  Solver, discontinuities, simulate)
-from mrdamper.validation import ParameterError
+from mrdamper.constants.validation import ParameterError
 from flat_models import flat_force
 
 
@@ -70,7 +70,7 @@ def test_a_parameter_out_of_range_is_refused_before_running():
 
 def test_diagrams_refuse_parameters_out_of_range():
     from diagrams.force_tracking import force_tracking_loop
-    from mrdamper.runs import DAMPERS
+    from mrdamper.engine.runs import DAMPERS
     with pytest.raises(ParameterError, match="beta \\+ gamma"):
         MODELS["mbw"](params={"beta": -200.0})
     with pytest.raises(ParameterError, match="i_min"):
@@ -87,8 +87,8 @@ def test_chattering_is_many_crossings_within_the_window_not_in_all():
     """More than MAX_ZERO_CROSSINGS crossings within CHATTER_WINDOW_S is
     chattering; as many or more spread at 200 a second (a quarter car on a
     rough road) is not."""
-    from mrdamper.restarts import CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS
-    from mrdamper.simulation import ZeroCrossings
+    from mrdamper.engine.restarts import CHATTER_WINDOW_S, MAX_ZERO_CROSSINGS
+    from mrdamper.engine.simulation import ZeroCrossings
 
     def after(times):
         probe = ZeroCrossings(None, [0.0], ["s through 0"])

@@ -1,13 +1,14 @@
-"""The structure of the code: no import cycle between the project's
-modules, and no module longer than about 600 lines without a reason in its
-docstring."""
+"""The structure of the code: the packages in layers, each importing only
+from the layers below it (imports inside functions counted); no import
+cycle between the project's modules; and no module longer than about 600
+lines without a reason in its docstring."""
 
 import ast
 from pathlib import Path
 
 import pytest
 
-from mrdamper.fastpath import _cycles
+from mrdamper.engine.fastpath import _cycles
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("blocks", "diagrams", "mrdamper", "reports")
@@ -48,6 +49,60 @@ def imports(path, known):
                     found.add(candidate)
                     break
     return found
+
+
+#: The layers, bottom first: a module may import modules of its own layer
+#: and of the layers below it, never above. So ``blocks`` and ``diagrams``
+#: import nothing of ``mrdamper`` but the constants, the simulation engine
+#: never imports the studies, the reports or the command line, nothing
+#: but the command line imports the command line, and the benchmarks are
+#: imported by nothing but their command.
+LAYERS = ("mrdamper.constants", "blocks", "diagrams", "mrdamper.engine",
+          "mrdamper.files", "mrdamper.studies", "reports",
+          "mrdamper.pipelines", "mrdamper.bench", "mrdamper.cli")
+
+
+def layer(name):
+    """The index in :data:`LAYERS` of module ``name`` (the bare
+    ``mrdamper`` package, which holds the version only, is at the
+    bottom)."""
+    if name == "mrdamper":
+        return 0
+    for index, prefix in enumerate(LAYERS):
+        if name == prefix or name.startswith(prefix + "."):
+            return index
+    raise AssertionError(f"module {name} is in no layer of LAYERS")
+
+
+def upward_imports(graph):
+    """The imports ``(importer, imported)`` of ``graph`` that reach a
+    higher layer."""
+    return sorted((name, target) for name, targets in graph.items()
+                  for target in targets if layer(target) > layer(name))
+
+
+def test_every_import_goes_down_the_layers():
+    known = modules()
+    graph = {name: imports(path, known) - {name}
+             for name, path in known.items()}
+    assert upward_imports(graph) == []
+
+
+def test_the_layer_check_sees_an_upward_import():
+    assert upward_imports({"blocks.sources": {"mrdamper.engine.simulation"},
+                           "mrdamper.cli": {"blocks.sources"},
+                           "mrdamper.studies.sweep": {"mrdamper.cli.options"}}
+                          ) == [("blocks.sources", "mrdamper.engine.simulation"),
+                                ("mrdamper.studies.sweep", "mrdamper.cli.options")]
+
+
+def test_only_the_bench_command_imports_the_benchmarks():
+    known = modules()
+    importers = sorted(name for name, path in known.items()
+                       if not name.startswith("mrdamper.bench")
+                       and any(m.startswith("mrdamper.bench")
+                               for m in imports(path, known)))
+    assert importers == ["mrdamper.cli.commands.bench"]
 
 
 def cycles(graph):

@@ -15,7 +15,7 @@ import pytest
 
 from cli_runner import mrdamper
 from flat_models import flat_force
-from mrdamper.characterisation import (SAMPLES_PER_PERIOD, Point, measure)
+from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD, Point, measure)
 
 FIGURE_KEYS = ("peak_force_N", "min_force_N", "energy_per_cycle_J",
                "equivalent_damping_N_s_per_m", "force_at_peak_velocity_N")

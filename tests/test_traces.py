@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
-from mrdamper.runs import MODELS
-from mrdamper.simulation import Scenario, simulate
+from mrdamper.engine.runs import MODELS
+from mrdamper.engine.simulation import Scenario, simulate
 from reports import traces
 
 
@@ -136,8 +136,8 @@ def test_a_failure_leaves_the_previous_file_and_no_temporary(
 
 
 def test_tracking_runs_log_the_desired_force(tmp_path):
-    from mrdamper.runs import run as run_tracking
-    from mrdamper.tracking import tracking_scenario
+    from mrdamper.engine.runs import run as run_tracking
+    from mrdamper.studies.tracking import tracking_scenario
     scenario = replace(tracking_scenario("sine", duration=1.0), name="t/sine")
     response = run_tracking(scenario)
     path = tmp_path / "track.rrd"

@@ -5,8 +5,8 @@ import math
 import pytest
 from hypothesis import given, strategies as st
 
-from mrdamper.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
-from mrdamper.validation import ParameterError, validate_params
+from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.constants.validation import ParameterError, validate_params
 
 
 @pytest.mark.parametrize("table", [BOUC_WEN, MODIFIED_BOUC_WEN])

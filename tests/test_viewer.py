@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mrdamper import scenarios
-from mrdamper.runs import run
+from mrdamper.studies import scenarios
+from mrdamper.engine.runs import run
 from reports.traces import thesis_views, write_traces
 
 XVFB_RUN = shutil.which("xvfb-run")

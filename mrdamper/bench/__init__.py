@@ -1,0 +1,1 @@
+"""Benchmarks and the evidence behind the engine's choices; nothing else imports this package."""

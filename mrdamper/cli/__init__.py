@@ -1,0 +1,129 @@
+"""The mrdamper command line: the Bouc-Wen MR damper thesis, reproduced.
+
+Bad input exits with status 2 and one line on stderr naming the option;
+no output file is written then. Every such failure is an
+:class:`mrdamper.constants.errors.InputError`, caught in :func:`main` alone. The
+subcommands live in :mod:`mrdamper.cli.commands`, one module each; only the
+command that runs imports the numerical libraries.
+"""
+
+import sys
+from importlib import metadata
+
+from mrdamper.cli.commands import (bench, compare, identify, reproduce, ride,
+                               simulate, sweep, track)
+from mrdamper.constants.errors import InputError
+from mrdamper.cli.options import Parser
+
+#: Each subcommand module's ``add``, in the order ``--help`` lists them.
+COMMANDS = [simulate.add, track.add, ride.add, sweep.add, reproduce.add,
+            identify.add, compare.add, bench.add]
+
+EXAMPLES = """examples:
+  mrdamper reproduce --out out          every Chapter 4 result and the report
+  mrdamper simulate --current 2 --csv run.csv
+  mrdamper track --waveform sine --rrd sine.rrd
+  mrdamper ride --controller skyhook --json ride.json
+  mrdamper <command> --help             the options of one command"""
+
+
+def version():
+    """The installed package's version."""
+    try:
+        return metadata.version("mrdamper")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def build_parser():
+    parser = Parser(prog="mrdamper",
+                    description="The Bouc-Wen MR damper thesis (Sanusi), "
+                                "reproduced: simulate the damper models, "
+                                "track a force, put the damper in a "
+                                "quarter car, identify parameters, "
+                                "reproduce every Chapter 4 result.",
+                    epilog=EXAMPLES)
+    parser.add_argument("--version", action="version",
+                        version=f"mrdamper {version()}")
+    sub = parser.add_subparsers(dest="command", parser_class=Parser,
+                                metavar="COMMAND")
+    for add in COMMANDS:
+        add(sub)
+    return parser
+
+
+def _terminate(signum, frame):
+    """SIGTERM ends a command as Ctrl-C does: its temporary files removed,
+    its worker processes stopped."""
+    sys.exit(128 + signum)
+
+
+def _available(command, backend):
+    """``backend``, or ``"python"`` after saying once why the compiled
+    backend cannot run here (so that no worker process says it again)."""
+    if backend == "compiled":
+        from mrdamper.engine.backends import compiled_engine
+        reason = compiled_engine()
+        if reason is not None:
+            print(f"mrdamper {command}: the compiled backend is not "
+                  f"available ({reason}); running the Python backend",
+                  file=sys.stderr)
+            return "python"
+    return backend
+
+
+def _show_warning(command, show):
+    """Warnings of the backends as one line naming the command; others as
+    Python shows them."""
+    def showwarning(message, category, filename, lineno, file=None,
+                    line=None):
+        if category.__name__ == "BackendUnavailable":
+            print(f"mrdamper {command}: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+    return showwarning
+
+
+def main(argv=None):
+    import signal
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    import os
+    from mrdamper.constants.choices import BACKEND_VARIABLE
+    previous = os.environ.get(BACKEND_VARIABLE)
+    if getattr(args, "backend", None):
+        # the environment, so that worker processes follow it
+        os.environ[BACKEND_VARIABLE] = _available(args.command, args.backend)
+    import warnings
+    show = warnings.showwarning
+    warnings.showwarning = _show_warning(args.command, show)
+    try:
+        return args.func(args)
+    except BrokenPipeError:
+        # the reader of standard output stopped (``| head``): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except InputError as err:
+        print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except Exception as err:
+        from mrdamper.engine.simulation import SimulationError
+        if not isinstance(err, SimulationError):
+            raise
+        print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
+        return 1
+    finally:
+        warnings.showwarning = show
+        if previous is None:
+            os.environ.pop(BACKEND_VARIABLE, None)
+        else:
+            os.environ[BACKEND_VARIABLE] = previous
+
+
+if __name__ == "__main__":
+    sys.exit(main())

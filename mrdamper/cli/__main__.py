@@ -1,0 +1,7 @@
+"""``python -m mrdamper.cli``: the ``mrdamper`` command."""
+
+import sys
+
+from mrdamper.cli import main
+
+sys.exit(main())

@@ -1,0 +1,57 @@
+"""``mrdamper bench``: time the ways of integrating the same run."""
+
+from mrdamper.cli.commands.common import check_output
+from mrdamper.cli.options import COUNT, POSITIVE
+from mrdamper.constants.thesis import DURATION_S
+
+
+def run(args):
+    if args.ride_duration is not None and not args.reproduce:
+        from mrdamper.constants.errors import CommandError
+        raise CommandError("argument --ride-duration: only with --reproduce")
+    check_output("--json", args.json)
+    if args.ride_duration is not None:
+        from mrdamper.cli.commands.reproduce import check_ride_duration
+        check_ride_duration(args.ride_duration)
+    if args.engines:
+        from mrdamper.bench.engines import engine_evidence, format_evidence
+        print(format_evidence(engine_evidence(args.repeat)), flush=True)
+    from mrdamper.bench.suite import run_bench
+    run_bench(args.repeat, args.duration, args.json, args.solvers,
+              compile_cost=not args.no_compile_cost,
+              reproduce=args.reproduce, ride_duration=args.ride_duration)
+    return 0
+
+
+def add(sub):
+    bench = sub.add_parser(
+        "bench", help="time the plain interconnect, the compiled diagram, "
+                      "a flat right-hand side and the compiled backend",
+        epilog="example: mrdamper bench --repeat 3 --json bench.json; "
+               "mrdamper bench --reproduce --ride-duration 4")
+    bench.add_argument("--json", help="also write the results to this file")
+    bench.add_argument("--repeat", type=COUNT, default=5,
+                       help="runs per way; the median is reported")
+    bench.add_argument("--duration", type=POSITIVE, default=DURATION_S,
+                       help="simulated time per run, s")
+    bench.add_argument("--solvers", action="store_true",
+                       help="also compare solvers per scenario class against "
+                            "a fine reference (several minutes)")
+    bench.add_argument("--engines", action="store_true",
+                       help="also time the compiled engines the compiled "
+                            "backend was chosen from (SciPy driving numba "
+                            "code, CyRK if installed, the project's "
+                            "integrator)")
+    bench.add_argument("--no-compile-cost", action="store_true",
+                       help="do not time the compiled backend's compilation "
+                            "in new processes on empty caches (about 20 s)")
+    bench.add_argument("--reproduce", action="store_true",
+                       help="instead of the cases: time 'mrdamper "
+                            "reproduce' on each backend and compare their "
+                            "results.json and traces (the Python run takes "
+                            "minutes)")
+    bench.add_argument("--ride-duration", metavar="S", type=POSITIVE,
+                       default=None,
+                       help="with --reproduce: reproduce's --ride-duration "
+                            "(default: reproduce's own)")
+    bench.set_defaults(func=run)

@@ -1,0 +1,374 @@
+"""What the subcommands share: output paths checked before anything runs,
+the model keys, parameter files."""
+
+import os
+from pathlib import Path
+
+from mrdamper.constants.errors import CommandError
+from mrdamper.cli.options import POSITIVE
+from mrdamper.constants.thesis import TABLE_3_1
+
+#: ``--csv -`` and the like: standard output.
+STDOUT = "-"
+
+
+def model_choices():
+    """The model keys (``bw``, ``mbw``), without importing the diagrams."""
+    return sorted(TABLE_3_1)
+
+
+def check_output(option, path, folder=False, stdout=False):
+    """Raise :class:`CommandError` unless ``path`` can be written as the
+    output of ``option``: its folder exists and is a folder, and ``path``
+    is not a folder (or, with ``folder``, not a file). ``-`` is standard
+    output where ``stdout`` allows it. Nothing is created."""
+    if path is None:
+        return
+    if path == STDOUT:
+        if stdout:
+            return
+        raise CommandError(f"argument {option}: '-' (standard output) is not "
+                           f"possible here; give a file name")
+    target = Path(path)
+    if str(path) == "":
+        raise CommandError(f"argument {option}: empty path")
+    if target.is_dir() and not folder:
+        raise CommandError(f"argument {option}: {path} is a folder; expected "
+                           f"a file name")
+    if folder and target.exists() and not target.is_dir():
+        raise CommandError(f"argument {option}: {path} is a file; expected "
+                           f"a folder")
+    parent = target.parent if str(target.parent) else Path(".")
+    for above in [parent, *parent.parents]:
+        if above.exists():
+            if not above.is_dir():
+                raise CommandError(f"argument {option}: {above} is a file, so "
+                                   f"{path} cannot be written")
+            break
+    if not parent.is_dir():
+        raise CommandError(f"argument {option}: folder {parent} does not "
+                           f"exist (create it first)")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CommandError(f"argument {option}: cannot write in folder "
+                           f"{parent}")
+
+
+# -- inputs ------------------------------------------------------------------
+
+def add_excitation_options(parser):
+    """The excitation's options, the same on every command that simulates:
+    a sine (or a sum of sines), a triangle, or a recorded motion."""
+    from mrdamper.cli.options import number_list
+    from mrdamper.constants.thesis import EXCITATION, STROKE_M
+    group = parser.add_argument_group(
+        "excitation (x = sum of X_k sin(omega_k t + phi_k) by default)")
+    group.add_argument("--excitation", choices=["sine", "triangle"],
+                       default=None,
+                       help="shape of the piston motion (default: sine)")
+    group.add_argument(
+        "--amplitude", type=number_list(0.0, False, "finite numbers >= 0"),
+        default=None, metavar="X[,X...]",
+        help=f"displacement amplitude X, m (default {EXCITATION['X']:g}); "
+             f"several, comma-separated, with as many --omega: a sum of "
+             f"sines; the stroke is +-{STROKE_M:g} m")
+    group.add_argument(
+        "--omega", type=number_list(0.0, True, "finite numbers > 0"),
+        default=None, metavar="W[,W...]",
+        help=f"angular frequency, rad/s (default {EXCITATION['omega']:g})")
+    group.add_argument(
+        "--phase", type=number_list(), default=None, metavar="P[,P...]",
+        help="phase of each sine, rad (default 0)")
+    group.add_argument("--motion", metavar="FILE.csv",
+                       help="a recorded motion instead: columns t (s), x (m) "
+                            "and optionally xdot (m/s; else derived from x)")
+
+
+def excitation_of(args, hint=""):
+    """The :class:`mrdamper.files.inputs.Excitation` of the options, or None for
+    the thesis's x = sin(t) m; checked against the stroke (``hint`` is
+    added to that message)."""
+    from mrdamper.files.inputs import Excitation, check_stroke, read_motion
+    from mrdamper.constants.thesis import EXCITATION
+    shape = [o for o, v in (("--excitation", args.excitation),
+                            ("--amplitude", args.amplitude),
+                            ("--omega", args.omega), ("--phase", args.phase))
+             if v is not None]
+    if args.motion is not None:
+        if shape:
+            raise CommandError(f"argument --motion: not allowed with "
+                               f"{shape[0]} (the motion is the recording's)")
+        return read_file("--motion", read_motion, args.motion)
+    if not shape:
+        return None
+    amplitudes = args.amplitude or (EXCITATION["X"],)
+    omegas = args.omega or (EXCITATION["omega"],)
+    if len(amplitudes) == 1 and len(omegas) > 1:
+        amplitudes = amplitudes * len(omegas)
+    if len(omegas) == 1 and len(amplitudes) > 1:
+        omegas = omegas * len(amplitudes)
+    phases = args.phase or ()
+    if len(amplitudes) != len(omegas) or (phases and
+                                          len(phases) != len(omegas)):
+        raise CommandError(
+            f"argument --amplitude: {len(amplitudes)} amplitudes, "
+            f"{len(omegas)} angular frequencies"
+            + (f" and {len(phases)} phases" if phases else "")
+            + "; a sum of sines needs as many of each")
+    kind = args.excitation or "sine"
+    if kind == "triangle" and (len(omegas) > 1 or phases):
+        raise CommandError("argument --excitation: a triangle has one "
+                           "--amplitude and one --omega, and no --phase")
+    excitation = Excitation(kind, tuple(amplitudes), tuple(omegas),
+                            tuple(phases))
+    problem = check_stroke(excitation)
+    if problem:
+        raise CommandError(f"argument --amplitude: {problem}{hint}")
+    return excitation
+
+
+def check_motion_covers(excitation, duration):
+    """Refuse a run a recorded motion does not cover, from t = 0 to
+    ``duration``: outside its samples the playback would hold x and xdot,
+    a motion that is not one."""
+    if excitation is None or excitation.kind != "motion":
+        return
+    t = excitation.recording.t
+    if t[0] > 1e-9:
+        raise CommandError(
+            f"argument --motion: {excitation.recording.source}: the first "
+            f"sample is at t = {t[0]:g} s; the run starts at 0 (shift the "
+            f"times so that the motion starts at 0)")
+    if duration > t[-1] + 1e-9:
+        raise CommandError(
+            f"argument --duration: {duration:g} s is beyond the end of the "
+            f"--motion recording, {t[-1]:g} s")
+
+
+def read_file(option, reader, *args):
+    """``reader(*args)``, a file's error named as ``option``'s."""
+    from mrdamper.files.recordings import RecordingError
+    try:
+        return reader(*args)
+    except RecordingError as err:
+        raise CommandError(f"argument {option}: {err}") from None
+
+
+def add_params_option(parser, model_option="--model"):
+    parser.add_argument(
+        "--params", metavar="FILE.json",
+        help="the damper's parameters from this JSON file ({\"model\": ..., "
+             "\"params\": {...}}, as identify writes it; any subset, the "
+             f"rest Table 3.1's); its model is used unless {model_option} is "
+             f"given")
+
+
+def add_model_option(parser, what="damper model"):
+    parser.add_argument(
+        "--model", choices=model_choices(), default=None,
+        help=f"{what}: bw Bouc-Wen (Fig 3.11), mbw modified (Fig 3.19) "
+             f"(default: the --params file's model, else bw)")
+
+
+def model_and_params(args):
+    """(model, parameter overrides) of ``--model`` and ``--params``."""
+    if not args.params:
+        return args.model or "bw", {}
+    from mrdamper.files.paramfiles import read_params
+    return read_params(args.params, args.model)
+
+
+def add_duration_option(parser):
+    """``--duration``: the simulated time, default 10 s or a recorded
+    motion's length."""
+    from mrdamper.constants.thesis import DURATION_S
+    parser.add_argument("--duration", type=POSITIVE, default=None,
+                        help=f"simulated time, s (default {DURATION_S:g}, "
+                             f"or the --motion recording's length)")
+
+
+def add_hold_option(parser, help_text):
+    """``--current-hold``: how a recorded current is played back."""
+    from mrdamper.constants.choices import CURRENT_HOLDS
+    parser.add_argument("--current-hold", choices=CURRENT_HOLDS,
+                        default=CURRENT_HOLDS[0], help=help_text)
+
+
+def add_backend_option(parser):
+    """``--backend``: which code integrates the runs
+    (:mod:`mrdamper.engine.backends`)."""
+    from mrdamper.constants.choices import BACKENDS
+    parser.add_argument(
+        "--backend", choices=BACKENDS, default=None,
+        help="integrate with SciPy (python, the default) or with the "
+             "diagrams generated as compiled code inside a compiled "
+             "integrator (compiled: numba)")
+
+
+def add_rate_option(parser):
+    parser.add_argument(
+        "--samples-per-second", type=POSITIVE, default=None,
+        metavar="RATE",
+        help="output rate (default: at least 1000, and 200 per period of "
+             "the fastest excitation)")
+
+
+# -- outputs -----------------------------------------------------------------
+
+def add_output_options(parser, columns):
+    parser.add_argument("--csv", metavar="FILE",
+                        help=f"write {columns} to this file, '-' for "
+                             f"standard output")
+    parser.add_argument("--rrd", metavar="FILE",
+                        help="write the run's traces to this Rerun file")
+    parser.add_argument("--mat", metavar="FILE.mat",
+                        help="write the run to this MAT file (v7), as "
+                             "Simulink's Structure With Time (time, "
+                             "signals.values, .label, .blockName, "
+                             ".dimensions, .units)")
+    parser.add_argument("--sdi-csv", metavar="FILE.csv",
+                        help="write the run to this CSV file in the layout "
+                             "Simulink Data Inspector imports (a time "
+                             "column, Unit: and Interp: rows)")
+    parser.add_argument("--max-output-mb", type=POSITIVE, default=1024.0,
+                        metavar="MB",
+                        help="refuse a run whose CSV, Rerun, MAT or SDI CSV "
+                             "file would be larger than this")
+
+
+def check_outputs(args):
+    """The output options, checked before anything runs."""
+    check_output("--csv", args.csv, stdout=True)
+    given = [("--csv", args.csv)]
+    for option, path in (("--rrd", args.rrd), ("--mat", args.mat),
+                         ("--sdi-csv", args.sdi_csv)):
+        check_output(option, path)
+        for other, earlier in given:
+            if path is not None and earlier is not None and (
+                    path == earlier or _same_file(path, earlier)):
+                raise CommandError(f"argument {option}: the same file as "
+                                   f"{other}")
+        given.append((option, path))
+
+
+def print_exports(args, report):
+    """The lines that name the MATLAB and SDI files written."""
+    if args.mat:
+        print(f"wrote {args.mat} (in MATLAB: load('{args.mat}'))",
+              file=report)
+    if args.sdi_csv:
+        print(f"wrote {args.sdi_csv} (in MATLAB: Simulink.sdi.createRun("
+              f"'run', 'file', '{args.sdi_csv}'))", file=report)
+
+
+def _same_file(a, b):
+    """Whether paths ``a`` and ``b`` name one file (``run.mat`` and
+    ``./run.mat``); standard output is no file."""
+    if STDOUT in (a, b):
+        return False
+    return Path(a).resolve() == Path(b).resolve()
+
+
+#: Estimated bytes of one value in the CSV (``%.10g`` and a separator) and
+#: in the Rerun file (a scalar with its time, and the force-velocity and
+#: force-displacement curves), measured on ``simulate --duration 2000``
+#: (9.2 and 24 bytes).
+CSV_BYTES_PER_VALUE = 10
+RRD_BYTES_PER_VALUE = 25
+
+#: The same for the MAT file (a double before compression; compressed, 3.6
+#: to 3.8 bytes) and the SDI CSV (the shortest digits that read back as the
+#: same double, and a separator: 13.4 to 13.5 bytes), measured on
+#: ``simulate --duration 100`` and ``--duration 1000 --current 2``.
+MAT_BYTES_PER_VALUE = 8
+SDI_CSV_BYTES_PER_VALUE = 14
+
+#: The MAT file is written from the whole run in memory: the run's values
+#: (8 bytes each), then the file's uncompressed and compressed bytes, about
+#: three times the values in all (``simulate --duration 1000 --mat``: 56 MB
+#: of values, 166 MB more at the peak than without --mat).
+MAT_MEMORY_FACTOR = 3
+
+
+def check_size(args, rows, columns):
+    """Refuse, before the run, an output larger than ``--max-output-mb``,
+    with the size it would have, and a MAT file whose run would not fit in
+    the memory available."""
+    limit = args.max_output_mb * 1e6
+    for option, path, per_value in (
+            ("--csv", args.csv, CSV_BYTES_PER_VALUE),
+            ("--rrd", args.rrd, RRD_BYTES_PER_VALUE),
+            ("--mat", args.mat, MAT_BYTES_PER_VALUE),
+            ("--sdi-csv", args.sdi_csv, SDI_CSV_BYTES_PER_VALUE)):
+        size = rows * columns * per_value
+        if path is not None and size > limit:
+            raise CommandError(
+                f"argument {option}: the output would be about "
+                f"{size / 1e6:,.0f} MB ({rows:,} rows of {columns} signals), "
+                f"more than --max-output-mb {args.max_output_mb:g}; shorten "
+                f"--duration, lower --samples-per-second or raise "
+                f"--max-output-mb")
+    if args.mat is not None:
+        from mrdamper.files.exports import MAT_V7_VARIABLE_BYTES
+        size = rows * columns * MAT_BYTES_PER_VALUE
+        if size >= MAT_V7_VARIABLE_BYTES:
+            raise CommandError(
+                f"argument --mat: the run would be about {size / 1e6:,.0f} "
+                f"MB of values ({rows:,} rows of {columns} signals); a MAT "
+                f"v7 file holds less than 2 GB per variable (MATLAB's "
+                f"limit; beyond it needs v7.3); shorten --duration, lower "
+                f"--samples-per-second or write --sdi-csv")
+        need = size * MAT_MEMORY_FACTOR
+        free = available_memory()
+        if free is not None and need > free:
+            raise CommandError(
+                f"argument --mat: the MAT file is written from the whole run "
+                f"in memory, about {need / 1e6:,.0f} MB ({rows:,} rows of "
+                f"{columns} signals), more than the {free / 1e6:,.0f} MB "
+                f"available; shorten --duration or lower "
+                f"--samples-per-second (--csv and --sdi-csv are written as "
+                f"the run proceeds)")
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (Linux's
+    MemAvailable; else the free pages), or None where neither is known."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+class Progress:
+    """A progress line on standard error, for runs that take more than a
+    few seconds: the simulated time, the share done, the time left."""
+
+    def __init__(self, label, duration, stream=None, after_s=3.0,
+                 every_s=2.0):
+        import sys
+        import time
+        self.clock = time.monotonic
+        self.label, self.duration = label, duration
+        self.stream = stream or sys.stderr
+        self.start = self.clock()
+        self.after_s, self.every_s = after_s, every_s
+        self.last = None
+
+    def update(self, simulated):
+        now = self.clock()
+        elapsed = now - self.start
+        if elapsed < self.after_s or (self.last is not None
+                                      and now - self.last < self.every_s):
+            return
+        self.last = now
+        share = min(simulated / self.duration, 1.0)
+        left = elapsed * (1 - share) / share if share > 0 else float("nan")
+        print(f"{self.label}: {simulated:,.0f} of {self.duration:,.0f} s "
+              f"simulated ({100 * share:.0f} %), {elapsed:.0f} s elapsed, "
+              f"about {left:.0f} s left", file=self.stream, flush=True)

@@ -1,0 +1,210 @@
+"""``mrdamper compare``: a run against a MATLAB/Simulink export, by
+Simulink Data Inspector's tolerance rules (:mod:`mrdamper.files.comparison`).
+
+Exit status 0 when every matched signal is within tolerance, 1 when any is
+not, 2 for bad input (an unreadable reference, no signal matched, no time
+in common, a bad option).
+"""
+
+import argparse
+import sys
+
+from mrdamper.cli.commands.common import (add_duration_option,
+                                      add_excitation_options,
+                                      add_model_option, add_params_option,
+                                      check_output)
+from mrdamper.cli.commands.simulate import add_current_options
+from mrdamper.cli.commands.track import add_controller_options
+from mrdamper.constants.errors import CommandError
+from mrdamper.cli.options import POSITIVE, number
+
+NON_NEGATIVE = number(0.0, False, "a finite number >= 0")
+
+#: What ``compare`` writes in its folder.
+OUTPUTS = ("compare.json", "compare.html", "compare.pdf", "compare.rrd",
+           "figures")
+
+TOLERANCE_HELP = (
+    "SDI's rules: the reference is the baseline; both signals are aligned "
+    "on the union of their times, over the time both cover, by linear "
+    "interpolation; the band at each point is max(abs_tol, rel_tol "
+    "|reference|), and with a time tolerance tau the envelope of the "
+    "reference's band over [t - tau, t + tau]; a signal is within "
+    "tolerance when every aligned point lies in the band.")
+
+
+def mapping(text):
+    """``--map OURS=THEIRS``."""
+    ours, sep, theirs = text.partition("=")
+    if not sep or not ours.strip() or not theirs.strip():
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected OURS=THEIRS, e.g. F=damper_force")
+    return ours.strip(), theirs.strip()
+
+
+def run_of(args):
+    """The scenario to compare with: ``--scenario``, else the options of
+    ``simulate`` or, with ``--waveform``, of ``track``."""
+    loop_only = [o for o, v in (("--gain-b", args.gain_b),
+                                ("--gain-g", args.gain_g),
+                                ("--period", args.period)) if v is not None]
+    if args.scenario is not None:
+        from mrdamper.studies.scenarios import by_name
+        known = by_name()
+        if args.scenario not in known:
+            raise CommandError(
+                f"argument --scenario: no scenario {args.scenario!r}; "
+                f"mrdamper compare --list-scenarios prints their names")
+        return known[args.scenario]
+    if args.waveform is None:
+        if loop_only:
+            raise CommandError(f"argument {loop_only[0]}: needs --waveform "
+                               f"(a force-tracking run)")
+        from mrdamper.cli.commands.simulate import scenario_of
+        return scenario_of(args)
+    if args.current is not None or args.current_profile is not None:
+        raise CommandError("argument --current: not with --waveform (the "
+                           "loop of Eq 3.1 commands the current)")
+    from mrdamper.cli.commands.track import scenario_of
+    return scenario_of(args, gain_b=args.gain_b, gain_g=args.gain_g)
+
+
+def reference_rate(references):
+    """The highest sampling rate among the reference's signals
+    (samples/s)."""
+    return max((len(s.t) - 1) / (s.t[-1] - s.t[0]) for s in references
+               if len(s.t) > 1 and s.t[-1] > s.t[0])
+
+
+def describe(result, duration):
+    """The lines ``compare`` prints for one signal."""
+    r = result
+    first = ("never" if r.first_violation_time is None
+             else f"first at t = {r.first_violation_time:.6g} s")
+    line = (f"{r.name:>6s} vs {r.reference_name!r}: {r.status.upper():6s} "
+            f"max |difference| {r.max_abs_difference:.4g} at t = "
+            f"{r.time_of_max:.6g} s; out of tolerance {first} "
+            f"({100 * r.fraction_out:.2f} % of {r.points} points); RMS "
+            f"difference {r.rms_difference:.4g}; abs_tol {r.abs_tol:.3g}")
+    window = (f"         compared over t in [{r.window[0]:.6g}, "
+              f"{r.window[1]:.6g}] s")
+    if r.covers < 1 - 1e-9:
+        window += (f": the reference covers {100 * r.covers:.0f} % of the "
+                   f"run's {duration:g} s, and only that part is compared")
+    return [line, window]
+
+
+def run(args):
+    if args.list_scenarios:
+        from mrdamper.studies.scenarios import by_name
+        for name in by_name():
+            print(name)
+        return 0
+    if args.reference is None:
+        raise CommandError("argument --reference: required (the MATLAB or "
+                           "Simulink export to compare with)")
+    check_output("--out", args.out, folder=True)
+    from mrdamper.files.comparison import Tolerances, compare
+    from mrdamper.files.references import read_reference
+    tolerances = Tolerances(args.abs_tol, args.rel_tol, args.time_tol)
+    scenario = run_of(args)
+    references = read_reference(args.reference, columns=args.columns)
+    if args.samples_per_second is None and args.scenario is None:
+        # the run's output times on the reference's grid, so the aligned
+        # points are the reference's samples, not interpolations of it
+        from dataclasses import replace
+        scenario = replace(scenario,
+                           samples_per_second=reference_rate(references))
+    from mrdamper.engine.runs import run as simulate_run
+    from mrdamper.files.comparison import run_signals
+    signals = run_signals(simulate_run(scenario))
+    if args.signals:
+        unknown = [n for n in args.signals if n not in signals]
+        if unknown:
+            raise CommandError(f"argument --signals: {unknown[0]!r} is not a "
+                               f"signal of the run (it has "
+                               f"{', '.join(signals)})")
+        signals = {n: signals[n] for n in args.signals}
+    comparison = compare(signals, references, tolerances,
+                         dict(args.map or ()), reference=str(args.reference),
+                         run=scenario.name)
+    from mrdamper.files.staging import staged_directory
+    from reports.comparison import write_comparison
+    # all of the output or none of it: built beside DIR, then moved in
+    with staged_directory(args.out, OUTPUTS) as build:
+        write_comparison(build, comparison)
+    out = args.out
+    for compared in comparison.signals:
+        for line in describe(compared.result, scenario.duration):
+            print(line)
+    print(f"{comparison.status}: {len(comparison.signals)} signal"
+          f"{'s' if len(comparison.signals) != 1 else ''} compared "
+          f"(rel_tol {tolerances.rel_tol:g}, abs_tol "
+          f"{'1e-3 of each peak' if tolerances.abs_tol is None else f'{tolerances.abs_tol:g}'}"
+          f", time_tol {tolerances.time_tol:g} s); wrote {out}/compare.json, "
+          f"compare.html, compare.pdf, compare.rrd, figures/",
+          file=sys.stdout)
+    return 0 if comparison.status == "within" else 1
+
+
+def add(sub):
+    parser = sub.add_parser(
+        "compare", help="compare a run with a MATLAB/Simulink export "
+                        "(SDI's tolerance rules)",
+        description="Compare a run of this project with a MATLAB or "
+                    "Simulink export (MAT v4/v6/v7/v7.3 with a Structure "
+                    "With Time, an Array or plain variables; or Simulink "
+                    "Data Inspector's CSV), signal by signal, as Simulink "
+                    "Data Inspector does. " + TOLERANCE_HELP + " Exit status "
+                    "0: every matched signal within tolerance; 1: one is "
+                    "not; 2: bad input.",
+        epilog="examples:\n"
+               "  mrdamper compare --reference out.mat --model bw "
+               "--current 0@0,3@2 --duration 5\n"
+               "  mrdamper compare --reference sdi.csv --scenario "
+               "table_4_1/current_2A --time-tol 0.005\n"
+               "  mrdamper compare --list-scenarios")
+    parser.add_argument("--reference", metavar="FILE",
+                        help="the export to compare with (the format is "
+                             "read from the file's content)")
+    parser.add_argument("--scenario", metavar="NAME",
+                        help="compare with this run of reproduce (instead "
+                             "of the run the options describe)")
+    parser.add_argument("--list-scenarios", action="store_true",
+                        help="print the names --scenario takes and exit")
+    parser.add_argument("--columns", metavar="t,x,F",
+                        type=lambda text: [c.strip() for c in text.split(",")],
+                        help="names of an Array export's columns, time "
+                             "first")
+    parser.add_argument("--signals", metavar="F,x",
+                        type=lambda text: [c.strip() for c in text.split(",")],
+                        help="compare only these signals of the run "
+                             "(default: every one the reference matches)")
+    parser.add_argument("--map", action="append", type=mapping,
+                        metavar="OURS=THEIRS",
+                        help="pair our signal OURS with the reference's "
+                             "THEIRS (repeatable; otherwise signals are "
+                             "matched by name, case-insensitively)")
+    parser.add_argument("--abs-tol", type=NON_NEGATIVE, default=None,
+                        help="absolute tolerance, in the signal's unit "
+                             "(default: 1e-3 times the reference's peak "
+                             "|value|, per signal)")
+    parser.add_argument("--rel-tol", type=NON_NEGATIVE, default=1e-3,
+                        help="relative tolerance")
+    parser.add_argument("--time-tol", type=NON_NEGATIVE, default=0.0,
+                        help="time tolerance tau, s")
+    parser.add_argument("--out", default="compare-out", metavar="DIR",
+                        help="output folder (compare.json, compare.html, "
+                             "compare.pdf, compare.rrd, figures/)")
+    add_model_option(parser)
+    add_params_option(parser)
+    add_excitation_options(parser)
+    add_current_options(parser)
+    add_duration_option(parser)
+    parser.add_argument(
+        "--samples-per-second", type=POSITIVE, default=None, metavar="RATE",
+        help="the run's output rate (default: the reference's sampling "
+             "rate, so that the aligned points are its samples; with "
+             "--scenario, the scenario's)")
+    add_controller_options(parser, with_gains=True, required=False)
+    parser.set_defaults(func=run)

@@ -1,0 +1,286 @@
+"""``mrdamper ride``: the damper in a quarter car on a road, under a
+semi-active controller, and the ride figures of the run."""
+
+import contextlib
+import json
+import sys
+
+from mrdamper.cli.commands.common import (add_params_option, check_output,
+                                      check_outputs, check_size,
+                                      model_and_params, Progress)
+from mrdamper.constants.errors import CommandError
+from mrdamper.cli.options import POSITIVE, integer, number, rated_current
+from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A, RATED_CURRENT_A
+
+#: ``--road`` choices: the ISO 8608 classes, one bump, a sine sweep.
+ROADS = ("A", "B", "C", "D", "E", "F", "G", "H", "bump", "sweep")
+
+#: The metrics ``--json`` writes (SI units), in order.
+METRICS = ("body_acceleration_rms", "body_acceleration_wk_rms",
+           "suspension_travel_rms", "suspension_travel_max", "tyre_load_rms")
+
+
+def read_vehicle(path):
+    """The ``--vehicle`` file: a JSON object of ms, mu, ks, kt."""
+    from mrdamper.studies.suspension import check_vehicle
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        raise CommandError(f"argument --vehicle: no such file: {path}")
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise CommandError(f"argument --vehicle: cannot read {path}: {err}")
+    if not isinstance(data, dict):
+        raise CommandError(f"argument --vehicle: {path} must hold a JSON "
+                           f"object such as {{\"ms\": 300, \"mu\": 60, "
+                           f"\"ks\": 16000, \"kt\": 190000}}")
+    return check_vehicle(data, where=f"argument --vehicle: {path}",
+                         complete=True)
+
+
+def road_of(args):
+    """The :class:`mrdamper.studies.roads.Road` of ``--road``, ``--speed``,
+    ``--seed``, ``--duration``."""
+    from mrdamper.studies.roads import Road
+    if args.road in ("bump", "sweep"):
+        return Road(kind=args.road, speed=args.speed, duration=args.duration)
+    return Road(kind="random", road_class=args.road, speed=args.speed,
+                seed=args.seed, duration=args.duration)
+
+
+def gains_of(args):
+    """The gains given on the command line."""
+    given = {"c_sky": args.c_sky, "c_ground": args.c_ground,
+             "hybrid_weight": args.hybrid_weight, "gain_b": args.gain_b,
+             "gain_g": args.gain_g, "i_min": args.i_min, "i_max": args.i_max}
+    gains = {k: v for k, v in given.items() if v is not None}
+    low = gains.get("i_min", CURRENT_MIN_A)
+    high = gains.get("i_max", CURRENT_MAX_A)
+    if low > high:
+        raise CommandError(f"argument --i-min: {low:g} A is above --i-max "
+                           f"{high:g} A")
+    return gains
+
+
+def ride_of(args):
+    """The :class:`mrdamper.studies.suspension.Ride` the options describe, every
+    input checked."""
+    from mrdamper.studies.suspension import Ride
+    vehicle = read_vehicle(args.vehicle) if args.vehicle else {}
+    if args.damper == "linear":
+        if args.params:
+            raise CommandError("argument --params: the linear damper has no "
+                               "parameter file; give --damping")
+        if args.current is not None:
+            raise CommandError("argument --current: the linear damper takes "
+                               "no current")
+        damper, params = "linear", {}
+    else:
+        if args.damping is not None:
+            raise CommandError("argument --damping: for --damper linear "
+                               "only")
+        model, params = model_and_params(
+            _with_model(args, None if args.damper is None else args.damper))
+        damper = model
+    if args.damper == "linear" and args.controller != "passive":
+        raise CommandError(f"argument --controller: {args.controller} needs "
+                           f"a damper with a current input; --damper linear "
+                           f"takes --controller passive only")
+    if args.current is not None and args.controller != "passive":
+        raise CommandError(f"argument --current: the {args.controller} "
+                           f"controller commands the current; --current is "
+                           f"for --controller passive")
+    extra = {}
+    if args.damping is not None:
+        extra["damping"] = args.damping
+    return Ride(road_of(args), controller=args.controller, damper=damper,
+                damper_params=params,
+                current=CURRENT_MIN_A if args.current is None
+                else args.current,
+                vehicle=vehicle, gains=gains_of(args),
+                samples_per_second=args.samples_per_second, name="ride",
+                **extra)
+
+
+class _with_model:
+    """``args`` as :func:`model_and_params` reads it, ``--damper`` as the
+    model."""
+
+    def __init__(self, args, model):
+        self.params, self.model = args.params, model
+
+
+def run(args):
+    import numpy as np
+    from mrdamper.files.staging import csv_rows
+    from mrdamper.engine.simulation import signal_values
+    from mrdamper.studies.suspension import (metrics_from, simulate_ride,
+                                     validity_warnings)
+
+    check_outputs(args)
+    check_output("--json", args.json)
+    ride = ride_of(args)
+    scenario = ride.scenario()
+    diagram = ride.diagram()
+    columns = ["t"] + [s for s in diagram.output_labels] + (
+        ["i"] if "i" in diagram.input_labels else [])
+    rows = int(round(scenario.duration * scenario.samples_per_second)) + 1
+    check_size(args, rows, len(columns))
+    if args.params:
+        from mrdamper.files.paramfiles import warn_outside_fit
+        warn_outside_fit(args.params, [ride.current])
+    report = sys.stderr if args.csv == "-" else sys.stdout
+    progress = Progress("ride", scenario.duration)
+    kept = {s: [] for s in ("t", "zs_ddot", "x", "tyre_load", "F")}
+    with contextlib.ExitStack() as stack:
+        write_csv = log_rrd = None
+        if args.csv:
+            write_csv = stack.enter_context(csv_rows(args.csv, columns))
+        if args.rrd:
+            from reports.traces import RIDE_COLOURS, RunStream, ride_views
+            log_rrd = stack.enter_context(RunStream(
+                args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
+                views=ride_views, colours=RIDE_COLOURS)).log
+        for chunk in simulate_ride(ride, rows=50_000, diagram=diagram):
+            values = {c: chunk.time if c == "t" else signal_values(chunk, c)
+                      for c in columns}
+            for name, parts in kept.items():
+                parts.append(values[name])
+            if write_csv:
+                write_csv(np.column_stack([values[c] for c in columns]))
+            if log_rrd:
+                log_rrd(chunk)
+            progress.update(float(chunk.time[-1]))
+        trace = {k: np.concatenate(v) for k, v in kept.items()}
+        metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
+                               trace["x"], trace["tyre_load"])
+        warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
+        from mrdamper.engine.backends import chosen
+        if args.json:
+            stack.enter_context(_staged_json(args.json, {
+                "metrics": {k: metrics[k] for k in METRICS},
+                **ride.describe(), "backend": chosen(),
+                "warnings": warnings,
+                "force_range_N": [float(np.min(trace["F"])),
+                                  float(np.max(trace["F"]))]}))
+    for warning in warnings:
+        print(f"mrdamper ride: warning: {warning}", file=sys.stderr)
+    print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
+    units = {"body_acceleration_rms": "m/s^2",
+             "body_acceleration_wk_rms": "m/s^2",
+             "suspension_travel_rms": "m", "suspension_travel_max": "m",
+             "tyre_load_rms": "N"}
+    for key in METRICS:
+        print(f"  {key:26s} {metrics[key]:.6g} {units[key]}", file=report)
+    for option, path in (("--csv", args.csv), ("--json", args.json),
+                         ("--rrd", args.rrd)):
+        if path and path != "-":
+            print(f"wrote {path}", file=report)
+    return 0
+
+
+@contextlib.contextmanager
+def _staged_json(path, data):
+    """Write ``data`` to ``path`` atomically when the other outputs are
+    complete."""
+    from mrdamper.files.staging import write_text
+    yield
+    write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+def add(sub):
+    from mrdamper.constants.vehicle import (CONTROLLER_GAINS, CONTROLLERS,
+                                  DAMPER_KINDS, DURATIONS_S,
+                                  INNER_LOOP_GAINS,
+                                  PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR,
+                                  SPEED_M_PER_S)
+    ride = sub.add_parser(
+        "ride", help="the damper in a quarter car on a road",
+        description="Simulate the damper in a quarter-car suspension on an "
+                    "ISO 8608 road, a bump or a sine sweep, passive or under "
+                    "a semi-active controller (through the Eq 3.1 "
+                    "force-tracking loop for skyhook, groundhook and "
+                    "hybrid), and print the ride figures.",
+        epilog="examples:\n"
+               "  mrdamper ride --controller skyhook --json ride.json\n"
+               "  mrdamper ride --controller passive --current 5 --road bump "
+               "--csv bump.csv\n"
+               "  mrdamper ride --damper linear --damping 1500 --road D "
+               "--speed 25 --rrd ride.rrd")
+    ride.add_argument("--controller", choices=CONTROLLERS, default="passive",
+                      help="the semi-active law")
+    ride.add_argument("--damper", choices=DAMPER_KINDS, default=None,
+                      help="bw Bouc-Wen (Fig 3.11), mbw modified (Fig 3.19), "
+                           "linear viscous (default: the --params file's "
+                           "model, else bw)")
+    add_params_option(ride, model_option="--damper")
+    ride.add_argument("--current", type=rated_current(RATED_CURRENT_A),
+                      default=None, metavar="A",
+                      help="the passive MR damper's constant current, A "
+                           "(default 0)")
+    ride.add_argument("--damping", type=POSITIVE, default=None,
+                      metavar="N_S_PER_M",
+                      help=f"the linear damper's c, N s/m (default "
+                           f"{PASSIVE_DAMPING_N_S_PER_M:g})")
+    ride.add_argument("--road", choices=ROADS, default="C",
+                      help="ISO 8608 class A-H (random profile), one "
+                           "haversine bump, or a sine sweep of the road")
+    ride.add_argument("--speed", type=POSITIVE, default=SPEED_M_PER_S,
+                      metavar="M_PER_S", help="the vehicle's speed, m/s")
+    ride.add_argument("--duration", type=POSITIVE, default=None,
+                      metavar="S",
+                      help="simulated time, s (default: random "
+                           f"{DURATIONS_S['random']:g}, bump "
+                           f"{DURATIONS_S['bump']:g}, sweep "
+                           f"{DURATIONS_S['sweep']:g})")
+    ride.add_argument("--seed", type=integer(0, "an integer >= 0"),
+                      default=0, help="the random road's seed")
+    ride.add_argument("--vehicle", metavar="FILE.json",
+                      help="the quarter car as a JSON object of ms, mu (kg), "
+                           "ks, kt (N/m), all four (default " + ", ".join(
+                               f"{k} {v:g}" for k, v in QUARTER_CAR.items())
+                           + ")")
+    gains = ride.add_argument_group("controller gains")
+    for option, key, unit in (("--c-sky", "c_sky", "N s/m"),
+                              ("--c-ground", "c_ground", "N s/m")):
+        gains.add_argument(option, type=number(0.0, False, "a number >= 0"),
+                           default=None, metavar="N_S_PER_M",
+                           help=f"{key} (default {CONTROLLER_GAINS[key]:g} "
+                                f"{unit})")
+    gains.add_argument("--hybrid-weight", type=number(0.0, False,
+                                                      "a number in [0, 1]",
+                                                      1.0),
+                       default=None, metavar="W",
+                       help=f"hybrid's skyhook share w (default "
+                            f"{CONTROLLER_GAINS['hybrid_weight']:g})")
+    gains.add_argument("--gain-b", type=number(), default=None, metavar="B",
+                       help=f"Eq 3.1's B, A/N (default "
+                            f"{INNER_LOOP_GAINS['gain_b']:g})")
+    gains.add_argument("--gain-g", type=number(), default=None, metavar="G",
+                       help=f"Eq 3.1's G (default "
+                            f"{INNER_LOOP_GAINS['gain_g']:g})")
+    for option, default in (("--i-min", CURRENT_MIN_A),
+                            ("--i-max", CURRENT_MAX_A)):
+        gains.add_argument(option, type=rated_current(RATED_CURRENT_A),
+                           default=None, metavar="A",
+                           help=f"the lowest/highest current a controller "
+                                f"commands (default {default:g})")
+    ride.add_argument("--samples-per-second", type=POSITIVE, default=None,
+                      metavar="N",
+                      help="output rate (default: 20 per period of the "
+                           "road's fastest component, at least 1000)")
+    ride.add_argument("--csv", metavar="FILE",
+                      help="write t and every signal of the run, '-' for "
+                           "standard output")
+    ride.add_argument("--json", metavar="FILE",
+                      help="write the metrics, vehicle, damper, controller "
+                           "and road")
+    ride.add_argument("--rrd", metavar="FILE",
+                      help="write the run's traces to this Rerun file")
+    ride.add_argument("--max-output-mb", type=POSITIVE, default=1024.0,
+                      metavar="MB",
+                      help="refuse a run whose CSV or Rerun file would be "
+                           "larger than this")
+    from mrdamper.cli.commands.common import add_backend_option
+    add_backend_option(ride)
+    ride.set_defaults(func=run, mat=None, sdi_csv=None)

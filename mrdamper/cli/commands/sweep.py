@@ -1,0 +1,108 @@
+"""``mrdamper sweep``: characterisation maps over current, frequency and
+amplitude, on local worker processes or a Dask cluster."""
+
+import sys
+from pathlib import Path
+
+from mrdamper.cli.commands.common import (add_params_option, check_output,
+                                      model_and_params)
+from mrdamper.constants.errors import CommandError
+from mrdamper.cli.options import COUNT, grid_list
+from mrdamper.constants.thesis import RATED_CURRENT_A, STROKE_M
+
+#: What ``sweep`` writes in ``--out`` (besides ``points/``, one file per
+#: point, which is what makes a sweep resumable).
+OUTPUTS = ("sweep.csv", "sweep.parquet", "figures", "sweep.rrd")
+
+
+def add_scheduler_options(parser):
+    """``--scheduler`` and ``--workers``: where many runs go (``sweep``,
+    ``tune``, ``identify``)."""
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", default=None,
+        help="run on the Dask cluster whose scheduler is at ADDRESS "
+             "(tcp://HOST:PORT; needs pip install 'mrdamper[dask]'); by "
+             "default, local worker processes")
+    parser.add_argument(
+        "--workers", type=COUNT, default=None, metavar="N",
+        help="local worker processes (default: one per core)")
+
+
+def check_out(path):
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise CommandError(f"argument --out: {path} is a file; expected a "
+                           f"folder")
+    check_output("--out", path, folder=True)
+
+
+def run(args):
+    from mrdamper.pipelines.characterisation import grid, run_sweep, write_outputs
+    from mrdamper.studies.executors import check_scheduler, executor_for
+    check_out(args.out)
+    check_scheduler(args.scheduler)
+    model, params = model_and_params(args)
+    name = Path(args.params).name if args.params else "Table 3.1"
+    points = grid(model, args.current, args.frequency, args.amplitude,
+                  args.cycles, params, name)
+    where = (f"the Dask cluster at {args.scheduler}" if args.scheduler
+             else "local worker processes")
+    with executor_for(args.scheduler, args.workers) as executor:
+        print(f"sweep: {len(points)} points ({len(args.current)} currents "
+              f"x {len(args.frequency)} frequencies x {len(args.amplitude)} "
+              f"amplitudes), {args.cycles} periods each, on {where}",
+              file=sys.stderr, flush=True)
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        results = run_sweep(points, args.out, executor, sys.stderr)
+    write_outputs(args.out, points, results,
+                  title=f"mrdamper sweep --model {model}")
+    print(f"sweep: wrote {', '.join(OUTPUTS)} in {args.out}")
+    return 0
+
+
+def add(sub):
+    from mrdamper.pipelines.characterisation import DEFAULT_CYCLES
+    sweep = sub.add_parser(
+        "sweep", help="characterisation maps over current, frequency and "
+                      "amplitude",
+        description="Simulate x = X sin(2 pi f t) at a constant current at "
+                    "every point of a grid, for --cycles periods from rest, "
+                    "and measure the last period: peak and minimum force, "
+                    "energy per cycle, equivalent viscous damping, force at "
+                    "the largest velocity. A LIST is comma-separated values "
+                    "or a range start:stop:count. Killed and started again "
+                    "with the same arguments, it computes only the points "
+                    "not yet done.",
+        epilog="examples:\n"
+               "  mrdamper sweep --model bw --current 0:5:6 --frequency "
+               "0.5,1,2 --amplitude 0.01,0.02 --out maps\n"
+               "  mrdamper sweep --model mbw --current 0,2.5,5 --frequency "
+               "1:10:10 --amplitude 0.01 --scheduler tcp://10.0.0.5:8786")
+    sweep.add_argument("--model", choices=["bw", "mbw"], default=None,
+                       help="damper model (default: the --params file's "
+                            "model, else bw)")
+    add_params_option(sweep)
+    sweep.add_argument(
+        "--current", required=True, metavar="LIST",
+        type=grid_list(0.0, False, f"a finite number in [0, "
+                                   f"{RATED_CURRENT_A:g}] A (the damper's "
+                                   f"rated current)", RATED_CURRENT_A),
+        help="currents, A")
+    sweep.add_argument(
+        "--frequency", required=True, metavar="LIST",
+        type=grid_list(0.0, True, "a finite number > 0 Hz"),
+        help="frequencies, Hz")
+    sweep.add_argument(
+        "--amplitude", required=True, metavar="LIST",
+        type=grid_list(0.0, True, f"a finite number in (0, {STROKE_M:g}] m "
+                                  f"(the stroke)", STROKE_M),
+        help="displacement amplitudes, m")
+    sweep.add_argument("--cycles", type=COUNT, default=DEFAULT_CYCLES,
+                       metavar="N",
+                       help="periods per point, the last measured")
+    sweep.add_argument("--out", default="sweep", metavar="DIR",
+                       help="output folder")
+    from mrdamper.cli.commands.common import add_backend_option
+    add_backend_option(sweep)
+    add_scheduler_options(sweep)
+    sweep.set_defaults(func=run)

@@ -1,0 +1,31 @@
+"""Units of every parameter and signal as simulated (SI; z
+dimensionless), the one place the identification's output, the traces,
+the exports and the report take them from. (The units Table 3.1 prints are
+in :data:`mrdamper.constants.thesis.TABLE_3_1_PRINTED_UNITS`.)"""
+
+#: Parameter -> its unit as simulated.
+UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",
+         "c1a": "N s/m", "c1b": "N s/m/A", "k0a": "N/m", "k0b": "N/m/A",
+         "k0": "N/m", "k1": "N/m", "gamma": "1/m^n", "beta": "1/m^n",
+         "A": "-", "n": "-", "eta": "1/s", "x0": "m"}
+
+
+#: Signal -> (what it is, its unit as simulated; "-" for none).
+SIGNALS = {
+    "F": ("damper force", "N"),
+    "Fc": ("desired force", "N"),
+    "x": ("displacement", "m"),
+    "xdot": ("velocity", "m/s"),
+    "i": ("commanded current", "A"),
+    "u": ("filtered current", "A"),
+    "z": ("hysteretic variable", "-"),
+    "y": ("internal displacement", "m"),
+    "zr": ("road displacement", "m"),
+    "zr_dot": ("road velocity", "m/s"),
+    "zs": ("body displacement", "m"),
+    "zs_dot": ("body velocity", "m/s"),
+    "zu": ("wheel displacement", "m"),
+    "zu_dot": ("wheel velocity", "m/s"),
+    "zs_ddot": ("body acceleration", "m/s^2"),
+    "tyre_load": ("dynamic tyre load", "N"),
+}

@@ -1,0 +1,1 @@
+"""The engine that simulates diagrams: flattening, the two backends, restarts at discontinuities, the one simulation entry point."""

@@ -1,0 +1,190 @@
+"""Which code integrates a run: the Python backend or the compiled one.
+
+``simulate(..., backend="python")`` integrates the diagram compiled to one
+Python right-hand side (:mod:`mrdamper.engine.fastpath`) with SciPy's
+``solve_ivp``; ``backend="compiled"`` integrates the same diagram with its
+right-hand side generated from the blocks and compiled by numba
+(:mod:`mrdamper.engine.codegen`) inside an integrator that is compiled too
+(:mod:`mrdamper.engine.integrator`), so no step returns to the interpreter. Both
+backends restart at the same times (the velocity reversals and edges known
+in advance, the located crossings), report the same output times (the
+outputs are evaluated by the same Python code from the states), and fail
+the same way (:class:`mrdamper.engine.simulation.SimulationError` on a solver
+failure, a non-finite value or chattering).
+
+The backend a call uses is its ``backend`` argument, else the environment
+variable ``MRDAMPER_BACKEND`` (which ``--backend`` sets, so that worker
+processes follow the command line), else ``"python"``.
+
+If numba cannot be imported, or a diagram holds a leaf the code generator
+cannot take, ``"compiled"`` runs the Python backend and says why, once.
+
+The engine (numba, with the project's own compiled integrator) was chosen
+from measurements: :mod:`mrdamper.bench.engines`.
+
+The compiled integrator's solver. A scenario's solver the integrator has
+(``RK45``, ``Rodas4``) is used as given; any other (LSODA, the Python
+backend's default) becomes :data:`NATIVE_METHOD` with the tolerances
+divided by :data:`NATIVE_TIGHTENING`. Over Table 4.1's six runs and the
+modified model's run of Figs 4.1-4.3, against DOP853 at rtol = atol =
+1e-13 (the Python backend), the largest force error anywhere on the
+traces was:
+
+=========================================  ============
+solver (compiled unless said)               trace error
+=========================================  ============
+Python backend, LSODA rtol = atol = 1e-10   2.1e-7 N
+RK45   rtol = atol = 1e-10                  1.6e-6 N
+RK45   rtol = atol = 1e-11                  1.4e-7 N
+RK45   rtol = atol = 1e-12                  8.2e-8 N
+RK45   rtol = atol = 1e-13                  8.2e-8 N
+Rodas4 rtol = atol = 1e-10                  1.0e-7 N
+Rodas4 rtol = atol = 1e-12                  8.2e-8 N
+=========================================  ============
+
+(all with max_step = 0.01 s; 8e-8 N is the reference's own level), so
+LSODA at 1e-10 becomes RK45 at 1e-12, the first setting at that level, in
+0.03 s a run. With it the two backends agree within 3.6e-7 N on every
+Chapter 4 run (the 48 tracking runs with their located switching
+included) and within 2e-7 N on the quarter car once the Python backend is
+converged (LSODA at 1e-13; at its default 1e-10 it is 1e-5 N off there);
+``tests/test_compiled.py``. Rodas4, the stiff method, agrees with RK45
+within 2.3e-7 N on every Chapter 4 run, but cannot cross a switch whose
+jump of the state derivative is as large as the quarter car's inner loop
+makes it (the current's rate jumps by 500 A/s where the force crosses 0):
+its error estimate there needs steps below the spacing of numbers, and
+the run ends with that error rather than stepping over the switch.
+"""
+
+import os
+import warnings
+
+import numpy as np
+
+from mrdamper.constants.choices import BACKEND_VARIABLE, BACKENDS
+
+
+class BackendUnavailable(UserWarning):
+    """The compiled backend cannot run here; the Python backend runs."""
+
+
+_EXPLAINED = set()
+
+
+def explain_once(reason):
+    """Warn, once per reason, that the Python backend runs instead."""
+    if reason not in _EXPLAINED:
+        _EXPLAINED.add(reason)
+        warnings.warn(BackendUnavailable(
+            f"the compiled backend is not available ({reason}); running "
+            f"the Python backend"), stacklevel=3)
+
+
+def chosen(backend=None):
+    """The backend a call uses (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        For a name that is not one of :data:`BACKENDS`.
+    """
+    name = backend or os.environ.get(BACKEND_VARIABLE) or "python"
+    if name not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, "
+                         f"got {name!r}")
+    return name
+
+
+def compiled_engine():
+    """None if numba can be imported, else why not."""
+    try:
+        import numba
+        del numba
+    except ImportError as err:
+        return f"numba cannot be imported: {err}; pip install numba"
+    return None
+
+
+def native_for(compiled, crossings, params, inputs):
+    """The generated, compiled diagram (:class:`mrdamper.engine.codegen.NativeSystem`),
+    or None after explaining once why it cannot be had."""
+    reason = compiled_engine()
+    if reason is None:
+        from mrdamper.engine.codegen import NotCompilable, native_system
+        try:
+            return native_system(compiled, [c.combo for c in crossings],
+                                 params, inputs)
+        except NotCompilable as err:
+            reason = f"{compiled.name}: {err}"
+    explain_once(reason)
+    return None
+
+
+def native_pieces(native, p, state, scenario, breakpoints, crossings):
+    """:func:`mrdamper.engine.simulation.pieces` on the compiled backend: yields
+    ``(times, states, rhs_calls)`` for consecutive runs of output times,
+    one compiled solve between restarts, restarting at every one of
+    ``breakpoints`` and at every located crossing of ``crossings`` (the
+    :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
+    :func:`mrdamper.engine.restarts.restarted`). After each restart every signal
+    is watched for leaving the side it is on (the integrator restarts on a
+    crossing's far side), where the Python backend, whose restart may sit
+    on either side of its crossing, turns the fired event's direction
+    around."""
+    from mrdamper.engine import integrator
+    from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError, Watched,
+                                   restarted)
+    method, rtol, atol, max_step = native_solver(scenario.solver)
+    watched = Watched([c.level for c in crossings],
+                      [c.describe() for c in crossings])
+    levels = np.array(watched.levels, dtype=float)
+    values = np.zeros(len(levels))
+
+    def solve(t0, stop, times, state):
+        state = np.ascontiguousarray(state, dtype=float)
+        status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
+            native.rhs, native.probe, p, state, t0, stop, times, levels,
+            np.array(watched.directions), method, rtol, atol, max_step)
+        if status < 0:
+            what = ("non-finite state derivative" if status == -2
+                    else "the step size fell below the spacing of numbers")
+            raise SimulationError(
+                f"scenario {scenario.name!r}: compiled solver failed: "
+                f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
+        if event < 0:
+            return times[:n_out], y[:, :n_out], nfev, None
+        watched.crossed(event, t_event)
+        # The integrator restarts on the crossing's far side, so every
+        # signal's side there is its side after the restart: each is
+        # watched for leaving it. This also turns a signal that crossed at
+        # the same instant (skyhook's desired force jumps across a limit
+        # of Eq 3.1 where the stroke rate reverses), whose own crossing
+        # the restart has passed by a few ulps and no step will see.
+        native.probe_values(t_event, np.ascontiguousarray(x_event), p,
+                            values)
+        sides = values - levels
+        sides[sides == 0.0] = ON_THE_LEVEL
+        watched.directions = [-float(np.sign(v)) for v in sides]
+        return times[:n_out], y[:, :n_out], nfev, (t_event, x_event)
+
+    yield from restarted(solve, state, scenario, breakpoints, watched)
+
+
+def native_solver(solver):
+    """(method code, rtol, atol, max_step) of the compiled integrator for a
+    scenario's :class:`mrdamper.engine.simulation.Solver`: its own method where
+    the integrator has it, else :data:`NATIVE_METHOD`, with the solver's
+    tolerances and step bound."""
+    from mrdamper.engine import integrator
+    if solver.method in integrator.METHODS:
+        return (integrator.METHODS[solver.method], solver.rtol, solver.atol,
+                solver.max_step)
+    return (integrator.METHODS[NATIVE_METHOD], solver.rtol / NATIVE_TIGHTENING,
+            solver.atol / NATIVE_TIGHTENING, solver.max_step)
+
+
+#: The compiled integrator's method for a solver it does not have (SciPy's
+#: LSODA, the Python backend's default), with the solver's tolerances
+#: divided by :data:`NATIVE_TIGHTENING`: see the module docstring.
+NATIVE_METHOD = "RK45"
+NATIVE_TIGHTENING = 100.0

@@ -1,0 +1,476 @@
+"""The compiled backend's code: a diagram's right-hand side generated from
+its blocks and wiring, compiled by numba, cached on disk.
+
+:func:`native_system` takes the same :class:`mrdamper.engine.fastpath.CompiledSystem`
+the Python path integrates (the wiring flattened, the blocks in dependency
+order) and writes one Python module of straight-line code: ``rhs(t, x, p,
+dx)`` calls each block's own kernel (:mod:`blocks`: the equation, written
+once) with plain numbers, in the order the Python path calls it, and
+``probe(t, x, p, g)`` gives the signals whose crossings are located. No
+equation is written here: a kernel is compiled as it stands, the module-level
+block functions it calls compiled with it (:func:`kernel`).
+
+Everything that varies between runs of one diagram (the leaves' parameters,
+the diagram's constant inputs, the blocks' constants such as recorded
+samples or a road's spline) is packed into one vector ``p``
+(:meth:`NativeSystem.pack`), so a diagram is compiled once for all its
+runs, and numba caches the compiled module on disk: the module's file name
+is a digest of its source, of the sources of every kernel it calls and of
+numba's version, so a changed block gives a new
+module rather than a stale cache. The cache lives in
+``$MRDAMPER_CACHE/native`` (default ``~/.cache/mrdamper/native``).
+
+A block's constants are packed by their kind: a number as one entry; an
+array as a run of entries, reshaped to its shape; a list or tuple of
+numbers as an array, of arrays as a tuple of arrays; an object (a recorded
+:class:`blocks.sources.Samples`, a road's
+:class:`blocks.roads.PeriodicQuintic`) as a named tuple of the attributes
+its kernel reads, each packed the same way. A constant of another kind (a
+function) cannot be compiled: :class:`NotCompilable` names the block.
+"""
+
+import bisect
+import functools
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import types as pytypes
+from pathlib import Path
+
+import numpy as np
+
+from blocks import block_of
+
+#: Environment variable naming the cache directory's parent.
+CACHE_VARIABLE = "MRDAMPER_CACHE"
+
+
+class NotCompilable(ValueError):
+    """A diagram the compiled backend cannot take (a leaf that is not a
+    :mod:`blocks` block, a constant it cannot pack)."""
+
+
+def cache_directory():
+    """Where generated modules and numba's cache of them live."""
+    root = os.environ.get(CACHE_VARIABLE) or Path.home() / ".cache" / "mrdamper"
+    return Path(root) / "native"
+
+
+# -- kernels -----------------------------------------------------------------
+
+_KERNELS = {}
+
+
+def _names_used(code):
+    """Global and attribute names a code object (and the code nested in
+    it) reads."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, pytypes.CodeType):
+            names |= _names_used(const)
+    return names
+
+
+def _called_functions(function):
+    """The plain Python functions of the function's module globals that it
+    reads (the block functions a kernel calls)."""
+    return {name: value for name in _names_used(function.__code__)
+            if isinstance(value := function.__globals__.get(name),
+                          pytypes.FunctionType)}
+
+
+def kernel(function):
+    """``function`` compiled by numba, every plain Python function it calls
+    from its module compiled with it (numba calls only compiled code)."""
+    found = _KERNELS.get(function)
+    if found is None:
+        import numba
+        _register_overloads()
+        namespace = dict(function.__globals__)
+        for name, called in _called_functions(function).items():
+            namespace[name] = kernel(called)
+        clone = pytypes.FunctionType(function.__code__, namespace,
+                                     function.__name__, function.__defaults__,
+                                     function.__closure__)
+        clone.__qualname__ = function.__qualname__
+        clone.__module__ = function.__module__
+        found = _KERNELS[function] = numba.njit(clone)
+    return found
+
+
+@functools.lru_cache(maxsize=None)
+def _kernel_sources(function):
+    """The sources of ``function`` and of the block functions it calls,
+    by function."""
+    seen = {function: inspect.getsource(function)}
+    for called in _called_functions(function).values():
+        for f, text in _kernel_sources(called).items():
+            seen.setdefault(f, text)
+    return seen
+
+
+_OVERLOADED = []
+
+
+def _register_overloads():
+    """numba forms of the standard-library calls kernels make."""
+    if _OVERLOADED:
+        return
+    from numba.extending import overload
+
+    @overload(bisect.bisect_right)
+    def _bisect_right(a, x):
+        def implementation(a, x):
+            return np.searchsorted(a, x, side="right")
+        return implementation
+    _OVERLOADED.append(_bisect_right)
+
+
+# -- packing -----------------------------------------------------------------
+
+class _Packer:
+    """Lays out numbers in the vector ``p`` and writes the expression that
+    reads each back inside the generated functions."""
+
+    def __init__(self):
+        self.parts = []
+        self.size = 0
+        self.classes = {}          # generated name -> (type name, fields)
+
+    def number(self, value, what):
+        offset = self._append(np.array([float(value)]))
+        if isinstance(value, (bool, np.bool_)):
+            return f"(p[{offset}] != 0.0)"
+        if isinstance(value, (int, np.integer)):
+            return f"np.int64(p[{offset}])"
+        return f"p[{offset}]"
+
+    def _append(self, values):
+        offset = self.size
+        self.parts.append(np.ascontiguousarray(values, dtype=float).ravel())
+        self.size += self.parts[-1].size
+        return offset
+
+    def array(self, values, what):
+        values = np.asarray(values)
+        if values.dtype.kind != "f":
+            raise NotCompilable(f"{what}: only float arrays can be compiled "
+                                f"(got {values.dtype})")
+        offset = self._append(values)
+        read = f"p[{offset}:{offset + values.size}]"
+        if values.ndim > 1:
+            read += f".reshape({tuple(int(n) for n in values.shape)})"
+        return read
+
+    def value(self, value, what, used):
+        """The expression of one constant (see the module docstring)."""
+        import array
+        if isinstance(value, (bool, int, float, np.number, np.bool_)):
+            return self.number(value, what)
+        if isinstance(value, np.ndarray):
+            return self.array(value, what)
+        if isinstance(value, array.array):
+            return self.array(np.frombuffer(value, dtype=float)
+                              if value.typecode == "d" else np.array(value),
+                              what)
+        if isinstance(value, (list, tuple)):
+            if all(isinstance(v, (int, float, np.number)) for v in value):
+                return self.array(np.asarray(value, dtype=float), what)
+            items = [self.value(v, f"{what}[{k}]", used)
+                     for k, v in enumerate(value)]
+            return "(" + "".join(f"{item}, " for item in items) + ")"
+        if hasattr(value, "__dict__") and not callable(value):
+            fields = sorted(name for name in vars(value) if name in used)
+            name = f"_{type(value).__name__}{len(self.classes)}"
+            self.classes[name] = (type(value).__name__, fields)
+            items = [self.value(getattr(value, f), f"{what}.{f}", used)
+                     for f in fields]
+            return f"{name}({', '.join(items)})"
+        raise NotCompilable(f"{what}: a constant of type "
+                            f"{type(value).__name__} cannot be compiled")
+
+    def vector(self):
+        return (np.concatenate(self.parts) if self.parts
+                else np.zeros(0)).astype(float)
+
+
+# -- the generated module ------------------------------------------------------
+
+def _output_loop():
+    """The compiled loop evaluating a generated ``output`` at many times
+    (compiled once: the function arrives as a first-class function)."""
+    import numba
+    from numba import types
+    vector = types.float64[::1]
+    kernel_type = types.FunctionType(types.void(types.float64, vector,
+                                                vector, vector))
+
+    @numba.njit(types.void(kernel_type, vector, vector, types.float64[:, ::1],
+                           types.float64[:, ::1]), cache=True)
+    def outputs_at(output, p, times, states, y):
+        x = np.empty(states.shape[0])
+        row = np.empty(y.shape[0])
+        for k in range(times.size):
+            for i in range(x.size):
+                x[i] = states[i, k]
+            output(times[k], x, p, row)
+            for j in range(row.size):
+                y[j, k] = row[j]
+    return outputs_at
+
+
+def _outputs_at(output, p, times, states, y):
+    global _OUTPUTS_AT
+    if _OUTPUTS_AT is None:
+        _OUTPUTS_AT = _output_loop()
+    _OUTPUTS_AT(output, p, times, states, y)
+
+
+_OUTPUTS_AT = None
+
+class NativeSystem:
+    """A diagram's generated, compiled ``rhs`` and ``probe``.
+
+    Attributes
+    ----------
+    compiled : mrdamper.engine.fastpath.CompiledSystem
+    rhs, probe, output : numba dispatchers
+        ``rhs(t, x, p, dx)``, ``probe(t, x, p, g)`` and ``output(t, x,
+        p, y)`` (the diagram's outputs), each ``void(float64,
+        float64[::1], float64[::1], float64[::1])``.
+    probes : list of dict
+        The probed signals, {signal index: gain} each, in ``g``'s order.
+    source : str
+        The generated module.
+    path : pathlib.Path
+        Its file in the cache.
+    """
+
+    def __init__(self, compiled, probes, source, layout, path, module):
+        self.compiled = compiled
+        self.probes = list(probes)
+        self.source = source
+        self._layout = layout
+        self.path = path
+        from mrdamper.engine.integrator import kernel as first_class
+        # held as the integrator takes them fastest (their addresses
+        # looked up once)
+        self.rhs = first_class(module.rhs)
+        self.probe = first_class(module.probe)
+        self.output = first_class(module.output)
+        #: the three, callable from Python
+        self.rhs_values = module.rhs
+        self.probe_values = module.probe
+        self.output_values = module.output
+
+    def pack(self, params, inputs):
+        """The vector ``p`` for one run: each leaf's resolved parameters
+        (:meth:`CompiledSystem.resolve_params`) and the diagram's constant
+        input vector."""
+        packer, _ = self._layout(params, inputs)
+        return packer.vector()
+
+    def outputs(self, times, states, p):
+        """The diagram's outputs at each of ``times`` (states one column
+        per time), evaluated by the compiled ``output``."""
+        times = np.ascontiguousarray(times, dtype=float)
+        y = np.empty((self.compiled.noutputs, len(times)))
+        _outputs_at(self.output, p, times,
+                    np.ascontiguousarray(states, dtype=float), y)
+        return y
+
+
+def _signal(index, n_in, n_x, u_offset):
+    if index < n_in:
+        return f"p[{u_offset + index}]"
+    if index < n_in + n_x:
+        return f"x[{index - n_in}]"
+    return f"s{index}"
+
+
+def _combination(combo, n_in, n_x, u_offset):
+    terms = []
+    for index, gain in sorted(combo.items()):
+        read = _signal(index, n_in, n_x, u_offset)
+        terms.append(read if gain == 1.0 else
+                     f"-{read}" if gain == -1.0 else f"{gain!r} * {read}")
+    if not terms:
+        return "0.0"
+    return terms[0] + "".join(f" - {t[1:]}" if t.startswith("-")
+                              else f" + {t}" for t in terms[1:])
+
+
+def _generate(compiled, probes, params, inputs):
+    """The module's source, and a function giving (packer, expressions) of
+    the values packed in ``p`` for a run."""
+    n_in, n_x = compiled.ninputs, compiled.nstates
+    kernels, imports = {}, []
+
+    def kernel_name(function):
+        if function not in kernels:
+            kernels[function] = f"_k{len(kernels)}"
+            imports.append(f"{kernels[function]} = kernel(import_module("
+                           f"{function.__module__!r}).{function.__name__})")
+        return kernels[function]
+
+    def layout(params, inputs):
+        """Pack a run's values; the expressions are the same for every run
+        of the diagram (only the numbers differ)."""
+        packer = _Packer()
+        reads = {"u": packer._append(np.asarray(inputs, dtype=float))}
+        for k, leaf in enumerate(compiled.leaves):
+            block = block_of(leaf.system)
+            if block is None:
+                raise NotCompilable(
+                    f"{leaf.path} is not a block of mrdamper's blocks (a "
+                    f"{type(leaf.system).__name__}); the compiled backend "
+                    f"compiles blocks' kernels")
+            used = set()
+            for function in (block.update, block.output):
+                if function is not None:
+                    for source_function in _kernel_sources(function):
+                        used |= _names_used(source_function.__code__)
+            reads[k] = ([packer.number(params[k][name], f"{leaf.path}.{name}")
+                         for name in block.params]
+                        + [packer.value(c, f"{leaf.path} constant {j}", used)
+                           for j, c in enumerate(block.constants)])
+        return packer, reads
+
+    packer, reads = layout(params, inputs)
+    u_offset = reads["u"]
+
+    def call(k, function):
+        leaf = compiled.leaves[k]
+        block = block_of(leaf.system)
+        args = (["t"] if block.time else []) + [
+            f"x[{leaf.states.start + j}]" for j in range(leaf.system.nstates)]
+        args += [_combination(c, n_in, n_x, u_offset)
+                 for c in compiled._input_combos[k]]
+        args += reads[k]
+        return f"{kernel_name(function)}({', '.join(args)})"
+
+    def evaluate(order, lines):
+        for k in order:
+            leaf = compiled.leaves[k]
+            slots = [f"s{int(s)}" for s in leaf.outputs]
+            target = slots[0] if len(slots) == 1 else ", ".join(slots)
+            lines.append(f"    {target} = "
+                         f"{call(k, block_of(leaf.system).output)}"
+                         f"  # {leaf.path}")
+
+    rhs = ["@numba.njit(SIGNATURE, cache=True)", "def rhs(t, x, p, dx):"]
+    evaluate(compiled.rhs_order, rhs)
+    for k, leaf in enumerate(compiled.leaves):
+        n = leaf.system.nstates
+        if not n:
+            continue
+        start = leaf.states.start
+        update = block_of(leaf.system).update
+        if n == 1:
+            rhs.append(f"    dx[{start}] = {call(k, update)}"
+                       f"  # {leaf.path}")
+        else:
+            rhs.append(f"    r{k} = {call(k, update)}  # {leaf.path}")
+            rhs += [f"    dx[{start + j}] = r{k}[{j}]" for j in range(n)]
+    rhs.append("    return")
+
+    probe = ["@numba.njit(SIGNATURE, cache=True)", "def probe(t, x, p, g):"]
+    evaluate(compiled.order, probe)
+    probe += [f"    g[{j}] = {_combination(c, n_in, n_x, u_offset)}"
+              for j, c in enumerate(probes)]
+    probe.append("    return")
+
+    output = ["@numba.njit(SIGNATURE, cache=True)",
+              "def output(t, x, p, y):"]
+    evaluate(compiled.order, output)
+    output += [f"    y[{j}] = {_combination(c, n_in, n_x, u_offset)}"
+               for j, c in enumerate(_output_combos(compiled))]
+    output.append("    return")
+
+    classes = [f"{name} = collections.namedtuple({type_name!r}, "
+               f"{fields!r})" for name, (type_name, fields)
+               in packer.classes.items()]
+    header = [
+        f'"""{compiled.name}: generated by mrdamper.engine.codegen from its '
+        f'blocks and wiring; do not edit."""',
+        "import collections",
+        "from importlib import import_module",
+        "import numba",
+        "import numpy as np",
+        "from numba import types",
+        "from mrdamper.engine.codegen import kernel",
+        "SIGNATURE = types.void(types.float64, types.float64[::1], "
+        "types.float64[::1], types.float64[::1])",
+    ]
+    source = "\n".join(header + imports + classes + [""] + rhs + [""]
+                       + probe + [""] + output) + "\n"
+    return source, kernels, layout
+
+
+def _output_combos(compiled):
+    """The diagram's outputs as {signal index: gain} each."""
+    gather = compiled._output_gather
+    if gather.kind == "matrix":
+        return [{int(i): float(g) for i, g in enumerate(row) if g != 0}
+                for row in gather.matrix]
+    rows = (range(gather.rows.start, gather.rows.stop)
+            if gather.kind == "view" else gather.rows.tolist())
+    return [{int(i): 1.0} for i in rows]
+
+
+def _digest(source, kernels):
+    import numba
+    digest = hashlib.sha256(source.encode())
+    for function in kernels:
+        for text in _kernel_sources(function).values():
+            digest.update(text.encode())
+    digest.update(numba.__version__.encode())
+    return digest.hexdigest()[:20]
+
+
+_MODULES = {}
+
+
+def _load(path, name):
+    if name in _MODULES:
+        return _MODULES[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _MODULES[name] = module
+    return module
+
+
+def native_system(compiled, probes, params, inputs):
+    """The :class:`NativeSystem` of a compiled diagram.
+
+    Parameters
+    ----------
+    compiled : mrdamper.engine.fastpath.CompiledSystem
+    probes : sequence of dict
+        Signals to probe, {signal index: gain} each (the located
+        crossings' signals).
+    params : list of dict
+        A run's resolved parameters (they fix which values are packed, not
+        the code).
+    inputs : array_like
+        The diagram's constant input vector.
+
+    Raises
+    ------
+    NotCompilable
+    """
+    source, kernels, layout = _generate(compiled, probes, params, inputs)
+    name = f"mrdamper_native_{_digest(source, kernels)}"
+    directory = cache_directory()
+    path = directory / f"{name}.py"
+    if not path.exists():
+        directory.mkdir(parents=True, exist_ok=True)
+        temporary = path.with_suffix(f".{os.getpid()}.tmp")
+        temporary.write_text(source)
+        os.replace(temporary, path)
+    return NativeSystem(compiled, probes, source, layout, path,
+                        _load(path, name))

@@ -1,0 +1,673 @@
+"""Block diagrams compiled to one right-hand side, blocks evaluated once.
+
+python-control's ``InterconnectedSystem`` finds its internal signals by
+fixed-point iteration: every call of its right-hand side evaluates every
+block's output function up to ``len(syslist) + 1`` times (about twenty
+times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`compile_system`
+reads the interconnect's connection data once, nested interconnects
+included, through :func:`mrdamper.engine.interconnects.layout` (the one reader of
+python-control's internals), and returns a :class:`CompiledSystem`, which
+evaluates each leaf block's output function at most once per call, in
+dependency order, by calling the block's own ``outfcn`` and ``updfcn``: no
+equation is written here. The right-hand side evaluates only the outputs
+some state derivative depends on (in the open-loop diagram of Fig 3.11,
+only the excitation's: the scheduled coefficients and the force feed no
+state); the diagram's outputs are evaluated separately, at the output
+times only, every block once for all times where it says it takes many
+times at once (:meth:`blocks.Block.outputs_at`), else once per time.
+
+Which blocks feed their input through to their output (the dependency
+order) is decided per leaf:
+
+- a leaf without states (``nstates == 0``) feeds through;
+- a leaf whose ``outfcn`` is None outputs its state and does not feed
+  through (the current filter of Eq 2.4 and the hysteresis of Eq 2.2/2.6
+  are built this way, which is what breaks the loops of Figs 3.19 and
+  3.21);
+- a linear ``StateSpace`` leaf feeds through when its D matrix is nonzero;
+- any other leaf with states is assumed to feed through.
+
+A diagram whose feed-through blocks form a cycle has an algebraic loop;
+:func:`compile_system` refuses it with :class:`AlgebraicLoopError`, naming
+the blocks of each loop.
+
+Parameters follow python-control exactly: for an interconnect, each
+subsystem sees ``sub.params`` updated with the interconnect's ``params``
+updated with the parameters passed at simulation time, level by level
+(:func:`mrdamper.engine.interconnects.resolve_params`). :meth:`CompiledSystem.bind`
+resolves them once per simulation.
+
+This module is long (about 650 lines) because it is one compiler read in
+one pass: the flattening of the wiring, the dependency order, and the code
+generated from them share their data structures and would only be
+coupled across modules.
+
+A compiled system holds the blocks' functions, which are closures, so it
+cannot be pickled; to run simulations in worker processes
+(:mod:`mrdamper.studies.sweep`), pass what builds the diagram (a model key and a
+scenario) and compile in the worker.
+"""
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+import control as ct
+
+from blocks import block_of
+from mrdamper.engine import interconnects
+
+
+class AlgebraicLoopError(ValueError):
+    """A diagram whose feed-through blocks form a cycle.
+
+    ``loops`` lists, per loop, the dotted paths of its blocks."""
+
+    def __init__(self, system_name, loops, message=None):
+        self.loops = [list(loop) for loop in loops]
+        described = "; ".join(" -> ".join(loop + [loop[0]])
+                              for loop in self.loops)
+        super().__init__(message or (
+            f"algebraic loop in {system_name}: {described} (each of these "
+            f"blocks feeds its input through to its output)"))
+
+
+def feeds_through(leaf):
+    """Whether a leaf block's output depends on its input at the same time.
+
+    See the module docstring for the rule.
+    """
+    if leaf.nstates == 0:
+        return True
+    if interconnects.leaf_functions(leaf)[1] is None:
+        return False
+    if isinstance(leaf, ct.StateSpace):
+        return bool(np.any(leaf.D != 0))
+    return True
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """One leaf block of a compiled diagram.
+
+    Attributes
+    ----------
+    path : str
+        Dotted subsystem names from the top diagram down, e.g.
+        ``"bouc_wen_damper.hysteresis"``.
+    system : control.NonlinearIOSystem
+        The block itself.
+    update, output : callable or None
+        Its ``updfcn`` and ``outfcn``: what is called.
+    states : slice
+        Its states within the diagram's state vector.
+    outputs : ndarray of int
+        Where its outputs sit in the signal vector (its states, when it
+        has no output function).
+    feedthrough : bool
+        See :func:`feeds_through`.
+    """
+    path: str
+    system: object
+    update: object
+    output: object
+    states: slice
+    outputs: np.ndarray
+    feedthrough: bool
+
+
+class _Wiring:
+    """Every internal signal of a (nested) interconnect as a linear
+    combination of the base signals: the diagram's inputs, the leaves'
+    states and the outputs of the leaves that have an output function.
+
+    The signal vector is laid out as [inputs | states | leaf outputs]."""
+
+    def __init__(self, top):
+        self.top = top
+        self.leaves = []          # (path, system, state offset, output slots)
+        self.leaf_inputs = []     # per leaf: list of signal nodes
+        self._definitions = {}    # derived node -> [(gain, node)]
+        self._combos = {}
+        ninputs, nstates = top.ninputs, top.nstates
+        self.nsignals_fixed = ninputs + nstates
+        base_inputs = [("base", k) for k in range(ninputs)]
+        if interconnects.is_interconnect(top):
+            self.outputs = self._walk(top, (), 0, base_inputs)
+        else:
+            self.outputs = self._leaf(top, (top.name,), 0, base_inputs)
+
+    # -- structure -------------------------------------------------------
+    def _leaf(self, system, path, state_offset, inputs):
+        if system.nstates and interconnects.leaf_functions(system)[1] is None:
+            slots = [self.top.ninputs + state_offset + k
+                     for k in range(system.noutputs)]
+        else:
+            slots = [None] * system.noutputs   # filled in after the walk
+        self.leaves.append((".".join(path), system, state_offset, slots))
+        self.leaf_inputs.append(inputs)
+        return [("slot", len(self.leaves) - 1, k)
+                for k in range(system.noutputs)]
+
+    def _walk(self, system, path, state_offset, ext):
+        """Register the leaves under ``system`` and the definitions of its
+        internal signals; return its outputs as signal nodes."""
+        if not system.isctime():
+            raise ValueError(f"{system.name}: only continuous-time diagrams "
+                             f"can be compiled")
+        wiring = interconnects.layout(system)
+        key = ("ic", path, id(system))
+        sub_outputs = []          # node of each stacked subsystem output
+        for j, (sub_name, sub) in enumerate(wiring.subsystems):
+            sub_path = path + (sub_name,)
+            inputs = [("in", key, wiring.input_offset[j] + k)
+                      for k in range(sub.ninputs)]
+            offset = state_offset + wiring.state_offset[j]
+            if interconnects.is_interconnect(sub):
+                sub_outputs += self._walk(sub, sub_path, offset, inputs)
+            else:
+                if not sub.isctime():
+                    raise ValueError(f"{'.'.join(sub_path)}: only "
+                                     f"continuous-time blocks can be compiled")
+                sub_outputs += self._leaf(sub, sub_path, offset, inputs)
+        nin = wiring.connect_map.shape[0]
+        nout = len(sub_outputs)
+        for r in range(nin):
+            terms = [(g, sub_outputs[c])
+                     for c, g in enumerate(wiring.connect_map[r]) if g != 0]
+            terms += [(g, ext[m])
+                      for m, g in enumerate(wiring.input_map[r]) if g != 0]
+            self._definitions[("in", key, r)] = terms
+        outputs = []
+        for o in range(system.noutputs):
+            row = wiring.output_map[o]
+            terms = [(row[c], sub_outputs[c]) for c in range(nout) if row[c] != 0]
+            terms += [(row[nout + r], ("in", key, r)) for r in range(nin)
+                      if row[nout + r] != 0]
+            node = ("out", key, o)
+            self._definitions[node] = terms
+            outputs.append(node)
+        return outputs
+
+    def allocate(self):
+        """Give the output of every leaf with an output function a slot."""
+        nslots = self.nsignals_fixed
+        for _, system, _, slots in self.leaves:
+            for k, slot in enumerate(slots):
+                if slot is None:
+                    slots[k] = nslots
+                    nslots += 1
+        self.nsignals = nslots
+
+    # -- linear combinations ----------------------------------------------
+    def combo(self, node, visiting=()):
+        """``node`` as {signal index: gain}."""
+        if node in self._combos:
+            return self._combos[node]
+        if node[0] == "base":
+            result = {node[1]: 1.0}
+        elif node[0] == "slot":
+            result = {self.leaves[node[1]][3][node[2]]: 1.0}
+        else:
+            if node in visiting:
+                raise AlgebraicLoopError(
+                    self.top.name, [], f"algebraic loop in {self.top.name}: "
+                    f"a signal is wired back to itself through "
+                    f"{node[1][1] and '.'.join(node[1][1]) or self.top.name}"
+                    f" without any block in between")
+            result = {}
+            for gain, term in self._definitions[node]:
+                for index, g in self.combo(term, visiting + (node,)).items():
+                    result[index] = result.get(index, 0.0) + gain * g
+            result = {i: g for i, g in result.items() if g != 0}
+        self._combos[node] = result
+        return result
+
+
+class _Gather:
+    """How one block's input vector is taken from the signal vector.
+
+    ``kind`` is ``"view"`` when the inputs are consecutive signals with
+    gain 1 (the block is handed a view, as python-control hands it a slice
+    of its input list), ``"index"`` when each input is one signal with gain
+    1, else ``"matrix"`` (a product with the gains)."""
+
+    def __init__(self, combos, nsignals):
+        single = all(len(c) == 1 and next(iter(c.values())) == 1.0
+                     for c in combos)
+        index = [next(iter(c)) for c in combos] if single else []
+        self.matrix = None
+        if single and (not index or index == list(range(index[0],
+                                                         index[0] + len(index)))):
+            self.kind = "view"
+            first = index[0] if index else 0
+            self.rows = slice(first, first + len(index))
+        elif single:
+            self.kind = "index"
+            self.rows = np.array(index, dtype=int)
+        else:
+            self.kind = "matrix"
+            self.rows = None
+            self.matrix = np.zeros((len(combos), nsignals))
+            for r, c in enumerate(combos):
+                for i, g in c.items():
+                    self.matrix[r, i] = g
+
+    def sources(self):
+        """Indices of the signals read."""
+        if self.kind == "view":
+            return set(range(self.rows.start, self.rows.stop))
+        if self.kind == "index":
+            return set(self.rows.tolist())
+        return set(np.nonzero(self.matrix.any(axis=0))[0].tolist())
+
+    def __call__(self, signals):
+        """The inputs from ``signals`` (a vector, or one column per time)."""
+        if self.kind == "matrix":
+            return self.matrix @ signals
+        return signals[self.rows]
+
+
+class CompiledSystem:
+    """A diagram compiled for fast simulation; see :func:`compile_system`.
+
+    Attributes
+    ----------
+    name : str
+    input_labels, output_labels, state_labels : list of str
+        Those of the diagram it was compiled from, in the same order.
+    ninputs, noutputs, nstates : int
+    leaves : tuple of Leaf
+        Every leaf block, in the diagram's stacking order.
+    order : tuple of int
+        Indices into ``leaves`` of the blocks with an output function, in
+        the order their outputs are evaluated (every input a block feeds
+        through is computed before it).
+    rhs_order : tuple of int
+        The part of ``order`` the state derivatives depend on: the blocks
+        whose outputs :meth:`BoundSystem.rhs` evaluates, once each.
+    """
+
+    def __init__(self, system):
+        wiring = _Wiring(system)
+        wiring.allocate()
+        self.system = system
+        self.name = system.name
+        self.input_labels = list(system.input_labels)
+        self.output_labels = list(system.output_labels)
+        self.state_labels = list(system.state_labels)
+        self.ninputs, self.noutputs = system.ninputs, system.noutputs
+        self.nstates = system.nstates
+        self.nsignals = wiring.nsignals
+        leaves, gathers, combos = [], [], []
+        for (path, leaf, offset, slots), inputs in zip(wiring.leaves,
+                                                       wiring.leaf_inputs):
+            update, output = interconnects.leaf_functions(leaf)
+            leaves.append(Leaf(path, leaf, update, output,
+                               slice(offset, offset + leaf.nstates),
+                               np.array(slots, dtype=int), feeds_through(leaf)))
+            combos.append([wiring.combo(n) for n in inputs])
+            gathers.append(_Gather(combos[-1], wiring.nsignals))
+        self.leaves = tuple(leaves)
+        self._gathers = tuple(gathers)
+        self._input_combos = tuple(combos)
+        self._output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
+                                      wiring.nsignals)
+        self.order = self._evaluation_order()
+        self.rhs_order = self._needed_for_rhs()
+
+    # -- dependency order ------------------------------------------------
+    @functools.cached_property
+    def _owners(self):
+        """Signal slot -> index of the leaf whose output function writes it."""
+        owner = {}
+        for k, leaf in enumerate(self.leaves):
+            if self._evaluated(leaf):
+                for slot in leaf.outputs:
+                    owner[int(slot)] = k
+        return owner
+
+    @staticmethod
+    def _evaluated(leaf):
+        """Whether a leaf's outputs come from its output function (rather
+        than being its state)."""
+        return leaf.system.noutputs > 0 and not (
+            leaf.system.nstates and leaf.output is None)
+
+    def _inputs_from(self, k, owner):
+        """Leaves whose evaluated outputs leaf ``k``'s inputs read."""
+        return sorted({owner[s] for s in self._gathers[k].sources()
+                       if s in owner})
+
+    def _evaluation_order(self):
+        owner = self._owners
+        evaluated = [k for k, leaf in enumerate(self.leaves)
+                     if self._evaluated(leaf)]
+        # Edges j -> k: k feeds through and reads an output of j.
+        needs = {k: (self._inputs_from(k, owner)
+                     if self.leaves[k].feedthrough else [])
+                 for k in evaluated}
+        loops = _cycles(evaluated, needs)
+        if loops:
+            raise AlgebraicLoopError(
+                self.name, [[self.leaves[k].path for k in loop]
+                            for loop in loops])
+        order, done = [], set()
+
+        def visit(k):
+            if k in done:
+                return
+            done.add(k)
+            for j in needs[k]:
+                visit(j)
+            order.append(k)
+
+        for k in evaluated:
+            visit(k)
+        return tuple(order)
+
+    def _needed_for_rhs(self):
+        owner = self._owners
+        needed, stack = set(), []
+        for k, leaf in enumerate(self.leaves):
+            if leaf.system.nstates:
+                stack += self._inputs_from(k, owner)
+        while stack:
+            k = stack.pop()
+            if k in needed:
+                continue
+            needed.add(k)
+            if self.leaves[k].feedthrough:
+                stack += self._inputs_from(k, owner)
+        return tuple(k for k in self.order if k in needed)
+
+    # -- signals -----------------------------------------------------------
+    def signal(self, k, port):
+        """Input or output ``port`` (a label) of leaf ``k`` as
+        {signal index: gain}: an output is its slot, an input the
+        combination of signals wired to it."""
+        leaf = self.leaves[k]
+        if port in leaf.system.output_labels:
+            return {int(leaf.outputs[leaf.system.output_labels.index(port)]):
+                    1.0}
+        if port in leaf.system.input_labels:
+            return dict(self._input_combos[k][
+                leaf.system.input_labels.index(port)])
+        raise ValueError(f"{leaf.path} has no signal {port!r}")
+
+    def producer(self, index):
+        """(leaf index, output label) of the leaf whose output function
+        writes signal ``index``; None for an input, a state, or a state
+        output."""
+        owner = self._owners.get(index)
+        if owner is None:
+            return None
+        leaf = self.leaves[owner]
+        return owner, leaf.system.output_labels[
+            list(leaf.outputs).index(index)]
+
+    # -- parameters -------------------------------------------------------
+    def resolve_params(self, params=None):
+        """Each leaf's parameter dict, as python-control would pass it.
+
+        Parameters
+        ----------
+        params : mapping, optional
+            The parameters passed at simulation time (the ``params`` of
+            ``control.input_output_response``).
+
+        Returns
+        -------
+        list of dict
+            One per leaf, in the order of :attr:`leaves`.
+        """
+        return interconnects.resolve_params(self.system, dict(params or {}))
+
+    def bind(self, params=None):
+        """A :class:`BoundSystem`: this diagram with its parameters resolved
+        once, ready to integrate."""
+        return BoundSystem(self, self.resolve_params(params))
+
+    def __getstate__(self):
+        raise TypeError(
+            f"a compiled {self.name} holds its blocks' closures and cannot be "
+            f"pickled; send what builds the diagram to the worker and compile "
+            f"there")
+
+    def __repr__(self):
+        return (f"<CompiledSystem {self.name}: {len(self.leaves)} leaves, "
+                f"{len(self.rhs_order)} of {len(self.order)} outputs per rhs>")
+
+
+def _cycles(nodes, needs):
+    """The strongly connected components of ``needs`` that are loops
+    (more than one node, or a node that needs itself), in ``nodes`` order.
+    Tarjan's algorithm."""
+    index, low, on_stack, stack, result = {}, {}, set(), [], []
+    counter = [0]
+
+    def connect(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in needs[v]:
+            if w not in index:
+                connect(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1 or v in needs[v]:
+                result.append(sorted(component))
+    for v in nodes:
+        if v not in index:
+            connect(v)
+    return sorted(result)
+
+
+class BoundSystem:
+    """A compiled diagram with its parameters resolved, ready to integrate.
+
+    ``rhs(t, x)`` is the state derivative and ``output(t, x)`` the output
+    vector, for the inputs last given to :meth:`set_inputs` (or passed as
+    ``u``); ``outputs(times, states)`` evaluates the outputs at many times.
+    Both ``rhs`` and ``output`` are straight-line Python generated from the
+    evaluation order (:attr:`source` shows it): each block's function is
+    called once, its inputs read from one signal vector laid out as
+    [inputs | states | block outputs], its outputs written back into it.
+    Not thread-safe: it keeps that one vector.
+    """
+
+    def __init__(self, compiled, params):
+        self.compiled = compiled
+        self.params = params
+        n_in, n_x = compiled.ninputs, compiled.nstates
+        self._signals = signals = np.zeros(compiled.nsignals)
+        namespace = {"s": signals, "empty": np.empty}
+        lines = []
+
+        def call(k, function, where):
+            leaf, gather = compiled.leaves[k], compiled._gathers[k]
+            namespace[f"f{where}{k}"] = function
+            namespace[f"p{k}"] = params[k]
+            namespace[f"x{k}"] = signals[n_in + leaf.states.start:
+                                         n_in + leaf.states.stop]
+            if gather.kind == "view":
+                namespace[f"w{k}"] = signals[gather.rows]
+                inputs = f"w{k}"
+            elif gather.kind == "index":
+                namespace[f"g{k}"] = gather.rows
+                inputs = f"s[g{k}]"
+            else:
+                namespace[f"m{k}"] = gather.matrix
+                inputs = f"(m{k} @ s)"
+            return f"f{where}{k}(t, x{k}, {inputs}, p{k})"
+
+        # Writing through a view made once is about twice as fast as
+        # writing to a slice of ``s``.
+        namespace["s_u"] = signals[:n_in]
+        namespace["s_x"] = signals[n_in:n_in + n_x]
+
+        def header(name):
+            lines.append(f"def {name}(t, x, u=None):")
+            if n_in:
+                lines.append("    if u is not None: s_u[...] = u")
+            if n_x:
+                lines.append("    s_x[...] = x")
+
+        def evaluate(order):
+            for k in order:
+                slots = compiled.leaves[k].outputs
+                namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
+                lines.append(f"    y{k}[...] = "
+                             + call(k, compiled.leaves[k].output, "o")
+                             + f"  # {compiled.leaves[k].path}")
+
+        header("rhs")
+        evaluate(compiled.rhs_order)
+        lines.append(f"    dx = empty({n_x})")
+        for k, leaf in enumerate(compiled.leaves):
+            if leaf.system.nstates:
+                lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
+                             f" = " + call(k, leaf.update, "u")
+                             + f"  # {leaf.path}")
+        lines.append("    return dx")
+        header("output")
+        evaluate(compiled.order)
+        out = compiled._output_gather
+        if out.kind == "matrix":
+            namespace["m_out"] = out.matrix
+            lines.append("    return m_out @ s")
+        elif out.kind == "index":
+            namespace["g_out"] = out.rows
+            lines.append("    return s[g_out]")
+        else:
+            lines.append(f"    return s[{out.rows.start}:{out.rows.stop}].copy()")
+        #: The generated source of ``rhs`` and ``output``.
+        self.source = "\n".join(lines) + "\n"
+        exec(compile(self.source, f"<compiled {compiled.name}>", "exec"),
+             namespace)
+        self.rhs = namespace["rhs"]
+        self.output = namespace["output"]
+
+    def rhs_calls(self, t, x):
+        """The block calls ``rhs(t, x)`` makes, with the arguments it gives
+        them, for measuring what the blocks themselves cost.
+
+        Returns
+        -------
+        list of (str, str, callable)
+            Block path, ``"output"`` or ``"update"``, and a function of no
+            arguments making that call.
+        """
+        compiled = self.compiled
+        self.rhs(t, x)
+        n_in = compiled.ninputs
+        calls = []
+        for k, kind in [(k, "output") for k in compiled.rhs_order] + [
+                (k, "update") for k, leaf in enumerate(compiled.leaves)
+                if leaf.system.nstates]:
+            leaf = compiled.leaves[k]
+            function = leaf.output if kind == "output" else leaf.update
+            state = self._signals[n_in + leaf.states.start:
+                                  n_in + leaf.states.stop].copy()
+            inputs = compiled._gathers[k](self._signals.copy())
+            calls.append((leaf.path, kind,
+                          lambda f=function, s=state, w=inputs, p=self.params[k]:
+                          f(t, s, w, p)))
+        return calls
+
+    def set_inputs(self, u):
+        """Fix the diagram's input vector for the following calls."""
+        self._signals[:self.compiled.ninputs] = np.asarray(
+            u, dtype=float).reshape(-1)
+
+    def outputs(self, times, states, u=None):
+        """The diagram's outputs at each of ``times``.
+
+        Each block is evaluated once for all the times when it says it
+        takes many times at once (:meth:`blocks.Block.outputs_at`), else
+        once per time.
+
+        Parameters
+        ----------
+        times : array_like, shape (T,)
+        states : array_like, shape (nstates, T)
+        u : array_like, shape (ninputs,) or (ninputs, T), optional
+            Defaults to the inputs given to :meth:`set_inputs`.
+
+        Returns
+        -------
+        ndarray, shape (noutputs, T)
+        """
+        return self.compiled._output_gather(self._all_signals(times, states, u))
+
+    def _all_signals(self, times, states, u=None):
+        """The signal vector at each of ``times``, one column per time."""
+        compiled = self.compiled
+        times = np.asarray(times, dtype=float)
+        n_in, n_x, count = compiled.ninputs, compiled.nstates, len(times)
+        signals = np.zeros((compiled.nsignals, count))
+        if n_in:
+            inputs = self._signals[:n_in] if u is None else np.asarray(u, float)
+            signals[:n_in] = inputs.reshape(n_in, -1)
+        signals[n_in:n_in + n_x] = np.asarray(states, float).reshape(n_x, count)
+        for k in compiled.order:
+            leaf, gather = compiled.leaves[k], compiled._gathers[k]
+            x = signals[n_in + leaf.states.start:n_in + leaf.states.stop]
+            w = gather(signals)
+            block = block_of(leaf.system)
+            if block is not None:
+                y = block.outputs_at(leaf.system, times, x, w, self.params[k])
+            else:
+                y = self._per_time(k, times, x, w)
+            signals[leaf.outputs[0]:leaf.outputs[-1] + 1] = y
+        return signals
+
+    def _per_time(self, k, times, x, w):
+        """Block ``k``'s outputs, one call per time."""
+        leaf = self.compiled.leaves[k]
+        outfcn, p, n = leaf.output, self.params[k], leaf.system.noutputs
+        values = [outfcn(t, xj, wj, p) for t, xj, wj in zip(times, x.T, w.T)]
+        return np.array([np.asarray(v, dtype=float).reshape(-1)
+                         for v in values]).reshape(len(times), n).T
+
+    def probe(self, combos):
+        """A function ``(t, x) -> values`` of the signals ``combos`` (each
+        {signal index: gain}, as :meth:`CompiledSystem.signal`), every
+        block evaluated once, as :meth:`output` evaluates them."""
+        gather = _Gather(list(combos), self.compiled.nsignals)
+        output, signals = self.output, self._signals
+
+        def values(t, x):
+            output(t, x)
+            return gather(signals)
+        return values
+
+
+def compile_system(system):
+    """Compile a python-control diagram (or a single block) for simulation.
+
+    Parameters
+    ----------
+    system : control.InterconnectedSystem or control.NonlinearIOSystem
+        Continuous time; interconnects may contain interconnects.
+
+    Returns
+    -------
+    CompiledSystem
+
+    Raises
+    ------
+    AlgebraicLoopError
+        If the diagram's feed-through blocks form a cycle.
+    """
+    return CompiledSystem(system)

@@ -1,0 +1,550 @@
+"""One entry point to simulate a diagram under a scenario.
+
+Speed. :func:`simulate` compiles the diagram (:mod:`mrdamper.engine.fastpath`):
+each block's function is called once per right-hand-side call, where
+python-control's interconnect iterates every block's output function to a
+fixed point, and the outputs are evaluated at the output times only.
+``simulate(..., fast=False)`` runs the plain interconnect; both give the
+same states and outputs (``tests/test_fastpath.py``), and ``mrdamper
+bench`` times them against a hand-written flat right-hand side.
+``simulate(..., backend="compiled")`` integrates the same diagram as
+compiled code in a compiled integrator, restarted at the same times
+(:mod:`mrdamper.engine.backends`, which states its own solver evidence); what
+follows is the Python backend's.
+
+Solver choice, from evidence, per scenario class (``mrdamper bench
+--solvers`` prints both tables; ``tests/test_simulation.py`` and the
+``convergence`` entry of ``results.json`` repeat the convergence check).
+Every run is integrated segment by segment, restarted wherever a block of
+the diagram declares that its output or state derivative jumps or kinks
+(:mod:`blocks`, gathered by :func:`mrdamper.engine.discontinuities.gather`): at
+each velocity reversal the hysteresis sees, at each edge of a source, and
+at each located crossing, so no solver step crosses one; LSODA without a
+bounded step could otherwise step over a reversal while z sits on its flat
+branch.
+
+Open loop (Figs 3.11 and 3.19). The hysteresis equation is stiff on
+loading (about -1530 1/s at 1 m/s for the Bouc-Wen column). Against DOP853
+at rtol = atol = 1e-13 over Table 4.1's six runs and the modified model's
+run of Figs 4.1-4.3 (10 s, x = sin(t) m), the largest force error anywhere
+on the traces and the right-hand-side calls per run were (errors below
+about 1e-6 N are at the reference's own level: DOP853 at 1e-12 and 1e-13
+differ by up to 2.5e-6 N):
+
+=========================================  ============  ===========
+solver                                      trace error   RHS calls
+=========================================  ============  ===========
+RK45   rtol = atol = 1e-8,  max_step 0.01   1.0e-4 N      21,600
+DOP853 rtol = atol = 1e-10                  1.7e-4 N      25,300
+Radau  rtol = atol = 1e-8                   1.1e-5 N       5,000
+BDF    rtol = atol = 1e-8                   4.0e-5 N       2,200
+LSODA  rtol = atol = 1e-8,  max_step 0.01   3.0e-5 N       2,300
+LSODA  rtol = atol = 1e-10, max_step 0.01   2.1e-7 N       2,900
+LSODA  rtol = atol = 1e-10, unbounded       2.8e-7 N       2,100
+=========================================  ============  ===========
+
+so the default is LSODA with rtol = atol = 1e-10 and max_step = 0.01 s
+(:data:`DEFAULT_SOLVER`).
+
+Closed loop (Fig 3.21). The controller of Eq 3.1 switches: just after each
+zero crossing of the force, B (Fc - G Fd) sign(Fd) falls below Imin, so
+the commanded current drops to Imin for a short window and the filtered
+current dips, before Imax returns. The windows last 0.55 ms with Section
+4.3's square-wave gains and 5.5-9.6 ms in the square-wave trials 7-11; a
+solver that happens to take no step inside a window never sees it. Over
+every tracking run of the project (Section 4.3's three, the same with B
+and G swapped, the 42 appendix trials; 10 s each), against LSODA at
+rtol = atol = 1e-10 stepping at most 0.1 ms:
+
+=========================================  ============  ===========
+solver                                      trace error   RHS calls
+=========================================  ============  ===========
+RK45   rtol = atol = 1e-8,  max_step 0.01   4.0e-4 N      23,800
+DOP853 rtol = atol = 1e-10                  3.4 N         30,200
+Radau  rtol = atol = 1e-8                   3.4 N          8,600
+BDF    rtol = atol = 1e-8                   3.4 N          3,300
+LSODA  rtol = atol = 1e-8,  max_step 0.01   3.4 N          3,200
+LSODA  rtol = atol = 1e-10, max_step 0.01   38 N           4,100
+LSODA  rtol = atol = 1e-10, unbounded       9.4e-7 N       3,700
+LSODA  rtol = atol = 1e-10, max_step 2e-3   3.4 N          8,300
+LSODA  rtol = atol = 1e-10, max_step 1e-3   3.4 N         15,000
+LSODA  rtol = atol = 1e-10, max_step 5e-4   2.6e-7 N      28,800
+=========================================  ============  ===========
+
+The 3.4 N rows step over the 0.55 ms window of Section 4.3's square-wave
+run, the 38 N row over the windows of trials 7-11. Which solver happens to
+land a step inside a window is luck (0.01 s catches the short window and
+misses the long ones, 1 ms the reverse); a step bound shorter than every
+window (max_step = 0.5 ms, :data:`CLOSED_LOOP_SOLVER`) gets them all at
+seven times the calls. Instead, as Simulink's zero-crossing detection does
+for its Sign and Saturation blocks, the controller block declares where
+the current switches (:func:`blocks.control.switching_surfaces`: F
+through 0, and the force error Fc - G F through 0 and +-Imin/B, +-Imax/B),
+and :func:`simulate` locates each crossing (``solve_ivp`` events) and
+restarts there, with the default solver. Over the same 48 runs this is
+within 8.6e-7 N of LSODA stepping at most 0.1 ms (without located
+crossings), at 0.2-0.5 s a run.
+"""
+
+import functools
+from dataclasses import dataclass, field, replace
+from math import isfinite, pi
+from typing import Mapping
+
+import numpy as np
+import control as ct
+from scipy.integrate import solve_ivp
+
+from mrdamper.engine import backends
+
+from mrdamper.engine import interconnects
+from mrdamper.engine.discontinuities import gather
+from mrdamper.engine.fastpath import CompiledSystem, compile_system
+from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError, Watched,
+                               restarted)
+from mrdamper.constants.thesis import DURATION_S, EXCITATION
+from mrdamper.constants.validation import validate_params
+
+
+#: Output times a period of the fastest excitation needs: a sampled sine's
+#: peak is then within 1 - cos(pi / 200) = 1.2e-4 of the true peak.
+SAMPLES_PER_PERIOD = 200
+
+#: Fewest output times per second.
+MIN_SAMPLES_PER_SECOND = 1000.0
+
+
+def output_rate(fastest_hz):
+    """Default output rate (samples/s): at least
+    :data:`MIN_SAMPLES_PER_SECOND`, and :data:`SAMPLES_PER_PERIOD` per period
+    of the fastest excitation (``fastest_hz``, Hz)."""
+    return max(MIN_SAMPLES_PER_SECOND, SAMPLES_PER_PERIOD * fastest_hz)
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The ODE solver and its tolerances (see the module docstring)."""
+    method: str = "LSODA"
+    rtol: float = 1e-10
+    atol: float = 1e-10
+    max_step: float = 0.01
+
+    def tightened(self, factor=100.0):
+        """The same solver with tolerances and step bound ``factor`` smaller
+        (the step bound by sqrt(factor)), for a convergence check."""
+        return replace(self, rtol=self.rtol / factor, atol=self.atol / factor,
+                       max_step=self.max_step / np.sqrt(factor))
+
+    def as_dict(self):
+        """The settings, as ``solve_ivp`` takes them and results report them."""
+        return {"method": self.method, "rtol": self.rtol, "atol": self.atol,
+                "max_step": self.max_step}
+
+
+DEFAULT_SOLVER = Solver()
+
+#: The force-tracking loop of Fig 3.21 without located switching (see the
+#: module docstring): steps of at most 0.5 ms, shorter than the shortest
+#: window in which Eq 3.1 commands Imin in any of the project's runs. The
+#: benchmark integrates the loop this way, since its flat right-hand side
+#: locates nothing.
+CLOSED_LOOP_SOLVER = Solver(max_step=5e-4)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What to simulate: inputs, parameters, duration, output times, solver.
+
+    Parameters
+    ----------
+    name : str
+        Identifies the run in results, traces and error messages.
+    model : str
+        Key of the damper diagram (``"bw"`` or ``"mbw"``), see
+        :data:`mrdamper.engine.runs.MODELS`.
+    inputs : mapping
+        Constant value of each named diagram input, e.g. ``{"i": 1.0}``;
+        an input not named is 0.
+    duration : float
+        Simulated time (s), from t = 0.
+    samples_per_second : float, optional
+        Output times: uniform, this many per second, both ends included.
+        By default at least 1000, and 200 per period of the fastest
+        excitation (the excitation's, the sine's ``omega`` parameter, the
+        desired force's ``Fc_period``; :func:`output_rate`),
+        resolved when the scenario is made.
+    params : mapping
+        Overrides of the diagram's parameters (Table 3.1 and the
+        excitation's ``X``, ``omega`` by default).
+    edges : tuple of float
+        Restart times (s) beyond those the diagram's blocks declare.
+    solver : Solver
+    locate_crossings : bool
+        Locate the crossings the blocks declare and restart there (the
+        default); False integrates over them, for measuring what locating
+        them gains.
+    waveform : str, optional
+        For a force-tracking run (Fig 3.21), the desired force's waveform;
+        None for the open-loop damper (Fig 3.11 or 3.19).
+    excitation : mrdamper.files.inputs.Excitation, optional
+        The motion, replacing the diagram's Sine Wave; None keeps it (x = X
+        sin(omega t) with the ``X`` and ``omega`` parameters).
+    current : mrdamper.files.inputs.Current, optional
+        A commanded current that changes in time, driving the damper's
+        input ``i`` (a constant one is ``inputs={"i": ...}``).
+    """
+    name: str
+    model: str = "bw"
+    inputs: Mapping[str, float] = field(default_factory=dict)
+    duration: float = DURATION_S
+    samples_per_second: float | None = None
+    params: Mapping[str, float] = field(default_factory=dict)
+    edges: tuple = ()
+    solver: Solver = DEFAULT_SOLVER
+    locate_crossings: bool = True
+    waveform: str | None = None
+    excitation: object = None
+    current: object = None
+
+    def __post_init__(self):
+        if self.samples_per_second is None:
+            object.__setattr__(self, "samples_per_second",
+                               output_rate(self.fastest_hz()))
+
+    def fastest_hz(self):
+        """The highest frequency among the excitation and the desired
+        force (Hz)."""
+        if self.excitation is not None:
+            fastest = self.excitation.fastest_hz()
+        else:
+            fastest = self.params.get("omega", EXCITATION["omega"]) / (2 * pi)
+        if "Fc_period" in self.params:
+            fastest = max(fastest, 1.0 / self.params["Fc_period"])
+        return fastest
+
+    def times(self):
+        """The output times."""
+        count = int(round(self.duration * self.samples_per_second)) + 1
+        return np.linspace(0.0, self.duration, max(count, 2))
+
+
+def input_vector(system, scenario):
+    """The diagram's constant input vector under ``scenario``."""
+    unknown = set(scenario.inputs) - set(system.input_labels)
+    if unknown:
+        raise ValueError(f"scenario {scenario.name!r}: inputs {sorted(unknown)}"
+                         f" are not inputs of {system.name}")
+    return np.array([float(scenario.inputs.get(label, 0.0))
+                     for label in system.input_labels])
+
+
+def bind(system, scenario):
+    """``system`` (a diagram or its :class:`CompiledSystem`) compiled and
+    bound to ``scenario``'s parameters and constant inputs."""
+    compiled = (system if isinstance(system, CompiledSystem)
+                else compile_system(system))
+    bound = compiled.bind(scenario.params)
+    bound.set_inputs(input_vector(compiled.system, scenario))
+    return bound
+
+
+def discontinuities(system, scenario):
+    """The restarts of ``system`` under ``scenario``
+    (:func:`mrdamper.engine.discontinuities.gather`, with the scenario's
+    ``edges``)."""
+    compiled = (system if isinstance(system, CompiledSystem)
+                else compile_system(system))
+    return gather(compiled, compiled.resolve_params(scenario.params),
+                  scenario.duration, scenario.edges)
+
+
+#: Output times per chunk of :func:`chunks` (50,000 rows of a few signals:
+#: a few megabytes).
+CHUNK_ROWS = 50_000
+
+
+def simulate(system, scenario, initial_state=None, fast=True, backend=None):
+    """Simulate ``system`` under ``scenario``.
+
+    The integration runs segment by segment between the restart times the
+    diagram's blocks declare (velocity reversals known in advance, source
+    edges; :func:`discontinuities`), each segment a
+    ``scipy.integrate.solve_ivp`` from the state where the previous one
+    ended, so no solver step crosses one. Inside a segment, every crossing
+    the blocks declare that is not known in advance is located
+    (``solve_ivp`` events) and the integration restarts there too, as
+    Simulink's zero-crossing detection does for its Sign block: the
+    controller of Eq 3.1 jumps where the force crosses zero.
+
+    With ``fast`` (the default) the diagram is compiled once by
+    :func:`mrdamper.engine.fastpath.compile_system` (each block evaluated once per
+    right-hand-side call, parameters resolved once). With ``fast=False`` the
+    same integration calls the plain interconnect's own right-hand side and
+    output (:func:`mrdamper.engine.interconnects.plain_functions`), for
+    comparison; both give the same states and outputs
+    (``tests/test_fastpath.py``). The crossings, internal signals
+    python-control does not expose, are evaluated from the compiled wiring
+    on both paths. Outputs are evaluated at the output times only, after
+    the integration.
+
+    Parameters
+    ----------
+    system : control.NonlinearIOSystem
+        A diagram (or block) with named inputs, as in :mod:`diagrams`.
+    scenario : Scenario
+    initial_state : array_like, optional
+        Defaults to all zeros (the damper at rest, z = 0, u = 0).
+    fast : bool
+        Compile the diagram (default) or run python-control's interconnect.
+    backend : {"python", "compiled"}, optional
+        Integrate with SciPy's ``solve_ivp`` (``"python"``) or with the
+        diagram generated as compiled code inside a compiled integrator
+        (``"compiled"``, :mod:`mrdamper.engine.backends`); by default the
+        ``MRDAMPER_BACKEND`` environment variable's, else ``"python"``.
+        ``fast=False`` runs the Python backend.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs, states and inputs at ``scenario.times()``, with the
+        system's signal names.
+
+    Raises
+    ------
+    mrdamper.constants.validation.ParameterError
+        If a parameter of the diagram or the scenario is outside its
+        physical range (checked before anything runs).
+    SimulationError
+        If the solver fails, any output or state is not finite, or a
+        zero-crossing signal chatters (more than
+        :data:`mrdamper.engine.restarts.MAX_ZERO_CROSSINGS` crossings within
+        :data:`mrdamper.engine.restarts.CHATTER_WINDOW_S`).
+    """
+    return next(iter(chunks(system, scenario, initial_state, fast,
+                            rows=None, backend=backend)))
+
+
+def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
+           backend=None):
+    """:func:`simulate`, the outputs given in consecutive chunks of at
+    least ``rows`` output times as the integration proceeds (all at once
+    when ``rows`` is None), so that a long run is written out without being
+    held whole in memory. A chunk ends where a solve ends (at a restart:
+    a velocity reversal, an edge, a located crossing), so the chunks join
+    into exactly :func:`simulate`'s result, whatever ``rows``.
+
+    Yields
+    ------
+    control.TimeResponseData
+        The outputs, states and inputs at the next output times.
+    """
+    u = input_vector(system, scenario)
+    params = dict(scenario.params)
+    validate_params({**system.params, **params})
+    compiled = compile_system(system)
+    bound = bind(compiled, scenario)
+    found = gather(compiled, bound.params, scenario.duration, scenario.edges)
+    crossings = found.crossings if scenario.locate_crossings else ()
+    state = (np.zeros(system.nstates) if initial_state is None
+             else np.asarray(initial_state, dtype=float))
+    native = None
+    if fast and backends.chosen(backend) == "compiled":
+        native = backends.native_for(compiled, crossings, bound.params, u)
+    if native is not None:
+        packed = native.pack(bound.params, u)
+        run = backends.native_pieces(native, packed, state, scenario,
+                                     found.times, crossings)
+        output = functools.partial(native.outputs, p=packed)
+    else:
+        if fast:
+            rhs, output = bound.rhs, bound.outputs
+        else:
+            rhs, plain_output = interconnects.plain_functions(system, params,
+                                                              u)
+
+            def output(t, x):
+                return np.column_stack([plain_output(tk, xk)
+                                        for tk, xk in zip(t, x.T)])
+        run = pieces(rhs, state, scenario, found.times, ZeroCrossings(
+            bound.probe([c.combo for c in crossings]),
+            [c.level for c in crossings], [c.describe() for c in crossings]))
+
+    def response(parts):
+        t, x = (np.concatenate(p, axis=-1) for p in zip(*parts))
+        _check_finite(scenario, "states", t, x)
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                y = output(t, x)
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} while "
+                                  f"evaluating the outputs") from err
+        _check_finite(scenario, "outputs", t, y)
+        w = np.tile(u[:, None], (1, len(t)))
+        return ct.TimeResponseData(
+            t, y, x, w, output_labels=system.output_labels,
+            state_labels=system.state_labels, input_labels=system.input_labels,
+            sysname=system.name, params=params, issiso=False,
+            title=f"{scenario.name}: {system.name}")
+
+    parts, held = [], 0
+    for piece in run:
+        parts.append(piece[:2])
+        held += len(piece[0])
+        if rows is not None and held >= rows:
+            yield response(parts)
+            parts, held = [], 0
+    if held or rows is None:
+        yield response(parts)
+
+
+def integrate(rhs, state, scenario, breakpoints, crossings=None):
+    """Integrate ``rhs(t, x)`` from ``state`` over the scenario, restarted
+    at every one of ``breakpoints`` and at every located crossing of
+    ``crossings`` (a :class:`ZeroCrossings`), with the scenario's solver.
+
+    Returns
+    -------
+    times : ndarray
+        The scenario's output times.
+    states : ndarray, shape (nstates, T)
+    rhs_calls : int
+        Right-hand-side calls the solver made.
+
+    Raises
+    ------
+    SimulationError
+        On a solver failure, a floating-point overflow or invalid value,
+        or chattering crossings.
+    """
+    parts = list(pieces(rhs, state, scenario, breakpoints, crossings))
+    t, x = (np.concatenate([p[k] for p in parts], axis=-1) for k in (0, 1))
+    return t, x, sum(p[2] for p in parts)
+
+
+def pieces(rhs, state, scenario, breakpoints, crossings=None):
+    """:func:`integrate` as it proceeds: yields ``(times, states,
+    rhs_calls)`` for consecutive runs of output times, from each solve
+    between restarts (:func:`mrdamper.engine.restarts.restarted`)."""
+    crossings = crossings or ZeroCrossings(None, [], [])
+    options = scenario.solver.as_dict()
+
+    def checked(t, x):
+        # Blocks compute in Python floats, which overflow to inf silently
+        # (numpy's errstate does not see them): a derivative that is not
+        # finite ends the run, where a solver would retry it forever.
+        dx = rhs(t, x)
+        if not isfinite(sum(dx.tolist())):
+            raise FloatingPointError(f"non-finite state derivative at "
+                                     f"t = {t:g} s")
+        return dx
+
+    def solve(t0, stop, times, state):
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                segment = solve_ivp(checked, (t0, stop), state, t_eval=times,
+                                    events=crossings.events(t0, state),
+                                    **options)
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} in "
+                                  f"[{t0:g}, {stop:g}] s") from err
+        if segment.status == -1:
+            raise SimulationError(
+                f"scenario {scenario.name!r}: solve_ivp failed: "
+                f"{segment.message} in [{t0:g}, {stop:g}] s")
+        event = crossings.fired(segment) if segment.status == 1 else None
+        # a solve stopped by an event before any t_eval point gives lists
+        seg_t = np.asarray(segment.t, dtype=float)
+        seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
+        return seg_t, seg_y, segment.nfev, event
+
+    yield from restarted(solve, state, scenario, breakpoints, crossings)
+
+
+class ZeroCrossings(Watched):
+    """Terminal ``solve_ivp`` events where signals cross given levels.
+
+    ``probe(t, x)`` gives the signals' values at once. After a crossing
+    the integration restarts on it, where the signal is zero to rounding;
+    each event then watches only the opposite direction, so the restart
+    does not find the same crossing again (:class:`Watched`).
+    """
+
+    def __init__(self, probe, levels, names):
+        super().__init__(levels, names)
+        self.probe = probe
+        self._memo = {}
+
+    #: Times whose values :meth:`value` keeps.
+    REMEMBERED = 1024
+
+    def value(self, t, x):
+        """The signals at time t, computed once for all the events that
+        ``solve_ivp`` evaluates there one after the other.
+
+        Kept by time for the last few times: ``solve_ivp`` evaluates the
+        events at each step's end from the step's state, and then, to
+        locate a sign change, at the step's two ends again from the dense
+        output, which reproduces the state at the step's start only to
+        the local error. A signal within that error of its level there
+        (just after a restart on another crossing) could then take the
+        other sign, and the root bracket would fail; the values are the
+        ones at the accepted states. Enough times are kept that the root
+        searches of the other events active in the same step (each some
+        tens of evaluations) do not push out the step's two ends: a
+        signal that jumps where another crosses (a skyhook force where
+        the stroke rate reverses) would otherwise be taken, at the step's
+        start, on the jump's other side.
+        """
+        found = self._memo.get(t)
+        if found is None:
+            found = self._memo[t] = self.probe(t, x).copy()
+            if len(self._memo) > self.REMEMBERED:
+                del self._memo[next(iter(self._memo))]
+        return found
+
+    def events(self, t0, x0):
+        """The event functions for a solve starting at (t0, x0)."""
+        self.start = (t0, x0)
+        functions = []
+        for j, level in enumerate(self.levels):
+            def event(t, x, j=j, level=level):
+                # a signal resting on its level (a car at rest before a
+                # bump) or leaving it from a standstill (from t = 0) does
+                # not cross it: exactly 0 counts as just above the level
+                return self.value(t, x)[j] - level or ON_THE_LEVEL
+            event.terminal = True
+            event.direction = self.directions[j]
+            functions.append(event)
+        return functions or None
+
+    def fired(self, segment):
+        """(time, state) of the first event of a terminated solve; turns
+        that event's direction around."""
+        j = min((k for k in range(len(self.levels))
+                 if len(segment.t_events[k])),
+                key=lambda k: segment.t_events[k][0])
+        before = (self.probe(*self.start)[j] - self.levels[j]
+                  if self.directions[j] == 0.0 else None)
+        self.crossed(j, segment.t_events[j][0], before)
+        return segment.t_events[j][0], segment.y_events[j][0]
+
+
+def signal_values(response, name):
+    """Signal ``name`` of ``response`` at every output time (outputs first,
+    then inputs, a constant input broadcast); ``None`` if it has none."""
+    for labels, values in ((response.output_labels, response.outputs),
+                           (response.input_labels, response.inputs)):
+        if name in (labels or ()):
+            data = np.asarray(values[name], dtype=float).ravel()
+            return np.broadcast_to(data, response.time.shape).copy() \
+                if data.size == 1 else data
+    return None
+
+
+def _check_finite(scenario, what, t, values):
+    """SimulationError naming the first time where ``values`` is not finite."""
+    if not np.all(np.isfinite(values)):
+        bad = np.argwhere(~np.isfinite(values))[0]
+        raise SimulationError(
+            f"scenario {scenario.name!r}: non-finite {what} at t = "
+            f"{t[bad[1]]:g} s")

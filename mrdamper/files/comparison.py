@@ -1,0 +1,298 @@
+"""Comparing a run with a reference as Simulink Data Inspector (SDI) does.
+
+The rules, SDI's (see the README, "Against Simulink"):
+
+- The reference is the baseline. Both signals are aligned on the union of
+  their time vectors, over the time both cover, by linear interpolation.
+- The tolerance at each aligned point is max(abs_tol, rel_tol |ref(t)|).
+  With a time tolerance tau the band at t is the envelope of the
+  reference's band over [t - tau, t + tau]: from the lowest ref - tol to
+  the highest ref + tol there.
+- A signal is within tolerance when every aligned point lies in the band.
+
+Defaults: rel_tol 1e-3, abs_tol 1e-3 times the reference's largest |value|
+for that signal, time_tol 0.
+"""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from mrdamper.constants.errors import InputError
+from mrdamper.constants.units import SIGNALS
+
+#: Default relative tolerance, and the absolute tolerance as a fraction of
+#: the reference's peak |value|.
+REL_TOL = 1e-3
+ABS_TOL_OF_PEAK = 1e-3
+
+
+@dataclass(frozen=True, eq=False)
+class Signal:
+    """One sampled signal: ``values`` at non-decreasing times ``t`` (s).
+
+    ``unit`` is its unit as given (``""`` if none), ``source`` where it
+    came from, for messages (file and variable)."""
+    name: str
+    t: np.ndarray
+    values: np.ndarray
+    unit: str = ""
+    source: str = ""
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The tolerances of a comparison; ``abs_tol`` None is the default,
+    1e-3 of each reference signal's peak |value|."""
+    abs_tol: float | None = None
+    rel_tol: float = REL_TOL
+    time_tol: float = 0.0
+
+    def absolute(self, reference):
+        """The absolute tolerance for ``reference`` (a :class:`Signal`)."""
+        if self.abs_tol is not None:
+            return self.abs_tol
+        return ABS_TOL_OF_PEAK * float(np.max(np.abs(reference.values)))
+
+
+@dataclass(frozen=True)
+class SignalComparison:
+    """The verdict on one signal and where it stands.
+
+    ``window`` is the time both cover, ``points`` the aligned points in
+    it; ``max_abs_difference`` at ``time_of_max``; ``first_violation_time``
+    None when within; ``fraction_out`` of the points outside the band;
+    ``rms_difference`` over the aligned points; ``covers`` the share of
+    our run's time the window covers."""
+    name: str
+    reference_name: str
+    status: str
+    max_abs_difference: float
+    time_of_max: float
+    first_violation_time: float | None
+    fraction_out: float
+    rms_difference: float
+    window: tuple
+    points: int
+    abs_tol: float
+    covers: float
+
+    def as_dict(self):
+        return asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class Aligned:
+    """Both signals on the aligned times, and the band."""
+    t: np.ndarray
+    reference: np.ndarray
+    ours: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @property
+    def inside(self):
+        return (self.ours >= self.lower) & (self.ours <= self.upper)
+
+
+def _range_extreme(values, lo, hi, reduce):
+    """``reduce`` (np.maximum or np.minimum) of ``values[lo[k]:hi[k]]`` for
+    every k, by a sparse table (each range non-empty)."""
+    table = [values]
+    span = 1
+    while 2 * span <= len(values):
+        previous = table[-1]
+        table.append(reduce(previous[:-span], previous[span:]))
+        span *= 2
+    length = hi - lo
+    level = np.floor(np.log2(np.maximum(length, 1))).astype(int)
+    out = np.empty(len(lo))
+    for k in np.unique(level):
+        rows = level == k
+        width = 1 << k
+        out[rows] = reduce(table[k][lo[rows]], table[k][hi[rows] - width])
+    return out
+
+
+def align(reference, ours, tolerances):
+    """:class:`Aligned` of two :class:`Signal`: the union of their times
+    inside the time both cover, the band of ``tolerances`` around the
+    reference.
+
+    Raises
+    ------
+    InputError
+        If the signals share no time.
+    """
+    start = max(reference.t[0], ours.t[0])
+    stop = min(reference.t[-1], ours.t[-1])
+    if not stop > start:
+        raise InputError(
+            f"{reference.source or reference.name}: no time in common with "
+            f"the run (reference {reference.t[0]:g} to {reference.t[-1]:g} s,"
+            f" run {ours.t[0]:g} to {ours.t[-1]:g} s)")
+    times = np.union1d(reference.t, ours.t)
+    t = np.unique(np.concatenate(
+        [[start], times[(times > start) & (times < stop)], [stop]]))
+    ref = np.interp(t, reference.t, reference.values)
+    mine = np.interp(t, ours.t, ours.values)
+    tol = np.maximum(tolerances.absolute(reference),
+                     tolerances.rel_tol * np.abs(ref))
+    upper, lower = ref + tol, ref - tol
+    tau = tolerances.time_tol
+    if tau > 0:
+        # the band of the reference over [t - tau, t + tau]: its samples
+        # inside, and its (interpolated) values at both ends
+        grid = np.union1d(reference.t, t)
+        ref_grid = np.interp(grid, reference.t, reference.values)
+        tol_grid = np.maximum(tolerances.absolute(reference),
+                              tolerances.rel_tol * np.abs(ref_grid))
+        up, low = ref_grid + tol_grid, ref_grid - tol_grid
+        lo = np.searchsorted(grid, t - tau, side="left")
+        hi = np.searchsorted(grid, t + tau, side="right")
+        ends = np.concatenate([t - tau, t + tau])
+        end_up = np.interp(ends, grid, up).reshape(2, -1)
+        end_low = np.interp(ends, grid, low).reshape(2, -1)
+        inside = hi > lo
+        upper = np.max(end_up, axis=0)
+        lower = np.min(end_low, axis=0)
+        upper[inside] = np.maximum(
+            upper[inside], _range_extreme(up, lo[inside], hi[inside],
+                                          np.maximum))
+        lower[inside] = np.minimum(
+            lower[inside], _range_extreme(low, lo[inside], hi[inside],
+                                          np.minimum))
+    return Aligned(t, ref, mine, lower, upper)
+
+
+def compare_signal(reference, ours, tolerances=Tolerances()):
+    """Compare ``ours`` (a :class:`Signal` of the run) with ``reference``
+    by SDI's rules; a :class:`SignalComparison`."""
+    aligned = align(reference, ours, tolerances)
+    difference = aligned.ours - aligned.reference
+    worst = int(np.argmax(np.abs(difference)))
+    inside = aligned.inside
+    out = np.flatnonzero(~inside)
+    span = ours.t[-1] - ours.t[0]
+    return SignalComparison(
+        name=ours.name, reference_name=reference.name,
+        status="within" if inside.all() else "out",
+        max_abs_difference=float(abs(difference[worst])),
+        time_of_max=float(aligned.t[worst]),
+        first_violation_time=float(aligned.t[out[0]]) if len(out) else None,
+        fraction_out=float(len(out) / len(aligned.t)),
+        rms_difference=float(np.sqrt(np.mean(difference ** 2))),
+        window=(float(aligned.t[0]), float(aligned.t[-1])),
+        points=len(aligned.t), abs_tol=float(tolerances.absolute(reference)),
+        covers=float((aligned.t[-1] - aligned.t[0]) / span) if span > 0
+        else 1.0)
+
+
+def match(ours, references, mapping=None):
+    """Pairs (our name, reference :class:`Signal`) to compare: by
+    ``mapping`` (our name -> the reference's name) where given, else by
+    name, case-insensitively. Reference signals with no counterpart are
+    left out.
+
+    Raises
+    ------
+    InputError
+        If a mapped name is missing on either side, or nothing matches.
+    """
+    mapping = dict(mapping or {})
+    by_name = {}
+    for signal in references:
+        by_name.setdefault(signal.name.lower(), signal)
+    ours_lower = {name.lower(): name for name in ours}
+    pairs = []
+    for mine, theirs in mapping.items():
+        if mine not in ours:
+            raise InputError(f"argument --map: {mine!r} is not a signal of "
+                             f"the run (it has {', '.join(ours)})")
+        if theirs.lower() not in by_name:
+            raise InputError(
+                f"argument --map: {theirs!r} is not a signal of the "
+                f"reference (it has {', '.join(s.name for s in references)})")
+        pairs.append((mine, by_name[theirs.lower()]))
+    mapped = {theirs.lower() for theirs in mapping.values()}
+    for key, signal in by_name.items():
+        if key in mapped or key not in ours_lower:
+            continue
+        if ours_lower[key] in mapping:
+            continue
+        pairs.append((ours_lower[key], signal))
+    if not pairs:
+        unnamed = all(s.name.startswith("col") for s in references)
+        raise InputError(
+            f"no signal of the reference ({', '.join(s.name for s in references)})"
+            f" matches one of the run ({', '.join(ours)}); name them with "
+            f"--map OURS=THEIRS"
+            + (", or an Array export's columns with --columns t,x,F"
+               if unnamed else ""))
+    order = {name: k for k, name in enumerate(ours)}
+    return sorted(pairs, key=lambda pair: order[pair[0]])
+
+
+@dataclass(frozen=True, eq=False)
+class Compared:
+    """One matched signal: its verdict, the aligned values and band, and
+    both signals as read."""
+    result: SignalComparison
+    aligned: Aligned
+    reference: Signal
+    ours: Signal
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """A run against a reference file: every matched signal."""
+    reference: str
+    run: str
+    tolerances: Tolerances
+    signals: tuple
+
+    @property
+    def status(self):
+        """``"within"`` when every matched signal is, else ``"out"``."""
+        return ("within" if all(c.result.status == "within"
+                                for c in self.signals) else "out")
+
+    def as_json(self):
+        """``compare.json``'s content."""
+        return {"status": self.status, "reference": self.reference,
+                "run": self.run,
+                "tolerances": {
+                    "abs_tol": self.tolerances.abs_tol,
+                    "abs_tol_rule": (
+                        "as given" if self.tolerances.abs_tol is not None
+                        else f"{ABS_TOL_OF_PEAK:g} times the reference's "
+                             f"peak |value|, per signal"),
+                    "rel_tol": self.tolerances.rel_tol,
+                    "time_tol": self.tolerances.time_tol},
+                "signals": [c.result.as_dict() for c in self.signals]}
+
+
+def compare(run_signals, references, tolerances=Tolerances(), mapping=None,
+            reference="reference", run="run"):
+    """Compare the run's signals (name -> :class:`Signal`) with the
+    ``references`` (a list of :class:`Signal`) they match
+    (:func:`match`); a :class:`Comparison`."""
+    signals = []
+    for name, theirs in match(list(run_signals), references, mapping):
+        ours = run_signals[name]
+        signals.append(Compared(compare_signal(theirs, ours, tolerances),
+                                align(theirs, ours, tolerances), theirs,
+                                ours))
+    return Comparison(reference, run, tolerances, tuple(signals))
+
+
+def run_signals(response):
+    """Every signal of a run (a ``control.TimeResponseData``), as
+    :class:`Signal`, to compare with references."""
+    from mrdamper.engine.simulation import signal_values
+    outputs = list(response.output_labels or ())
+    names = outputs + [s for s in (response.input_labels or ())
+                       if s not in outputs]
+    return {name: Signal(name, response.time, signal_values(response, name),
+                         SIGNALS.get(name, ("", ""))[1], "the run")
+            for name in names}

@@ -1,0 +1,202 @@
+"""Parameter files: ``{"model": "bw", "params": {...}}``, as ``mrdamper
+identify --out`` writes them and ``simulate --params`` and ``track
+--params`` read them back."""
+
+import json
+import sys
+
+from mrdamper.constants.errors import InputError
+from mrdamper.constants.thesis import TABLE_3_1
+from mrdamper.constants.validation import ParameterError, validate_params
+
+
+class ParamsFileError(InputError):
+    """A parameter file that cannot be read back; the message names the
+    file and the key."""
+
+
+
+def _load(path):
+    """The JSON content of a parameter file; ParamsFileError naming the
+    file if it cannot be read or is not JSON."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except OSError as err:
+        raise ParamsFileError(f"{path}: cannot be read: "
+                              f"{err.strerror or err}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        where = (f" at line {err.lineno} column {err.colno}"
+                 if isinstance(err, json.JSONDecodeError) else "")
+        raise ParamsFileError(f"{path}: not valid JSON{where}") from None
+
+
+def read_params(path, model=None):
+    """Read a parameter file ``{"model": "bw", "params": {...}}`` (as
+    ``mrdamper identify --out`` writes it; other keys are ignored).
+
+    Parameters
+    ----------
+    path : str or path
+    model : str, optional
+        The model the caller expects; the file must name the same one, or
+        none (it is then taken to be for ``model``).
+
+    The currents a fitted file covers are :func:`fitted_currents`; a run
+    outside them is warned of by :func:`warn_outside_fit`.
+
+    Returns
+    -------
+    model : str
+    params : dict
+        The file's parameters (a subset of the model's Table 3.1 column;
+        the rest keep Table 3.1's values), checked with
+        :func:`mrdamper.constants.validation.validate_params` together with those.
+
+    Raises
+    ------
+    ParamsFileError
+        One line naming the file and the key at fault.
+    """
+    data = _load(path)
+    if not isinstance(data, dict):
+        raise ParamsFileError(f"{path}: expected an object with the keys "
+                              f"'model' and 'params'")
+    if "model" not in data:
+        if model is None:
+            raise ParamsFileError(
+                f"{path}: no key 'model': the file does not say which model "
+                f"its parameters are for; add \"model\": \"bw\" or "
+                f"\"mbw\", or give --model")
+        data = {**data, "model": model}
+    found = data.get("model")
+    if found not in TABLE_3_1:
+        raise ParamsFileError(f"{path}: key 'model': {found!r} is not one of "
+                              f"{', '.join(sorted(TABLE_3_1))}")
+    if model is not None and found != model:
+        raise ParamsFileError(f"{path}: key 'model': the file is for {found!r},"
+                              f" not {model!r}")
+    params = data.get("params")
+    if not isinstance(params, dict):
+        raise ParamsFileError(f"{path}: key 'params': expected an object of "
+                              f"parameter values")
+    table = TABLE_3_1[found]
+    for name, value in params.items():
+        if name not in table:
+            raise ParamsFileError(
+                f"{path}: key 'params.{name}': not a parameter of the "
+                f"{found} model (expected some of {', '.join(table)})")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParamsFileError(f"{path}: key 'params.{name}': {value!r} "
+                                  f"is not a number")
+    try:
+        validate_params({**table, **params})
+    except ParameterError as err:
+        key = (f"params.{err.name}" if err.name in table
+               else "params (beta, gamma)")
+        raise ParamsFileError(f"{path}: key '{key}': {err}") from None
+    return found, {k: float(v) for k, v in params.items()}
+
+
+
+
+#: Currents closer than this to the ends of a file's fitted range count as
+#: inside it (A).
+CURRENT_TOLERANCE_A = 1e-9
+
+
+def fitted_currents(source):
+    """The currents a parameter file was fitted on: its
+    ``fit.currents_A``, ``[lowest, highest]`` (A), as ``mrdamper identify
+    --out`` writes it.
+
+    Parameters
+    ----------
+    source : str, path or dict
+        The file, or its content already read.
+
+    Returns
+    -------
+    tuple of float or None
+        (low, high), or None for a file without the key (written by hand).
+
+    Raises
+    ------
+    ParamsFileError
+        If the file cannot be read or the key is not two numbers, low <=
+        high.
+    """
+    if isinstance(source, dict):
+        data, name = source, "parameter file"
+    else:
+        name = str(source)
+        data = _load(source)
+    fit = data.get("fit") if isinstance(data, dict) else None
+    if not isinstance(fit, dict) or "currents_A" not in fit:
+        return None
+    value = fit["currents_A"]
+    if (not isinstance(value, list) or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float))
+                   for v in value) or not value[0] <= value[1]):
+        raise ParamsFileError(f"{name}: key 'fit.currents_A': {value!r} is "
+                              f"not [lowest, highest] current in A")
+    return float(value[0]), float(value[1])
+
+
+def _stderr(line):
+    print(line, file=sys.stderr, flush=True)
+
+
+def warn_outside_fit(source, currents, warn=_stderr):
+    """Warn when a parameter file is used at currents it was not fitted on.
+
+    ``mrdamper identify`` writes only the parameters a trace determined
+    and records the currents the trace covered (``fit.currents_A``); a run
+    at another current extrapolates (a fit at 0 A leaves the slopes
+    alpha_b, c0b, ... at Table 3.1's), so ``simulate --params`` and
+    ``track --params`` call this with the currents they command.
+
+    Parameters
+    ----------
+    source : str, path or dict
+        The parameter file, or its content.
+    currents : float or iterable of float
+        The currents the run commands (A): a constant current, or the
+        lowest and highest a controller may command.
+    warn : callable
+        Called with each warning line (default: printed to stderr).
+
+    Returns
+    -------
+    list of str
+        The warnings (empty inside the range, or for a file without
+        ``fit.currents_A``).
+
+    Raises
+    ------
+    ParamsFileError
+        As :func:`fitted_currents`.
+    """
+    fitted = fitted_currents(source)
+    if fitted is None:
+        return []
+    low, high = fitted
+    values = [float(currents)] if isinstance(currents, (int, float)) \
+        else [float(c) for c in currents]
+    outside = [c for c in values if c < low - CURRENT_TOLERANCE_A
+               or c > high + CURRENT_TOLERANCE_A]
+    if not outside:
+        return []
+    name = "the parameter file" if isinstance(source, dict) else str(source)
+    span = f"{low:g} A" if low == high else f"{low:g} to {high:g} A"
+    lines = [f"warning: {name} was fitted on a trace at {span} "
+             f"(fit.currents_A); used at "
+             f"{', '.join(f'{c:g}' for c in outside)} A it extrapolates"
+             + (": at 0 A the force does not depend on the slopes or "
+                "eta, so the file leaves them at Table 3.1's"
+                if low == high == 0.0 else
+                ": at one current the fit barely tells each coefficient's "
+                "offset from its slope" if low == high else "")]
+    for line in lines:
+        warn(line)
+    return lines

@@ -1,0 +1,1 @@
+"""What reproduce and sweep deliver: studies run and written out with the reports."""

@@ -1,0 +1,387 @@
+"""The parameterisation of an identification and the variable projection
+through the damper diagram (see :mod:`mrdamper.studies.identification`)."""
+
+import hashlib
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy import optimize
+
+from blocks.dynamics import hysteresis_bound
+from mrdamper.engine.fastpath import compile_system
+from mrdamper.studies.identification.trace import FIT_SOLVER, Trace
+from mrdamper.engine.simulation import SimulationError, Solver, bind, simulate
+from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+
+#: Parameters of each model the fit determines, in Table 3.1's order.
+FITTED = {
+    "bw": ("alpha_a", "alpha_b", "c0a", "c0b", "k0a", "k0b", "gamma", "beta",
+           "A", "n", "eta"),
+    "mbw": ("alpha_a", "alpha_b", "c0a", "c0b", "c1a", "c1b", "k0", "k1",
+            "gamma", "beta", "A", "n", "eta"),
+}
+
+#: Standard error, relative to the value, above which a parameter is
+#: reported as not determined by the data.
+UNDETERMINED_RELATIVE_STD = 0.1
+
+#: The scale-free combinations a force trace determines (see
+#: :mod:`mrdamper.studies.identification`), with their units.
+INVARIANTS = {
+    "alpha_a*z_max": "N", "alpha_b*z_max": "N/A",
+    "alpha_a*A": "N", "alpha_b*A": "N/A",
+    "beta/gamma": "-", "A^(n-1)*(beta+gamma)": "1/m^n",
+}
+
+#: The coefficients of each model that depend on the current, as
+#: (offset, slope) pairs of Eq 2.3 / Eq 2.8.
+SCHEDULED = {"bw": (("alpha_a", "alpha_b"), ("c0a", "c0b"), ("k0a", "k0b")),
+             "mbw": (("alpha_a", "alpha_b"), ("c0a", "c0b"), ("c1a", "c1b"))}
+
+#: Search box of the nonlinear parameters (physical ranges): name ->
+#: (low, high, description).
+BOX = {
+    "log10_A_c": (1.0, 5.0, "hysteresis rate A_c = (A^(n-1) (beta + gamma))"
+                            "^(1/n) from 10 to 1e5 1/m"),
+    "log10_1+beta/gamma": (-1.0, math.log10(21.0), "beta / gamma from -0.9 "
+                                                   "to 20"),
+    "log10_eta": (0.0, 4.0, "eta from 1 to 1e4 1/s"),
+    "n": (1.0, 4.0, "n from 1 to 4"),
+    # Modified model: coefficients relative to c1a (alpha at z_max = 1).
+    "log10_alpha_a/c1a": (-6.0, 1.0, "alpha_a z_max / c1a, m/s"),
+    "log10_alpha_b/c1a": (-8.0, 1.0, "alpha_b z_max / c1a, m/s/A"),
+    "log10_c0a/c1a": (-6.0, 1.0, "c0a / c1a"),
+    "log10_c0b/c1a": (-8.0, 1.0, "c0b / c1a, 1/A"),
+    "log10_c1b/c1a": (-8.0, 1.0, "c1b / c1a, 1/A"),
+    "log10_k0/c1a": (-12.0, 2.0, "k0 / c1a, 1/s"),
+    # The state at the first sample of a trace not from rest.
+    "u0": (CURRENT_MIN_A, CURRENT_MAX_A, "filtered current u, A"),
+    "z0": (-1.0, 1.0, "z / z_max"),
+    "y0-x0": (None, None, "internal displacement y minus x, m (box: the "
+                          "trace's stroke either side)"),
+}
+
+#: The initial state of each model a trace not from rest is fitted with,
+#: in the diagram's state order (u, z, y): searched names.
+INITIAL = {"bw": ("u0", "z0"), "mbw": ("u0", "z0", "y0-x0")}
+
+#: Coefficients of the modified model searched relative to c1a.
+MBW_RATIOS = ("alpha_a", "alpha_b", "c0a", "c0b", "c1b", "k0")
+
+#: Finite-difference step of each nonlinear parameter (log10 units, or
+#: absolute for n): large against the solver's error (rtol 1e-8), small
+#: against the curvature. Measured on the modified model fitted to a noisy
+#: trace of Table 3.1's column: with 1e-3 the local fit stalls (xtol) at
+#: an RMS error 6e-4 N above the true parameters' (c1a 3.8 standard errors
+#: off); with 1e-4 it ends below theirs, every parameter within 2 standard
+#: errors.
+FD_STEP = 1e-4
+
+
+
+def hysteresis_from_rate(log10_rate, log10_ratio, n):
+    """A, beta, gamma of the representative with z_max = 1 (Eq 2.2):
+    A = beta + gamma = A_c, beta / gamma = 10^log10_ratio - 1."""
+    rate = 10.0 ** log10_rate
+    ratio = 10.0 ** log10_ratio - 1.0
+    return {"A": rate, "beta": rate * ratio / (1.0 + ratio),
+            "gamma": rate / (1.0 + ratio), "n": n}
+
+
+def invariants(params):
+    """The scale-free combinations of :data:`INVARIANTS` of a parameter set
+    (either model).
+
+    Parameters
+    ----------
+    params : mapping
+        With ``alpha_a``, ``alpha_b``, ``A``, ``beta``, ``gamma``, ``n``.
+
+    Returns
+    -------
+    dict
+    """
+    p = params
+    z_max = hysteresis_bound(p)
+    return {
+        "alpha_a*z_max": p["alpha_a"] * z_max,
+        "alpha_b*z_max": p["alpha_b"] * z_max,
+        "alpha_a*A": p["alpha_a"] * p["A"],
+        "alpha_b*A": p["alpha_b"] * p["A"],
+        "beta/gamma": p["beta"] / p["gamma"],
+        "A^(n-1)*(beta+gamma)": p["A"] ** (p["n"] - 1) * (p["beta"]
+                                                          + p["gamma"]),
+    }
+
+
+def rescale(params, A):
+    """The same force with z rescaled so that A takes the value ``A``:
+    z -> s z, s = A / params["A"], alpha -> alpha / s, beta and gamma ->
+    s^(1-n) times theirs (the invariance of the module docstring)."""
+    s = A / params["A"]
+    out = dict(params)
+    out["A"] = float(A)
+    for name in ("alpha_a", "alpha_b"):
+        out[name] = params[name] / s
+    for name in ("beta", "gamma"):
+        out[name] = params[name] * s ** (1.0 - params["n"])
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """One identification problem: a trace, a model and what is fitted.
+
+    Picklable (arrays and numbers only), so worker processes of
+    :func:`mrdamper.studies.sweep.sweep` evaluate it.
+
+    Attributes
+    ----------
+    model : str
+    trace : Trace
+    fit_n : bool
+        Fit the exponent n (else held at ``fixed["n"]``).
+    fixed : dict
+        Parameters held at a value: ``n`` (unless fitted), ``x0``, and those
+        the trace cannot carry (the current slopes at a constant current,
+        eta at zero current).
+    solver : mrdamper.engine.simulation.Solver
+    initial : bool
+        Search the state at the first sample too (:data:`INITIAL`: u, z in
+        units of z_max, and the modified model's y - x), for a trace that
+        does not start from rest; else every run starts at rest (all states
+        0).
+    """
+    model: str
+    trace: Trace
+    fit_n: bool = False
+    fixed: dict = field(default_factory=dict)
+    solver: Solver = FIT_SOLVER
+    initial: bool = False
+
+    # -- the parameter vectors ---------------------------------------------
+    @property
+    def nonlinear(self):
+        """Names of the searched (nonlinear) parameters."""
+        names = ["log10_A_c", "log10_1+beta/gamma"]
+        if "eta" not in self.fixed:
+            names.append("log10_eta")
+        if self.fit_n:
+            names.append("n")
+        if self.model == "mbw":
+            names += [f"log10_{r}/c1a" for r in MBW_RATIOS
+                      if r not in self.fixed]
+        return names + self.initial_names
+
+    @property
+    def initial_names(self):
+        """The searched names of the initial state (none from rest; no u0
+        where the current has no effect on the force)."""
+        if not self.initial:
+            return []
+        return [name for name in INITIAL[self.model]
+                if not (name == "u0" and "eta" in self.fixed)]
+
+    @property
+    def linear(self):
+        """Names of the parameters solved by linear least squares."""
+        if self.model == "bw":
+            return [p for p in ("alpha_a", "alpha_b", "c0a", "c0b", "k0a",
+                                "k0b") if p not in self.fixed]
+        return ["c1a", "k1"]
+
+    def bounds(self):
+        """(low, high) arrays of the nonlinear parameters."""
+        stroke = (float(np.ptp(self.trace.x)) + abs(float(self.trace.x[0]))
+                  + 1e-3)
+        low, high = zip(*((-stroke, stroke) if name == "y0-x0"
+                          else BOX[name][:2] for name in self.nonlinear))
+        return np.array(low), np.array(high)
+
+    def initial_state(self, q):
+        """The state at the first sample of nonlinear ``q`` (u, z in the
+        z_max = 1 representative, y for the modified model), or None (at
+        rest) when it is not searched."""
+        if not self.initial:
+            return None
+        named = dict(zip(self.nonlinear, q))
+        state = [named.get("u0", 0.0), named["z0"]]
+        if self.model == "mbw":
+            state.append(float(self.trace.x[0]) + named["y0-x0"])
+        return np.array(state, dtype=float)
+
+    def at_rest(self):
+        """The searched initial state's values at rest (all states 0)."""
+        rest = {"u0": 0.0, "z0": 0.0, "y0-x0": -float(self.trace.x[0])}
+        return np.array([rest[name] for name in self.initial_names])
+
+    def params(self, q, c):
+        """The full parameter set (z_max = 1 representative) of nonlinear
+        ``q`` and linear ``c``."""
+        named = dict(zip(self.nonlinear, q))
+        p = {"x0": 0.0, **self.fixed}
+        n = named.get("n", p.get("n"))
+        p.update(hysteresis_from_rate(named["log10_A_c"],
+                                      named["log10_1+beta/gamma"], n))
+        if "log10_eta" in named:
+            p["eta"] = 10.0 ** named["log10_eta"]
+        linear = dict(zip(self.linear, c))
+        if self.model == "bw":
+            p.update(linear)
+        else:
+            scale = linear["c1a"]
+            p["c1a"], p["k1"] = scale, linear["k1"]
+            for r in MBW_RATIOS:
+                if r not in self.fixed:
+                    p[r] = scale * 10.0 ** named[f"log10_{r}/c1a"]
+        return p
+
+    def vector(self, params):
+        """The inverse of :meth:`params`: (q, c) of a parameter set (any z
+        scale; it is brought to z_max = 1), the initial state, if searched,
+        at rest."""
+        p = rescale(params, params["A"] / hysteresis_bound(params))
+        rate = (p["A"] ** (p["n"] - 1) * (p["beta"] + p["gamma"])) \
+            ** (1.0 / p["n"])
+        named = {"log10_A_c": math.log10(rate),
+                 "log10_1+beta/gamma": math.log10(1.0 + p["beta"] / p["gamma"]),
+                 "log10_eta": math.log10(p["eta"]), "n": p["n"]}
+        if self.model == "mbw":
+            for r in MBW_RATIOS:
+                named[f"log10_{r}/c1a"] = math.log10(max(p[r] / p["c1a"],
+                                                         1e-300))
+        q = np.array([named[name] for name in self.nonlinear
+                      if name not in self.initial_names])
+        c = np.array([p[name] for name in self.linear])
+        return np.concatenate([q, self.at_rest()]), c
+
+    # -- the model through its diagram ---------------------------------------
+    def simulation_params(self, q):
+        """Parameters to simulate nonlinear ``q`` with: the states do not
+        depend on the linear parameters, so these are placeholders (0 for
+        the Bouc-Wen coefficients, c1a = 1 and k1 = 0 for the modified)."""
+        if self.model == "bw":
+            return self.params(q, np.zeros(len(self.linear)))
+        return self.params(q, np.array([1.0, 0.0]))
+
+    def regressors(self, q):
+        """Simulate the trace with nonlinear ``q``; return the regressor
+        matrix Phi (one column per linear parameter) and the offset F0, so
+        that the force is F0 + Phi c for linear parameters c.
+
+        Each column is the diagram's own force output at the simulated
+        states with the linear parameters set to a unit vector (Bouc-Wen:
+        F(e_j) - F(0); modified: F(c1a = 1, k1 = 0), which the common scale
+        multiplies, and F(k1 = 1) - F(k1 = 0)).
+        """
+        diagram = recorded_diagram(self.model, self.trace)
+        scenario = replace(self.trace.scenario(self.solver),
+                           params=self.simulation_params(q))
+        response = simulate(diagram, scenario,
+                            initial_state=self.initial_state(q))
+        compiled = compile_system(diagram)
+        row = compiled.output_labels.index("F")
+
+        def force(values):
+            bound = bind(compiled, replace(
+                scenario, params={**scenario.params, **values}))
+            return bound.outputs(response.time, response.states)[row]
+
+        if self.model == "bw":
+            zero = {name: 0.0 for name in self.linear}
+            offset = force(zero)
+            columns = [force({**zero, name: 1.0}) - offset
+                       for name in self.linear]
+        else:
+            offset = np.zeros(len(response.time))
+            scaled = force({"k1": 0.0})
+            columns = [scaled, force({"k1": 1.0}) - scaled]
+        return np.column_stack(columns), offset
+
+    def project(self, q):
+        """Linear parameters of nonlinear ``q`` by bounded linear least
+        squares (every one >= 0; c1a > 0).
+
+        Returns
+        -------
+        c : ndarray
+        residual : ndarray
+            Measured minus fitted force (N), one per sample.
+        phi, offset : ndarray
+            As :meth:`regressors`.
+        """
+        phi, offset = self.regressors(q)
+        target = self.trace.F - offset
+        norms = np.linalg.norm(phi, axis=0)
+        norms[norms == 0] = 1.0
+        low = np.zeros(phi.shape[1])
+        if self.model == "mbw":
+            low[0] = 1e-12 * norms[0]     # c1a > 0, scaled column
+        solution = optimize.lsq_linear(phi / norms, target,
+                                       bounds=(low, np.inf), method="bvls")
+        c = solution.x / norms
+        return c, target - phi @ c, phi, offset
+
+
+_DIAGRAMS = {}
+
+
+def recorded_diagram(model, trace):
+    """The damper driven by ``trace``, built once per process and trace
+    content (building the playback's spline costs more than a tenth of a
+    run); parameters are passed at simulation time."""
+    digest = hashlib.blake2b(digest_size=16)
+    for values in (trace.t, trace.x, trace.xdot, trace.i):
+        digest.update(np.ascontiguousarray(values).tobytes())
+    key = (model, trace.current_hold, digest.hexdigest())
+    if key not in _DIAGRAMS:
+        if len(_DIAGRAMS) >= 8:
+            _DIAGRAMS.pop(next(iter(_DIAGRAMS)))
+        _DIAGRAMS[key] = trace.diagram(model)
+    return _DIAGRAMS[key]
+
+
+# ---------------------------------------------------------------------------
+# Worker functions (module level, so that sweeps can pickle them)
+# ---------------------------------------------------------------------------
+
+def cost(item):
+    """(rms, c) of one nonlinear point; inf when the simulation fails."""
+    problem, q = item
+    try:
+        c, residual, _, _ = problem.project(np.asarray(q))
+    except (SimulationError, FloatingPointError, ValueError):
+        return math.inf, None
+    return float(np.sqrt(np.mean(residual ** 2))), c
+
+
+def residual(item):
+    """The projected residual of one nonlinear point (None on failure)."""
+    problem, q = item
+    try:
+        return problem.project(np.asarray(q))[1]
+    except (SimulationError, FloatingPointError, ValueError):
+        return None
+
+
+def regressors_at(item):
+    """Phi and F0 of one nonlinear point."""
+    problem, q = item
+    return problem.regressors(np.asarray(q))
+
+
+def at_current(params, model, current):
+    """The coefficients of Eq 2.3 / Eq 2.8 at one current (alpha times
+    z_max, so that the combination is scale-free)."""
+    z_max = hysteresis_bound(params)
+    out = {}
+    for a, b in SCHEDULED[model]:
+        value = params[a] + params[b] * current
+        key = f"{a}+{b}*{current:g}"
+        if a == "alpha_a":
+            value, key = value * z_max, f"({key})*z_max"
+        out[key] = value
+    return out
+
+
