@@ -275,15 +275,44 @@ def test_a_leaf_that_is_not_a_block_runs_on_python_and_is_named(monkeypatch):
                           simulate(diagram, scenario).outputs)
 
 
-def test_the_backend_follows_the_environment_and_refuses_unknown_names(
-        monkeypatch):
-    monkeypatch.setenv(backends.BACKEND_VARIABLE, "compiled")
+def test_the_default_backend_is_compiled_where_numba_imports(monkeypatch):
+    """The environment variable sets the default only; an explicit name
+    always wins; without numba the default is the Python backend."""
+    monkeypatch.delenv(backends.BACKEND_VARIABLE, raising=False)
     assert backends.chosen() == "compiled"
-    assert backends.chosen("python") == "python"
-    monkeypatch.delenv(backends.BACKEND_VARIABLE)
+    monkeypatch.setenv(backends.BACKEND_VARIABLE, "python")
     assert backends.chosen() == "python"
-    with pytest.raises(ValueError, match="python, compiled"):
+    assert backends.chosen("compiled") == "compiled"
+    monkeypatch.delenv(backends.BACKEND_VARIABLE)
+    monkeypatch.setattr(backends, "compiled_engine",
+                        lambda: "numba cannot be imported: (test)")
+    assert backends.chosen() == "python"
+    assert backends.chosen("compiled") == "compiled"
+    with pytest.raises(ValueError, match="compiled, python"):
         backends.chosen("fortran")
+
+
+def test_a_scenario_carries_its_backend(monkeypatch):
+    """A scenario's backend decides where no argument does: the compiled
+    backend's generated code runs (counted by its compiled solve) for a
+    compiled scenario, never for a Python one."""
+    from mrdamper.engine import integrator
+    calls = []
+    solve = integrator.solve
+
+    def counted(*args):
+        calls.append(1)
+        return solve(*args)
+    monkeypatch.setattr(integrator, "solve", counted)
+    scenario = Scenario("carried", model="bw", inputs={"i": 1.0},
+                        duration=1.0)
+    diagram = MODELS["bw"]()
+    python = simulate(diagram, replace(scenario, backend="python"))
+    assert not calls
+    compiled = simulate(diagram, replace(scenario, backend="compiled"))
+    assert calls
+    np.testing.assert_allclose(compiled.outputs, python.outputs, rtol=0,
+                               atol=1e-5)
 
 
 def test_the_command_line_takes_the_backend(tmp_path, capsys):
@@ -302,6 +331,7 @@ def test_the_command_line_takes_the_backend(tmp_path, capsys):
         cli.main(["simulate", "--backend", "fortran"])
     assert exit.value.code == 2
     assert "python" in capsys.readouterr().err
+    # the command line passes the backend down; it writes no environment
     assert backends.BACKEND_VARIABLE not in __import__("os").environ
 
 

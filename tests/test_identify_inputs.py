@@ -16,7 +16,7 @@ import pytest
 from blocks.sources import (sampled_signals, sampled_steps, steps,
                             sum_of_sines_excitation)
 from diagrams.recorded import driven_damper
-from mrdamper.cli.options import CURRENT_HOLDS
+from mrdamper.constants.choices import CURRENT_HOLDS
 from mrdamper.cli import main
 from mrdamper.cli.commands import identify as identify_command
 from mrdamper.studies.identification import (Trace, TraceError, identify,

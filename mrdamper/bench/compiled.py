@@ -75,7 +75,6 @@ from pathlib import Path
 
 import numpy as np
 
-from mrdamper.constants.choices import BACKEND_VARIABLE
 
 #: What the compiled backend has to show.
 TARGETS = {"compiled_over_reference_max": 2.0,
@@ -117,21 +116,6 @@ class SolveCounter:
     def __exit__(self, *exc):
         self._module.solve = self._solve
         return False
-
-
-@contextlib.contextmanager
-def backend_environment(backend):
-    """``MRDAMPER_BACKEND`` set to ``backend`` inside the block (the
-    default of every ``simulate`` that names no backend)."""
-    previous = os.environ.get(BACKEND_VARIABLE)
-    os.environ[BACKEND_VARIABLE] = backend
-    try:
-        yield
-    finally:
-        if previous is None:
-            os.environ.pop(BACKEND_VARIABLE, None)
-        else:
-            os.environ[BACKEND_VARIABLE] = previous
 
 
 # -- the cases' compiled ways -----------------------------------------------------
@@ -355,14 +339,14 @@ def quarter_car_compiled(ride, diagram):
     run, its located crossings and right-hand-side calls counted by
     :class:`SolveCounter`."""
     from mrdamper.studies.suspension import run_ride
-    with backend_environment("compiled"):
+    ride = ride.with_(backend="compiled")
+    start = time.perf_counter()
+    run_ride(ride, diagram=diagram)
+    first = time.perf_counter() - start
+    with SolveCounter() as counter:
         start = time.perf_counter()
-        run_ride(ride, diagram=diagram)
-        first = time.perf_counter() - start
-        with SolveCounter() as counter:
-            start = time.perf_counter()
-            response = run_ride(ride, diagram=diagram)
-            seconds = time.perf_counter() - start
+        response = run_ride(ride, diagram=diagram)
+        seconds = time.perf_counter() - start
     return {"wall_s": seconds, "first_run_s": first,
             "samples": len(response.time),
             "located_crossings": counter.events,

@@ -426,7 +426,7 @@ def quarter_car_case(duration, controller="skyhook", compiled=True):
     from mrdamper.studies.roads import Road
     from mrdamper.studies.suspension import Ride, run_ride
     ride = Ride(Road(kind="random", road_class="C", duration=duration),
-                controller=controller)
+                controller=controller, backend="python")
     counts = {"crossings": 0}
     original = simulation.ZeroCrossings.fired
 
@@ -439,10 +439,9 @@ def quarter_car_case(duration, controller="skyhook", compiled=True):
     rhs = compiled.bind(ride.scenario().params).rhs
     simulation.ZeroCrossings.fired = fired
     try:
-        with bench_compiled.backend_environment("python"):
-            start = time.perf_counter()
-            response = run_ride(ride, diagram=diagram)
-            seconds = time.perf_counter() - start
+        start = time.perf_counter()
+        response = run_ride(ride, diagram=diagram)
+        seconds = time.perf_counter() - start
     finally:
         simulation.ZeroCrossings.fired = original
     state = np.full(diagram.nstates, 1e-3)

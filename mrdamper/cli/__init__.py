@@ -58,18 +58,21 @@ def _terminate(signum, frame):
     sys.exit(128 + signum)
 
 
-def _available(command, backend):
-    """``backend``, or ``"python"`` after saying once why the compiled
-    backend cannot run here (so that no worker process says it again)."""
-    if backend == "compiled":
-        from mrdamper.engine.backends import compiled_engine
+def resolve_backend(command, backend):
+    """The backend a command runs on: ``backend`` (``--backend``), else
+    the default (:func:`mrdamper.engine.backends.chosen`); ``"python"``
+    after saying once, in one line, why the compiled backend asked for
+    cannot run here. The command passes it down to every run it makes."""
+    from mrdamper.engine.backends import chosen, compiled_engine
+    name = chosen(backend)
+    if name == "compiled":
         reason = compiled_engine()
         if reason is not None:
             print(f"mrdamper {command}: the compiled backend is not "
                   f"available ({reason}); running the Python backend",
                   file=sys.stderr)
             return "python"
-    return backend
+    return name
 
 
 def _show_warning(command, show):
@@ -94,11 +97,8 @@ def main(argv=None):
         parser.print_help()
         return 0
     import os
-    from mrdamper.constants.choices import BACKEND_VARIABLE
-    previous = os.environ.get(BACKEND_VARIABLE)
-    if getattr(args, "backend", None):
-        # the environment, so that worker processes follow it
-        os.environ[BACKEND_VARIABLE] = _available(args.command, args.backend)
+    if hasattr(args, "backend"):
+        args.backend = resolve_backend(args.command, args.backend)
     import warnings
     show = warnings.showwarning
     warnings.showwarning = _show_warning(args.command, show)
@@ -119,10 +119,6 @@ def main(argv=None):
         return 1
     finally:
         warnings.showwarning = show
-        if previous is None:
-            os.environ.pop(BACKEND_VARIABLE, None)
-        else:
-            os.environ[BACKEND_VARIABLE] = previous
 
 
 if __name__ == "__main__":

@@ -76,8 +76,6 @@ def integer(low, what):
     return _bounded(int, "a whole number", low, False, what)
 
 
-from mrdamper.constants.choices import (BACKEND_VARIABLE, BACKENDS,  # noqa: F401
-                                       CURRENT_HOLDS)
 
 FINITE = number()
 NON_NEGATIVE = number(0.0, False, "a finite number >= 0")

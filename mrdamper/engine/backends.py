@@ -8,13 +8,17 @@ right-hand side generated from the blocks and compiled by numba
 (:mod:`mrdamper.engine.integrator`), so no step returns to the interpreter. Both
 backends restart at the same times (the velocity reversals and edges known
 in advance, the located crossings), report the same output times (the
-outputs are evaluated by the same Python code from the states), and fail
-the same way (:class:`mrdamper.engine.simulation.SimulationError` on a solver
-failure, a non-finite value or chattering).
+compiled backend evaluates the outputs with its generated ``output``, the
+Python backend with its flattened diagram's), and fail the same way
+(:class:`mrdamper.engine.simulation.SimulationError` on a solver failure, a
+non-finite value or chattering).
 
-The backend a call uses is its ``backend`` argument, else the environment
-variable ``MRDAMPER_BACKEND`` (which ``--backend`` sets, so that worker
-processes follow the command line), else ``"python"``.
+The backend a call uses is its ``backend`` argument, else its scenario's
+(:class:`mrdamper.engine.simulation.Scenario`, which carries it to worker
+processes and clusters), else the default: the environment variable
+``MRDAMPER_BACKEND`` if set, else ``"compiled"`` where numba imports and
+``"python"`` where it does not (:func:`chosen`). The command line passes
+``--backend`` down explicitly; it writes no environment variable.
 
 If numba cannot be imported, or a diagram holds a leaf the code generator
 cannot take, ``"compiled"`` runs the Python backend and says why, once.
@@ -81,18 +85,25 @@ def explain_once(reason):
 
 
 def chosen(backend=None):
-    """The backend a call uses (see the module docstring).
+    """The backend a call uses: ``backend`` when given, else the default,
+    which the environment variable ``MRDAMPER_BACKEND`` may set, else
+    ``"compiled"`` where numba imports and ``"python"`` where it does not.
 
     Raises
     ------
     ValueError
         For a name that is not one of :data:`BACKENDS`.
     """
-    name = backend or os.environ.get(BACKEND_VARIABLE) or "python"
+    name = backend or os.environ.get(BACKEND_VARIABLE) or default()
     if name not in BACKENDS:
         raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, "
                          f"got {name!r}")
     return name
+
+
+def default():
+    """``"compiled"`` where numba imports, else ``"python"``."""
+    return "compiled" if compiled_engine() is None else "python"
 
 
 def compiled_engine():

@@ -192,6 +192,11 @@ class Scenario:
     current : mrdamper.files.inputs.Current, optional
         A commanded current that changes in time, driving the damper's
         input ``i`` (a constant one is ``inputs={"i": ...}``).
+    backend : {"compiled", "python"}, optional
+        Which code integrates the run (:mod:`mrdamper.engine.backends`);
+        None: the default, :func:`mrdamper.engine.backends.chosen`'s. A
+        scenario carries it to the worker process or the cluster that runs
+        it, so a study runs on the backend it was asked for.
     """
     name: str
     model: str = "bw"
@@ -205,6 +210,7 @@ class Scenario:
     waveform: str | None = None
     excitation: object = None
     current: object = None
+    backend: str | None = None
 
     def __post_init__(self):
         if self.samples_per_second is None:
@@ -296,12 +302,12 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
         Defaults to all zeros (the damper at rest, z = 0, u = 0).
     fast : bool
         Compile the diagram (default) or run python-control's interconnect.
-    backend : {"python", "compiled"}, optional
-        Integrate with SciPy's ``solve_ivp`` (``"python"``) or with the
-        diagram generated as compiled code inside a compiled integrator
-        (``"compiled"``, :mod:`mrdamper.engine.backends`); by default the
-        ``MRDAMPER_BACKEND`` environment variable's, else ``"python"``.
-        ``fast=False`` runs the Python backend.
+    backend : {"compiled", "python"}, optional
+        Integrate with the diagram generated as compiled code inside a
+        compiled integrator (``"compiled"``) or with SciPy's ``solve_ivp``
+        (``"python"``; :mod:`mrdamper.engine.backends`); by default the
+        scenario's ``backend``, else :func:`mrdamper.engine.backends.chosen`'s
+        default. ``fast=False`` runs the Python backend.
 
     Returns
     -------
@@ -348,7 +354,7 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
     native = None
-    if fast and backends.chosen(backend) == "compiled":
+    if fast and backends.chosen(backend or scenario.backend) == "compiled":
         native = backends.native_for(compiled, crossings, bound.params, u)
     if native is not None:
         packed = native.pack(bound.params, u)

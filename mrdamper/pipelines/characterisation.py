@@ -53,7 +53,9 @@ class Point:
 
     ``params`` are the damper's parameter overrides as sorted (name,
     value) pairs, ``params_name`` what the output calls them (a file's
-    name, or ``Table 3.1``).
+    name, or ``Table 3.1``), ``backend`` the backend that runs it (not part
+    of its :meth:`key`: both backends give the same result, so a resumed
+    sweep keeps what either computed).
     """
     model: str
     current: float
@@ -62,6 +64,7 @@ class Point:
     cycles: int = DEFAULT_CYCLES
     params: tuple = ()
     params_name: str = "Table 3.1"
+    backend: str | None = None
 
     def scenario(self):
         """The run: the model's own Sine Wave with X and omega = 2 pi f,
@@ -74,7 +77,7 @@ class Point:
             inputs={"i": self.current}, duration=self.cycles / self.frequency,
             samples_per_second=SAMPLES_PER_PERIOD * self.frequency,
             params={**dict(self.params), "X": self.amplitude,
-                    "omega": omega})
+                    "omega": omega}, backend=self.backend)
 
     def key(self):
         """The point's file name: a digest of everything that sets its
@@ -131,12 +134,12 @@ def measure(point):
 
 
 def grid(model, currents, frequencies, amplitudes, cycles=DEFAULT_CYCLES,
-         params=None, params_name="Table 3.1"):
+         params=None, params_name="Table 3.1", backend=None):
     """The points of a sweep, in the order the summary lists them:
     current, then frequency, then amplitude."""
     pairs = tuple(sorted((params or {}).items()))
     return [Point(model, float(i), float(f), float(X), int(cycles), pairs,
-                  params_name)
+                  params_name, backend)
             for i in currents for f in frequencies for X in amplitudes]
 
 

@@ -2,6 +2,8 @@
 
 import json
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
+from functools import partial
 import sys
 import threading
 import time
@@ -111,12 +113,12 @@ def bw_vs_mbw(responses):
     }
 
 
-def backend_entry():
+def backend_entry(backend):
     """Which backend integrated the runs (:mod:`mrdamper.engine.backends`) and,
     for the compiled one, the integrator's settings for the default
     solver."""
     from mrdamper.engine import backends
-    backend = backends.chosen()
+    backend = backends.chosen(backend)
     entry = {"backend": backend}
     if backend == "compiled" and backends.compiled_engine() is None:
         method, rtol, atol, max_step = backends.native_solver(DEFAULT_SOLVER)
@@ -127,12 +129,18 @@ def backend_entry():
     return entry
 
 
-def convergence(responses, progress):
+def on_backend(scenario, backend):
+    """``scenario`` run on ``backend``
+    (:class:`mrdamper.engine.simulation.Scenario`)."""
+    return replace(scenario, backend=backend)
+
+
+def convergence(responses, progress, backend=None):
     """Table 4.1 again with a tightened solver: how much the peaks move."""
     tight = DEFAULT_SOLVER.tightened()
     peak_changes, trace_changes = [], []
     for scenario in scenarios.TABLE_4_1.values():
-        again = progress(_with_solver(scenario, tight))
+        again = progress(on_backend(_with_solver(scenario, tight), backend))
         base = responses[scenario.name]
         peak_changes.append(abs(peak_force(again) - peak_force(base)))
         trace_changes.append(float(np.max(np.abs(
@@ -144,7 +152,6 @@ def convergence(responses, progress):
 
 
 def _with_solver(scenario, solver):
-    from dataclasses import replace
     return replace(scenario, name=scenario.name + "/tightened", solver=solver)
 
 
@@ -207,13 +214,14 @@ class StudyProgress:
                   f"{seconds:.1f} s", file=self.stream, flush=True)
 
 
-def submit_study(executor, ride_duration, stream):
+def submit_study(executor, ride_duration, stream, backend=None):
     """Start the quarter-car study (:mod:`mrdamper.studies.ridestudy`, 24 runs, the
     longest work of ``reproduce``) on ``executor``; returns a function that
     waits for it and gives (its results entry, its thinned responses)."""
     started = time.perf_counter()
     progress = StudyProgress(len(ROADS) * len(VARIANTS), stream)
-    collect = quarter_car_study(executor, ride_duration, finished=progress)
+    collect = quarter_car_study(executor, ride_duration, finished=progress,
+                                backend=backend)
 
     def collected():
         entry, responses = collect()
@@ -242,12 +250,13 @@ def quarter_car_figures(out_dir, entry, responses):
     return figures
 
 
-def submit_tunings(executor):
+def submit_tunings(executor, backend=None):
     """Start the three tunings (the longest tasks) on ``executor``."""
-    return [executor.submit(tune_quietly, w) for w in TRACKING]
+    return [executor.submit(tune_quietly, w, backend) for w in TRACKING]
 
 
-def tracking_results(progress, stream, executor=None, tunings=None):
+def tracking_results(progress, stream, executor=None, tunings=None,
+                     backend=None):
     """Section 4.3 with the thesis's gains (and exchanged), the appendix
     trials, and tuned gains; returns the results and the Figs 4.7-4.9 runs.
 
@@ -255,16 +264,19 @@ def tracking_results(progress, stream, executor=None, tunings=None):
     of :func:`submit_tunings` started on it earlier."""
     print(f"tune: {len(TRACKING)} waveforms", file=stream, flush=True)
     if executor is None:
-        tunings = sweep(tune_quietly, TRACKING)
-    trial_list = [s for runs in scenarios.TRIALS.values() for s in runs]
+        tunings = sweep(partial(tune_quietly, backend=backend), TRACKING)
+    trial_list = [on_backend(s, backend)
+                  for runs in scenarios.TRIALS.values() for s in runs]
     mapper = map if executor is None else executor.map   # submits at once
-    swapped_scores = mapper(score_scenario, scenarios.SWAPPED_GAIN_RUNS.values())
+    swapped_scores = mapper(score_scenario, [
+        on_backend(s, backend)
+        for s in scenarios.SWAPPED_GAIN_RUNS.values()])
     trial_scores = mapper(score_scenario, trial_list)
     # one run each for the trace (the requested 10 s) and the score (over
     # whole periods, the run extended for it)
     responses, scores = {}, {}
     for scenario in scenarios.TRACKING_RUNS.values():
-        scored = scoring_run(scenario)
+        scored = scoring_run(on_backend(scenario, backend))
         response = progress(scored)
         responses[scenario.name] = trace_of(response, scored)
         scores[scenario.name] = tracking_score(response, scored)
@@ -339,9 +351,10 @@ def tracking_results(progress, stream, executor=None, tunings=None):
 
 
 def write_results(out_dir, stream=sys.stderr,
-                  ride_duration=DURATIONS_S["random"]):
+                  ride_duration=DURATIONS_S["random"], backend=None):
     """Run every scenario and the quarter-car study (its random road
-    ``ride_duration`` s long), write ``results.json`` and the figures into
+    ``ride_duration`` s long) on ``backend`` (None: the default,
+    :func:`mrdamper.engine.backends.chosen`), write ``results.json`` and the figures into
     ``out_dir``; return the results, every scenario's response by scenario
     name, and the quarter-car study's thinned responses by run name
     (``quarter_car/<road>/<variant>``, for the traces only: they are no
@@ -356,7 +369,8 @@ def write_results(out_dir, stream=sys.stderr,
         scenarios.TABLE_4_1.values())
     progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1)
                         + len(scenarios.TRACKING_RUNS), stream)
-    responses = {s.name: progress(s) for s in all_scenarios}
+    responses = {s.name: progress(on_backend(s, backend))
+                 for s in all_scenarios}
 
     rows, analysis = table_4_1(responses)
     # One pool for the sweeps, the longest first: the quarter-car study,
@@ -366,17 +380,18 @@ def write_results(out_dir, stream=sys.stderr,
     # background thread then ends.
     with ThreadPoolExecutor(max_workers=1) as background, \
             process_pool(default_workers()) as pool:
-        study = submit_study(pool, ride_duration, stream)
-        tunings = submit_tunings(pool)
+        study = submit_study(pool, ride_duration, stream, backend)
+        tunings = submit_tunings(pool, backend)
         identification = background.submit(identification_results, stream,
-                                           executor=pool)
+                                           executor=pool, backend=backend)
         tracking, tracking_responses = tracking_results(
-            progress, stream, executor=pool, tunings=tunings)
-        converged = convergence(responses, progress)
+            progress, stream, executor=pool, tunings=tunings,
+            backend=backend)
+        converged = convergence(responses, progress, backend)
         identified = identification.result()
         quarter_car, ride_responses = study()
     results = {
-        "solver": {**DEFAULT_SOLVER.as_dict(), **backend_entry(),
+        "solver": {**DEFAULT_SOLVER.as_dict(), **backend_entry(backend),
                    "restarts": "at every velocity reversal and input edge",
                    "closed_loop": "the switching of Eq 3.1 located and "
                                   "restarted at (F through 0, the force "
@@ -478,7 +493,7 @@ def against_simulink(out_dir, references, unmatched, responses, stream):
 
 
 def reproduce(out_dir, stream=sys.stderr, reference=None,
-              ride_duration=DURATIONS_S["random"]):
+              ride_duration=DURATIONS_S["random"], backend=None):
     """Run every scenario and the quarter-car study
     (:mod:`mrdamper.studies.ridestudy`, its random road ``ride_duration`` s long)
     and write ``results.json``, ``figures/``, ``traces.rrd`` (Rerun, the
@@ -505,7 +520,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
         else reference_files(reference)
     with staged_directory(out_dir, OUTPUTS) as build:
         results, responses, ride_responses = write_results(
-            build, stream, ride_duration=ride_duration)
+            build, stream, ride_duration=ride_duration, backend=backend)
         if reference is not None:
             results["against_simulink"] = against_simulink(
                 build, references, unmatched, responses, stream)

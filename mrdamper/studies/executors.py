@@ -8,16 +8,14 @@ which the sweep (:mod:`mrdamper.pipelines.characterisation`), tuning's global st
 wherever they run. Dask is an optional dependency (``pip install
 'mrdamper[dask]'``: ``dask`` and ``distributed``); on a cluster, the
 workers need the project installed in the same version (and numba, for
-``--backend compiled``: they are told the backend when the client
-connects).
+the compiled backend: each run carries its backend, so a worker runs the
+one the command asked for).
 """
 
 import contextlib
-import os
 import re
 
 from mrdamper.constants.errors import CommandError
-from mrdamper.constants.choices import BACKEND_VARIABLE
 
 #: Seconds to wait for a scheduler before giving up.
 CONNECT_TIMEOUT_S = 5.0
@@ -77,21 +75,9 @@ def executor_for(scheduler=None, workers=None, timeout_s=CONNECT_TIMEOUT_S):
                            f"{str(err).splitlines()[0] if str(err) else ''})"
                            ) from None
     try:
-        # the cluster's workers run the backend this process runs, as
-        # local worker processes do by inheriting the environment
-        client.run(follow_backend, os.environ.get(BACKEND_VARIABLE))
         yield client.get_executor(pure=False)
     finally:
         client.close()
-
-
-def follow_backend(backend):
-    """Run on each Dask worker: take ``backend`` (None: the default) as
-    this worker's (:mod:`mrdamper.engine.backends`)."""
-    if backend is None:
-        os.environ.pop(BACKEND_VARIABLE, None)
-    else:
-        os.environ[BACKEND_VARIABLE] = backend
 
 
 @contextlib.contextmanager

@@ -100,8 +100,9 @@ def run_name(key, label):
         label.replace("/", " per ").split())
 
 
-def study_rides(duration):
-    """Every run of the study: (road key, variant label, Ride)."""
+def study_rides(duration, backend=None):
+    """Every run of the study: (road key, variant label, Ride), on
+    ``backend`` (:class:`mrdamper.engine.simulation.Scenario`)."""
     from mrdamper.studies.suspension import Ride
     rides = []
     for key in ROADS:
@@ -109,7 +110,7 @@ def study_rides(duration):
         for label, (controller, damper, current) in VARIANTS.items():
             rides.append((key, label, Ride(
                 road, controller=controller, damper=damper, current=current,
-                name=run_name(key, label))))
+                backend=backend, name=run_name(key, label))))
     return rides
 
 
@@ -216,14 +217,15 @@ def study_run(ride):
 
 
 def quarter_car_study(executor, duration=DURATIONS_S["random"],
-                      finished=None):
-    """Start every run of the study on ``executor``; returns a function
+                      finished=None, backend=None):
+    """Start every run of the study on ``executor`` (on ``backend``, see
+    :class:`mrdamper.engine.simulation.Scenario`); returns a function
     that waits for them and gives (the results' ``quarter_car`` entry,
     the thinned responses by run name).
 
     ``finished(name, seconds)``, if given, is called as each run ends (in
     the executor's thread), for progress lines."""
-    rides = study_rides(duration)
+    rides = study_rides(duration, backend)
     futures = [executor.submit(study_run, ride) for _, _, ride in rides]
     if finished is not None:
         def report(future, name):

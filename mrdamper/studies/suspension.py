@@ -181,6 +181,8 @@ class Ride:
     samples_per_second : float, optional
         By default :func:`ride_rate` of the road.
     solver : mrdamper.engine.simulation.Solver
+    backend : str, optional
+        The scenario's backend (:class:`mrdamper.engine.simulation.Scenario`).
     name : str, optional
     """
     road: object
@@ -194,6 +196,7 @@ class Ride:
     duration: float | None = None
     samples_per_second: float | None = None
     solver: Solver = DEFAULT_SOLVER
+    backend: str | None = None
     name: str | None = None
 
     def __post_init__(self):
@@ -276,7 +279,8 @@ class Ride:
         return Scenario(self.name, model=self.damper, inputs=inputs,
                         duration=self.duration,
                         samples_per_second=self.samples_per_second,
-                        params=self.params(), solver=self.solver)
+                        params=self.params(), solver=self.solver,
+                        backend=self.backend)
 
     def with_(self, **changes):
         """The same ride with ``changes``."""

@@ -35,7 +35,7 @@ TUNING_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-8, max_step=0.01)
 def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
                       duration=DURATION_S, name=None, samples_per_second=None,
                       omega=EXCITATION["omega"], excitation=None,
-                      damper_params=None, **loop):
+                      damper_params=None, backend=None, **loop):
     """A run of the loop of Fig 3.21 under x = sin(omega t) m, or under
     ``excitation`` (a :class:`mrdamper.files.inputs.Excitation`; ``omega`` then
     sets only the desired force's default period), with the damper's
@@ -46,7 +46,8 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
     the waveform unless given, the excitation's period unless ``period`` is
     given, the sign-matching phase; ``loop`` may give ``amplitude``,
     ``period``, ``i_min`` and ``i_max``). Where the desired force jumps and
-    where the current switches, the blocks declare themselves.
+    where the current switches, the blocks declare themselves. ``backend``
+    is the scenario's (:class:`mrdamper.engine.simulation.Scenario`).
 
     Raises
     ------
@@ -61,7 +62,7 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
         name or f"tracking/{waveform}", model=model, duration=duration,
         samples_per_second=samples_per_second,
         params={**(damper_params or {}), **params}, waveform=waveform,
-        excitation=excitation)
+        excitation=excitation, backend=backend)
 
 
 #: Fewest samples per period of the desired force on the score's grid.
@@ -393,7 +394,7 @@ def tune(waveform, seed=0, global_points=GLOBAL_POINTS,
             "local_evaluations": local_runs, "converged": converged}
 
 
-def tune_quietly(waveform):
-    """:func:`tune` with its defaults in one process (for a sweep over
-    waveforms)."""
-    return tune(waveform, workers=1)
+def tune_quietly(waveform, backend=None):
+    """:func:`tune` with its defaults in one process, on ``backend`` (for a
+    sweep over waveforms)."""
+    return tune(waveform, workers=1, backend=backend)

@@ -199,9 +199,9 @@ def add_backend_option(parser):
     from mrdamper.constants.choices import BACKENDS
     parser.add_argument(
         "--backend", choices=BACKENDS, default=None,
-        help="integrate with SciPy (python, the default) or with the "
-             "diagrams generated as compiled code inside a compiled "
-             "integrator (compiled: numba)")
+        help="integrate with the diagrams generated as compiled code inside "
+             "a compiled integrator (compiled, numba: the default where "
+             "numba imports) or with SciPy (python)")
 
 
 def add_rate_option(parser):

@@ -30,7 +30,7 @@ def run(args):
         fit = identify(trace, args.model, fit_n=args.fit_n,
                        budget_s=args.budget, seed=args.seed,
                        initial_state=args.initial_state,
-                       executor=executor, workers=args.workers,
+                       backend=args.backend, executor=executor, workers=args.workers,
                        progress=lambda line: print(line, file=sys.stderr,
                                                    flush=True))
     for line in fit.summary():

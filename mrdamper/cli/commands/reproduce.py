@@ -42,7 +42,7 @@ def run(args):
     check_ride_duration(args.ride_duration)
     from mrdamper.pipelines.reproduce import reproduce
     reproduce(args.out, reference=args.reference,
-              ride_duration=args.ride_duration)
+              ride_duration=args.ride_duration, backend=args.backend)
     return 0
 
 

@@ -97,7 +97,7 @@ def ride_of(args):
                 damper_params=params,
                 current=CURRENT_MIN_A if args.current is None
                 else args.current,
-                vehicle=vehicle, gains=gains_of(args),
+                vehicle=vehicle, gains=gains_of(args), backend=args.backend,
                 samples_per_second=args.samples_per_second, name="ride",
                 **extra)
 
@@ -155,11 +155,10 @@ def run(args):
         metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
                                trace["x"], trace["tyre_load"])
         warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
-        from mrdamper.engine.backends import chosen
         if args.json:
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
-                **ride.describe(), "backend": chosen(),
+                **ride.describe(), "backend": args.backend,
                 "warnings": warnings,
                 "force_range_N": [float(np.min(trace["F"])),
                                   float(np.max(trace["F"]))]}))

@@ -50,7 +50,8 @@ def scenario_of(args):
         "simulate", model=model, duration=duration,
         inputs={} if level is None else {"i": level},
         samples_per_second=args.samples_per_second, params=params,
-        excitation=excitation, current=current)
+        excitation=excitation, current=current,
+        backend=getattr(args, "backend", None))
     return scenario
 
 

@@ -44,7 +44,7 @@ def run(args):
     model, params = model_and_params(args)
     name = Path(args.params).name if args.params else "Table 3.1"
     points = grid(model, args.current, args.frequency, args.amplitude,
-                  args.cycles, params, name)
+                  args.cycles, params, name, args.backend)
     where = (f"the Dask cluster at {args.scheduler}" if args.scheduler
              else "local worker processes")
     with executor_for(args.scheduler, args.workers) as executor:

@@ -91,7 +91,8 @@ def loop_options(args):
                "duration": duration, "i_min": args.i_min,
                "i_max": args.i_max, "period": args.period,
                "damper_params": params, "excitation": excitation,
-               "samples_per_second": args.samples_per_second}
+               "samples_per_second": args.samples_per_second,
+               "backend": getattr(args, "backend", None)}
     if excitation is not None and excitation.kind != "motion":
         options["omega"] = excitation.omegas[0]
     return options

@@ -152,6 +152,8 @@ class Problem:
         units of z_max, and the modified model's y - x), for a trace that
         does not start from rest; else every run starts at rest (all states
         0).
+    backend : str, optional
+        The runs' backend (:class:`mrdamper.engine.simulation.Scenario`).
     """
     model: str
     trace: Trace
@@ -159,6 +161,7 @@ class Problem:
     fixed: dict = field(default_factory=dict)
     solver: Solver = FIT_SOLVER
     initial: bool = False
+    backend: str | None = None
 
     # -- the parameter vectors ---------------------------------------------
     @property
@@ -277,7 +280,8 @@ class Problem:
         """
         diagram = recorded_diagram(self.model, self.trace)
         scenario = replace(self.trace.scenario(self.solver),
-                           params=self.simulation_params(q))
+                           params=self.simulation_params(q),
+                           backend=self.backend)
         response = simulate(diagram, scenario,
                             initial_state=self.initial_state(q))
         compiled = compile_system(diagram)

@@ -186,7 +186,7 @@ FROM_REST_SHARE = 0.75
 def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
              progress=None, workers=None, executor=None, scale_A=None,
              global_points=None, starts=None, solver=FIT_SOLVER,
-             initial_state="auto"):
+             initial_state="auto", backend=None):
     """Fit ``model``'s parameters to ``trace`` from a cold start.
 
     Parameters
@@ -227,6 +227,8 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
         the trace exceeds :data:`HEAD_RATIO` times that over the rest (a
         trace cut from a running test), estimated; a warning says so when
         that changes the fit.
+    backend : str, optional
+        The backend of every run (:class:`mrdamper.engine.simulation.Scenario`).
 
     Returns
     -------
@@ -241,7 +243,7 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
     started = time.perf_counter()
     workers = workers or default_workers()
     fixed, reasons = _held(trace, model, fit_n)
-    problem = Problem(model, trace, fit_n, fixed, solver)
+    problem = Problem(model, trace, fit_n, fixed, solver, backend=backend)
     share = FROM_REST_SHARE if initial_state == "auto" else 1.0
     search = _Search(problem, share * budget_s, progress, workers, executor,
                      started)
@@ -366,7 +368,8 @@ def _modified_seeds(search, problem, fit_n, seed, count):
     held = {k: v for k, v in problem.fixed.items() if k in ("x0", "n", "eta")}
     if problem.fixed.get("alpha_b") == 0.0:          # zero current
         held.update({b: 0.0 for _, b in SCHEDULED["bw"]})
-    bw = Problem("bw", problem.trace, fit_n, held, problem.solver)
+    bw = Problem("bw", problem.trace, fit_n, held, problem.solver,
+                 backend=problem.backend)
     stage = _Search(bw, 0.6 * search.budget_s, search.progress,
                     search.workers, search.executor, search.started)
     stage.say("Bouc-Wen stage: seeds for the modified model")

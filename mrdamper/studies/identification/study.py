@@ -4,6 +4,7 @@ modified model's output."""
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 
@@ -61,19 +62,22 @@ REPORT_FITS = {
 }
 
 
-def report_fit(which):
-    """One of the report's fits (:data:`REPORT_FITS`), in one process: the
-    Bouc-Wen model identified from the trace of that model's Table 3.1
-    column (a module-level function, so the two run in parallel)."""
+def report_fit(which, backend=None):
+    """One of the report's fits (:data:`REPORT_FITS`), in one process, on
+    ``backend``: the Bouc-Wen model identified from the trace of that
+    model's Table 3.1 column (a module-level function, so the two run in
+    parallel)."""
     model, noise = REPORT_FITS[which]
     trace = simulated_trace(model, report_signals(), noise_N=noise, seed=1,
-                            source=f"Table 3.1 {model}")
+                            source=f"Table 3.1 {model}", backend=backend)
     scale_A = TABLE_3_1["bw"]["A"]
     return identify(trace, "bw", budget_s=60.0, seed=0, starts=1,
-                    global_points=16, workers=1, scale_A=scale_A)
+                    global_points=16, workers=1, scale_A=scale_A,
+                    backend=backend)
 
 
-def identification_results(stream=None, workers=None, executor=None):
+def identification_results(stream=None, workers=None, executor=None,
+                           backend=None):
     """Identification at work, for ``mrdamper reproduce``.
 
     1. Bouc-Wen data simulated from Table 3.1's column (through the
@@ -89,8 +93,9 @@ def identification_results(stream=None, workers=None, executor=None):
        3.1 columns on the same excitation and on the thesis's x = sin(t) m
        at 0 A (Figs 4.1-4.3).
 
-    The two fits run in parallel (:func:`mrdamper.studies.sweep.sweep`), each in
-    one process.
+    The two fits run in parallel (:func:`mrdamper.studies.sweep.sweep`),
+    each in one process; every run on ``backend``
+    (:class:`mrdamper.engine.simulation.Scenario`).
 
     Returns
     -------
@@ -103,8 +108,8 @@ def identification_results(stream=None, workers=None, executor=None):
 
     ex = REPORT_EXCITATION
     signals = report_signals()
-    fit, best = sweep(report_fit, list(REPORT_FITS), executor=executor,
-                      workers=workers)
+    fit, best = sweep(partial(report_fit, backend=backend), list(REPORT_FITS),
+                      executor=executor, workers=workers)
 
     # 1. Table 3.1's Bouc-Wen column, recovered.
     table = TABLE_3_1["bw"]
@@ -129,11 +134,11 @@ def identification_results(stream=None, workers=None, executor=None):
     say(f"Bouc-Wen fitted to the modified model: RMS error "
         f"{best.rms_error_N:.3f} N, {best.evaluations} runs in "
         f"{best.elapsed_s:.1f} s")
-    modified = simulated_trace("mbw", signals)
-    table_bw = simulated_trace("bw", signals)
-    again = simulated_trace("bw", signals, best.params)
+    modified = simulated_trace("mbw", signals, backend=backend)
+    table_bw = simulated_trace("bw", signals, backend=backend)
+    again = simulated_trace("bw", signals, best.params, backend=backend)
     error = again.F - modified.F
-    thesis = Scenario("bw_vs_mbw/fitted", model="bw")
+    thesis = Scenario("bw_vs_mbw/fitted", model="bw", backend=backend)
     sine = {name: simulate(MODELS[name](), replace(thesis, model=name)
                            ).outputs["F"] for name in ("bw", "mbw")}
     sine_fitted = simulate(MODELS["bw"](),

@@ -1,6 +1,6 @@
 """The trace an identification fits: samples of x, xdot, i and F."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -221,12 +221,13 @@ def read_trace(path, current_column=None, current=None,
 
 def simulated_trace(model, signals, params=None, noise_N=0.0, seed=0,
                     solver=None, source=None,
-                    current_hold=DEFAULT_CURRENT_HOLD):
+                    current_hold=DEFAULT_CURRENT_HOLD, backend=None):
     """A trace made by the project's own model: ``signals`` (``t``, ``x``,
     ``xdot``, ``i``) drive the damper diagram with ``params`` (Table 3.1's
     column by default), plus white Gaussian force noise of ``noise_N`` N
     RMS; the current played back as ``current_hold`` says
-    (:attr:`Trace.current_hold`).
+    (:attr:`Trace.current_hold`); run on ``backend``
+    (:class:`mrdamper.engine.simulation.Scenario`).
 
     Returns
     -------
@@ -237,7 +238,8 @@ def simulated_trace(model, signals, params=None, noise_N=0.0, seed=0,
     clean = Trace.from_arrays(t, signals["x"], signals["i"],
                               np.zeros_like(t), signals["xdot"], name,
                               current_hold)
-    scenario = clean.scenario(solver or Solver(), name=name)
+    scenario = replace(clean.scenario(solver or Solver(), name=name),
+                       backend=backend)
     response = simulate(clean.diagram(model, params), scenario)
     force = response.outputs["F"]
     if noise_N:
