@@ -286,14 +286,14 @@ def test_bare_command_prints_help_and_version():
     assert done.returncode == 0 and done.stdout.startswith("mrdamper ")
 
 
-def test_readme_python_example_runs(tmp_path):
-    """The README's Python API example, as a user pastes it, with the
-    motion and current files it reads."""
+def test_python_api_example_runs(tmp_path):
+    """The Python API example of docs/python-api.md, as a user pastes it,
+    with the motion and current files it reads."""
     import re
     from pathlib import Path
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = readme.split("## Python API", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
+    page = (Path(__file__).resolve().parents[1] / "docs" / "python-api.md"
+            ).read_text(encoding="utf-8")
+    code = re.search(r"```python\n(.*?)```", page, flags=re.S).group(1)
     t = np.arange(0, 3.0005, 1e-3)
     write_trace(tmp_path / "motion.csv", "t,x", [t, 0.1 * np.sin(2 * t)])
     write_trace(tmp_path / "current.csv", "t,i", [[0, 1, 2], [0, 1, 3]])

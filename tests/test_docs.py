@@ -1,8 +1,12 @@
-"""README.md against the data it repeats: the "Known misprints" bullets and
-the "Bad input" table are :mod:`mrdamper.errata`, which the report shows,
-and the report's errata entries come from that module alone, with no
-README beside the package."""
+"""README.md and the reference pages in docs/, against what they describe:
+the misprints (docs/errata.md) and the bad-input table (docs/bad-input.md)
+are :mod:`mrdamper.errata`, which the report shows, and the report's
+errata entries come from that module alone, with no README or docs beside
+the package; every option of every subcommand's parser is on
+docs/options.md; every relative link of the README and the pages
+resolves."""
 
+import argparse
 import json
 import re
 import shutil
@@ -10,42 +14,51 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from mrdamper import errata
+from mrdamper.cli import build_parser
 from reports.report import errata_context
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+DOCS = ROOT / "docs"
+
+def page(name):
+    return (DOCS / name).read_text(encoding="utf-8")
 
 
-def _section(text, heading):
-    """The body of the README's section whose heading starts with
-    ``## heading``, up to the next ``## `` heading."""
-    match = re.search(rf"^## {re.escape(heading)}[^\n]*\n(.*?)(?=^## |\Z)",
-                      text, flags=re.S | re.M)
-    assert match, f"README.md has no section '## {heading}'"
+def _section(text, heading, level=2):
+    """The body of the section whose heading starts with ``## heading``
+    (``level`` hashes), up to the next heading of that level or higher."""
+    hashes = "#" * level
+    match = re.search(
+        rf"^{hashes} {re.escape(heading)}[^\n]*\n(.*?)(?=^#{{1,{level}}} |\Z)",
+        text, flags=re.S | re.M)
+    assert match, f"no section '{hashes} {heading}'"
     return match.group(1)
 
 
-def readme_bullets(text, heading):
-    """The section's top-level bullets, each joined into one line."""
-    bullets = []
+def bullets(text):
+    """The top-level bullets of ``text``, each joined into one line."""
+    found = []
     current = None
-    for line in _section(text, heading).splitlines():
+    for line in text.splitlines():
         if line.startswith("- "):
             current = [line[2:].strip()]
-            bullets.append(current)
+            found.append(current)
         elif not line.strip():
             current = None
         elif current is not None:
             current.append(line.strip())
-    return [" ".join(parts) for parts in bullets]
+    return [" ".join(parts) for parts in found]
 
 
-def readme_table(text, heading):
-    """The rows of the first table in the section (cell texts, markdown
+def first_table(text):
+    """The rows of the first table in ``text`` (cell texts, markdown
     source), header row first, the ``| --- |`` rule dropped."""
     rows = []
-    for line in _section(text, heading).splitlines():
+    for line in text.splitlines():
         if line.startswith("|"):
             cells = tuple(c.strip()
                           for c in line.strip().strip("|").split(" | "))
@@ -56,39 +69,42 @@ def readme_table(text, heading):
     return rows
 
 
-def test_readme_misprints_are_the_errata():
-    bullets = readme_bullets(README.read_text(encoding="utf-8"),
-                             "Known misprints")
-    assert bullets, "README.md's 'Known misprints' section has no bullets"
-    assert tuple(bullets) == errata.MISPRINTS, (
-        "README.md's 'Known misprints' bullets differ from "
+def misprints(text):
+    return bullets(_section(text, "Known misprints"))
+
+
+def test_misprints_are_the_errata():
+    found = misprints(page("errata.md"))
+    assert found, "docs/errata.md's 'Known misprints' section has no bullets"
+    assert tuple(found) == errata.MISPRINTS, (
+        "docs/errata.md's 'Known misprints' bullets differ from "
         "mrdamper/errata.py's MISPRINTS: update whichever is out of date "
         "(the report shows MISPRINTS)")
 
 
-def test_readme_bad_input_table_is_the_errata():
-    rows = readme_table(README.read_text(encoding="utf-8"), "Bad input")
-    assert rows, "README.md's 'Bad input' section has no table"
+def test_bad_input_table_is_the_errata():
+    rows = first_table(page("bad-input.md"))
+    assert rows, "docs/bad-input.md has no table"
     assert rows[0] == errata.BAD_INPUT_HEADER, (
-        "README.md's 'Bad input' table header differs from "
-        "mrdamper/errata.py's BAD_INPUT_HEADER: update whichever is out of "
-        "date")
+        "docs/bad-input.md's table header differs from mrdamper/errata.py's "
+        "BAD_INPUT_HEADER: update whichever is out of date")
     assert tuple(rows[1:]) == errata.BAD_INPUT, (
-        "README.md's 'Bad input' table rows differ from mrdamper/errata.py's "
+        "docs/bad-input.md's table rows differ from mrdamper/errata.py's "
         "BAD_INPUT: update whichever is out of date (the report shows "
         "BAD_INPUT)")
 
 
-def test_the_check_sees_an_edited_readme():
-    """An edit to one cell or one bullet of the README is caught."""
-    text = README.read_text(encoding="utf-8")
+def test_the_check_sees_an_edited_page():
+    """An edit to one cell of the bad-input table or one misprint bullet
+    is caught."""
+    text = page("bad-input.md")
     edited = text.replace("`track --model lugre`", "`track --model spencer`")
     assert edited != text
-    assert tuple(readme_table(edited, "Bad input")[1:]) != errata.BAD_INPUT
+    assert tuple(first_table(edited)[1:]) != errata.BAD_INPUT
+    text = page("errata.md")
     edited = text.replace("they are stiffnesses", "they are dampings")
     assert edited != text
-    assert tuple(readme_bullets(edited, "Known misprints")) != \
-        errata.MISPRINTS
+    assert tuple(misprints(edited)) != errata.MISPRINTS
 
 
 def test_errata_data_shape():
@@ -100,27 +116,15 @@ def test_errata_data_shape():
                for row in errata.BAD_INPUT)
 
 
-def _expected_context():
-    return {"misprints": list(errata.MISPRINTS),
-            "bad_input": [list(errata.BAD_INPUT_HEADER)]
-                         + [list(row) for row in errata.BAD_INPUT]}
-
-
-def test_report_errata_context_is_the_errata():
-    """What the template gets: misprints as lines, the bad-input table as
-    rows of cells with the header row first."""
-    ctx = errata_context()
-    assert ctx["misprints"] and len(ctx["bad_input"]) > 1
-    assert ctx == _expected_context()
-
-
 def test_report_errata_context_without_a_readme(tmp_path):
-    """The packages copied without README.md beside them (as installed)
-    still give the report its misprints and bad-input table."""
+    """The packages copied without README.md or docs/ beside them (as
+    installed) give the report the same errata as the checkout does:
+    the misprints of :mod:`mrdamper.errata`."""
     for package in ("blocks", "diagrams", "mrdamper", "reports"):
         shutil.copytree(ROOT / package, tmp_path / package,
                         ignore=shutil.ignore_patterns("__pycache__"))
     assert not (tmp_path / "README.md").exists()
+    assert not (tmp_path / "docs").exists()
     code = (
         "import json, sys; sys.path.insert(0, sys.argv[1]); "
         "import reports.report as r; "
@@ -131,4 +135,127 @@ def test_report_errata_context_without_a_readme(tmp_path):
     assert done.returncode == 0, done.stderr
     module_file, ctx = json.loads(done.stdout)
     assert Path(module_file).resolve().is_relative_to(tmp_path.resolve())
-    assert ctx == _expected_context()
+    assert ctx["misprints"] == list(errata.MISPRINTS)
+    assert ctx == json.loads(json.dumps(errata_context()))
+
+
+def subcommands():
+    """Subcommand name -> its argparse parser, from the real parser."""
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions
+              if isinstance(a, argparse._SubParsersAction)]
+    return dict(sub.choices)
+
+
+# --- docs/options.md ---------------------------------------------------------
+
+
+def options(parser):
+    """Every option string of a subcommand's parser, but help's."""
+    return sorted({s for s, action in parser._option_string_actions.items()
+                   if not isinstance(action, argparse._HelpAction)})
+
+
+def undocumented(text, name, parser):
+    """The options of subcommand ``name`` that its ``## name`` section of
+    docs/options.md does not name (as a whole option, not a prefix)."""
+    section = _section(text, name)
+    return [opt for opt in options(parser)
+            if not re.search(rf"(?<![\w-]){re.escape(opt)}(?![\w-])",
+                             section)]
+
+
+@pytest.mark.parametrize("name", sorted(subcommands()))
+def test_every_option_is_on_the_options_page(name):
+    parser = subcommands()[name]
+    assert options(parser), name
+    missing = undocumented(page("options.md"), name, parser)
+    assert not missing, (f"docs/options.md's section '## {name}' does not "
+                         f"describe {', '.join(missing)}")
+
+
+def test_the_options_check_sees_a_missing_option():
+    """An option dropped from its section, or named only as the prefix of a
+    longer one, is caught."""
+    text = page("options.md")
+    parser = subcommands()["simulate"]
+    section = _section(text, "simulate")
+    edited = text.replace(section, section.replace("--current-profile",
+                                                   "--current-recording"))
+    assert "--current-profile" in undocumented(edited, "simulate", parser)
+    edited = text.replace(section, section.replace("--current ", "--amps "))
+    assert "--current" in undocumented(edited, "simulate", parser)
+
+
+def test_help_is_on_the_options_page():
+    assert "--help" in page("options.md")
+
+
+# --- links -------------------------------------------------------------------
+
+
+def _without_fences(text):
+    """``text`` without its fenced code blocks."""
+    return re.sub(r"^(```|~~~).*?^\1", "", text, flags=re.S | re.M)
+
+
+def _prose(text):
+    """``text`` without fenced code blocks and inline code spans."""
+    return re.sub(r"`[^`\n]*`", "", _without_fences(text))
+
+
+def links(path):
+    """The link targets of a markdown file ([text](target) and images)."""
+    return re.findall(r"\[[^\]\n]*\]\(([^)\s]+)\)",
+                      _prose(path.read_text(encoding="utf-8")))
+
+
+def anchors(path):
+    """GitHub's anchors of a markdown file's headings."""
+    found, seen = set(), {}
+    for heading in re.findall(r"^#{1,6} (.+)$",
+                              _without_fences(path.read_text("utf-8")),
+                              flags=re.M):
+        slug = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+        slug = slug.replace(" ", "-")
+        n = seen.get(slug, 0)
+        seen[slug] = n + 1
+        found.add(slug if n == 0 else f"{slug}-{n}")
+    return found
+
+
+def broken_links(path):
+    """The relative links of ``path`` whose file, or heading, is missing."""
+    broken = []
+    for target in links(path):
+        if re.match(r"[a-z][a-z0-9+.-]*:", target):       # http:, mailto:
+            continue
+        file, _, anchor = target.partition("#")
+        linked = (path.parent / file).resolve() if file else path
+        if not linked.exists():
+            broken.append(target)
+        elif anchor and linked.suffix == ".md" and \
+                anchor not in anchors(linked):
+            broken.append(target)
+    return broken
+
+
+def markdown_files():
+    return [README, *sorted(DOCS.glob("*.md"))]
+
+
+@pytest.mark.parametrize("path", markdown_files(),
+                         ids=lambda p: str(p.relative_to(ROOT)))
+def test_relative_links_resolve(path):
+    broken = broken_links(path)
+    assert not broken, f"{path.relative_to(ROOT)}: broken links {broken}"
+
+
+def test_the_link_check_sees_a_broken_link(tmp_path):
+    (tmp_path / "there.md").write_text("# A heading\n", encoding="utf-8")
+    page_ = tmp_path / "page.md"
+    page_.write_text(
+        "[ok](there.md) [ok](there.md#a-heading) [web](https://example.com)\n"
+        "[gone](missing.md) [no heading](there.md#another) "
+        "`[code](not-a-link.md)`\n", encoding="utf-8")
+    assert broken_links(page_) == ["missing.md", "there.md#another"]

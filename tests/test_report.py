@@ -758,8 +758,8 @@ def test_staged_folder_keeps_files_it_does_not_own(tmp_path):
 
 
 def test_bad_input_table_on_the_page(page, pdf_text):
-    """The README's table of bad inputs, repeated in the report; each row's
-    command really answers as the table says (spot checks)."""
+    """The table of bad inputs (docs/bad-input.md), repeated in the report;
+    each row's command really answers as the table says (spot checks)."""
     rows = page["tables"]["bad-input"]
     assert len(rows) >= 20
     commands = " ".join(r[0] for r in rows)
