@@ -3,8 +3,8 @@ the misprints (docs/errata.md) and the bad-input table (docs/bad-input.md)
 are :mod:`mrdamper.errata`, which the report shows, and the report's
 errata entries come from that module alone, with no README or docs beside
 the package; every option of every subcommand's parser is on
-docs/options.md; every relative link of the README and the pages
-resolves."""
+docs/options.md; the README is short, links every page, and every
+relative link of the README and the pages resolves."""
 
 import argparse
 import json
@@ -23,6 +23,23 @@ from reports.report import errata_context
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 DOCS = ROOT / "docs"
+
+#: The reference pages, each linked from the README.
+PAGES = ("options.md", "bad-input.md", "conventions.md", "errata.md",
+         "simulink.md", "quarter-car.md", "characterisation.md",
+         "compiled-backend.md", "evidence.md", "traces-and-report.md",
+         "python-api.md", "layout.md", "README.md")
+
+#: The README's set-up commands, verbatim (``.ci/run`` runs the second).
+SETUP_COMMANDS = (
+    "bash .ci/setup && python3 -m pip install -e '.[test]' && "
+    "mrdamper reproduce",
+    "bash .ci/setup && python3 -m pip install -e '.[test]' && "
+    "python3 -m pytest -q",
+)
+
+README_MAX_LINES = 250
+
 
 def page(name):
     return (DOCS / name).read_text(encoding="utf-8")
@@ -139,12 +156,47 @@ def test_report_errata_context_without_a_readme(tmp_path):
     assert ctx == json.loads(json.dumps(errata_context()))
 
 
+# --- the README ------------------------------------------------------------
+
+
+def test_readme_is_short():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= README_MAX_LINES, (
+        f"README.md has {len(lines)} lines, more than {README_MAX_LINES}: "
+        f"move reference to a page in docs/")
+
+
+def test_readme_keeps_the_setup_commands():
+    lines = [line.strip() for line in
+             README.read_text(encoding="utf-8").splitlines()]
+    for command in SETUP_COMMANDS:
+        assert command in lines, f"README.md lost the line {command!r}"
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert SETUP_COMMANDS[1] in ci, ".ci/run no longer runs the README's " \
+                                    "test command"
+
+
+def test_every_page_exists_and_is_linked_from_the_readme():
+    targets = {target.split("#")[0] for target in links(README)}
+    for name in PAGES:
+        assert (DOCS / name).is_file(), f"docs/{name} is missing"
+        assert f"docs/{name}" in targets, \
+            f"README.md does not link docs/{name}"
+
+
 def subcommands():
     """Subcommand name -> its argparse parser, from the real parser."""
     parser = build_parser()
     (sub,) = [a for a in parser._actions
               if isinstance(a, argparse._SubParsersAction)]
     return dict(sub.choices)
+
+
+def test_readme_names_every_command():
+    text = README.read_text(encoding="utf-8")
+    for name in subcommands():
+        assert re.search(rf"`mrdamper {name}\b", text), \
+            f"README.md's table of commands does not name {name}"
 
 
 # --- docs/options.md ---------------------------------------------------------
