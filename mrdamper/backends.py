@@ -20,40 +20,22 @@ If numba cannot be imported, or a diagram holds a leaf the code generator
 cannot take, ``"compiled"`` runs the Python backend and says why, once.
 
 The engine (numba, with the project's own compiled integrator) was chosen
-from measurements: :mod:`mrdamper.engines`.
+from measurements (:mod:`mrdamper.engines`; docs/evidence.md, section
+"The compiled engine").
 
 The compiled integrator's solver. A scenario's solver the integrator has
 (``RK45``, ``Rodas4``) is used as given; any other (LSODA, the Python
 backend's default) becomes :data:`NATIVE_METHOD` with the tolerances
-divided by :data:`NATIVE_TIGHTENING`. Over Table 4.1's six runs and the
-modified model's run of Figs 4.1-4.3, against DOP853 at rtol = atol =
-1e-13 (the Python backend), the largest force error anywhere on the
-traces was:
+divided by :data:`NATIVE_TIGHTENING` (for the default, RK45 at rtol =
+atol = 1e-12), the first setting whose force error is at the level of the
+reference (DOP853 at 1e-13). With it the two backends agree within
+3.6e-7 N on every Chapter 4 run (``tests/test_compiled.py``). Rodas4 cannot
+cross a switch whose jump of the state derivative is as large as the
+quarter car's inner loop makes it: the run ends with that error rather
+than stepping over the switch.
 
-=========================================  ============
-solver (compiled unless said)               trace error
-=========================================  ============
-Python backend, LSODA rtol = atol = 1e-10   2.1e-7 N
-RK45   rtol = atol = 1e-10                  1.6e-6 N
-RK45   rtol = atol = 1e-11                  1.4e-7 N
-RK45   rtol = atol = 1e-12                  8.2e-8 N
-RK45   rtol = atol = 1e-13                  8.2e-8 N
-Rodas4 rtol = atol = 1e-10                  1.0e-7 N
-Rodas4 rtol = atol = 1e-12                  8.2e-8 N
-=========================================  ============
-
-(all with max_step = 0.01 s; 8e-8 N is the reference's own level), so
-LSODA at 1e-10 becomes RK45 at 1e-12, the first setting at that level, in
-0.03 s a run. With it the two backends agree within 3.6e-7 N on every
-Chapter 4 run (the 48 tracking runs with their located switching
-included) and within 2e-7 N on the quarter car once the Python backend is
-converged (LSODA at 1e-13; at its default 1e-10 it is 1e-5 N off there);
-``tests/test_compiled.py``. Rodas4, the stiff method, agrees with RK45
-within 2.3e-7 N on every Chapter 4 run, but cannot cross a switch whose
-jump of the state derivative is as large as the quarter car's inner loop
-makes it (the current's rate jumps by 500 A/s where the force crosses 0):
-its error estimate there needs steps below the spacing of numbers, and
-the run ends with that error rather than stepping over the switch.
+The evidence for this choice: docs/evidence.md, section "The compiled
+backend's solver".
 """
 
 import os

@@ -41,21 +41,9 @@ only the file of the function it caches: ``solve`` and every helper
 compiled into it live in this one file, so that editing any of them
 recompiles ``solve`` instead of loading a stale machine code.
 
-Measured (2 cores shared with other work, numba 0.68, SciPy 1.17; ``python3
-tests/test_integrator.py`` prints all but the first):
-
-- compiling on the first import ~17 s; a cached import ~1.3 s (numpy and
-  numba alone 0.7 s), ``solve.stats.cache_hits`` holding its signature;
-- per call (x' = -x, one step): ~15 us with :func:`kernel` s, 80-110 us
-  with bare dispatchers, ~25 us through :func:`integrate`: numba's
-  unboxing of the two functions, ~7 us each as Kernels;
-- van der Pol mu = 1, t in [0, 20], rtol 1e-8, atol 1e-10: RK45 here
-  2942 rhs calls in 0.34 ms, SciPy's RK45 the same 2942 calls in 22 ms
-  (the rhs in Python, or the same numba rhs called from Python), ~65x;
-  Rodas4 14059 calls in 1.7 ms;
-- mu = 1000, t in [0, 1000], rtol = atol = 1e-6: Rodas4 2818 calls in
-  0.35 ms; RK45 here 4.2 million calls in 0.3 s; SciPy's Radau 2630 calls
-  in 73 ms.
+The evidence for this choice (compile and call costs, and the speed
+against SciPy's integrators): docs/evidence.md, section "The compiled
+integrator"; ``python3 tests/test_integrator.py`` measures it again.
 """
 
 from collections import namedtuple

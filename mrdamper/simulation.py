@@ -9,81 +9,29 @@ same states and outputs (``tests/test_fastpath.py``), and ``mrdamper
 bench`` times them against a hand-written flat right-hand side.
 ``simulate(..., backend="compiled")`` integrates the same diagram as
 compiled code in a compiled integrator, restarted at the same times
-(:mod:`mrdamper.backends`, which states its own solver evidence); what
-follows is the Python backend's.
+(:mod:`mrdamper.backends`, which states its own solver); what follows
+is the Python backend's.
 
-Solver choice, from evidence, per scenario class (``mrdamper bench
---solvers`` prints both tables; ``tests/test_simulation.py`` and the
-``convergence`` entry of ``results.json`` repeat the convergence check).
-Every run is integrated segment by segment, restarted wherever a block of
-the diagram declares that its output or state derivative jumps or kinks
-(:mod:`blocks`, gathered by :func:`mrdamper.discontinuities.gather`): at
-each velocity reversal the hysteresis sees, at each edge of a source, and
-at each located crossing, so no solver step crosses one; LSODA without a
-bounded step could otherwise step over a reversal while z sits on its flat
-branch.
-
-Open loop (Figs 3.11 and 3.19). The hysteresis equation is stiff on
-loading (about -1530 1/s at 1 m/s for the Bouc-Wen column). Against DOP853
-at rtol = atol = 1e-13 over Table 4.1's six runs and the modified model's
-run of Figs 4.1-4.3 (10 s, x = sin(t) m), the largest force error anywhere
-on the traces and the right-hand-side calls per run were (errors below
-about 1e-6 N are at the reference's own level: DOP853 at 1e-12 and 1e-13
-differ by up to 2.5e-6 N):
-
-=========================================  ============  ===========
-solver                                      trace error   RHS calls
-=========================================  ============  ===========
-RK45   rtol = atol = 1e-8,  max_step 0.01   1.0e-4 N      21,600
-DOP853 rtol = atol = 1e-10                  1.7e-4 N      25,300
-Radau  rtol = atol = 1e-8                   1.1e-5 N       5,000
-BDF    rtol = atol = 1e-8                   4.0e-5 N       2,200
-LSODA  rtol = atol = 1e-8,  max_step 0.01   3.0e-5 N       2,300
-LSODA  rtol = atol = 1e-10, max_step 0.01   2.1e-7 N       2,900
-LSODA  rtol = atol = 1e-10, unbounded       2.8e-7 N       2,100
-=========================================  ============  ===========
-
-so the default is LSODA with rtol = atol = 1e-10 and max_step = 0.01 s
-(:data:`DEFAULT_SOLVER`).
-
-Closed loop (Fig 3.21). The controller of Eq 3.1 switches: just after each
-zero crossing of the force, B (Fc - G Fd) sign(Fd) falls below Imin, so
-the commanded current drops to Imin for a short window and the filtered
-current dips, before Imax returns. The windows last 0.55 ms with Section
-4.3's square-wave gains and 5.5-9.6 ms in the square-wave trials 7-11; a
-solver that happens to take no step inside a window never sees it. Over
-every tracking run of the project (Section 4.3's three, the same with B
-and G swapped, the 42 appendix trials; 10 s each), against LSODA at
-rtol = atol = 1e-10 stepping at most 0.1 ms:
-
-=========================================  ============  ===========
-solver                                      trace error   RHS calls
-=========================================  ============  ===========
-RK45   rtol = atol = 1e-8,  max_step 0.01   4.0e-4 N      23,800
-DOP853 rtol = atol = 1e-10                  3.4 N         30,200
-Radau  rtol = atol = 1e-8                   3.4 N          8,600
-BDF    rtol = atol = 1e-8                   3.4 N          3,300
-LSODA  rtol = atol = 1e-8,  max_step 0.01   3.4 N          3,200
-LSODA  rtol = atol = 1e-10, max_step 0.01   38 N           4,100
-LSODA  rtol = atol = 1e-10, unbounded       9.4e-7 N       3,700
-LSODA  rtol = atol = 1e-10, max_step 2e-3   3.4 N          8,300
-LSODA  rtol = atol = 1e-10, max_step 1e-3   3.4 N         15,000
-LSODA  rtol = atol = 1e-10, max_step 5e-4   2.6e-7 N      28,800
-=========================================  ============  ===========
-
-The 3.4 N rows step over the 0.55 ms window of Section 4.3's square-wave
-run, the 38 N row over the windows of trials 7-11. Which solver happens to
-land a step inside a window is luck (0.01 s catches the short window and
-misses the long ones, 1 ms the reverse); a step bound shorter than every
-window (max_step = 0.5 ms, :data:`CLOSED_LOOP_SOLVER`) gets them all at
-seven times the calls. Instead, as Simulink's zero-crossing detection does
-for its Sign and Saturation blocks, the controller block declares where
+Solver. The default (:data:`DEFAULT_SOLVER`) is LSODA with rtol = atol =
+1e-10 and max_step = 0.01 s. Every run is integrated segment by segment,
+restarted wherever a block of the diagram declares that its output or
+state derivative jumps or kinks (:mod:`blocks`, gathered by
+:func:`mrdamper.discontinuities.gather`): at each velocity reversal the
+hysteresis sees, at each edge of a source, and at each located crossing,
+so no solver step crosses one. The controller of Eq 3.1 declares where
 the current switches (:func:`blocks.control.switching_surfaces`: F
-through 0, and the force error Fc - G F through 0 and +-Imin/B, +-Imax/B),
-and :func:`simulate` locates each crossing (``solve_ivp`` events) and
-restarts there, with the default solver. Over the same 48 runs this is
-within 8.6e-7 N of LSODA stepping at most 0.1 ms (without located
-crossings), at 0.2-0.5 s a run.
+through 0, and the force error Fc - G F through 0 and +-Imin/B,
++-Imax/B), and :func:`simulate` locates each crossing (``solve_ivp``
+events) and restarts there, with the default solver, as Simulink's
+zero-crossing detection does for its Sign and Saturation blocks. Without
+located crossings the loop needs steps shorter than the shortest window
+in which Eq 3.1 commands Imin, 0.55 ms (:data:`CLOSED_LOOP_SOLVER` steps
+at most 0.5 ms). ``mrdamper bench --solvers`` measures the solvers again;
+``tests/test_simulation.py`` and the ``convergence`` entry of
+``results.json`` repeat the convergence check.
+
+The evidence for this choice: docs/evidence.md, section "The Python
+backend's solver".
 """
 
 import functools

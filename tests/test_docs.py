@@ -311,3 +311,36 @@ def test_the_link_check_sees_a_broken_link(tmp_path):
         "[gone](missing.md) [no heading](there.md#another) "
         "`[code](not-a-link.md)`\n", encoding="utf-8")
     assert broken_links(page_) == ["missing.md", "there.md#another"]
+
+
+# --- pointers from the code ----------------------------------------------------
+
+
+def section_pointers(text):
+    """The (page, section) pairs a text names as ``docs/PAGE.md, section
+    "NAME"`` (across line breaks)."""
+    flat = re.sub(r"\s+", " ", text)
+    return re.findall(r"docs/([\w-]+\.md), section \"([^\"]+)\"", flat)
+
+
+def test_the_code_points_at_sections_that_exist():
+    """A module that says where its evidence is names a page and a heading
+    that exist."""
+    pointers = [(path, page_name, heading)
+                for package in ("blocks", "diagrams", "mrdamper", "reports")
+                for path in sorted((ROOT / package).rglob("*.py"))
+                for page_name, heading in
+                section_pointers(path.read_text(encoding="utf-8"))]
+    assert len(pointers) >= 3
+    for path, page_name, heading in pointers:
+        headings = re.findall(r"^#{1,6} (.+)$",
+                              _without_fences(page(page_name)), flags=re.M)
+        assert heading in [h.strip() for h in headings], (
+            f"{path.relative_to(ROOT)} points at docs/{page_name}, section "
+            f"'{heading}', which is not a heading there")
+
+
+def test_the_pointer_check_reads_a_wrapped_pointer():
+    assert section_pointers('see docs/evidence.md, section "The\n    compiled '
+                            'integrator".') == [("evidence.md",
+                                                 "The compiled integrator")]
