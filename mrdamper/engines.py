@@ -5,14 +5,14 @@ Three ways of integrating compiled code were measured on the sine
 force-tracking loop of Fig 3.21 (Bouc-Wen damper, Section 4.3's gains,
 10 s), each with the same hand-written numba right-hand side
 (:func:`mrdamper.bench_reference.closed_loop`), restarted at the same
-velocity reversals, every step at most 0.5 ms (none of them locating the
-switching of Eq 3.1, which only the project's integrator can do):
+velocity reversals, every step at most 0.5 ms, none of them locating the
+switching of Eq 3.1:
 
 - SciPy's ``solve_ivp`` (LSODA and RK45) calling the numba function: the
   integrator stays in Python, so each call still crosses into the
   interpreter;
-- CyRK's ``nbsolve_ivp`` (RK45, numba-compiled): no events, so it could
-  not locate a crossing or stop at one, and no stiff method;
+- CyRK's ``nbsolve_ivp`` (RK45, numba-compiled), which has no events
+  and no stiff method;
 - :mod:`mrdamper.integrator` (RK45 and Rodas4, numba-compiled, terminal
   events located on the dense output).
 
@@ -31,15 +31,21 @@ mrdamper.integrator Rodas4                    0.055       254,000
 ==========================================  ==========  ===========
 
 (:func:`engine_evidence` measures them again.) The compiled integrators
-are 14-50 times faster than SciPy driving compiled code; of the two, only
-the project's locates crossings (which the backend needs: Eq 3.1's Imin
-windows, the quarter car's laws) and has a stiff method, and it is as
-fast as CyRK's. CyRK's newer ``nbsolve2_ivp`` (C++ solvers, BDF, LSODA and
-Radau among them) takes a C callback but has no events either.
-JAX/diffrax and CasADi were not installed: both would add a framework of
-their own (JAX is about 600 MB) for a right-hand side of a few dozen
-operations, and diffrax's events stop a solve, leaving the thousands of
-restarts of a ride to Python.
+are 14-50 times faster than SciPy driving compiled code. CyRK's numba
+entry points, ``nbsolve_ivp`` and the newer ``nbsolve2_ivp`` (C++
+solvers, BDF, LSODA and Radau among them, behind a C callback), have no
+events, so they could not locate the crossings the backend needs (Eq
+3.1's Imin windows, the quarter car's laws). CyRK's ``cysolve_ivp`` and
+``pysolve_ivp`` have had events since CyRK 0.16.0; measured with the
+events located, the project's RK45 is still 1.16 times faster than
+``cysolve_ivp``'s RK45, and the project's integrator needs no C++
+compiler (a ``cysolve_ivp`` right-hand side is a Cython ``cdef``
+function, built with one), so the project keeps its integrator. The
+measurements, with the others, are on docs/evidence.md, section "The
+compiled engine". JAX/diffrax and CasADi were not installed: both would
+add a framework of their own (JAX is about 600 MB) for a right-hand side
+of a few dozen operations, and diffrax's events stop a solve, leaving the
+thousands of restarts of a ride to Python.
 """
 
 import numpy as np
