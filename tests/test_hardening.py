@@ -5,11 +5,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
+from cli_runner import Lines, exit_watch, still_running_after
 from conftest import COMPILED, SHORT_STUDY
 
 
@@ -33,15 +33,6 @@ def children(pid):
         if int(fields[1]) == pid:
             found.append(int(stat.parent.name))
     return found
-
-
-def alive(pid):
-    """Whether ``pid`` runs (a zombie counts as gone)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
 
 
 def digest(folder):
@@ -74,19 +65,18 @@ def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
     shutil.copytree(previous, out)
     before = digest(out)
     run = reproduce(out)
-    time.sleep(4.0)
+    # stopped once it says its worker processes are running
+    Lines(run.stderr).until(lambda line: line.startswith("workers: "))
     assert run.poll() is None, "reproduce finished before it could be stopped"
     workers = children(run.pid)
     assert workers, "reproduce had no worker processes when it was stopped"
+    watch = exit_watch(workers)
     run.send_signal(how)
     run.wait(timeout=60)
     assert run.returncode != 0
     assert digest(out) == before
     # and its worker processes do not outlive it
-    deadline = time.time() + 10
-    while any(alive(pid) for pid in workers) and time.time() < deadline:
-        time.sleep(0.2)
-    assert not [pid for pid in workers if alive(pid)]
+    assert still_running_after(watch, timeout=10) == []
     if how != signal.SIGKILL:
         # cleaned up: no staging folder left beside the output
         assert [p.name for p in tmp_path.iterdir()] == ["out"]

@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from cli_runner import mrdamper
+from cli_runner import Lines, mrdamper
 from flat_models import flat_force
 from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD, Point, measure)
 
@@ -112,13 +112,9 @@ def test_a_killed_sweep_resumed_equals_an_uninterrupted_one(local_sweep,
     process = subprocess.Popen(
         [sys.executable, "-m", "mrdamper.cli", "sweep", *GRID, "--out",
          str(target), "--workers", "1"], stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        found = list((target / "points").glob("*.npz")) \
-            if (target / "points").is_dir() else []
-        if len(found) >= 3:
-            break
-        time.sleep(0.05)
+    # stopped once it says three points are saved
+    Lines(process.stderr).until(lambda line: " 3/12 points" in line,
+                                timeout=300)
     process.send_signal(signal.SIGTERM)
     process.wait(timeout=60)
     kept = len(list((target / "points").glob("*.npz")))

@@ -378,9 +378,12 @@ def write_results(out_dir, stream=sys.stderr,
     # thread), then the trials. The thread pool is the outer one, so that
     # an interrupt stops the process pool's workers first and the
     # background thread then ends.
+    workers = default_workers()
     with ThreadPoolExecutor(max_workers=1) as background, \
-            process_pool(default_workers()) as pool:
+            process_pool(workers) as pool:
         study = submit_study(pool, ride_duration, stream, backend)
+        print(f"workers: {workers} processes started", file=stream,
+              flush=True)
         tunings = submit_tunings(pool, backend)
         identification = background.submit(identification_results, stream,
                                            executor=pool, backend=backend)
