@@ -53,6 +53,21 @@ themselves.
   one: at the times known in advance, and at each located crossing of the
   others, so a velocity reversal that depends on the state is found the
   same way as one that depends on time.
+- **What the compiled backend needs of a kernel** (numba's nopython mode,
+  :mod:`mrdamper.engine.codegen`). A kernel is compiled as it stands, so:
+  it is a module-level function (no closure, no ``*args`` or
+  ``**kwargs``), of numbers only, returning a number or a tuple of
+  numbers, never a list or an array it allocates per call; it uses
+  arithmetic, ``math`` and the numpy functions numba supports on scalars
+  and float arrays (``np.sign``, ``np.interp``, ``bisect.bisect_right``,
+  for which the backend registers an overload), and no Python objects,
+  strings, dicts, ``try`` or exceptions built from runtime values; any
+  other function it calls is a plain module-level function of its own
+  module, compiled with it under the same rules; the globals it reads are
+  numbers, or such functions. A block's constants are numbers, float
+  arrays, lists or tuples of those, or objects whose attributes the kernel
+  reads are such (packed as named tuples). A block that breaks a rule runs
+  on the Python backend, which says why once.
 """
 
 from dataclasses import dataclass

@@ -18,21 +18,17 @@ import pytest
 RIDE_DURATION_S = "4"
 SHORT_STUDY = ("--ride-duration", RIDE_DURATION_S)
 
-#: The session's ``reproduce`` runs on the compiled backend: a third of
-#: the Python backend's time (``mrdamper bench --reproduce`` compares the
-#: two whole; ``tests/test_compiled.py`` every run of it one by one).
-COMPILED = ("--backend", "compiled")
 
 
 @pytest.fixture(scope="session")
 def reproduced(tmp_path_factory):
     """One ``mrdamper reproduce`` run for the whole session, with the
-    short quarter-car study (:data:`SHORT_STUDY`) on the compiled backend
-    (:data:`COMPILED`): (output folder, parsed results.json, the finished
-    process)."""
+    short quarter-car study (:data:`SHORT_STUDY`) on the default backend,
+    the compiled one, as the README's first command runs it: (output
+    folder, parsed results.json, the finished process)."""
     out = tmp_path_factory.mktemp("reproduce") / "out"
     done = subprocess.run([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                           "--out", str(out), *SHORT_STUDY, *COMPILED],
+                           "--out", str(out), *SHORT_STUDY],
                           capture_output=True, text=True, timeout=1800)
     assert done.returncode == 0, done.stderr
     return out, json.loads((out / "results.json").read_text()), done

@@ -103,6 +103,34 @@ CASES = [
 ]
 
 
+def builders():
+    """Every block builder of the :mod:`blocks` package, found in its
+    source: the module-level functions that call :func:`blocks.leaf`
+    themselves, by dotted name."""
+    import ast
+    from pathlib import Path
+    import blocks
+    found = set()
+    for path in sorted(Path(blocks.__file__).parent.glob("*.py")):
+        module = "blocks" if path.stem == "__init__" else f"blocks.{path.stem}"
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.FunctionDef) and any(
+                    isinstance(n, ast.Call) and getattr(n.func, "id", None)
+                    == "leaf" for n in ast.walk(node)):
+                found.add(f"{module}.{node.name}")
+    return found
+
+
+def test_every_builder_of_the_blocks_package_is_in_the_contract_list():
+    """The list above is checked against the builders themselves: a new
+    block without a case fails here, naming it."""
+    found = builders()
+    assert len(found) >= 20
+    listed = {block_of(case[0]).builder for case in CASES}
+    assert sorted(found - listed) == []
+    assert sorted(listed - found) == []
+
+
 def ids(case):
     return case[0].name + "/" + block_of(case[0]).builder.rsplit(".", 1)[1]
 

@@ -113,7 +113,10 @@ def test_reproduce_bw_vs_mbw_and_solver(reproduced):
         np.sqrt(np.mean((bw - mbw) ** 2)), abs=1e-3)
     solver = results["solver"]
     assert {"method", "rtol", "atol", "max_step"} <= set(solver)
-    assert results["convergence"]["max_peak_change_N"] <= 0.01
+    # reproduce runs on the default backend, the compiled one: its bound
+    # of docs/conventions.md
+    assert results["solver"]["backend"] == "compiled"
+    assert results["convergence"]["max_peak_change_N"] <= 1e-9
 
 
 def test_reproduce_figures(reproduced):

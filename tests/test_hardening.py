@@ -10,14 +10,14 @@ from pathlib import Path
 import pytest
 
 from cli_runner import Lines, exit_watch, still_running_after
-from conftest import COMPILED, SHORT_STUDY
+from conftest import SHORT_STUDY
 
 
 def reproduce(out, **kwargs):
     """``mrdamper reproduce`` as the session's (the short quarter-car
-    study, the compiled backend), started."""
+    study, the default backend), started."""
     return subprocess.Popen([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                             "--out", str(out), *SHORT_STUDY, *COMPILED],
+                             "--out", str(out), *SHORT_STUDY],
                             stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kwargs)
 

@@ -13,14 +13,26 @@ from mrdamper.constants.validation import ParameterError
 from flat_models import flat_force
 
 
-def test_tightening_the_default_solver_moves_no_table_4_1_peak():
+#: What tightening the default solver 100-fold may move, as
+#: docs/conventions.md states it: a Table 4.1 peak, and the force anywhere
+#: on its trace (N), on each backend.
+CONVERGED_WITHIN_N = {"python": {"peak": 1e-12, "trace": 5e-7},
+                      "compiled": {"peak": 1e-9, "trace": 5e-8}}
+
+
+@pytest.mark.parametrize("backend", sorted(CONVERGED_WITHIN_N))
+def test_tightening_the_default_solver_moves_no_table_4_1_peak(backend):
     tight = DEFAULT_SOLVER.tightened()
     assert tight.rtol < DEFAULT_SOLVER.rtol and tight.max_step < DEFAULT_SOLVER.max_step
+    bound = CONVERGED_WITHIN_N[backend]
     for scenario in scenarios.TABLE_4_1.values():
+        scenario = replace(scenario, backend=backend)
         base = simulate(MODELS["bw"](), scenario)
         again = simulate(MODELS["bw"](), replace(scenario, solver=tight))
-        assert abs(base.outputs["F"].max() - again.outputs["F"].max()) <= 0.01
-        assert np.max(np.abs(base.outputs["F"] - again.outputs["F"])) <= 0.01
+        assert abs(base.outputs["F"].max() - again.outputs["F"].max()) \
+            <= bound["peak"]
+        assert np.max(np.abs(base.outputs["F"] - again.outputs["F"])) \
+            <= bound["trace"]
 
 
 @pytest.mark.parametrize("method", ["LSODA", "BDF"])
