@@ -19,7 +19,7 @@ from mrdamper.engine import backends
 from mrdamper.studies import scenarios
 from mrdamper.engine.codegen import native_system
 from mrdamper.engine.discontinuities import gather
-from mrdamper.engine.fastpath import compile_system
+from mrdamper.engine.fastpath import flatten
 from mrdamper.files.inputs import Current, Excitation
 from mrdamper.files.recordings import Recording
 from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, scenario_diagram
@@ -89,7 +89,7 @@ def test_generated_rhs_probe_and_outputs_are_the_python_backends(diagram):
     wiring; only the rounding of numba's and NumPy's sin and pow may
     differ)."""
     rng = np.random.default_rng(7)
-    compiled = compile_system(diagram)
+    compiled = flatten(diagram)
     scenario = Scenario("random points", inputs={
         label: 1.5 for label in diagram.input_labels})
     bound = bind(compiled, scenario)
@@ -119,7 +119,7 @@ def test_a_diagram_compiles_once_for_all_its_parameters():
     current or another Table 3.1 gives the same module; another wiring a
     new one."""
     def module(diagram, params):
-        compiled = compile_system(diagram)
+        compiled = flatten(diagram)
         resolved = compiled.resolve_params(params)
         return native_system(compiled, [], resolved,
                              np.ones(diagram.ninputs)).path
@@ -338,7 +338,7 @@ def test_the_command_line_takes_the_backend(tmp_path, capsys):
 def test_tracking_loop_diagram_compiles_from_its_wiring():
     """The generated module names every block it calls, in the Python
     backend's order."""
-    compiled = compile_system(diagram_for("bw", "sine"))
+    compiled = flatten(diagram_for("bw", "sine"))
     native = native_system(compiled, [], compiled.resolve_params(),
                            np.zeros(0))
     rhs = native.source.split("def rhs")[1].split("def probe")[0]

@@ -12,7 +12,7 @@ from blocks.sources import sine_excitation
 from diagrams.force_tracking import force_tracking_loop
 from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, run
 from mrdamper.studies import scenarios
-from mrdamper.engine.fastpath import AlgebraicLoopError, compile_system
+from mrdamper.engine.fastpath import AlgebraicLoopError, flatten
 from mrdamper.engine.simulation import Scenario, SimulationError, simulate
 from mrdamper.studies.sweep import sweep
 
@@ -118,7 +118,7 @@ def test_rhs_and_outputs_match_python_control_at_random_points(diagram):
     """At random times, states and inputs, the compiled right-hand side and
     outputs equal python-control's public ``dynamics`` and ``output``."""
     rng = np.random.default_rng(5)
-    compiled = compile_system(diagram)
+    compiled = flatten(diagram)
     assert compiled.input_labels == diagram.input_labels
     assert compiled.output_labels == diagram.output_labels
     assert compiled.state_labels == diagram.state_labels
@@ -157,7 +157,7 @@ def test_gains_and_outputs_taken_from_block_inputs_match_python_control():
         inplist=[["lag.e"]], inputs=["ref"],
         outlist=["lag.y", "-inner.v_seen", ("inner", "q", 2.0), "lag.e"],
         outputs=["y", "minus_v", "twice_q", "e"], name="gains")
-    bound = compile_system(diagram).bind()
+    bound = flatten(diagram).bind()
     rng = np.random.default_rng(7)
     for _ in range(10):
         t, x, u = rng.uniform(0, 1), rng.normal(size=1), rng.normal(size=1)
@@ -184,7 +184,7 @@ def test_each_block_is_evaluated_once_per_call_in_dependency_order():
     for sub in [diagram] + diagram.syslist + diagram.syslist[-1].syslist:
         if not isinstance(sub, ct.InterconnectedSystem) and sub.outfcn:
             sub.outfcn = counted(sub.name, sub.outfcn)
-    bound = compile_system(diagram).bind()
+    bound = flatten(diagram).bind()
     calls.clear()
     bound.rhs(1.0, np.array([1.0, 0.5]))
     assert sorted(calls) == sorted(set(calls))          # once each
@@ -202,7 +202,7 @@ def test_rhs_evaluates_only_the_outputs_the_states_need():
     """In the open loop nothing downstream of the hysteresis and the filter
     feeds a state, so the scheduled coefficients and the force are left to
     the output evaluation."""
-    compiled = compile_system(MODELS["bw"]())
+    compiled = flatten(MODELS["bw"]())
     names = lambda order: [compiled.leaves[k].path for k in order]
     assert names(compiled.rhs_order) == ["excitation"]
     assert set(names(compiled.order)) == {"excitation", "alpha_schedule",
@@ -210,7 +210,7 @@ def test_rhs_evaluates_only_the_outputs_the_states_need():
 
 
 def test_nested_paths_name_the_subsystem():
-    paths = [leaf.path for leaf in compile_system(
+    paths = [leaf.path for leaf in flatten(
         force_tracking_loop(DAMPERS["bw"]())).leaves]
     assert "bouc_wen_damper.hysteresis" in paths and "controller" in paths
 
@@ -229,7 +229,7 @@ def test_an_algebraic_loop_is_refused_naming_its_blocks():
         [_static("source", ["r"], ["a"]), _static("gain_one", ["a2"], ["b"]),
          adder], inplist=["r"], inputs=["r"], outlist=["b"], outputs=["b"])
     with pytest.raises(AlgebraicLoopError, match="gain_one") as err:
-        compile_system(diagram)
+        flatten(diagram)
     assert err.value.loops == [["gain_one", "sum"]]
     assert "source" not in str(err.value)
 
@@ -241,7 +241,7 @@ def test_a_loop_through_a_nested_diagram_names_the_inner_block():
     loop = ct.interconnect([plant, _static("controller", ["F"], ["i"])],
                            inplist=[], inputs=[], outlist=["F"], outputs=["F"])
     with pytest.raises(AlgebraicLoopError) as err:
-        compile_system(loop)
+        flatten(loop)
     assert err.value.loops == [["plant.direct", "controller"]]
 
 
@@ -259,8 +259,8 @@ def test_a_dynamic_block_with_an_output_function_closes_a_loop():
                                outputs=["y"])
 
     with pytest.raises(AlgebraicLoopError, match="lag"):
-        compile_system(build(lambda t, x, u, p: x))
-    compiled = compile_system(build(None))
+        flatten(build(lambda t, x, u, p: x))
+    compiled = flatten(build(None))
     dx = compiled.bind().rhs(0.0, np.array([2.0]))
     assert dx == pytest.approx([-2.0 + 0.5 * 2.0])
 
@@ -295,7 +295,7 @@ def test_parameters_follow_python_control_level_by_level():
                                                           "twin_2_k"],
                             params={"c": 3.0, "d": 3.0}, name="outer")
     passed = {"d": 4.0}
-    bound = compile_system(outer).bind(passed)
+    bound = flatten(outer).bind(passed)
     # By hand, from the rule.
     expected = [1.0, 2.0, 3.0, 4.0, 2.0, 2.0]
     assert list(bound.output(0.0, np.zeros(0))) == expected
@@ -337,7 +337,7 @@ def test_blocks_without_a_description_are_called_per_time():
          ct.nlsys(None, normalising, inputs=["y"], outputs=["sign"],
                   name="sign")],
         inplist=[], outlist=["relu", "sign"], outputs=["relu", "sign"])
-    bound = compile_system(diagram).bind()
+    bound = flatten(diagram).bind()
     times = np.linspace(0, 5, 11)
     states = np.sin(times)[None, :] - 0.3
     y = bound.outputs(times, states)
@@ -362,7 +362,7 @@ def test_a_diverging_run_is_a_simulation_error_on_both_paths(fast):
 
 def test_a_compiled_diagram_says_to_compile_in_the_worker():
     with pytest.raises(TypeError, match="worker"):
-        pickle.dumps(compile_system(MODELS["bw"]()))
+        pickle.dumps(flatten(MODELS["bw"]()))
 
 
 def test_sweeps_over_processes_use_the_fast_path():
@@ -378,7 +378,7 @@ def test_a_single_block_compiles_too():
     from blocks.dynamics import hysteresis
     from mrdamper.constants.thesis import BOUC_WEN
     block = hysteresis(params=dict(BOUC_WEN))
-    bound = compile_system(block).bind({"A": 1000.0})
+    bound = flatten(block).bind({"A": 1000.0})
     for z, v in [(0.5, 1.0), (-2.0, 0.3), (3.0, -1.0)]:
         np.testing.assert_allclose(
             bound.rhs(0.0, np.array([z]), np.array([v])),

@@ -435,7 +435,7 @@ def quarter_car_case(duration, controller="skyhook", compiled=True):
         return original(self, segment)
 
     diagram = ride.diagram()
-    compiled = simulation.compile_system(diagram)
+    compiled = simulation.flatten(diagram)
     rhs = compiled.bind(ride.scenario().params).rhs
     simulation.ZeroCrossings.fired = fired
     try:

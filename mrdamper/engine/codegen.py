@@ -1,7 +1,7 @@
 """The compiled backend's code: a diagram's right-hand side generated from
 its blocks and wiring, compiled by numba, cached on disk.
 
-:func:`native_system` takes the same :class:`mrdamper.engine.fastpath.CompiledSystem`
+:func:`native_system` takes the same :class:`mrdamper.engine.fastpath.FlatSystem`
 the Python path integrates (the wiring flattened, the blocks in dependency
 order) and writes one Python module of straight-line code: ``rhs(t, x, p,
 dx)`` calls each block's own kernel (:mod:`blocks`: the equation, written
@@ -235,7 +235,7 @@ class NativeSystem:
 
     Attributes
     ----------
-    compiled : mrdamper.engine.fastpath.CompiledSystem
+    compiled : mrdamper.engine.fastpath.FlatSystem
     rhs, probe, output : numba dispatchers
         ``rhs(t, x, p, dx)``, ``probe(t, x, p, g)`` and ``output(t, x,
         p, y)`` (the diagram's outputs), each ``void(float64,
@@ -267,7 +267,7 @@ class NativeSystem:
 
     def pack(self, params, inputs):
         """The vector ``p`` for one run: each leaf's resolved parameters
-        (:meth:`CompiledSystem.resolve_params`) and the diagram's constant
+        (:meth:`FlatSystem.resolve_params`) and the diagram's constant
         input vector."""
         packer, _ = self._layout(params, inputs)
         return packer.vector()
@@ -347,7 +347,7 @@ def _generate(compiled, probes, params, inputs):
         args = (["t"] if block.time else []) + [
             f"x[{leaf.states.start + j}]" for j in range(leaf.system.nstates)]
         args += [_combination(c, n_in, n_x, u_offset)
-                 for c in compiled._input_combos[k]]
+                 for c in compiled.input_combos[k]]
         args += reads[k]
         return f"{kernel_name(function)}({', '.join(args)})"
 
@@ -411,7 +411,7 @@ def _generate(compiled, probes, params, inputs):
 
 def _output_combos(compiled):
     """The diagram's outputs as {signal index: gain} each."""
-    gather = compiled._output_gather
+    gather = compiled.output_gather
     if gather.kind == "matrix":
         return [{int(i): float(g) for i, g in enumerate(row) if g != 0}
                 for row in gather.matrix]
@@ -449,7 +449,7 @@ def native_system(compiled, probes, params, inputs):
 
     Parameters
     ----------
-    compiled : mrdamper.engine.fastpath.CompiledSystem
+    compiled : mrdamper.engine.fastpath.FlatSystem
     probes : sequence of dict
         Signals to probe, {signal index: gain} each (the located
         crossings' signals).

@@ -88,9 +88,9 @@ def gather(compiled, params, duration, extra=()):
 
     Parameters
     ----------
-    compiled : mrdamper.engine.fastpath.CompiledSystem
+    compiled : mrdamper.engine.fastpath.FlatSystem
     params : list of dict
-        Each leaf's parameters (:meth:`CompiledSystem.resolve_params`).
+        Each leaf's parameters (:meth:`FlatSystem.resolve_params`).
     duration : float
     extra : sequence of float
         Further restart times.

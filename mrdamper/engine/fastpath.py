@@ -1,12 +1,18 @@
-"""Block diagrams compiled to one right-hand side, blocks evaluated once.
+"""Block diagrams flattened to one right-hand side, blocks evaluated once.
+
+The flattening (:class:`FlatSystem`) is the one schedule both backends
+run: its public ``leaves``, ``order``, ``rhs_order``, ``input_combos`` and
+``output_gather`` say which block is evaluated when and from which
+signals; :class:`BoundSystem` runs it in Python, and
+:mod:`mrdamper.engine.codegen` prints it as numba code.
 
 python-control's ``InterconnectedSystem`` finds its internal signals by
 fixed-point iteration: every call of its right-hand side evaluates every
 block's output function up to ``len(syslist) + 1`` times (about twenty
-times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`compile_system`
+times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`flatten`
 reads the interconnect's connection data once, nested interconnects
 included, through :func:`mrdamper.engine.interconnects.layout` (the one reader of
-python-control's internals), and returns a :class:`CompiledSystem`, which
+python-control's internals), and returns a :class:`FlatSystem`, which
 evaluates each leaf block's output function at most once per call, in
 dependency order, by calling the block's own ``outfcn`` and ``updfcn``: no
 equation is written here. The right-hand side evaluates only the outputs
@@ -28,13 +34,13 @@ order) is decided per leaf:
 - any other leaf with states is assumed to feed through.
 
 A diagram whose feed-through blocks form a cycle has an algebraic loop;
-:func:`compile_system` refuses it with :class:`AlgebraicLoopError`, naming
+:func:`flatten` refuses it with :class:`AlgebraicLoopError`, naming
 the blocks of each loop.
 
 Parameters follow python-control exactly: for an interconnect, each
 subsystem sees ``sub.params`` updated with the interconnect's ``params``
 updated with the parameters passed at simulation time, level by level
-(:func:`mrdamper.engine.interconnects.resolve_params`). :meth:`CompiledSystem.bind`
+(:func:`mrdamper.engine.interconnects.resolve_params`). :meth:`FlatSystem.bind`
 resolves them once per simulation.
 
 This module is long (about 650 lines) because it is one compiler read in
@@ -268,8 +274,8 @@ class _Gather:
         return signals[self.rows]
 
 
-class CompiledSystem:
-    """A diagram compiled for fast simulation; see :func:`compile_system`.
+class FlatSystem:
+    """A diagram flattened for fast simulation; see :func:`flatten`.
 
     Attributes
     ----------
@@ -286,6 +292,12 @@ class CompiledSystem:
     rhs_order : tuple of int
         The part of ``order`` the state derivatives depend on: the blocks
         whose outputs :meth:`BoundSystem.rhs` evaluates, once each.
+    input_combos : tuple of list of dict
+        Per leaf, per input port: the signals it adds, ``{signal index:
+        gain}`` (a signal index below ``ninputs`` is a diagram input).
+    output_gather : callable
+        The diagram's outputs from the vector of every signal; its
+        ``combos`` say which signals each output adds.
     """
 
     def __init__(self, system):
@@ -310,8 +322,8 @@ class CompiledSystem:
             gathers.append(_Gather(combos[-1], wiring.nsignals))
         self.leaves = tuple(leaves)
         self._gathers = tuple(gathers)
-        self._input_combos = tuple(combos)
-        self._output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
+        self.input_combos = tuple(combos)
+        self.output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
                                       wiring.nsignals)
         self.order = self._evaluation_order()
         self.rhs_order = self._needed_for_rhs()
@@ -391,7 +403,7 @@ class CompiledSystem:
             return {int(leaf.outputs[leaf.system.output_labels.index(port)]):
                     1.0}
         if port in leaf.system.input_labels:
-            return dict(self._input_combos[k][
+            return dict(self.input_combos[k][
                 leaf.system.input_labels.index(port)])
         raise ValueError(f"{leaf.path} has no signal {port!r}")
 
@@ -435,7 +447,7 @@ class CompiledSystem:
             f"there")
 
     def __repr__(self):
-        return (f"<CompiledSystem {self.name}: {len(self.leaves)} leaves, "
+        return (f"<FlatSystem {self.name}: {len(self.leaves)} leaves, "
                 f"{len(self.rhs_order)} of {len(self.order)} outputs per rhs>")
 
 
@@ -542,7 +554,7 @@ class BoundSystem:
         lines.append("    return dx")
         header("output")
         evaluate(compiled.order)
-        out = compiled._output_gather
+        out = compiled.output_gather
         if out.kind == "matrix":
             namespace["m_out"] = out.matrix
             lines.append("    return m_out @ s")
@@ -608,7 +620,7 @@ class BoundSystem:
         -------
         ndarray, shape (noutputs, T)
         """
-        return self.compiled._output_gather(self._all_signals(times, states, u))
+        return self.compiled.output_gather(self._all_signals(times, states, u))
 
     def _all_signals(self, times, states, u=None):
         """The signal vector at each of ``times``, one column per time."""
@@ -642,7 +654,7 @@ class BoundSystem:
 
     def probe(self, combos):
         """A function ``(t, x) -> values`` of the signals ``combos`` (each
-        {signal index: gain}, as :meth:`CompiledSystem.signal`), every
+        {signal index: gain}, as :meth:`FlatSystem.signal`), every
         block evaluated once, as :meth:`output` evaluates them."""
         gather = _Gather(list(combos), self.compiled.nsignals)
         output, signals = self.output, self._signals
@@ -653,7 +665,7 @@ class BoundSystem:
         return values
 
 
-def compile_system(system):
+def flatten(system):
     """Compile a python-control diagram (or a single block) for simulation.
 
     Parameters
@@ -663,11 +675,11 @@ def compile_system(system):
 
     Returns
     -------
-    CompiledSystem
+    FlatSystem
 
     Raises
     ------
     AlgebraicLoopError
         If the diagram's feed-through blocks form a cycle.
     """
-    return CompiledSystem(system)
+    return FlatSystem(system)

@@ -54,6 +54,8 @@ from numba import types
 from numba.core.types.function_type import WrapperAddressProtocol
 from numba.core.typing.typeof import typeof_impl
 
+from mrdamper.engine.restarts import ON_THE_LEVEL
+
 f8, f8v = types.float64, types.float64[::1]
 #: The type of a right-hand side, and of a probe: ``f(t, x, p, out)``
 #: writes dx/dt (or the watched signals) into ``out``. Compile one with
@@ -76,8 +78,6 @@ STATUS = {0: "reached t_end", 1: "a terminal event occurred",
 #: Trial steps allowed in one call.
 MAX_STEPS = 10_000_000
 EPS = np.finfo(float).eps
-#: A watched signal exactly on its level counts as this far above it.
-ON_LEVEL = 1e-300
 
 #: Helpers: compiled into :func:`solve`; numpy's error model (no checks
 #: for a division by zero: inf and NaN are tested for where they matter).
@@ -418,7 +418,7 @@ def _event_values(probe, p, t, x, levels, g):
     for j in range(g.size):
         g[j] -= levels[j]
         if g[j] == 0.0:
-            g[j] = ON_LEVEL
+            g[j] = ON_THE_LEVEL
 
 
 @_jit

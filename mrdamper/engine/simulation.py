@@ -1,6 +1,6 @@
 """One entry point to simulate a diagram under a scenario.
 
-Speed. :func:`simulate` compiles the diagram (:mod:`mrdamper.engine.fastpath`):
+Speed. :func:`simulate` flattens the diagram (:mod:`mrdamper.engine.fastpath`):
 each block's function is called once per right-hand-side call, where
 python-control's interconnect iterates every block's output function to a
 fixed point, and the outputs are evaluated at the output times only.
@@ -47,7 +47,7 @@ from mrdamper.engine import backends
 
 from mrdamper.engine import interconnects
 from mrdamper.engine.discontinuities import gather
-from mrdamper.engine.fastpath import CompiledSystem, compile_system
+from mrdamper.engine.fastpath import FlatSystem, flatten
 from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError, Watched,
                                restarted)
 from mrdamper.constants.thesis import DURATION_S, EXCITATION
@@ -193,10 +193,10 @@ def input_vector(system, scenario):
 
 
 def bind(system, scenario):
-    """``system`` (a diagram or its :class:`CompiledSystem`) compiled and
+    """``system`` (a diagram or its :class:`FlatSystem`) compiled and
     bound to ``scenario``'s parameters and constant inputs."""
-    compiled = (system if isinstance(system, CompiledSystem)
-                else compile_system(system))
+    compiled = (system if isinstance(system, FlatSystem)
+                else flatten(system))
     bound = compiled.bind(scenario.params)
     bound.set_inputs(input_vector(compiled.system, scenario))
     return bound
@@ -206,8 +206,8 @@ def discontinuities(system, scenario):
     """The restarts of ``system`` under ``scenario``
     (:func:`mrdamper.engine.discontinuities.gather`, with the scenario's
     ``edges``)."""
-    compiled = (system if isinstance(system, CompiledSystem)
-                else compile_system(system))
+    compiled = (system if isinstance(system, FlatSystem)
+                else flatten(system))
     return gather(compiled, compiled.resolve_params(scenario.params),
                   scenario.duration, scenario.edges)
 
@@ -230,8 +230,8 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
     Simulink's zero-crossing detection does for its Sign block: the
     controller of Eq 3.1 jumps where the force crosses zero.
 
-    With ``fast`` (the default) the diagram is compiled once by
-    :func:`mrdamper.engine.fastpath.compile_system` (each block evaluated once per
+    With ``fast`` (the default) the diagram is flattened once by
+    :func:`mrdamper.engine.fastpath.flatten` (each block evaluated once per
     right-hand-side call, parameters resolved once). With ``fast=False`` the
     same integration calls the plain interconnect's own right-hand side and
     output (:func:`mrdamper.engine.interconnects.plain_functions`), for
@@ -249,7 +249,8 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
     initial_state : array_like, optional
         Defaults to all zeros (the damper at rest, z = 0, u = 0).
     fast : bool
-        Compile the diagram (default) or run python-control's interconnect.
+        Flatten the diagram into one right-hand side (default) or run
+        python-control's interconnect.
     backend : {"compiled", "python"}, optional
         Integrate with the diagram generated as compiled code inside a
         compiled integrator (``"compiled"``) or with SciPy's ``solve_ivp``
@@ -295,7 +296,7 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
     u = input_vector(system, scenario)
     params = dict(scenario.params)
     validate_params({**system.params, **params})
-    compiled = compile_system(system)
+    compiled = flatten(system)
     bound = bind(compiled, scenario)
     found = gather(compiled, bound.params, scenario.duration, scenario.edges)
     crossings = found.crossings if scenario.locate_crossings else ()

@@ -9,7 +9,7 @@ import numpy as np
 from scipy import optimize
 
 from blocks.dynamics import hysteresis_bound
-from mrdamper.engine.fastpath import compile_system
+from mrdamper.engine.fastpath import flatten
 from mrdamper.studies.identification.trace import FIT_SOLVER, Trace
 from mrdamper.engine.simulation import SimulationError, Solver, bind, simulate
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
@@ -284,7 +284,7 @@ class Problem:
                            backend=self.backend)
         response = simulate(diagram, scenario,
                             initial_state=self.initial_state(q))
-        compiled = compile_system(diagram)
+        compiled = flatten(diagram)
         row = compiled.output_labels.index("F")
 
         def force(values):
