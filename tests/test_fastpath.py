@@ -15,6 +15,16 @@ from mrdamper.studies import scenarios
 from mrdamper.engine.fastpath import AlgebraicLoopError, flatten
 from mrdamper.engine.simulation import Scenario, SimulationError, simulate
 from mrdamper.studies.sweep import sweep
+from mrdamper.constants.choices import BACKEND_VARIABLE
+
+
+@pytest.fixture(autouse=True)
+def python_backend(monkeypatch):
+    """These checks compare the Python backend's flattened diagram with
+    python-control's own interconnect (``fast=False``), at 1e-9: the
+    default backend here, worker processes included, is the Python one
+    (the compiled backend is checked against it in test_compiled.py)."""
+    monkeypatch.setenv(BACKEND_VARIABLE, "python")
 
 RELATIVE = 1e-9
 
