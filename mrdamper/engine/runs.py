@@ -8,7 +8,7 @@ from diagrams.force_tracking import force_tracking_loop
 from diagrams.modified_bouc_wen import (modified_bouc_wen_damper,
                                         modified_bouc_wen_model)
 from diagrams.recorded import driven_damper
-from mrdamper.engine.simulation import simulate
+from mrdamper.engine.simulation import prepare, simulate
 
 #: Model key -> builder of the complete diagram (Fig 3.11, Fig 3.19).
 MODELS = {"bw": bouc_wen_model, "mbw": modified_bouc_wen_model}
@@ -51,3 +51,9 @@ def run(scenario):
     """Simulate ``scenario`` on its diagram (a module-level function, so
     sweeps can send it to worker processes)."""
     return simulate(scenario_diagram(scenario), scenario)
+
+
+def prepare_run(scenario):
+    """:func:`mrdamper.engine.simulation.prepare` for ``scenario`` on its
+    diagram (module-level, for worker processes)."""
+    return prepare(scenario_diagram(scenario), scenario)

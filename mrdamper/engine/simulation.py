@@ -279,6 +279,38 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
                             rows=None, backend=backend)))
 
 
+def _set_up(system, scenario):
+    """What a run of ``system`` under ``scenario`` needs before it
+    integrates, every parameter checked: (constant inputs, the scenario's
+    parameters, the flattened diagram, bound, its restarts, the crossings
+    to locate)."""
+    u = input_vector(system, scenario)
+    params = dict(scenario.params)
+    validate_params({**system.params, **params})
+    compiled = flatten(system)
+    bound = bind(compiled, scenario)
+    found = gather(compiled, bound.params, scenario.duration, scenario.edges)
+    crossings = found.crossings if scenario.locate_crossings else ()
+    return u, params, compiled, bound, found, crossings
+
+
+def prepare(system, scenario, backend=None):
+    """Generate and compile the compiled backend's code of ``system`` under
+    ``scenario`` (:mod:`mrdamper.engine.codegen`) without integrating, so
+    that the runs of it, in this process or in others sharing the cache,
+    find it compiled; on the Python backend there is nothing to prepare.
+    Returns whether compiled code is ready.
+
+    A study with many runs prepares each of its diagrams once, spread over
+    its worker processes, before the runs: no diagram is then compiled by
+    two workers at once, and the compiling overlaps other work."""
+    if backends.chosen(backend or scenario.backend) != "compiled":
+        return False
+    u, _, compiled, bound, _, crossings = _set_up(system, scenario)
+    return backends.native_for(compiled, crossings, bound.params,
+                               u) is not None
+
+
 def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
            backend=None):
     """:func:`simulate`, the outputs given in consecutive chunks of at
@@ -293,13 +325,7 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
     control.TimeResponseData
         The outputs, states and inputs at the next output times.
     """
-    u = input_vector(system, scenario)
-    params = dict(scenario.params)
-    validate_params({**system.params, **params})
-    compiled = flatten(system)
-    bound = bind(compiled, scenario)
-    found = gather(compiled, bound.params, scenario.duration, scenario.edges)
-    crossings = found.crossings if scenario.locate_crossings else ()
+    u, params, compiled, bound, found, crossings = _set_up(system, scenario)
     state = (np.zeros(system.nstates) if initial_state is None
              else np.asarray(initial_state, dtype=float))
     native = None

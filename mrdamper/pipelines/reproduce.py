@@ -13,11 +13,13 @@ import numpy as np
 
 from blocks.dynamics import saturated_peak
 from mrdamper.studies import scenarios
+from mrdamper.files.exports import write_matlab_folder
 from mrdamper.files.staging import staged_directory, write_text
 from mrdamper.studies.identification.study import identification_results
 from mrdamper.studies.numbers import rounded
-from mrdamper.studies.ridestudy import ROADS, VARIANTS, quarter_car_study
-from mrdamper.engine.runs import run
+from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
+                                       quarter_car_study)
+from mrdamper.engine.runs import prepare_run, run
 from mrdamper.engine.simulation import DEFAULT_SOLVER
 from mrdamper.studies.sweep import default_workers, process_pool, sweep
 from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
@@ -350,65 +352,9 @@ def tracking_results(progress, stream, executor=None, tunings=None,
             "tracking_notes": TRACKING_NOTES}, responses
 
 
-def write_results(out_dir, stream=sys.stderr,
-                  ride_duration=DURATIONS_S["random"], backend=None):
-    """Run every scenario and the quarter-car study (its random road
-    ``ride_duration`` s long) on ``backend`` (None: the default,
-    :func:`mrdamper.engine.backends.chosen`), write ``results.json`` and the figures into
-    ``out_dir``; return the results, every scenario's response by scenario
-    name, and the quarter-car study's thinned responses by run name
-    (``quarter_car/<road>/<variant>``, for the traces only: they are no
-    scenarios).
-
-    Every result is computed before any file is written; each file is then
-    written to a temporary name and renamed.
-    """
-    started = time.perf_counter()
-    out_dir = Path(out_dir)
-    all_scenarios = list(scenarios.BW_VS_MBW.values()) + list(
-        scenarios.TABLE_4_1.values())
-    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1)
-                        + len(scenarios.TRACKING_RUNS), stream)
-    responses = {s.name: progress(on_backend(s, backend))
-                 for s in all_scenarios}
-
-    rows, analysis = table_4_1(responses)
-    # One pool for the sweeps, the longest first: the quarter-car study,
-    # the tunings, then the identification's two fits (submitted from a
-    # thread), then the trials. The thread pool is the outer one, so that
-    # an interrupt stops the process pool's workers first and the
-    # background thread then ends.
-    workers = default_workers()
-    with ThreadPoolExecutor(max_workers=1) as background, \
-            process_pool(workers) as pool:
-        study = submit_study(pool, ride_duration, stream, backend)
-        print(f"workers: {workers} processes started", file=stream,
-              flush=True)
-        tunings = submit_tunings(pool, backend)
-        identification = background.submit(identification_results, stream,
-                                           executor=pool, backend=backend)
-        tracking, tracking_responses = tracking_results(
-            progress, stream, executor=pool, tunings=tunings,
-            backend=backend)
-        converged = convergence(responses, progress, backend)
-        identified = identification.result()
-        quarter_car, ride_responses = study()
-    results = {
-        "solver": {**DEFAULT_SOLVER.as_dict(), **backend_entry(backend),
-                   "restarts": "at every velocity reversal and input edge",
-                   "closed_loop": "the switching of Eq 3.1 located and "
-                                  "restarted at (F through 0, the force "
-                                  "error through 0 and +-Imin/B, +-Imax/B)"},
-        "convergence": converged,
-        "table_4_1": rows,
-        "table_4_1_analysis": analysis,
-        "bw_vs_mbw": bw_vs_mbw(responses),
-        "notes": NOTES,
-        **tracking,
-    }
-    results["identification"] = identified
-    results["quarter_car"] = quarter_car
-
+def damper_figures(out_dir, responses, tracking_responses):
+    """Figs 4.1-4.9 saved in ``out_dir/figures``; their entries of
+    ``results["figures"]``."""
     curves = {
         "bw_vs_mbw": [("BW", responses[scenarios.BW_VS_MBW["bw"].name]),
                       ("MBW", responses[scenarios.BW_VS_MBW["mbw"].name])],
@@ -430,6 +376,87 @@ def write_results(out_dir, stream=sys.stderr,
             out_dir / "figures", stem)
         figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
                            "built_by": "reports.figures.tracking_figure"}
+    return figures
+
+
+def write_results(out_dir, stream=sys.stderr,
+                  ride_duration=DURATIONS_S["random"], backend=None):
+    """Run every scenario and the quarter-car study (its random road
+    ``ride_duration`` s long) on ``backend`` (None: the default,
+    :func:`mrdamper.engine.backends.chosen`), write ``results.json``, the
+    figures and the MATLAB folder into ``out_dir``; return the results,
+    every scenario's response by scenario name, and the quarter-car study's
+    thinned responses by run name (``quarter_car/<road>/<variant>``, for
+    the traces only: they are no scenarios).
+
+    The figures of Chapter 4 and the MATLAB folder are written while the
+    worker processes run the study; ``results.json`` last, once every
+    result is in. ``out_dir`` is :func:`reproduce`'s staging folder, moved
+    into place only when complete.
+    """
+    started = time.perf_counter()
+    out_dir = Path(out_dir)
+    all_scenarios = list(scenarios.BW_VS_MBW.values()) + list(
+        scenarios.TABLE_4_1.values())
+    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1)
+                        + len(scenarios.TRACKING_RUNS), stream)
+    # One pool for everything that runs in parallel. First the compiled
+    # code of every diagram the pool will run, each prepared once, while
+    # this process runs the first scenarios (and compiles the integrator);
+    # then the sweeps, the longest tasks first: the three tunings, the
+    # identification's two fits (submitted from a thread), the quarter-car
+    # study's runs, then the trials. The thread pool is the outer one, so that
+    # an interrupt stops the process pool's workers first and the
+    # background thread then ends.
+    workers = default_workers()
+    with ThreadPoolExecutor(max_workers=1) as background, \
+            process_pool(workers) as pool:
+        prepared = prepare_study(pool, ride_duration, backend) + [
+            pool.submit(prepare_run, scoring_run(on_backend(s, backend)))
+            for s in scenarios.TRACKING_RUNS.values()]
+        print(f"workers: {workers} processes started, preparing "
+              f"{len(prepared)} diagrams", file=stream, flush=True)
+        responses = {s.name: progress(on_backend(s, backend))
+                     for s in all_scenarios}
+        rows, analysis = table_4_1(responses)
+        # the longest tasks first, so that the short ones fill the gaps
+        tunings = submit_tunings(pool, backend)
+        identification = background.submit(identification_results, stream,
+                                           executor=pool, backend=backend)
+        study = submit_study(pool, ride_duration, stream, backend)
+        tracking, tracking_responses = tracking_results(
+            progress, stream, executor=pool, tunings=tunings,
+            backend=backend)
+        converged = convergence(responses, progress, backend)
+        # while the workers run the study: what needs only this process's
+        # runs (the figures of Chapter 4, the MATLAB folder)
+        figures = damper_figures(out_dir, responses, tracking_responses)
+        started_matlab = time.perf_counter()
+        written = write_matlab_folder(out_dir / "matlab",
+                                      {**responses, **tracking_responses})
+        print(f"matlab: matlab/runs.mat and {len(written) - 1} SDI CSV "
+              f"files in {time.perf_counter() - started_matlab:.1f} s",
+              file=stream, flush=True)
+        identified = identification.result()
+        quarter_car, ride_responses = study()
+        for future in prepared:   # a failure to prepare is a failure
+            future.result()
+    results = {
+        "solver": {**DEFAULT_SOLVER.as_dict(), **backend_entry(backend),
+                   "restarts": "at every velocity reversal and input edge",
+                   "closed_loop": "the switching of Eq 3.1 located and "
+                                  "restarted at (F through 0, the force "
+                                  "error through 0 and +-Imin/B, +-Imax/B)"},
+        "convergence": converged,
+        "table_4_1": rows,
+        "table_4_1_analysis": analysis,
+        "bw_vs_mbw": bw_vs_mbw(responses),
+        "notes": NOTES,
+        **tracking,
+    }
+    results["identification"] = identified
+    results["quarter_car"] = quarter_car
+
     figures.update(quarter_car_figures(out_dir, quarter_car, ride_responses))
     results["figures"] = figures
     write_text(out_dir / "results.json", json.dumps(results, indent=2) + "\n")
@@ -514,7 +541,6 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     (:func:`mrdamper.files.staging.staged_directory`): if a scenario or a stage
     fails, ``out_dir`` is left as it was and the error propagates.
     """
-    from mrdamper.files.exports import write_matlab_folder
     from reports.report import write_report
     from reports.traces import write_reproduction_traces
 
@@ -534,11 +560,6 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
                                   ride_responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
-        started = time.perf_counter()
-        written = write_matlab_folder(build / "matlab", responses)
-        print(f"matlab: matlab/runs.mat and {len(written) - 1} SDI CSV files "
-              f"in {time.perf_counter() - started:.1f} s", file=stream,
-              flush=True)
         write_report(build, results, stream=stream)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)

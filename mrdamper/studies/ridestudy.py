@@ -216,6 +216,18 @@ def study_run(ride):
     return entry, thinned(response), time.perf_counter() - started
 
 
+def prepare_study(executor, duration=DURATIONS_S["random"], backend=None):
+    """Submit to ``executor`` the preparation of every distinct diagram of
+    the study (:func:`mrdamper.studies.suspension.prepare_ride`: two
+    currents of one passive damper share one), so that its runs, submitted
+    after, find their compiled code; returns the futures."""
+    from mrdamper.studies.suspension import prepare_ride
+    distinct = {}
+    for key, _, ride in study_rides(duration, backend):
+        distinct.setdefault((key, ride.controller, ride.damper), ride)
+    return [executor.submit(prepare_ride, ride) for ride in distinct.values()]
+
+
 def quarter_car_study(executor, duration=DURATIONS_S["random"],
                       finished=None, backend=None):
     """Start every run of the study on ``executor`` (on ``backend``, see

@@ -342,6 +342,14 @@ def simulate_ride(ride, rows=None, diagram=None):
                       initial_state(diagram, ride.road), rows=rows)
 
 
+def prepare_ride(ride):
+    """The compiled code of ``ride``'s diagram generated and compiled
+    (:func:`mrdamper.engine.simulation.prepare`; module-level, for worker
+    processes)."""
+    from mrdamper.engine.simulation import prepare
+    return prepare(ride.diagram(), ride.scenario())
+
+
 def run_ride(ride, diagram=None):
     """:func:`simulate_ride` whole: one response (a module-level function,
     so that worker processes can run rides)."""
