@@ -94,8 +94,11 @@ def test_progress_lines_of_the_study(study):
     *_, stderr = study
     total = len(ROADS) * len(VARIANTS)
     lines = stderr.splitlines()
-    done = [line for line in lines if line.startswith("quarter car [")]
+    done = [line for line in lines
+            if re.match(rf"quarter car: \[[#.]+\] \d+/{total} runs", line)]
     assert len(done) == total
+    assert done[-1].startswith(f"quarter car: [{'#' * 30}] {total}/{total} "
+                               f"runs (100 %)")
     assert any(line.startswith(f"quarter car: {total} runs (C "
                                f"{float(RIDE_DURATION_S):g} s")
                for line in lines)

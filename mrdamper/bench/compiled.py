@@ -64,7 +64,6 @@ at 1e-10 agree within 7 N, and are 190 N from the Python backend's LSODA
 at 1e-10 and 162 N from the compiled backend's RK45 at 1e-12).
 """
 
-import contextlib
 import json
 import os
 import subprocess

@@ -30,9 +30,10 @@ NumPy is imported inside the functions, so that the command line's help
 import hashlib
 import json
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from mrdamper.studies.progress import Progress
 
 
 #: Output samples per period of the excitation, at every frequency.
@@ -143,28 +144,6 @@ def grid(model, currents, frequencies, amplitudes, cycles=DEFAULT_CYCLES,
             for i in currents for f in frequencies for X in amplitudes]
 
 
-class PointProgress:
-    """A progress bar on standard error: points done, the share, the
-    time left."""
-
-    def __init__(self, total, already, stream, width=30):
-        self.total, self.done, self.stream, self.width = total, already, \
-            stream, width
-        self.start, self.fresh = time.monotonic(), 0
-
-    def update(self, count=1):
-        self.done += count
-        self.fresh += count
-        share = self.done / self.total if self.total else 1.0
-        elapsed = time.monotonic() - self.start
-        left = (elapsed / self.fresh * (self.total - self.done)
-                if self.fresh else float("nan"))
-        bar = "#" * int(round(share * self.width))
-        print(f"sweep: [{bar:<{self.width}}] {self.done}/{self.total} points"
-              f" ({100 * share:.0f} %), {elapsed:.0f} s elapsed, about "
-              f"{left:.0f} s left", file=self.stream, flush=True)
-
-
 def point_path(out_dir, point):
     return Path(out_dir) / "points" / f"{point.key()}.npz"
 
@@ -202,7 +181,8 @@ def run_sweep(points, out_dir, executor, stream):
         if found is not None:
             done[point] = found
     missing = [p for p in dict.fromkeys(points) if p not in done]
-    progress = PointProgress(len(set(points)), len(done), stream)
+    progress = Progress("sweep", len(set(points)), "points", stream,
+                        done=len(done))
     if done:
         print(f"sweep: {len(done)} of {len(set(points))} points already in "
               f"{Path(out_dir) / 'points'}, computing the other "
@@ -214,7 +194,7 @@ def run_sweep(points, out_dir, executor, stream):
             row, cycle = future.result()
             save_point(point_path(out_dir, point), row, cycle)
             done[point] = (row, cycle)
-            progress.update()
+            progress.advance()
     finally:
         for future in futures:
             future.cancel()

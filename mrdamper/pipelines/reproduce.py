@@ -5,7 +5,6 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from functools import partial
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from mrdamper.files.exports import write_matlab_folder
 from mrdamper.files.staging import staged_directory, write_text
 from mrdamper.studies.identification.study import identification_results
 from mrdamper.studies.numbers import rounded
+from mrdamper.studies.progress import Progress
 from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
                                        quarter_car_study)
 from mrdamper.engine.runs import prepare_run, run
@@ -51,19 +51,18 @@ def compare(thesis, ours):
                         else "not reproduced")}
 
 
-class Progress:
-    """Per-scenario progress lines on stderr."""
+class RunProgress:
+    """Runs of this process, each reported as it ends
+    (:class:`mrdamper.studies.progress.Progress`)."""
 
     def __init__(self, total, stream=sys.stderr):
-        self.total, self.done, self.stream = total, 0, stream
+        self.progress = Progress("reproduce", total, "runs", stream)
 
     def __call__(self, scenario):
         start = time.perf_counter()
         response = run(scenario)
-        self.done += 1
-        print(f"[{self.done}/{self.total}] {scenario.name}: "
-              f"{time.perf_counter() - start:.1f} s", file=self.stream,
-              flush=True)
+        self.progress.advance(what=f"{scenario.name} in "
+                                   f"{time.perf_counter() - start:.1f} s")
         return response
 
 
@@ -198,31 +197,19 @@ TRACKING_NOTES = [
 ]
 
 
-class StudyProgress:
-    """Progress lines of the quarter-car study's runs, as each ends in a
-    worker (called from the executor's thread), and the worker seconds
-    they took."""
-
-    def __init__(self, total, stream=sys.stderr):
-        self.total, self.stream = total, stream
-        self.done, self.seconds = 0, 0.0
-        self.lock = threading.Lock()
-
-    def __call__(self, name, seconds):
-        with self.lock:
-            self.done += 1
-            self.seconds += seconds
-            print(f"quarter car [{self.done}/{self.total}] {name}: "
-                  f"{seconds:.1f} s", file=self.stream, flush=True)
-
-
 def submit_study(executor, ride_duration, stream, backend=None):
     """Start the quarter-car study (:mod:`mrdamper.studies.ridestudy`, 24 runs, the
     longest work of ``reproduce``) on ``executor``; returns a function that
     waits for it and gives (its results entry, its thinned responses)."""
     started = time.perf_counter()
-    progress = StudyProgress(len(ROADS) * len(VARIANTS), stream)
-    collect = quarter_car_study(executor, ride_duration, finished=progress,
+    progress = Progress("quarter car", len(ROADS) * len(VARIANTS), "runs",
+                        stream)
+    seconds = []
+
+    def finished(name, spent):
+        seconds.append(spent)
+        progress.advance(what=f"{name} in {spent:.1f} s")
+    collect = quarter_car_study(executor, ride_duration, finished=finished,
                                 backend=backend)
 
     def collected():
@@ -230,7 +217,7 @@ def submit_study(executor, ride_duration, stream, backend=None):
         roads = ", ".join(f"{key} {road['duration_s']:g} s"
                           for key, road in entry["roads"].items())
         print(f"quarter car: {progress.total} runs ({roads}), "
-              f"{progress.seconds:.1f} s in the workers, done "
+              f"{sum(seconds):.1f} s in the workers, done "
               f"{time.perf_counter() - started:.1f} s after its start",
               file=stream, flush=True)
         return entry, responses
@@ -398,8 +385,8 @@ def write_results(out_dir, stream=sys.stderr,
     out_dir = Path(out_dir)
     all_scenarios = list(scenarios.BW_VS_MBW.values()) + list(
         scenarios.TABLE_4_1.values())
-    progress = Progress(len(all_scenarios) + len(scenarios.TABLE_4_1)
-                        + len(scenarios.TRACKING_RUNS), stream)
+    progress = RunProgress(len(all_scenarios) + len(scenarios.TABLE_4_1)
+                           + len(scenarios.TRACKING_RUNS), stream)
     # One pool for everything that runs in parallel. First the compiled
     # code of every diagram the pool will run, each prepared once, while
     # this process runs the first scenarios (and compiles the integrator);

@@ -345,30 +345,9 @@ def available_memory():
         return None
 
 
-class Progress:
-    """A progress line on standard error, for runs that take more than a
-    few seconds: the simulated time, the share done, the time left."""
-
-    def __init__(self, label, duration, stream=None, after_s=3.0,
-                 every_s=2.0):
-        import sys
-        import time
-        self.clock = time.monotonic
-        self.label, self.duration = label, duration
-        self.stream = stream or sys.stderr
-        self.start = self.clock()
-        self.after_s, self.every_s = after_s, every_s
-        self.last = None
-
-    def update(self, simulated):
-        now = self.clock()
-        elapsed = now - self.start
-        if elapsed < self.after_s or (self.last is not None
-                                      and now - self.last < self.every_s):
-            return
-        self.last = now
-        share = min(simulated / self.duration, 1.0)
-        left = elapsed * (1 - share) / share if share > 0 else float("nan")
-        print(f"{self.label}: {simulated:,.0f} of {self.duration:,.0f} s "
-              f"simulated ({100 * share:.0f} %), {elapsed:.0f} s elapsed, "
-              f"about {left:.0f} s left", file=self.stream, flush=True)
+def run_progress(label, duration):
+    """The progress of one long run (:class:`mrdamper.studies.progress.
+    Progress`): the simulated time, a line every 2 s once the run has
+    taken 3 s."""
+    from mrdamper.studies.progress import Progress
+    return Progress(label, duration, "s simulated", after_s=3.0, every_s=2.0)

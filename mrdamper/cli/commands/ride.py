@@ -7,7 +7,7 @@ import sys
 
 from mrdamper.cli.commands.common import (add_params_option, check_output,
                                       check_outputs, check_size,
-                                      model_and_params, Progress)
+                                      model_and_params, run_progress)
 from mrdamper.constants.errors import CommandError
 from mrdamper.cli.options import POSITIVE, integer, number, rated_current
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A, RATED_CURRENT_A
@@ -130,7 +130,7 @@ def run(args):
         from mrdamper.files.paramfiles import warn_outside_fit
         warn_outside_fit(args.params, [ride.current])
     report = sys.stderr if args.csv == "-" else sys.stdout
-    progress = Progress("ride", scenario.duration)
+    progress = run_progress("ride", scenario.duration)
     kept = {s: [] for s in ("t", "zs_ddot", "x", "tyre_load", "F")}
     with contextlib.ExitStack() as stack:
         write_csv = log_rrd = None
@@ -150,7 +150,7 @@ def run(args):
                 write_csv(np.column_stack([values[c] for c in columns]))
             if log_rrd:
                 log_rrd(chunk)
-            progress.update(float(chunk.time[-1]))
+            progress.at(float(chunk.time[-1]))
         trace = {k: np.concatenate(v) for k, v in kept.items()}
         metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
                                trace["x"], trace["tyre_load"])

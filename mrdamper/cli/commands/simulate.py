@@ -4,7 +4,7 @@ import sys
 
 from mrdamper.cli.commands.common import (add_backend_option,
                                       add_duration_option, add_hold_option,
-                                      Progress, add_excitation_options,
+                                      run_progress, add_excitation_options,
                                       check_motion_covers,
                                       add_model_option, add_output_options,
                                       add_params_option, add_rate_option,
@@ -72,7 +72,7 @@ def run(args):
                     else list(scenario.current.values))
         warn_outside_fit(args.params, currents)
     diagram = scenario_diagram(scenario)
-    progress = Progress("simulate", scenario.duration)
+    progress = run_progress("simulate", scenario.duration)
     peak, low, count = -np.inf, np.inf, 0
     with _outputs(args, columns, scenario) as (write_csv, log_rrd,
                                                exports):
@@ -88,7 +88,7 @@ def run(args):
                 log_rrd(chunk)
             for export in exports:
                 export(chunk)
-            progress.update(float(chunk.time[-1]))
+            progress.at(float(chunk.time[-1]))
     print(f"{scenario.model}: {count} samples over {scenario.duration:g} s "
           f"({scenario.samples_per_second:g} per second), peak force "
           f"{peak:.2f} N, min {low:.2f} N", file=report)
