@@ -4,6 +4,8 @@ compiled reference right-hand sides are right, and its comparison of two
 what the benchmark shows, not what a test checks.)"""
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,15 +15,34 @@ import mrdamper.bench.suite as bench
 import mrdamper.bench.compiled as bench_compiled
 
 import mrdamper.bench.reference as bench_reference
+from mrdamper.bench import evidence
 from flat_models import flat_force, flat_tracking
 from cli_runner import mrdamper
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_bench_prints_and_writes_every_case(tmp_path):
     path = tmp_path / "bench.json"
+    page = tmp_path / "evidence.md"
+    original = (ROOT / "docs" / "evidence.md").read_text(encoding="utf-8")
+    page.write_text(original, encoding="utf-8")
     done = mrdamper("bench", "--repeat", "1", "--duration", "1.5",
-                    "--no-compile-cost", "--json", str(path))
+                    "--no-compile-cost", "--json", str(path),
+                    "--evidence", str(page))
     assert done.returncode == 0, done.stderr
+    # the page's measured block is what the bench printed, the rest kept
+    written = page.read_text(encoding="utf-8")
+    head, rest = written.split(evidence.BEGIN)
+    block, tail = rest.split(evidence.END)
+    assert head + tail == "".join(
+        part for k, part in enumerate(re.split(
+            f"({re.escape(evidence.BEGIN)}.*?{re.escape(evidence.END)})",
+            original, flags=re.S)) if k % 2 == 0)
+    printed = done.stdout.split(f"wrote {page}")[0]
+    for line in printed.strip().splitlines():
+        assert line in block
+    assert "--evidence" in block.splitlines()[1]
     results = json.loads(path.read_text())
     assert set(results["cases"]) == {"open_loop", "closed_loop"}
     for name, case in results["cases"].items():
@@ -62,6 +83,23 @@ def test_bench_prints_and_writes_every_case(tmp_path):
     assert swept["local"]["points_per_s"] > 0
     assert swept["dask"]["points_per_s"] > 0 and swept["same_table"]
     assert "points/s" in done.stdout
+
+
+@pytest.mark.parametrize("text, message", [
+    ("# page\n<!-- mrdamper bench: begin -->\n", "unpaired"),
+    (None, "not a Markdown file")])
+def test_bench_refuses_an_evidence_page_it_cannot_fill(tmp_path, text,
+                                                       message):
+    page = tmp_path / ("evidence.md" if text else "evidence.txt")
+    if text:
+        page.write_text(text)
+    done = mrdamper("bench", "--evidence", str(page))
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "argument --evidence" in lines[0] \
+        and message in lines[0]
+    assert done.stdout == ""
+    assert page.read_text() == text if text else not page.exists()
 
 
 @pytest.mark.parametrize("value", ["0", "-1", "2.5", "many"])

@@ -13,14 +13,34 @@ def run(args):
     if args.ride_duration is not None:
         from mrdamper.cli.commands.reproduce import check_ride_duration
         check_ride_duration(args.ride_duration)
+    import sys
+    stream = sys.stdout
+    if args.evidence:
+        from mrdamper.bench.evidence import Tee, check_page
+        check_page(args.evidence)
+        stream = Tee(sys.stdout)
     if args.engines:
         from mrdamper.bench.engines import engine_evidence, format_evidence
-        print(format_evidence(engine_evidence(args.repeat)), flush=True)
+        print(format_evidence(engine_evidence(args.repeat)), file=stream,
+              flush=True)
     from mrdamper.bench.suite import run_bench
     run_bench(args.repeat, args.duration, args.json, args.solvers,
-              compile_cost=not args.no_compile_cost,
+              stream=stream, compile_cost=not args.no_compile_cost,
               reproduce=args.reproduce, ride_duration=args.ride_duration)
+    if args.evidence:
+        from mrdamper.bench.evidence import write_evidence
+        command = "mrdamper bench " + " ".join(sys.argv[2:] if argv_is_bench()
+                                               else [])
+        write_evidence(args.evidence, stream.text(), command.strip())
+        print(f"wrote {args.evidence}")
     return 0
+
+
+def argv_is_bench():
+    """Whether this process's command line is ``mrdamper bench ...`` (so
+    that the page can quote the options it was run with)."""
+    import sys
+    return len(sys.argv) > 1 and sys.argv[1] == "bench"
 
 
 def add(sub):
@@ -30,6 +50,11 @@ def add(sub):
         epilog="example: mrdamper bench --repeat 3 --json bench.json; "
                "mrdamper bench --reproduce --ride-duration 4")
     bench.add_argument("--json", help="also write the results to this file")
+    bench.add_argument("--evidence", metavar="FILE.md",
+                       help="also write what the bench prints into this "
+                            "Markdown page between its 'mrdamper bench' "
+                            "markers (docs/evidence.md), the rest of the "
+                            "page kept")
     bench.add_argument("--repeat", type=COUNT, default=5,
                        help="runs per way; the median is reported")
     bench.add_argument("--duration", type=POSITIVE, default=DURATION_S,
