@@ -135,6 +135,15 @@ class Block:
     time_events: Optional[Callable] = None
     crossing_times: Optional[Callable] = None
 
+    def kernel_arguments(self, time, states, inputs, params, constants):
+        """A kernel call's arguments in the contract's order (the module
+        docstring): ``time`` if the block takes it, then ``states``,
+        ``inputs``, ``params`` (in :attr:`params`' order) and ``constants``,
+        each an expression of whoever calls the kernel (the one-time
+        function here, the compiled backend's generated code)."""
+        return (([time] if self.time else []) + list(states) + list(inputs)
+                + list(params) + list(constants))
+
     def outputs_at(self, system, times, x, u, params):
         """The outputs of ``system`` (the block this describes) at many
         ``times`` at once: ``x`` (nstates, T), ``u`` (ninputs, T), one
@@ -175,10 +184,11 @@ def _one_time(kernel, block, nstates, ninputs, single):
     so that a right-hand-side call costs little more than the kernel: the
     generic form with star-unpacking costs two to four times more.
     """
-    arguments = (["t"] if block.time else []) + [
-        f"x{k}" for k in range(nstates)] + [f"u{k}" for k in range(ninputs)]
-    arguments += [f"p[{name!r}]" for name in block.params]
-    arguments += [f"c{k}" for k in range(len(block.constants))]
+    arguments = block.kernel_arguments(
+        "t", [f"x{k}" for k in range(nstates)],
+        [f"u{k}" for k in range(ninputs)],
+        [f"p[{name!r}]" for name in block.params],
+        [f"c{k}" for k in range(len(block.constants))])
     lines = ["def function(t, x, u, p):"]
     if nstates:
         lines.append("    " + "".join(f"x{k}, " for k in range(nstates))

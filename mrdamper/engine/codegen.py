@@ -344,47 +344,51 @@ def _generate(compiled, probes, params, inputs):
     def call(k, function):
         leaf = compiled.leaves[k]
         block = block_of(leaf.system)
-        args = (["t"] if block.time else []) + [
-            f"x[{leaf.states.start + j}]" for j in range(leaf.system.nstates)]
-        args += [_combination(c, n_in, n_x, u_offset)
-                 for c in compiled.input_combos[k]]
-        args += reads[k]
+        values = reads[k]
+        args = block.kernel_arguments(
+            "t", [f"x[{leaf.states.start + j}]"
+                  for j in range(leaf.system.nstates)],
+            [_combination(c, n_in, n_x, u_offset)
+             for c in compiled.input_combos[k]],
+            values[:len(block.params)], values[len(block.params):])
         return f"{kernel_name(function)}({', '.join(args)})"
 
-    def evaluate(order, lines):
-        for k in order:
-            leaf = compiled.leaves[k]
+    def print_step(step, lines):
+        """One step of the flattened diagram's schedule
+        (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`), as numba
+        code."""
+        k, leaf = step.leaf, compiled.leaves[step.leaf]
+        block = block_of(leaf.system)
+        if step.kind == "output":
             slots = [f"s{int(s)}" for s in leaf.outputs]
             target = slots[0] if len(slots) == 1 else ", ".join(slots)
-            lines.append(f"    {target} = "
-                         f"{call(k, block_of(leaf.system).output)}"
+            lines.append(f"    {target} = {call(k, block.output)}"
                          f"  # {leaf.path}")
+            return
+        n, start = leaf.system.nstates, leaf.states.start
+        if n == 1:
+            lines.append(f"    dx[{start}] = {call(k, block.update)}"
+                         f"  # {leaf.path}")
+        else:
+            lines.append(f"    r{k} = {call(k, block.update)}  # {leaf.path}")
+            lines += [f"    dx[{start + j}] = r{k}[{j}]" for j in range(n)]
 
     rhs = ["@numba.njit(SIGNATURE, cache=True)", "def rhs(t, x, p, dx):"]
-    evaluate(compiled.rhs_order, rhs)
-    for k, leaf in enumerate(compiled.leaves):
-        n = leaf.system.nstates
-        if not n:
-            continue
-        start = leaf.states.start
-        update = block_of(leaf.system).update
-        if n == 1:
-            rhs.append(f"    dx[{start}] = {call(k, update)}"
-                       f"  # {leaf.path}")
-        else:
-            rhs.append(f"    r{k} = {call(k, update)}  # {leaf.path}")
-            rhs += [f"    dx[{start + j}] = r{k}[{j}]" for j in range(n)]
+    for step in compiled.rhs_steps:
+        print_step(step, rhs)
     rhs.append("    return")
 
     probe = ["@numba.njit(SIGNATURE, cache=True)", "def probe(t, x, p, g):"]
-    evaluate(compiled.order, probe)
+    for step in compiled.output_steps:
+        print_step(step, probe)
     probe += [f"    g[{j}] = {_combination(c, n_in, n_x, u_offset)}"
               for j, c in enumerate(probes)]
     probe.append("    return")
 
     output = ["@numba.njit(SIGNATURE, cache=True)",
               "def output(t, x, p, y):"]
-    evaluate(compiled.order, output)
+    for step in compiled.output_steps:
+        print_step(step, output)
     output += [f"    y[{j}] = {_combination(c, n_in, n_x, u_offset)}"
                for j, c in enumerate(_output_combos(compiled))]
     output.append("    return")

@@ -274,6 +274,16 @@ class _Gather:
         return signals[self.rows]
 
 
+@dataclass(frozen=True)
+class Step:
+    """One block call of a :class:`FlatSystem`'s schedule: leaf ``leaf``
+    (an index into :attr:`FlatSystem.leaves`) evaluates its outputs
+    (``kind == "output"``: written into its signal slots) or its state
+    derivative (``kind == "update"``)."""
+    leaf: int
+    kind: str
+
+
 class FlatSystem:
     """A diagram flattened for fast simulation; see :func:`flatten`.
 
@@ -298,6 +308,11 @@ class FlatSystem:
     output_gather : callable
         The diagram's outputs from the vector of every signal; its
         ``combos`` say which signals each output adds.
+    rhs_steps, output_steps : tuple of Step
+        The schedule both backends print: the block calls of the state
+        derivative (the outputs it needs, in dependency order, then every
+        update), and of the outputs (every output, in dependency order;
+        the located crossings' probe is evaluated after the same steps).
     """
 
     def __init__(self, system):
@@ -327,6 +342,11 @@ class FlatSystem:
                                       wiring.nsignals)
         self.order = self._evaluation_order()
         self.rhs_order = self._needed_for_rhs()
+        self.rhs_steps = tuple(
+            [Step(k, "output") for k in self.rhs_order]
+            + [Step(k, "update") for k, leaf in enumerate(self.leaves)
+               if leaf.system.nstates])
+        self.output_steps = tuple(Step(k, "output") for k in self.order)
 
     # -- dependency order ------------------------------------------------
     @functools.cached_property
@@ -535,25 +555,26 @@ class BoundSystem:
             if n_x:
                 lines.append("    s_x[...] = x")
 
-        def evaluate(order):
-            for k in order:
-                slots = compiled.leaves[k].outputs
+        def print_step(step):
+            k, leaf = step.leaf, compiled.leaves[step.leaf]
+            if step.kind == "output":
+                slots = leaf.outputs
                 namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
-                lines.append(f"    y{k}[...] = "
-                             + call(k, compiled.leaves[k].output, "o")
-                             + f"  # {compiled.leaves[k].path}")
-
-        header("rhs")
-        evaluate(compiled.rhs_order)
-        lines.append(f"    dx = empty({n_x})")
-        for k, leaf in enumerate(compiled.leaves):
-            if leaf.system.nstates:
+                lines.append(f"    y{k}[...] = " + call(k, leaf.output, "o")
+                             + f"  # {leaf.path}")
+            else:
                 lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
                              f" = " + call(k, leaf.update, "u")
                              + f"  # {leaf.path}")
+
+        header("rhs")
+        lines.append(f"    dx = empty({n_x})")
+        for step in compiled.rhs_steps:
+            print_step(step)
         lines.append("    return dx")
         header("output")
-        evaluate(compiled.order)
+        for step in compiled.output_steps:
+            print_step(step)
         out = compiled.output_gather
         if out.kind == "matrix":
             namespace["m_out"] = out.matrix
