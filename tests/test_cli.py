@@ -128,7 +128,9 @@ def test_reproduce_figures(reproduced):
         text = " ".join(t.text or "" for t in ET.parse(svg).iter()
                         if t.tag.endswith("text"))
         assert f"Figure 4.{k}" in text and "Force (N)" in text
-    assert "[1/" in done.stderr
+    # a progress line per run, in the one reporter's form
+    assert re.search(r"^reproduce: \[[#.]+\] 1/\d+ runs \(\d+ %\), .* s "
+                     r"left: bw_vs_mbw/bw in [0-9.]+ s$", done.stderr, re.M)
 
 
 def test_reproduce_tracking(reproduced):
