@@ -1,6 +1,7 @@
 """The command line as a user meets it."""
 
 import csv
+import re
 import shutil
 import xml.etree.ElementTree as ET
 
