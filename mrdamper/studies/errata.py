@@ -53,7 +53,7 @@ BAD_INPUT = (
      "--omega, and no --phase`"),
     ("`simulate --backend fortran` (any command taking `--backend`)",
      "`argument --backend: invalid choice: 'fortran' (choose from "
-     "'python', 'compiled')`"),
+     "'compiled', 'python')`"),
     ("`simulate --omega 0` (or `-1`, `nan`)",
      "`argument --omega: 0 is outside the allowed range: expected finite "
      "numbers > 0`"),
