@@ -112,8 +112,9 @@ def main(argv=None):
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 2
     except Exception as err:
+        from mrdamper.constants.errors import ViewerError
         from mrdamper.engine.simulation import SimulationError
-        if not isinstance(err, SimulationError):
+        if not isinstance(err, (SimulationError, ViewerError)):
             raise
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 1

@@ -15,3 +15,9 @@ class InputError(ValueError):
 class CommandError(InputError):
     """An option of a command that cannot be used; the message starts
     with ``argument --option:``."""
+
+
+class ViewerError(Exception):
+    """A Rerun viewer that ``--spawn`` could not start, ``--connect`` could
+    not reach, or that stopped receiving a run: one line, no traceback
+    (exit status 2 before the run, as bad input; 1 after it)."""
