@@ -18,9 +18,11 @@ Rerun has no x-y plot view, so the force-velocity and force-displacement
 figures are 2D spatial views. Those draw the y axis downwards and with equal
 scales; each ``F_vs_...`` entity therefore carries a transform that flips
 the force axis up and scales it so that the loop fills a landscape view.
-The logged points stay in SI units.
+The logged points stay in SI units. The writers also stream to Rerun
+viewers (``urls``, :mod:`reports.live`), with the file or without it.
 """
 
+import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +30,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from mrdamper.files.staging import atomic_path
+from reports import live
 from mrdamper.engine.simulation import signal_values
 from mrdamper.constants.units import SIGNALS as SIGNAL_UNITS
 
@@ -113,9 +116,22 @@ class View:
 @dataclass
 class Traces:
     """What :func:`write_traces` logged: entity path -> signal arrays, for
-    callers and tests that want to know where a signal went."""
+    callers and tests that want to know where a signal went; ``lost``, why
+    the viewers did not receive it all (None when they did, or there were
+    none)."""
     series: dict = field(default_factory=dict)
     curves: dict = field(default_factory=dict)
+    lost: str = None
+
+
+@contextlib.contextmanager
+def _staged(path):
+    """:func:`atomic_path` of ``path``, or None for no file."""
+    if path is None:
+        yield None
+        return
+    with atomic_path(path) as tmp:
+        yield tmp
 
 
 def entity_path(run_name, leaf):
@@ -278,7 +294,7 @@ def about_text(views, runs, title):
     return "\n".join(lines) + "\n"
 
 
-def write_traces(path, runs, views, title="mrdamper traces"):
+def write_traces(path, runs, views, title="mrdamper traces", urls=()):
     """Log ``runs`` to the Rerun file ``path`` with a blueprint of ``views``.
 
     The file is written to a temporary name beside ``path`` and renamed when
@@ -286,14 +302,17 @@ def write_traces(path, runs, views, title="mrdamper traces"):
 
     Parameters
     ----------
-    path : path-like
-        The ``.rrd`` file.
+    path : path-like or None
+        The ``.rrd`` file (None: none, for viewers only).
     runs : list of Run
     views : list of View
         Each view's ``runs`` must name runs in ``runs``; a force-velocity or
         force-displacement curve of a run may appear in one view only.
     title : str
         Heading of the about text.
+    urls : sequence of str
+        Rerun viewers to stream the same recording to
+        (:func:`reports.live.recording`).
 
     Returns
     -------
@@ -309,10 +328,9 @@ def write_traces(path, runs, views, title="mrdamper traces"):
         if missing:
             raise ValueError(f"view {view.title!r}: no runs {sorted(missing)}")
     traces = Traces()
-    with atomic_path(path) as tmp:
-        rec = rr.RecordingStream("mrdamper")
+    with _staged(path) as tmp:
+        rec = live.recording(tmp, urls, blueprint(views, runs))
         try:
-            rec.save(tmp, default_blueprint=blueprint(views, runs))
             rec.log("/about", rr.TextDocument(
                 about_text(views, runs, title), media_type="text/markdown"),
                 static=True, strict=True)
@@ -322,7 +340,7 @@ def write_traces(path, runs, views, title="mrdamper traces"):
                 if view.abscissa != "t":
                     _log_curves(rec, view, [runs_by_name[n] for n in view.runs],
                                 traces)
-            rec.flush()
+            traces.lost = live.finish(rec, urls)
         finally:
             rec.disconnect()
     return traces
@@ -496,6 +514,10 @@ class RunStream:
     Memory does not grow with the run. Written to a temporary file and
     renamed when complete.
 
+    Viewers (``urls``) get each chunk as it is logged (``path`` None: they
+    alone), and from the second chunk on, the views of the first; ``lost``
+    says why they missed part of the run (None if they did not).
+
     Use as ``with RunStream(path, name, title) as stream:
     stream.log(chunk)`` for each ``control.TimeResponseData`` chunk.
     """
@@ -503,22 +525,31 @@ class RunStream:
     CURVES = ("xdot", "x")
 
     def __init__(self, path, name, title="mrdamper traces", views=None,
-                 colours=None):
+                 colours=None, urls=()):
         self.path, self.title = path, title
+        self.urls = tuple(dict.fromkeys(urls))
         self.views = views or (lambda runs: run_views(runs, group="runs"))
         self.run = Run(name, name, None, PALETTE[0], colours=colours)
         self.extent = {"samples": 0, "end": 0.0}
         self.parts, self.last = 0, None
+        self.lost = None
 
     def __enter__(self):
-        self._atomic = atomic_path(self.path)
-        tmp = self._atomic.__enter__()
-        self.rec = rr.RecordingStream("mrdamper")
-        self.rec.save(tmp)
+        self._staged = _staged(self.path)
+        tmp = self._staged.__enter__()
+        try:
+            self.rec = live.recording(tmp, self.urls)
+        except BaseException as error:
+            self._staged.__exit__(type(error), error, error.__traceback__)
+            raise
         return self
 
     def log(self, response):
         """Log the next chunk of the run."""
+        if self.parts == 1 and self.urls:
+            # the first chunk's views, for viewers to show the run as it
+            # streams (in the data's stream: before the final ones)
+            self._log_views(make_default=False)
         run = Run(self.run.name, self.run.label, response, self.run.colour,
                   colours=self.run.colours)
         _log_series(self.rec, run, None, first=self.parts == 0)
@@ -543,21 +574,26 @@ class RunStream:
         self.extent["end"] = float(response.time[-1])
         self.parts += 1
 
+    def _log_views(self, make_default):
+        """The run so far's curve scales, about text and blueprint."""
+        run = Run(self.run.name, self.run.label, None, self.run.colour,
+                  dict(self.extent), self.run.colours)
+        views = self.views([run])
+        for view in (v for v in views if v.abscissa != "t"):
+            _scale_curve(self.rec, curve_path(run.name, view.abscissa),
+                         run, _xy_scale([run], view))
+        self.rec.log("/about", rr.TextDocument(
+            about_text(views, [run], self.title),
+            media_type="text/markdown"), static=True, strict=True)
+        self.rec.send_blueprint(blueprint(views, [run]),
+                                make_default=make_default)
+
     def __exit__(self, kind, error, trace):
         try:
             if kind is None:
-                run = Run(self.run.name, self.run.label, None,
-                          self.run.colour, self.extent, self.run.colours)
-                views = self.views([run])
-                for view in (v for v in views if v.abscissa != "t"):
-                    _scale_curve(self.rec, curve_path(run.name, view.abscissa),
-                                 run, _xy_scale([run], view))
-                self.rec.log("/about", rr.TextDocument(
-                    about_text(views, [run], self.title),
-                    media_type="text/markdown"), static=True, strict=True)
-                self.rec.send_blueprint(blueprint(views, [run]))
-                self.rec.flush()
+                self._log_views(make_default=True)
+                self.lost = live.finish(self.rec, self.urls)
         finally:
             self.rec.disconnect()
-            self._atomic.__exit__(kind, error, trace)
+            self._staged.__exit__(kind, error, trace)
         return False
