@@ -243,8 +243,11 @@ def trace_of(response, scenario):
         title=f"{requested.name}: {response.sysname}")
 
 
-def score_run(scenario):
-    """Simulate ``scenario`` once for its trace and its score.
+def score_run(scenario, on_chunk=None):
+    """Simulate ``scenario`` once for its trace and its score; with
+    ``on_chunk``, in chunks (:func:`mrdamper.engine.simulation.chunks`, the
+    same result), each chunk's part of the trace given to ``on_chunk`` as
+    the run proceeds.
 
     Returns
     -------
@@ -263,8 +266,32 @@ def score_run(scenario):
         :func:`check_scorable` refuses.
     """
     scored = scoring_run(scenario)
-    response = run(scored)
+    if on_chunk is None:
+        response = run(scored)
+    else:
+        response = _run_in_chunks(scored, on_chunk)
     return trace_of(response, scored), tracking_score(response, scored)
+
+
+def _run_in_chunks(scored, on_chunk):
+    """:func:`run` of the :class:`ScoringRun` ``scored``, chunk by chunk,
+    each chunk's trace (:func:`trace_of`) given to ``on_chunk``."""
+    from mrdamper.engine.runs import scenario_diagram
+    from mrdamper.engine.simulation import chunks
+    parts = []
+    for chunk in chunks(scenario_diagram(scored), scored):
+        parts.append(chunk)
+        trace = trace_of(chunk, scored)
+        if len(trace.time):
+            on_chunk(trace)
+    first = parts[0]
+    joined = [np.concatenate([getattr(p, k) for p in parts], axis=-1)
+              for k in ("time", "y", "x", "u")]
+    return ct.TimeResponseData(
+        *joined, output_labels=first.output_labels,
+        state_labels=first.state_labels, input_labels=first.input_labels,
+        sysname=first.sysname, params=first.params, issiso=False,
+        title=first.title)
 
 
 def score_scenario(scenario):
