@@ -71,9 +71,9 @@ def rated_current(rated):
                               f"damper's rated current)", rated)
 
 
-def integer(low, what):
-    """An argparse type: a whole number >= low."""
-    return _bounded(int, "a whole number", low, False, what)
+def integer(low, what, high=math.inf):
+    """An argparse type: a whole number >= low (and <= high)."""
+    return _bounded(int, "a whole number", low, False, what, high)
 
 
 from mrdamper.constants.choices import (BACKEND_VARIABLE, BACKENDS,  # noqa: F401

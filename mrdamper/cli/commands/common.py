@@ -220,6 +220,7 @@ def add_output_options(parser, columns):
                              f"standard output")
     parser.add_argument("--rrd", metavar="FILE",
                         help="write the run's traces to this Rerun file")
+    add_viewer_options(parser)
     parser.add_argument("--mat", metavar="FILE.mat",
                         help="write the run to this MAT file (v7), as "
                              "Simulink's Structure With Time (time, "
@@ -233,6 +234,73 @@ def add_output_options(parser, columns):
                         metavar="MB",
                         help="refuse a run whose CSV, Rerun, MAT or SDI CSV "
                              "file would be larger than this")
+
+
+def viewer_url(text):
+    """``--connect URL``: the form of a Rerun viewer's address."""
+    import argparse
+    from reports.live import check_url
+    try:
+        return check_url(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def add_viewer_options(parser):
+    """``--spawn`` and ``--connect``: the run streamed to a Rerun viewer as
+    it is computed, with the traces of ``--rrd`` and their blueprint."""
+    from mrdamper.cli.options import integer
+    from reports.live import DEFAULT_PORT, DEFAULT_URL
+    parser.add_argument(
+        "--spawn", nargs="?", const=DEFAULT_PORT, default=None,
+        type=integer(1, "a port number in [1, 65535]", 65535),
+        metavar="PORT",
+        help=f"start a Rerun viewer (the rerun executable on PATH, as "
+             f"rerun.spawn does) listening on PORT (default {DEFAULT_PORT}; "
+             f"one already there is used) and stream the run to it as it "
+             f"is computed, with the --rrd file's views")
+    parser.add_argument(
+        "--connect", nargs="?", const=DEFAULT_URL, default=None,
+        type=viewer_url, metavar="URL",
+        help=f"stream the run as it is computed to the Rerun viewer "
+             f"already running at URL (default {DEFAULT_URL}); with --rrd, "
+             f"the file is written too")
+
+
+def viewers_of(args):
+    """The URLs of the viewers of ``--spawn`` and ``--connect``, each
+    reachable (a spawned one started) or :class:`CommandError`: call it
+    when the inputs are checked, before the run."""
+    from mrdamper.constants.errors import ViewerError
+    from reports import live
+    urls = []
+    if getattr(args, "connect", None) or getattr(args, "spawn", None):
+        live.quiet_connection_log()
+    if getattr(args, "connect", None):
+        problem = live.reachable(args.connect)
+        if problem is not None:
+            raise CommandError(f"argument --connect: no Rerun viewer at "
+                               f"{args.connect}: {problem} (start one with "
+                               f"'rerun', or give --spawn)")
+        urls.append(args.connect)
+    if getattr(args, "spawn", None):
+        try:
+            urls.append(live.spawn(args.spawn))
+        except ViewerError as err:
+            raise CommandError(f"argument --spawn: {err}") from None
+    return list(dict.fromkeys(urls))
+
+
+def print_viewers(urls, lost, report):
+    """The line that names the viewers fed, or the error of viewers that
+    stopped receiving the run (raised after the files are complete)."""
+    if not urls:
+        return
+    if lost is not None:
+        from reports.live import lost_viewer
+        raise lost_viewer(urls, lost)
+    print(f"streamed the run to the Rerun viewer at "
+          f"{', '.join(urls)}", file=report)
 
 
 def check_outputs(args):

@@ -5,9 +5,11 @@ import contextlib
 import json
 import sys
 
-from mrdamper.cli.commands.common import (add_params_option, check_output,
+from mrdamper.cli.commands.common import (add_params_option,
+                                      add_viewer_options, check_output,
                                       check_outputs, check_size,
-                                      model_and_params, Progress)
+                                      model_and_params, print_viewers,
+                                      Progress, viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.cli.options import POSITIVE, integer, number, rated_current
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A, RATED_CURRENT_A
@@ -130,17 +132,20 @@ def run(args):
         from mrdamper.files.paramfiles import warn_outside_fit
         warn_outside_fit(args.params, [ride.current])
     report = sys.stderr if args.csv == "-" else sys.stdout
+    urls = viewers_of(args)
     progress = Progress("ride", scenario.duration)
     kept = {s: [] for s in ("t", "zs_ddot", "x", "tyre_load", "F")}
+    stream = None
     with contextlib.ExitStack() as stack:
         write_csv = log_rrd = None
         if args.csv:
             write_csv = stack.enter_context(csv_rows(args.csv, columns))
-        if args.rrd:
+        if args.rrd or urls:
             from reports.traces import RIDE_COLOURS, RunStream, ride_views
-            log_rrd = stack.enter_context(RunStream(
+            stream = stack.enter_context(RunStream(
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
-                views=ride_views, colours=RIDE_COLOURS)).log
+                views=ride_views, colours=RIDE_COLOURS, urls=urls))
+            log_rrd = stream.log
         for chunk in simulate_ride(ride, rows=50_000, diagram=diagram):
             values = {c: chunk.time if c == "t" else signal_values(chunk, c)
                       for c in columns}
@@ -176,6 +181,7 @@ def run(args):
                          ("--rrd", args.rrd)):
         if path and path != "-":
             print(f"wrote {path}", file=report)
+    print_viewers(urls, stream and stream.lost, report)
     return 0
 
 
@@ -277,6 +283,7 @@ def add(sub):
                            "and road")
     ride.add_argument("--rrd", metavar="FILE",
                       help="write the run's traces to this Rerun file")
+    add_viewer_options(ride)
     ride.add_argument("--max-output-mb", type=POSITIVE, default=1024.0,
                       metavar="MB",
                       help="refuse a run whose CSV or Rerun file would be "

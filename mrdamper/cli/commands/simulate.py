@@ -10,7 +10,8 @@ from mrdamper.cli.commands.common import (add_backend_option,
                                       add_params_option, add_rate_option,
                                       check_outputs, check_size,
                                       excitation_of, model_and_params,
-                                      print_exports, read_file)
+                                      print_exports, print_viewers,
+                                      read_file, viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.cli.options import current_setting
 from mrdamper.constants.thesis import DURATION_S, RATED_CURRENT_A
@@ -71,10 +72,11 @@ def run(args):
                     else list(scenario.current.values))
         warn_outside_fit(args.params, currents)
     diagram = scenario_diagram(scenario)
+    urls = viewers_of(args)
     progress = Progress("simulate", scenario.duration)
     peak, low, count = -np.inf, np.inf, 0
-    with _outputs(args, columns, scenario) as (write_csv, log_rrd,
-                                               exports):
+    outputs = _outputs(args, columns, scenario, urls)
+    with outputs as (write_csv, log_rrd, exports):
         for chunk in chunks(diagram, scenario):
             force = chunk.outputs["F"]
             peak, low = max(peak, force.max()), min(low, force.min())
@@ -97,18 +99,20 @@ def run(args):
         print(f"wrote {args.rrd} (open it with: rerun {args.rrd})",
               file=report)
     print_exports(args, report)
+    print_viewers(urls, outputs.stream and outputs.stream.lost, report)
     return 0
 
 
 class _outputs:
-    """The writers of a run (CSV, Rerun, SDI CSV, MAT), all complete or
-    none: yields the CSV writer, the Rerun logger and the list of export
-    writers, each called with every chunk."""
+    """The writers of a run (CSV, Rerun file and viewers, SDI CSV, MAT),
+    all complete or none: yields the CSV writer, the Rerun logger and the
+    list of export writers, each called with every chunk."""
 
-    def __init__(self, args, columns, scenario):
+    def __init__(self, args, columns, scenario, urls=()):
         import contextlib
         self.stack = contextlib.ExitStack()
         self.args, self.columns, self.scenario = args, columns, scenario
+        self.urls, self.stream = urls, None
 
     def __enter__(self):
         from mrdamper.files.staging import csv_rows
@@ -116,12 +120,13 @@ class _outputs:
         if self.args.csv:
             write_csv = self.stack.enter_context(
                 csv_rows(self.args.csv, self.columns))
-        if self.args.rrd:
+        if self.args.rrd or self.urls:
             from reports.traces import RunStream
-            stream = self.stack.enter_context(RunStream(
+            self.stream = self.stack.enter_context(RunStream(
                 self.args.rrd, self.scenario.name,
-                title=f"mrdamper simulate --model {self.scenario.model}"))
-            log_rrd = stream.log
+                title=f"mrdamper simulate --model {self.scenario.model}",
+                urls=self.urls))
+            log_rrd = self.stream.log
         exports = []
         if self.args.sdi_csv:
             from mrdamper.files.exports import sdi_csv_writer

@@ -12,7 +12,8 @@ from mrdamper.cli.commands.common import (add_backend_option,
                                       check_motion_covers, check_output,
                                       check_outputs, check_size,
                                       excitation_of, model_and_params,
-                                      print_exports)
+                                      print_exports, print_viewers,
+                                      viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.studies.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
 from mrdamper.files.staging import write_text
@@ -157,7 +158,17 @@ def run_track(args):
         warn_outside_fit(args.params, [scenario.params["i_min"],
                                        scenario.params["i_max"]])
     report = sys.stderr if args.csv == "-" else sys.stdout
-    response, score = score_run(scenario)
+    urls, stream = viewers_of(args), None
+    if args.rrd or urls:
+        # the traces logged (and streamed to the viewers) as the run
+        # proceeds; the score and the other files from the whole run
+        from reports.traces import RunStream
+        with RunStream(args.rrd, scenario.name, urls=urls,
+                       title=f"mrdamper track --waveform {args.waveform}") \
+                as stream:
+            response, score = score_run(scenario, on_chunk=stream.log)
+    else:
+        response, score = score_run(scenario)
     p = scenario.params
     print_score(args.waveform, p["gain_b"], p["gain_g"], score, report)
     print(window_line(score, scenario.duration)
@@ -170,14 +181,10 @@ def run_track(args):
         if args.csv != "-":
             print(f"wrote {args.csv}", file=report)
     if args.rrd:
-        from reports.traces import RunStream
-        with RunStream(args.rrd, scenario.name,
-                       title=f"mrdamper track --waveform {args.waveform}") \
-                as stream:
-            stream.log(response)
         print(f"wrote {args.rrd} (open it with: rerun {args.rrd})",
               file=report)
     write_exports(args, scenario.name, response, report)
+    print_viewers(urls, stream and stream.lost, report)
     return 0
 
 
