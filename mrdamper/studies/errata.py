@@ -107,6 +107,21 @@ BAD_INPUT = (
      "--duration, lower --samples-per-second or write --sdi-csv` / "
      "`argument --mat: the MAT file is written from the whole run in "
      "memory, about ... MB (...), more than the ... MB available; ...`"),
+    ("`simulate --connect http://127.0.0.1:9876/proxy` (or `track`, "
+     "`ride`; a scheme other than `rerun+http://`, `rerun+https://` or "
+     "`rerun://`, a path other than `/proxy`, no host, a bad port)",
+     "`argument --connect: 'http://127.0.0.1:9876/proxy': unknown scheme; "
+     "expected a viewer's URL such as rerun+http://127.0.0.1:9876/proxy "
+     "(scheme rerun+http://, rerun+https:// or rerun://, path /proxy)`"),
+    ("`simulate --connect` where no viewer listens; `simulate --spawn` "
+     "where the viewer cannot start (no `rerun` on PATH, no display)",
+     "`argument --connect: no Rerun viewer at "
+     "rerun+http://127.0.0.1:9876/proxy: nothing listens at "
+     "127.0.0.1:9876 (start one with 'rerun', or give --spawn)` / "
+     "`argument --spawn: cannot start the Rerun viewer: Failed to find "
+     "Rerun Viewer executable in PATH.` / `argument --spawn: the Rerun "
+     "viewer did not start listening on port 9876; it said: ...`, "
+     "before the run"),
     ("`track --waveform triangle`, or no `--waveform`",
      "`argument --waveform: invalid choice ...` / `the following arguments "
      "are required: --waveform`"),
