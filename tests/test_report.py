@@ -164,11 +164,13 @@ def test_reproduce_writes_every_output_and_nothing_else(built):
 
 def test_progress_lines_per_scenario_and_per_stage(built):
     lines = built["stderr"].splitlines()
-    counted = [line for line in lines if re.match(r"\[\d+/\d+\] ", line)]
+    counted = [line for line in lines
+               if re.match(r"reproduce: \[[#.]+\] \d+/\d+ runs ", line)]
     names = {s.name for s in list(scenarios.BW_VS_MBW.values())
              + list(scenarios.TABLE_4_1.values())}
     for name in names:
-        assert any(f"] {name}: " in line for line in counted), name
+        assert any(line.endswith(f": {name} in ") or f" left: {name} in "
+                   in line for line in counted), name
     for stage in ("traces: traces.rrd", "report: report.html",
                   "report: report.pdf"):
         assert any(line.startswith(stage) for line in lines), stage
