@@ -26,6 +26,14 @@ def test_a_short_ride_writes_json_csv_and_rrd_that_agree(tmp_path):
     assert data["vehicle"] == dict(QUARTER_CAR)
     assert data["controller"]["name"] == "skyhook"
     assert data["road"]["kind"] == "bump"
+    # the backend and solver that ran, not the requested LSODA: the
+    # compiled default integrates with RK45 at 100 times tighter tolerances
+    assert data["backend"] == "compiled"
+    requested = data["solver"]["requested"]
+    assert requested["method"] == "LSODA"
+    assert data["solver"]["method"] == "RK45"
+    assert data["solver"]["rtol"] == pytest.approx(requested["rtol"] / 100)
+    assert data["solver"]["text"] in done.stdout
     with open(out["csv"], newline="") as handle:
         rows = list(csv.reader(handle))
     header, values = rows[0], np.array(rows[1:], dtype=float)

@@ -176,6 +176,24 @@ def native_solver(solver):
             solver.atol / NATIVE_TIGHTENING, solver.max_step)
 
 
+def solver_ran(solver, compiled):
+    """The solver that integrates a run, as
+    :meth:`mrdamper.engine.simulation.Solver.as_dict` gives it, and in words
+    (``"text"``): the scenario's ``solver`` on the Python backend, the
+    compiled integrator's (:func:`native_solver`) when ``compiled``."""
+    if compiled:
+        from mrdamper.engine import integrator
+        code, rtol, atol, max_step = native_solver(solver)
+        method = {v: k for k, v in integrator.METHODS.items()}[code]
+        used = {"method": method, "rtol": float(rtol), "atol": float(atol),
+                "max_step": float(max_step)}
+    else:
+        used = dict(solver.as_dict())
+    used["text"] = (f"{used['method']}, rtol = {used['rtol']:g}, atol = "
+                    f"{used['atol']:g}, max_step = {used['max_step']:g} s")
+    return used
+
+
 #: The compiled integrator's method for a solver it does not have (SciPy's
 #: LSODA, the Python backend's default), with the solver's tolerances
 #: divided by :data:`NATIVE_TIGHTENING`: see the module docstring.

@@ -115,6 +115,7 @@ class _with_model:
 def run(args):
     import numpy as np
     from mrdamper.files.staging import csv_rows
+    from mrdamper.engine.backends import solver_ran
     from mrdamper.engine.simulation import signal_values
     from mrdamper.studies.suspension import (metrics_from, simulate_ride,
                                      validity_warnings)
@@ -164,12 +165,17 @@ def run(args):
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
                 **ride.describe(), "backend": args.backend,
+                "solver": {**solver_ran(ride.solver,
+                                        args.backend == "compiled"),
+                           "requested": ride.solver.as_dict()},
                 "warnings": warnings,
                 "force_range_N": [float(np.min(trace["F"])),
                                   float(np.max(trace["F"]))]}))
     for warning in warnings:
         print(f"mrdamper ride: warning: {warning}", file=sys.stderr)
     print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
+    ran = solver_ran(ride.solver, args.backend == "compiled")
+    print(f"  solver: {ran['text']} ({args.backend} backend)", file=report)
     units = {"body_acceleration_rms": "m/s^2",
              "body_acceleration_wk_rms": "m/s^2",
              "suspension_travel_rms": "m", "suspension_travel_max": "m",
@@ -194,18 +200,27 @@ def _staged_json(path, data):
 
 
 def add(sub):
-    from mrdamper.constants.vehicle import (CONTROLLER_GAINS, CONTROLLERS,
-                                  DAMPER_KINDS, DURATIONS_S,
-                                  INNER_LOOP_GAINS,
-                                  PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR,
-                                  SPEED_M_PER_S)
+    from mrdamper.constants.vehicle import (BUMP_HEIGHT_M, BUMP_LENGTH_M,
+                                            BUMP_START_M, CONTROLLER_GAINS,
+                                            CONTROLLERS, DAMPER_KINDS,
+                                            DURATIONS_S, INNER_LOOP_GAINS,
+                                            PASSIVE_DAMPING_N_S_PER_M,
+                                            QUARTER_CAR, SPEED_M_PER_S)
+    bump = (f"one haversine bump {BUMP_HEIGHT_M * 1e3:g} mm high and "
+            f"{BUMP_LENGTH_M:g} m long starting {BUMP_START_M:g} m down the "
+            f"road (at {SPEED_M_PER_S:g} m/s from "
+            f"{BUMP_START_M / SPEED_M_PER_S:g} s to "
+            f"{(BUMP_START_M + BUMP_LENGTH_M) / SPEED_M_PER_S:g} s)")
     ride = sub.add_parser(
         "ride", help="the damper in a quarter car on a road",
         description="Simulate the damper in a quarter-car suspension on an "
                     "ISO 8608 road, a bump or a sine sweep, passive or under "
                     "a semi-active controller (through the Eq 3.1 "
                     "force-tracking loop for skyhook, groundhook and "
-                    "hybrid), and print the ride figures.",
+                    "hybrid), and print the ride figures. The bump is "
+                    f"{bump}; its run lasts {DURATIONS_S['bump']:g} s "
+                    "unless --duration says otherwise (at least until the "
+                    "bump's end).",
         epilog="examples:\n"
                "  mrdamper ride --controller skyhook --json ride.json\n"
                "  mrdamper ride --controller passive --current 5 --road bump "
@@ -228,8 +243,8 @@ def add(sub):
                       help=f"the linear damper's c, N s/m (default "
                            f"{PASSIVE_DAMPING_N_S_PER_M:g})")
     ride.add_argument("--road", choices=ROADS, default="C",
-                      help="ISO 8608 class A-H (random profile), one "
-                           "haversine bump, or a sine sweep of the road")
+                      help=f"ISO 8608 class A-H (random profile), {bump}, "
+                           f"or a sine sweep of the road")
     ride.add_argument("--speed", type=POSITIVE, default=SPEED_M_PER_S,
                       metavar="M_PER_S", help="the vehicle's speed, m/s")
     ride.add_argument("--duration", type=POSITIVE, default=None,
