@@ -38,7 +38,10 @@ def reproduced(tmp_path_factory):
     from filelock import FileLock
     folder = shared_folder(tmp_path_factory) / "reproduce"
     folder.mkdir(exist_ok=True)
-    out, record = folder / "out", folder / "process.json"
+    # the output alone in its parent folder (a test checks that reproduce
+    # leaves nothing beside it), the lock and the process's record apart
+    out, record = folder / "run" / "out", folder / "process.json"
+    out.parent.mkdir(exist_ok=True)
     with FileLock(str(folder / "lock")):
         if not record.exists():
             done = subprocess.run(
