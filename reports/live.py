@@ -217,14 +217,6 @@ def finish(rec, urls=()):
     return None
 
 
-def send_blueprint_to_viewers(blueprint, urls, make_default=False):
-    """Show ``blueprint`` in the viewers at ``urls`` now, without it going
-    into the file (a provisional one, while a run streams)."""
-    for url in dict.fromkeys(urls):
-        blueprint.connect_grpc(APPLICATION_ID, url=url, make_active=True,
-                               make_default=make_default)
-
-
 def lost_viewer(urls, problem):
     """The error of viewers that did not receive the whole recording."""
     where = ", ".join(dict.fromkeys(urls))

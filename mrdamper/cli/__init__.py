@@ -93,6 +93,9 @@ def main(argv=None):
         signal.signal(signal.SIGTERM, _terminate)
     parser = build_parser()
     args = parser.parse_args(argv)
+    #: the command as typed, for outputs that quote how they were made
+    args.command_line = ["mrdamper", *(sys.argv[1:] if argv is None
+                                       else argv)]
     if args.command is None:
         parser.print_help()
         return 0

@@ -29,18 +29,10 @@ def run(args):
               reproduce=args.reproduce, ride_duration=args.ride_duration)
     if args.evidence:
         from mrdamper.bench.evidence import write_evidence
-        command = "mrdamper bench " + " ".join(sys.argv[2:] if argv_is_bench()
-                                               else [])
-        write_evidence(args.evidence, stream.text(), command.strip())
+        write_evidence(args.evidence, stream.text(),
+                       " ".join(args.command_line))
         print(f"wrote {args.evidence}")
     return 0
-
-
-def argv_is_bench():
-    """Whether this process's command line is ``mrdamper bench ...`` (so
-    that the page can quote the options it was run with)."""
-    import sys
-    return len(sys.argv) > 1 and sys.argv[1] == "bench"
 
 
 def add(sub):
