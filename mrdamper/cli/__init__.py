@@ -11,19 +11,20 @@ import sys
 from importlib import metadata
 
 from mrdamper.cli.commands import (bench, compare, identify, reproduce, ride,
-                               simulate, sweep, track)
+                               simulate, sweep, track, validate)
 from mrdamper.constants.errors import InputError
 from mrdamper.cli.options import Parser
 
 #: Each subcommand module's ``add``, in the order ``--help`` lists them.
 COMMANDS = [simulate.add, track.add, ride.add, sweep.add, reproduce.add,
-            identify.add, compare.add, bench.add]
+            identify.add, validate.add, compare.add, bench.add]
 
 EXAMPLES = """examples:
   mrdamper reproduce --out out          every Chapter 4 result and the report
   mrdamper simulate --current 2 --csv run.csv
   mrdamper track --waveform sine --rrd sine.rrd
   mrdamper ride --controller skyhook --json ride.json
+  mrdamper validate --params spencer1997 --csv ranran_50 --window 20.95:
   mrdamper <command> --help             the options of one command"""
 
 

@@ -100,6 +100,23 @@ def read_params(path, model=None):
 
 
 
+#: The units a parameter file's command may be in: a current (Table 3.1's
+#: dampers), or a driver voltage (a damper fitted to a measured record
+#: whose command is a voltage, as Spencer et al. 1997 drive theirs).
+COMMAND_UNITS = ("A", "V")
+
+
+def command_unit(path):
+    """The unit of the command a parameter file's model takes: its key
+    ``"command"``, ``"A"`` when it has none."""
+    data = _load(path)
+    unit = data.get("command", "A") if isinstance(data, dict) else "A"
+    if unit not in COMMAND_UNITS:
+        raise ParamsFileError(f"{path}: key 'command': {unit!r} is not one of "
+                              f"{', '.join(COMMAND_UNITS)}")
+    return unit
+
+
 #: Currents closer than this to the ends of a file's fitted range count as
 #: inside it (A).
 CURRENT_TOLERANCE_A = 1e-9

@@ -1,0 +1,133 @@
+"""``mrdamper validate``: a damper model driven by a measured record's
+inputs and scored on its measured force."""
+
+import json
+import sys
+
+from mrdamper.cli.commands.common import (add_backend_option, check_output,
+                                          print_viewers, viewers_of,
+                                          add_viewer_options)
+from mrdamper.constants.errors import CommandError
+from mrdamper.cli.options import POSITIVE
+
+
+def params_of(text):
+    """(model, parameters, command unit, where they come from) of
+    ``--params``: a parameter file, or the name of a published set the
+    project carries (``spencer1997``)."""
+    from mrdamper.constants import spencer1997
+    from mrdamper.constants.thesis import TABLE_3_1
+    if text == spencer1997.NAME:
+        return ("mbw", dict(spencer1997.MODIFIED_BOUC_WEN),
+                spencer1997.COMMAND_UNIT,
+                "Spencer et al. 1997's published parameters")
+    from mrdamper.files.paramfiles import command_unit, read_params
+    model, params = read_params(text)
+    return (model, {**TABLE_3_1[model], **params}, command_unit(text),
+            text)
+
+
+def windows_of(args):
+    from mrdamper.files.measured import parse_window
+    return [parse_window(w) for w in (args.window or [":"])]
+
+
+def run(args):
+    from mrdamper.files.measured import parse_columns, read_measured
+    for option in ("--json", "--rrd", "--figure"):
+        check_output(option, getattr(args, option[2:]))
+    if args.figure and not args.figure.lower().endswith(
+            (".png", ".svg", ".pdf")):
+        raise CommandError(f"argument --figure: {args.figure}: expected a "
+                           f".png, .svg or .pdf file name")
+    model, params, unit, origin = params_of(args.params)
+    columns = parse_columns(args.columns) if args.columns else None
+    windows = windows_of(args)
+    record = read_measured(args.csv, columns, args.sample_rate)
+    if record.command_unit != unit:
+        raise CommandError(
+            f"argument --params: {origin} take a command in {unit}; the "
+            f"record's command is in {record.command_unit}")
+    for start, end in windows:
+        record.window(start, end)       # every window checked before a run
+    urls = viewers_of(args)
+    for line in record.warnings:
+        print(f"{args.csv}: {line}", file=sys.stderr)
+    from mrdamper.engine.backends import chosen, solver_ran
+    from mrdamper.studies.validation import VALIDATION_SOLVER, validate
+    found = validate(model, params, record, windows, backend=args.backend)
+    ran = solver_ran(VALIDATION_SOLVER, chosen(args.backend) == "compiled")
+    print(f"{model} with {origin}, driven by {args.csv}'s x, xdot and "
+          f"command (never its force); {chosen(args.backend)} backend, "
+          f"{ran['text']}")
+    print(f"{'window (s)':>18} {'samples':>8} {'RMS (N)':>9} {'NRMSE':>7} "
+          f"{'R²':>7} {'peak err (N)':>13} {'mean err (N)':>13}")
+    for v in found:
+        s = v.score
+        window = f"{s.window_s[0]:.4g} to {s.window_s[1]:.4g}"
+        print(f"{window:>18} {s.samples:>8} {s.rms_N:>9.2f} "
+              f"{s.nrmse:>7.4f} {s.r2:>7.4f} {s.peak_error_N:>13.1f} "
+              f"{s.mean_error_N:>13.1f}")
+    title = f"{model} ({origin}) against {args.csv}"
+    if args.figure:
+        from reports.validation import write_figure
+        write_figure(args.figure, found, title)
+        print(f"wrote {args.figure}")
+    if args.rrd or urls:
+        from reports.validation import write_validation_traces
+        traces = write_validation_traces(args.rrd, found, title, urls)
+        if args.rrd:
+            print(f"wrote {args.rrd}")
+        print_viewers(urls, traces.lost, sys.stdout)
+    if args.json:
+        from mrdamper.files.staging import write_text
+        write_text(args.json, json.dumps({
+            "model": model, "params": params, "params_from": origin,
+            "command_unit": unit, "record": args.csv,
+            "record_warnings": list(record.warnings),
+            "backend": chosen(args.backend), "solver": ran,
+            "windows": [v.score.as_json() for v in found]}, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+def add(sub):
+    parser = sub.add_parser(
+        "validate", help="drive a damper model with a measured record's "
+                         "inputs and score it on the measured force",
+        epilog="example: mrdamper validate --params spencer1997 --csv "
+               "ranran_50 --window 20.95:")
+    parser.add_argument(
+        "--params", required=True, metavar="FILE.json|spencer1997",
+        help="the model and its parameters: a file as identify writes it, "
+             "or spencer1997 (Spencer et al. 1997's published set for the "
+             "prototype damper of the carried records)")
+    parser.add_argument(
+        "--csv", required=True, metavar="RECORD",
+        help="the measured record: a CSV file (.csv or .csv.gz; header "
+             "names the columns, units in brackets: 'D [cm]') or a record "
+             "the project carries (ranran_50, ransim_u)")
+    parser.add_argument(
+        "--columns", metavar="SIGNAL=HEADER[UNIT],...",
+        help="map the project's signals to the file's columns, e.g. "
+             "x=D[cm],xdot=V[cm/s],v=Y[V],F=F[N] (v a command voltage, i a "
+             "current; not needed for the published NEES layout)")
+    parser.add_argument(
+        "--sample-rate", type=POSITIVE, metavar="HZ",
+        help="the sampling rate, for a record whose printed time is rounded "
+             "and that has no fs column")
+    parser.add_argument(
+        "--window", action="append", metavar="START:END",
+        help="score over this part of the record, s (repeatable; either "
+             "end may be left out); the run starts 1 s before START")
+    parser.add_argument("--json", metavar="FILE",
+                        help="write the scores to this JSON file")
+    parser.add_argument("--figure", metavar="FILE",
+                        help="write the overlays (force against time, "
+                             "velocity, displacement) to this .png, .svg or "
+                             ".pdf")
+    parser.add_argument("--rrd", metavar="FILE",
+                        help="write the overlays to this Rerun file")
+    add_viewer_options(parser)
+    add_backend_option(parser)
+    parser.set_defaults(func=run)

@@ -1,0 +1,124 @@
+"""A damper model against a measured record: driven by the record's
+inputs alone, scored on its measured force.
+
+The model sees the record's displacement x, velocity xdot and command (a
+driver voltage or a current), played back as identification plays them
+(:meth:`mrdamper.studies.identification.trace.Trace.diagram`: the motion by
+a cubic spline, the command held from each sample to the next), and runs
+free from rest at the start of the run: no sample of the measured force
+enters the run. The run starts :data:`mrdamper.files.measured.RUN_IN_S`
+before each window (:meth:`mrdamper.files.measured.Measured.window`), and
+only the window's usable samples (not saturated) are scored.
+
+Scores (:func:`score`), per window:
+
+- RMS error, sqrt(mean((F_model - F)^2)), N;
+- NRMSE, the RMS error over the measured force's standard deviation;
+- R² = 1 - sum((F_model - F)^2) / sum((F - mean F)^2), so NRMSE² = 1 - R²;
+- the peak-force error, max |F_model| - max |F| over the window, N;
+- the mean error (a bias the model does not carry), N.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from mrdamper.engine.simulation import Solver, simulate
+from mrdamper.studies.identification.trace import Trace
+
+#: Solver of a validation run: the project's default (LSODA at
+#: rtol = atol = 1e-10 on the Python backend; the compiled backend maps it
+#: to its RK45, :mod:`mrdamper.engine.backends`).
+VALIDATION_SOLVER = Solver()
+
+
+@dataclass(frozen=True)
+class Score:
+    """How a model's force matches a measured force over one window."""
+    window_s: tuple
+    samples: int
+    rms_N: float
+    nrmse: float
+    r2: float
+    peak_measured_N: float
+    peak_model_N: float
+    peak_error_N: float
+    mean_error_N: float
+
+    def as_json(self):
+        return {"window_s": list(self.window_s), "samples": self.samples,
+                "rms_N": self.rms_N, "nrmse": self.nrmse, "r2": self.r2,
+                "peak_measured_N": self.peak_measured_N,
+                "peak_model_N": self.peak_model_N,
+                "peak_error_N": self.peak_error_N,
+                "mean_error_N": self.mean_error_N}
+
+
+def score(measured, model, valid, window_s=(0.0, float("inf"))):
+    """The :class:`Score` of force ``model`` against ``measured`` over the
+    samples ``valid`` (a boolean mask)."""
+    valid = np.asarray(valid, dtype=bool)
+    f, g = np.asarray(measured)[valid], np.asarray(model)[valid]
+    error = g - f
+    spread = float(np.std(f))
+    rms = float(np.sqrt(np.mean(error ** 2)))
+    total = float(np.sum((f - f.mean()) ** 2))
+    return Score(tuple(float(w) for w in window_s), int(valid.sum()), rms,
+                 rms / spread, 1.0 - float(np.sum(error ** 2)) / total,
+                 float(np.max(np.abs(f))), float(np.max(np.abs(g))),
+                 float(np.max(np.abs(g)) - np.max(np.abs(f))),
+                 float(np.mean(error)))
+
+
+@dataclass(frozen=True)
+class Validation:
+    """One window of a record and a model's run over it.
+
+    Attributes
+    ----------
+    record : mrdamper.files.measured.Measured
+        The windowed record (its run-in included).
+    force, u : ndarray
+        The model's force (N) and filtered command at the record's samples.
+    score : Score
+    """
+    record: object
+    force: np.ndarray
+    u: np.ndarray
+    score: Score
+
+    def time(self):
+        """The samples' times in the record's own time (s)."""
+        return self.record.t + self.record.start_s
+
+
+def model_force(model, params, record, backend=None,
+                solver=VALIDATION_SOLVER):
+    """The force and filtered command of damper ``model`` with ``params``
+    driven by ``record``'s inputs (never its force), from rest."""
+    trace = Trace.from_arrays(record.t, record.x, record.command,
+                              np.zeros_like(record.t), record.xdot,
+                              record.source)
+    scenario = replace(trace.scenario(solver), params=dict(params),
+                       backend=backend)
+    response = simulate(trace.diagram(model), scenario)
+    return (np.asarray(response.outputs["F"]),
+            np.asarray(response.outputs["u"]))
+
+
+def validate(model, params, record, windows=((None, None),), backend=None,
+             solver=VALIDATION_SOLVER):
+    """Run ``model`` over each window of ``record``
+    (:class:`mrdamper.files.measured.Measured`) and score it.
+
+    Returns
+    -------
+    list of Validation
+    """
+    found = []
+    for start, end in windows:
+        part = record.window(start, end)
+        force, u = model_force(model, params, part, backend, solver)
+        found.append(Validation(part, force, u, score(
+            part.F, force, part.valid, part.window_s)))
+    return found

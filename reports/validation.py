@@ -1,0 +1,116 @@
+"""Figures and Rerun traces of a model against a measured record
+(``mrdamper validate``, the report's "Against a measured damper").
+
+A figure has one row per window: measured and model force against time,
+then against velocity and against displacement (the F-v and F-x loops);
+the Rerun recording logs the same per window, the record's signals at
+``/<window>/measured/<signal>``, the model's at ``/<window>/model/<signal>``
+(:mod:`reports.traces`' layout and views).
+"""
+
+from types import SimpleNamespace
+
+from reports.figures import LEGEND, plt
+from reports.traces import PALETTE, Run, View, write_traces
+from mrdamper.files.staging import atomic_path
+
+#: Colours: the measurement black-ish, the model as the first run colour.
+MEASURED_COLOUR = (60, 60, 60)
+MODEL_COLOUR = PALETTE[1]
+
+
+def window_name(validation):
+    """``"20.95-24.65 s"``: how a window is named in figures and traces."""
+    start, end = validation.score.window_s
+    return f"{start:.4g}-{end:.4g} s"
+
+
+def scored(validation):
+    """(times, measured force, model force, velocity, displacement) over
+    the window's scored samples."""
+    r, keep = validation.record, validation.record.valid
+    return (validation.time()[keep], r.F[keep], validation.force[keep],
+            r.xdot[keep], r.x[keep])
+
+
+def validation_figure(validations, title):
+    """One row per window: force against time, velocity, displacement."""
+    rows = len(validations)
+    fig, axes = plt.subplots(rows, 3, figsize=(10.5, 3.0 * rows),
+                             squeeze=False, layout="constrained")
+    for row, v in zip(axes, validations):
+        t, measured, model, xdot, x = scored(v)
+        s = v.score
+        row[0].plot(t, measured, color="0.25", lw=0.6, label="measured")
+        row[0].plot(t, model, color="C1", lw=0.6, label="model")
+        row[0].set_xlabel("Time (s)")
+        row[0].set_ylabel("Force (N)")
+        row[0].set_title(f"{window_name(v)}: RMS {s.rms_N:.1f} N, "
+                         f"R² {s.r2:.3f}", fontsize=9)
+        for ax, abscissa, label in ((row[1], xdot, "Velocity (m/s)"),
+                                    (row[2], x * 1e3, "Displacement (mm)")):
+            ax.plot(abscissa, measured, color="0.25", lw=0.3, alpha=0.8,
+                    label="measured")
+            ax.plot(abscissa, model, color="C1", lw=0.3, alpha=0.8,
+                    label="model")
+            ax.set_xlabel(label)
+        row[2].legend(**LEGEND)
+    fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def write_figure(path, validations, title):
+    """:func:`validation_figure` saved atomically (format from the
+    suffix)."""
+    fig = validation_figure(validations, title)
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=str(path).rsplit(".", 1)[-1], dpi=150,
+                        metadata={"Date": None}
+                        if str(path).endswith(".svg") else None)
+    finally:
+        plt.close(fig)
+
+
+def _response(t, **signals):
+    """A response-like object of :mod:`reports.traces` (``time``, outputs
+    by label)."""
+    return SimpleNamespace(time=t, output_labels=list(signals),
+                           outputs=signals, input_labels=[], inputs={})
+
+
+def trace_runs(validations):
+    """Two :class:`reports.traces.Run` per window, measured and model."""
+    runs = []
+    for v in validations:
+        t, measured, model, xdot, x = scored(v)
+        keep = v.record.valid
+        name = window_name(v)
+        runs.append(Run(f"{name}/measured", f"measured ({name})",
+                        _response(t, F=measured, x=x, xdot=xdot),
+                        MEASURED_COLOUR))
+        runs.append(Run(f"{name}/model", f"model ({name})",
+                        _response(t, F=model, x=x, xdot=xdot,
+                                  u=v.u[keep]), MODEL_COLOUR))
+    return runs
+
+
+def trace_views(validations):
+    """Per window: the forces against time, velocity, displacement."""
+    views = []
+    for v in validations:
+        name = window_name(v)
+        pair = (f"{name}/measured", f"{name}/model")
+        views += [View(f"force against time ({name})", "t", pair,
+                       ordinates=("F",), group=name),
+                  View(f"force against velocity ({name})", "xdot", pair,
+                       group=name),
+                  View(f"force against displacement ({name})", "x", pair,
+                       group=name)]
+    return views
+
+
+def write_validation_traces(path, validations, title, urls=()):
+    """The Rerun recording of ``validations`` (atomically)."""
+    return write_traces(path, trace_runs(validations),
+                        trace_views(validations), title, urls)
