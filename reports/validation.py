@@ -84,14 +84,12 @@ def trace_runs(validations):
     runs = []
     for v in validations:
         t, measured, model, xdot, x = scored(v)
-        keep = v.record.valid
         name = window_name(v)
         runs.append(Run(f"{name}/measured", f"measured ({name})",
                         _response(t, F=measured, x=x, xdot=xdot),
                         MEASURED_COLOUR))
         runs.append(Run(f"{name}/model", f"model ({name})",
-                        _response(t, F=model, x=x, xdot=xdot,
-                                  u=v.u[keep]), MODEL_COLOUR))
+                        _response(t, F=model, x=x, xdot=xdot), MODEL_COLOUR))
     return runs
 
 

@@ -78,13 +78,12 @@ class Validation:
     ----------
     record : mrdamper.files.measured.Measured
         The windowed record (its run-in included).
-    force, u : ndarray
-        The model's force (N) and filtered command at the record's samples.
+    force : ndarray
+        The model's force (N) at the record's samples.
     score : Score
     """
     record: object
     force: np.ndarray
-    u: np.ndarray
     score: Score
 
     def time(self):
@@ -92,24 +91,58 @@ class Validation:
         return self.record.t + self.record.start_s
 
 
-def model_force(model, params, record, backend=None,
-                solver=VALIDATION_SOLVER):
-    """The force and filtered command of damper ``model`` with ``params``
-    driven by ``record``'s inputs (never its force), from rest."""
+def driven(damper, record):
+    """``damper`` (a diagram with inputs i, x, xdot) driven by ``record``'s
+    command, displacement and velocity, played back as
+    :func:`diagrams.recorded.recorded_damper` plays a recording."""
+    from diagrams.recorded import recorded_damper
+    from mrdamper.files.recordings import Recording
+    return recorded_damper(damper, Recording(
+        record.t, {"i": record.command, "x": record.x, "xdot": record.xdot},
+        record.source))
+
+
+def response(damper, params, record, backend=None,
+             solver=VALIDATION_SOLVER):
+    """The run of ``damper`` with scenario ``params`` over ``record``
+    (outputs at its samples), from rest; no force of the record enters."""
     trace = Trace.from_arrays(record.t, record.x, record.command,
                               np.zeros_like(record.t), record.xdot,
                               record.source)
     scenario = replace(trace.scenario(solver), params=dict(params),
                        backend=backend)
-    response = simulate(trace.diagram(model), scenario)
-    return (np.asarray(response.outputs["F"]),
-            np.asarray(response.outputs["u"]))
+    return simulate(driven(damper, record), scenario)
+
+
+def damper_of(model, params):
+    """(diagram, scenario parameters) of ``model``: a parametric model of
+    :data:`mrdamper.engine.runs.DAMPERS` with its parameters, or the
+    network damper of a trained :class:`mrdamper.studies.networks.Network`
+    (its weights are the diagram's constants; no scenario parameters)."""
+    from mrdamper.studies.networks import Network
+    if isinstance(params, Network):
+        from diagrams.network import network_damper
+        return network_damper(params), {}
+    from mrdamper.engine.runs import DAMPERS
+    return DAMPERS[model](), params
+
+
+def model_force(model, params, record, backend=None,
+                solver=VALIDATION_SOLVER):
+    """The force of damper ``model`` with ``params`` driven by
+    ``record``'s inputs (never its force), from rest."""
+    damper, params = damper_of(model, params)
+    return np.asarray(response(damper, params, record, backend,
+                               solver).outputs["F"])
 
 
 def validate(model, params, record, windows=((None, None),), backend=None,
              solver=VALIDATION_SOLVER):
     """Run ``model`` over each window of ``record``
     (:class:`mrdamper.files.measured.Measured`) and score it.
+
+    ``params``: the model's parameters, or a trained network
+    (:func:`damper_of`).
 
     Returns
     -------
@@ -118,7 +151,7 @@ def validate(model, params, record, windows=((None, None),), backend=None,
     found = []
     for start, end in windows:
         part = record.window(start, end)
-        force, u = model_force(model, params, part, backend, solver)
-        found.append(Validation(part, force, u, score(
+        force = model_force(model, params, part, backend, solver)
+        found.append(Validation(part, force, score(
             part.F, force, part.valid, part.window_s)))
     return found

@@ -1,0 +1,33 @@
+"""The neural-network damper: the inputs' lags feeding the network's
+forward pass, in place of the Bouc-Wen model of Fig 3.11::
+
+    i    --> [lag tau_c1] --> i_lag1 ----\\
+         --> [lag tau_c2] --> i_lag2 -----\\
+         --> [lag tau_c3] --> i_lag3 ------> [network] --> F
+    xdot --> [lag tau_v1..4] --> xdot_lag1..4 --/
+    x, xdot -------------------------------------/
+
+Inputs ``i`` (the command: a current, or a driver voltage), ``x``,
+``xdot``, as every damper of :data:`mrdamper.engine.runs.DAMPERS`; outputs
+``F`` and the lags. No force enters: the network runs free from the
+inputs.
+"""
+
+import control as ct
+
+from blocks.networks import FEATURES, lag, network
+
+
+def network_damper(weights, name="network_damper"):
+    """The diagram of a trained network (``weights``: a
+    :class:`mrdamper.studies.networks.Network`, whose ``velocity_lags_s``
+    and ``command_lags_s`` are the lags' time constants)."""
+    lags = [lag(tau, "xdot", f"xdot_lag{k}") for k, tau in
+            enumerate(weights.velocity_lags_s, start=1)]
+    lags += [lag(tau, "i", f"i_lag{k}") for k, tau in
+             enumerate(weights.command_lags_s, start=1)]
+    outputs = ["F"] + [s for s in FEATURES if "_lag" in s]
+    return ct.interconnect(lags + [network(weights)],
+                           inplist=["i", "x", "xdot"],
+                           inputs=["i", "x", "xdot"], outlist=outputs,
+                           outputs=outputs, name=name)
