@@ -14,6 +14,7 @@ from blocks.control import (clipped_optimal, force_tracking_controller,
                             groundhook, hybrid, skyhook, skyhook_on_off)
 from blocks.dynamics import (current_filter, hysteresis,
                              internal_displacement, quarter_car)
+from blocks.networks import FEATURES, lag, network
 from blocks.roads import haversine_bump, periodic_signal, sine_sweep
 from blocks.sources import (desired_force, sampled_signals, sine_excitation,
                             steps, sum_of_sines_excitation,
@@ -29,6 +30,17 @@ RNG = np.random.default_rng(3)
 T = 64
 
 _SAMPLE_T = np.linspace(0.0, 2.0, 41)
+
+
+def _random_network():
+    """Weights of a small network damper, drawn at random."""
+    from mrdamper.studies.networks import Network
+    n = len(FEATURES)
+    return Network((0.002, 0.005, 0.015, 0.04), (0.003, 0.01, 0.03),
+                   RNG.normal(size=n), RNG.uniform(0.5, 2, n),
+                   RNG.normal(size=(4, n)), RNG.normal(size=4),
+                   RNG.normal(size=(3, 4)), RNG.normal(size=3),
+                   RNG.normal(size=3), 0.2, 10.0, 300.0)
 
 #: (block, its parameters, a function of T giving (x, u) samples).
 CASES = [
@@ -57,6 +69,10 @@ CASES = [
      lambda: (np.zeros((0, T)), np.vstack([RNG.uniform(-950, 950, (1, T)),
                                            RNG.uniform(-1500, 1500,
                                                        (1, T))]))),
+    (lag(0.01, "xdot", "xdot_lag1"), {},
+     lambda: (RNG.normal(size=(1, T)), RNG.normal(size=(1, T)))),
+    (network(_random_network()), {},
+     lambda: (np.zeros((0, T)), RNG.normal(size=(len(FEATURES), T)))),
     (quarter_car(), QUARTER_CAR,
      lambda: (RNG.normal(size=(4, T)) * 0.05,
               np.vstack([RNG.uniform(-900, 900, (1, T)),
