@@ -272,6 +272,12 @@ BAD_INPUT = (
      "median step ... by more than 10 % ...`"),
     ("`identify --csv` with fewer than 50 rows",
      "`FILE: 10 data rows; identification needs at least 50`"),
+    ('`validate --csv RECORD` with an empty cell, time not sorted (and no rounded grid), a missing column, a unit of the wrong quantity (`x [V]`), a force saturated throughout',
+     "`RECORD: row 6, column 'F': empty or not a finite number` / `RECORD: row 12, column 't': time 0.011 does not increase (previous 0.019); time must be sorted` / `RECORD: missing column F (the header has ...); name the columns with --columns SIGNAL=HEADER[UNIT], e.g. x=D[cm],v=Y[V]` / `RECORD: column 'x [V]': 'V' is a unit of voltage; x needs one of length` / `RECORD: column 'F': the force is saturated (or constant) throughout; nothing to fit or score`"),
+    ("`validate --params FILE --csv ranran_50` with a file fitted to a current (A), the record's command a voltage",
+     "`argument --params: FILE: for a command in A; the record's command is in V`"),
+    ('`validate --csv ranran_50 --window 24:30` (beyond the record)',
+     "`ranran_50: --window 24:30 s is not inside the record's 0 to 24.6496 s (START < END)`"),
     ("`identify --csv` with a current below 0 A or above the rated 5 A (a "
      "cell `5.5`, or `6000` under `i [mA]`)",
      "`FILE: row 8 (line 9), column 'i': 5.5 is outside the damper's rated "

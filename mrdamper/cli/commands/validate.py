@@ -46,7 +46,7 @@ def run(args):
     record = read_measured(args.csv, columns, args.sample_rate)
     if record.command_unit != unit:
         raise CommandError(
-            f"argument --params: {origin} take a command in {unit}; the "
+            f"argument --params: {origin}: for a command in {unit}; the "
             f"record's command is in {record.command_unit}")
     for start, end in windows:
         record.window(start, end)       # every window checked before a run
