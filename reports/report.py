@@ -296,6 +296,17 @@ def against_figures(out_dir, results):
     return figures
 
 
+def measured_figures(out_dir, results):
+    """The overlay figures of the section "Against a measured damper"
+    (``results["measured_damper"]["figures"]``), inlined."""
+    figures = []
+    entries = results.get("measured_damper", {}).get("figures", [])
+    for k, entry in enumerate(entries):
+        text = (Path(out_dir) / entry["file"]).read_text(encoding="utf-8")
+        figures.append({**entry, "svg": inline_svg(text, f"measured-{k}")})
+    return figures
+
+
 def parameter_rows():
     """Table 3.1 as simulated: one row per parameter, both columns."""
     rows = []
@@ -356,6 +367,7 @@ def context(out_dir, results, generated=None):
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),
         "against_figures": against_figures(out_dir, results),
+        "measured_figures": measured_figures(out_dir, results),
         "quarter_car": quarter_car_context(out_dir, results),
         **errata_context(),
         "versions": found,

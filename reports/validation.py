@@ -8,6 +8,7 @@ the Rerun recording logs the same per window, the record's signals at
 (:mod:`reports.traces`' layout and views).
 """
 
+from pathlib import Path
 from types import SimpleNamespace
 
 from reports.figures import LEGEND, plt
@@ -112,3 +113,32 @@ def write_validation_traces(path, validations, title, urls=()):
     """The Rerun recording of ``validations`` (atomically)."""
     return write_traces(path, trace_runs(validations),
                         trace_views(validations), title, urls)
+
+
+#: The windows the report's overlays show (the training window is long
+#: and dense; its numbers are in the table).
+OVERLAY_WINDOWS = ("held_out", "second")
+
+
+def write_measured_figures(out_dir, results, overlays):
+    """The report's overlays of the best parametric and non-parametric
+    models (``results["best"]``), and of the published anchor, each an
+    SVG and PNG in ``out_dir/figures``; entries for
+    ``results["figures"]``: file, caption."""
+    from reports.figures import save_figure
+    entries = []
+    shown = [("anchor", label) for label, v in overlays.items()
+             if any(r["model"] == label and r["kind"] == "anchor"
+                    for r in results["rows"])]
+    shown += sorted(results.get("best", {}).items())
+    for k, (kind, label) in enumerate(shown):
+        validations = [overlays[label][w] for w in OVERLAY_WINDOWS]
+        fig = validation_figure(validations, label)
+        svg, _ = save_figure(fig, Path(out_dir) / "figures",
+                             f"measured_{k}")
+        entries.append({"file": str(svg.relative_to(out_dir)),
+                        "caption": f"{label} ({kind}): measured and model "
+                                   f"force on the held-out part of "
+                                   f"ranran_50 and on ransim_u, against "
+                                   f"time, velocity and displacement"})
+    return entries

@@ -15,6 +15,7 @@ from mrdamper.studies import scenarios
 from mrdamper.files.exports import write_matlab_folder
 from mrdamper.files.staging import staged_directory, write_text
 from mrdamper.studies.identification.study import identification_results
+from mrdamper.studies.measured import measured_results
 from mrdamper.studies.numbers import rounded
 from mrdamper.studies.progress import Progress
 from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
@@ -28,6 +29,7 @@ from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
 from mrdamper.studies.tracking import (TUNING_BOUNDS, score_scenario, scoring_run,
                                trace_of, tracking_score, tune_quietly)
 from mrdamper.constants.vehicle import DURATIONS_S
+from reports.validation import write_measured_figures
 from reports.figures import (DAMPER_FIGURES, QUARTER_CAR_FIGURES,
                              force_figure, save_figure, tracking_figure)
 
@@ -408,6 +410,7 @@ def write_results(out_dir, stream=sys.stderr,
         rows, analysis = table_4_1(responses)
         # the longest tasks first, so that the short ones fill the gaps
         tunings = submit_tunings(pool, backend)
+        measured = pool.submit(measured_results, backend)
         identification = background.submit(identification_results, stream,
                                            executor=pool, backend=backend)
         study = submit_study(pool, ride_duration, stream, backend)
@@ -426,6 +429,7 @@ def write_results(out_dir, stream=sys.stderr,
               file=stream, flush=True)
         identified = identification.result()
         quarter_car, ride_responses = study()
+        measured_damper, overlays = measured.result()
         for future in prepared:   # a failure to prepare is a failure
             future.result()
     results = {
@@ -443,6 +447,12 @@ def write_results(out_dir, stream=sys.stderr,
     }
     results["identification"] = identified
     results["quarter_car"] = quarter_car
+    measured_damper["figures"] = write_measured_figures(
+        out_dir, measured_damper, overlays)
+    results["measured_damper"] = measured_damper
+    for row in measured_damper["rows"]:
+        print(f"measured damper: {row['model']}: held-out RMS "
+              f"{row['held_out']['rms_N']:.1f} N", file=stream, flush=True)
 
     figures.update(quarter_car_figures(out_dir, quarter_car, ride_responses))
     results["figures"] = figures

@@ -14,8 +14,9 @@ Training. The lags are the diagram's own states: the diagram is simulated
 over the training record (with the network's output unused), and its lag
 outputs at the samples are the training features. scikit-learn's
 ``MLPRegressor`` (two tanh hidden layers of :data:`HIDDEN` units, L-BFGS,
-L2 penalty :data:`PENALTY`, inputs and force standardised over the
-training samples) fits them to the measured force at the usable samples.
+L2 penalty :data:`PENALTY`, at most :data:`MAX_ITERATIONS` iterations on
+one BLAS thread, so that a fit is the same every time; inputs and force
+standardised over the training samples) fits them to the measured force at the usable samples.
 The weights are then the network block's constants, and the model is
 scored by simulating that diagram, like any other.
 """
@@ -40,8 +41,9 @@ HIDDEN = (24, 24)
 #: scikit-learn's ``alpha``: the L2 penalty on the weights (standardised
 #: units).
 PENALTY = 1e-4
-#: L-BFGS iterations at most.
-MAX_ITERATIONS = 3000
+#: L-BFGS iterations at most: the fit's budget (fixed, so that a run
+#: gives the same weights every time).
+MAX_ITERATIONS = 600
 
 #: The solver of the lags' run: they are linear and slow against the
 #: samples, so the project's default solver is converged far below the
@@ -70,6 +72,12 @@ class Network:
     def parameter_count(self):
         return int(sum(np.size(getattr(self, k)) for k in
                        ("w1", "b1", "w2", "b2", "w3")) + 1)
+
+    def diagram(self):
+        """The network damper of these weights
+        (:func:`diagrams.network.network_damper`)."""
+        from diagrams.network import network_damper
+        return network_damper(self)
 
     def as_json(self):
         return {k: np.asarray(v).tolist() for k, v in asdict(self).items()}
@@ -100,9 +108,8 @@ def untrained(velocity_lags_s=VELOCITY_LAGS_S, command_lags_s=COMMAND_LAGS_S,
 def run(network, record, backend=None, solver=LAG_SOLVER):
     """The network damper's response over ``record`` (outputs at its
     samples), from rest."""
-    from diagrams.network import network_damper
     from mrdamper.studies.validation import response
-    return response(network_damper(network), {}, record, backend, solver)
+    return response(network.diagram(), {}, record, backend, solver)
 
 
 def features(record, backend=None, velocity_lags_s=VELOCITY_LAGS_S,
@@ -143,7 +150,9 @@ def train(record, hidden=HIDDEN, penalty=PENALTY, seed=0, backend=None,
                              random_state=seed)
     import warnings
     from sklearn.exceptions import ConvergenceWarning
-    with warnings.catch_warnings():
+    from threadpoolctl import threadpool_limits
+    # one BLAS thread: the same sums in the same order, the same weights
+    with warnings.catch_warnings(), threadpool_limits(limits=1):
         warnings.simplefilter("ignore", ConvergenceWarning)
         regressor.fit((inputs - centre) / scale,
                       (force - force_centre) / force_scale)

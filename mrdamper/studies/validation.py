@@ -116,13 +116,12 @@ def response(damper, params, record, backend=None,
 
 def damper_of(model, params):
     """(diagram, scenario parameters) of ``model``: a parametric model of
-    :data:`mrdamper.engine.runs.DAMPERS` with its parameters, or the
-    network damper of a trained :class:`mrdamper.studies.networks.Network`
-    (its weights are the diagram's constants; no scenario parameters)."""
-    from mrdamper.studies.networks import Network
-    if isinstance(params, Network):
-        from diagrams.network import network_damper
-        return network_damper(params), {}
+    :data:`mrdamper.engine.runs.DAMPERS` with its parameters, or a trained
+    model that builds its own diagram (a
+    :class:`mrdamper.studies.networks.Network`: its weights are the
+    diagram's constants; no scenario parameters)."""
+    if hasattr(params, "diagram"):
+        return params.diagram(), {}
     from mrdamper.engine.runs import DAMPERS
     return DAMPERS[model](), params
 
