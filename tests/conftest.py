@@ -28,13 +28,44 @@ def shared_folder(tmp_path_factory):
     return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
 
 
+#: The scenarios the session's ``reproduce --reference`` folder holds an
+#: export of (made by ``simulate`` and ``track`` on the Python backend,
+#: while reproduce runs the compiled one), and a file named after none.
+REFERENCE_EXPORTS = {
+    "table_4_1__current_2A.csv": ("simulate", "--current", "2", "--sdi-csv"),
+    "tracking__sine.mat": ("track", "--waveform", "sine", "--mat"),
+}
+UNMATCHED_REFERENCE = "notes.txt"
+
+
+def write_reference_folder(folder):
+    """The exports of :data:`REFERENCE_EXPORTS` in ``folder``."""
+    folder.mkdir()
+    for name, (command, *options) in REFERENCE_EXPORTS.items():
+        done = subprocess.run(
+            [sys.executable, "-m", "mrdamper.cli", command, "--backend",
+             "python", *options, str(folder / name)],
+            capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr
+    (folder / UNMATCHED_REFERENCE).write_text("not a reference\n")
+
+
+def reproduce_command(out, references):
+    """The session's ``reproduce``: the README's first command with the
+    short study and a folder of references."""
+    return [sys.executable, "-m", "mrdamper.cli", "reproduce", "--out",
+            str(out), "--reference", str(references), *SHORT_STUDY]
+
+
 @pytest.fixture(scope="session")
 def reproduced(tmp_path_factory):
     """One ``mrdamper reproduce`` run for the whole session, shared by the
     worker processes (the first to need it runs it, under a file lock),
     with the short quarter-car study (:data:`SHORT_STUDY`) on the default
-    backend, the compiled one, as the README's first command runs it:
-    (output folder, parsed results.json, the finished process)."""
+    backend, the compiled one, as the README's first command runs it, and
+    ``--reference`` a folder of exports (:func:`write_reference_folder`;
+    ``reproduced_references`` names it): (output folder, parsed
+    results.json, the finished process)."""
     from filelock import FileLock
     folder = shared_folder(tmp_path_factory) / "reproduce"
     folder.mkdir(exist_ok=True)
@@ -44,9 +75,9 @@ def reproduced(tmp_path_factory):
     out.parent.mkdir(exist_ok=True)
     with FileLock(str(folder / "lock")):
         if not record.exists():
+            write_reference_folder(folder / "references")
             done = subprocess.run(
-                [sys.executable, "-m", "mrdamper.cli", "reproduce", "--out",
-                 str(out), *SHORT_STUDY],
+                reproduce_command(out, folder / "references"),
                 capture_output=True, text=True, timeout=1800)
             record.write_text(json.dumps({"args": done.args,
                                           "returncode": done.returncode,
@@ -55,3 +86,9 @@ def reproduced(tmp_path_factory):
     done = subprocess.CompletedProcess(**json.loads(record.read_text()))
     assert done.returncode == 0, done.stderr
     return out, json.loads((out / "results.json").read_text()), done
+
+
+@pytest.fixture(scope="session")
+def reproduced_references(reproduced, tmp_path_factory):
+    """The folder of references the session's reproduce compared with."""
+    return shared_folder(tmp_path_factory) / "reproduce" / "references"

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from cli_runner import mrdamper
-from conftest import SHORT_STUDY
+from conftest import REFERENCE_EXPORTS, UNMATCHED_REFERENCE
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "simulink"
 
@@ -145,36 +145,34 @@ def test_a_scenario_of_reproduce_against_its_own_export(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
 
 
-def test_reproduce_compares_the_runs_a_reference_folder_names(tmp_path):
-    """``reproduce --reference DIR``: each file named after a scenario is
-    compared with that run (here exports of the same runs by ``simulate``
-    and ``track``, so within, though reproduce runs the compiled backend), the others are listed, and the report gains
-    its section; a bad file in DIR is refused before anything runs."""
+def test_reproduce_refuses_a_bad_reference_before_it_runs(tmp_path):
+    """``reproduce --reference DIR`` with a file named after a scenario
+    that is no reference: refused, naming it, before anything runs."""
     refs = tmp_path / "refs"
     refs.mkdir()
-    assert mrdamper("simulate", "--current", "2", "--sdi-csv",
-                    str(refs / "table_4_1__current_2A.csv")).returncode == 0
-    assert mrdamper("track", "--waveform", "sine", "--mat",
-                    str(refs / "tracking__sine.mat")).returncode == 0
     (refs / "notes.txt").write_text("not a reference\n")
     (refs / "bw_vs_mbw__bw.csv").write_text("no,time,here\n1,2,3\n")
     out = tmp_path / "out"
     done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs),
                     timeout=120)
     assert done.returncode == 2 and "bw_vs_mbw__bw.csv" in done.stderr
+    assert done.stderr.count("\n") == 1, done.stderr
     assert not out.exists()
-    (refs / "bw_vs_mbw__bw.csv").unlink()
-    # on the compiled backend, against exports of the Python backend's
-    # runs (and a third of the Python run's time)
-    done = mrdamper("reproduce", "--out", str(out), "--reference", str(refs),
-                    "--backend", "compiled", *SHORT_STUDY)
-    assert done.returncode == 0, done.stderr
-    results = json.loads((out / "results.json").read_text())
+
+
+def test_reproduce_compares_the_runs_a_reference_folder_names(reproduced):
+    """The session's ``reproduce --reference DIR`` (``conftest``): each
+    file named after a scenario is compared with that run (exports of the
+    same runs by ``simulate`` and ``track`` on the Python backend, so
+    within, though reproduce runs the compiled backend), the others are
+    listed, and the report gains its section."""
+    out, results, _ = reproduced
     assert results["solver"]["backend"] == "compiled"
     against = results["against_simulink"]
-    assert against["unmatched_files"] == ["notes.txt"]
+    assert against["unmatched_files"] == [UNMATCHED_REFERENCE]
     runs = {c["run"]: c for c in against["comparisons"]}
-    assert sorted(runs) == ["table_4_1/current_2A", "tracking/sine"]
+    assert sorted(runs) == sorted(
+        name.rsplit(".", 1)[0].replace("__", "/") for name in REFERENCE_EXPORTS)
     for entry in runs.values():
         assert entry["status"] == "within"
         assert "F" in {s["name"] for s in entry["signals"]}

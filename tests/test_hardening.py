@@ -10,16 +10,18 @@ from pathlib import Path
 import pytest
 
 from cli_runner import Lines, exit_watch, still_running_after
-from conftest import SHORT_STUDY
+from conftest import reproduce_command
 
 
-def reproduce(out, **kwargs):
-    """``mrdamper reproduce`` as the session's (the short quarter-car
-    study, the default backend), started."""
-    return subprocess.Popen([sys.executable, "-m", "mrdamper.cli", "reproduce",
-                             "--out", str(out), *SHORT_STUDY],
-                            stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kwargs)
+@pytest.fixture
+def reproduce(reproduced_references):
+    """Start ``mrdamper reproduce`` as the session's (the short
+    quarter-car study, the default backend, the same references)."""
+    def start(out):
+        return subprocess.Popen(reproduce_command(out, reproduced_references),
+                                stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+    return start
 
 
 def children(pid):
@@ -41,7 +43,8 @@ def digest(folder):
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def test_two_runs_give_byte_identical_results(reproduced, tmp_path):
+def test_two_runs_give_byte_identical_results(reproduced, reproduce,
+                                               tmp_path):
     first, results, _ = reproduced
     again = reproduce(tmp_path / "out")
     _, err = again.communicate(timeout=1800)
@@ -55,8 +58,8 @@ def test_two_runs_give_byte_identical_results(reproduced, tmp_path):
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT,
                                  signal.SIGTERM],
                          ids=["killed", "interrupted", "terminated"])
-def test_stopped_run_leaves_the_previous_output_intact(reproduced, tmp_path,
-                                                       how):
+def test_stopped_run_leaves_the_previous_output_intact(reproduced, reproduce,
+                                                       tmp_path, how):
     """A reproduce killed (no clean-up possible) or interrupted (Ctrl-C)
     midway, while it simulates, leaves the earlier output as it was; an
     interrupted one also removes its staging folder."""

@@ -24,7 +24,7 @@ from mrdamper import cli
 
 from mrdamper.studies import scenarios
 from mrdamper.files.staging import staged_directory
-from mrdamper.pipelines.reproduce import OUTPUTS, WITH_REFERENCE
+from mrdamper.pipelines.reproduce import OUTPUTS
 from mrdamper.engine.simulation import SimulationError
 from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
                              MODIFIED_BOUC_WEN, TABLE_4_1_PEAK_N, TRACKING)
@@ -155,8 +155,8 @@ def tracking_peaks(tracking_runs):
 
 def test_reproduce_writes_every_output_and_nothing_else(built):
     out = built["out"]
-    assert sorted(os.listdir(out)) == sorted(set(OUTPUTS) -
-                                             set(WITH_REFERENCE))
+    # the session's run compares with a folder of references
+    assert sorted(os.listdir(out)) == sorted(OUTPUTS)
     assert os.listdir(out.parent) == ["out"], "a temporary folder was left"
     for name in ("traces.rrd", "report.html", "report.pdf"):
         assert (out / name).stat().st_size > 10_000
@@ -204,7 +204,17 @@ def _texts(figure):
 
 
 def test_every_figure_is_drawn_with_selectable_text(built, page):
-    figures = {f["id"]: dict(f, texts=_texts(f)) for f in page["figures"]}
+    figures = {f["id"]: dict(f, texts=_texts(f)) for f in page["figures"]
+               if f["id"]}
+    # the figures of the sections "Against a measured damper" and "Against
+    # the Simulink model" carry no thesis number
+    unnumbered = [f for f in page["figures"] if not f["id"]]
+    results = built["results"]
+    assert len(unnumbered) == len(results["measured_damper"]["figures"]) + \
+        sum(len(c["figures"]) for c in results["against_simulink"][
+            "comparisons"])
+    for figure in unnumbered:
+        assert figure["svg"] and any(t.strip() for t in _texts(figure))
     expected = [f"fig3-{k}" for k in range(6, 20)]
     if Path(__file__).resolve().parents[1].joinpath(
             "diagrams", "force_tracking.py").exists():
