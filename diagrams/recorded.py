@@ -21,6 +21,10 @@ RECORDED = ["i", "x", "xdot"]
 #: The recorded signals played back by the cubic spline (the motion).
 SMOOTH = ("x", "xdot")
 
+#: A recorded acceleration, played back (by the cubic spline) to the
+#: models that take it (:mod:`diagrams.reviewed`).
+ACCELERATION = ("xddot",)
+
 #: The default of :data:`mrdamper.constants.choices.CURRENT_HOLDS` (how the
 #: commanded current is played back between its samples): held from each
 #: sample to the next, as Simulink's From Workspace without interpolation
@@ -46,8 +50,12 @@ def recorded_damper(damper, recording, name=None,
     current_hold : str
         One of :data:`CURRENT_HOLDS`: the current held between samples
         (``"zoh"``, the default: each step starts at its sample, a jump
-        the integration restarts at) or joined linearly (``"linear"``:
-        each step becomes a ramp over the sample interval before it).
+        the integration restarts at), joined linearly (``"linear"``:
+        each step becomes a ramp over the sample interval before it), or
+        by the cubic spline through the samples (``"cubic"``: a command
+        measured as an analog signal; no restart at its samples).
+        A recording with an acceleration ``xddot`` plays it back (cubic)
+        to a damper that takes it.
 
     Returns
     -------
@@ -59,9 +67,12 @@ def recorded_damper(damper, recording, name=None,
         raise ValueError(f"current_hold must be one of {CURRENT_HOLDS}, got "
                          f"{current_hold!r}")
     held = ("i",) if current_hold == "zoh" else ()
+    smooth = SMOOTH + (("i",) if current_hold == "cubic" else ())
+    names = RECORDED + [s for s in ACCELERATION if s in recording.signals
+                        and s in damper.input_labels]
     source = sampled_signals(recording.t,
-                             [recording.signals[s] for s in RECORDED],
-                             RECORDED, cubic=SMOOTH, held=held)
+                             [recording.signals[s] for s in names],
+                             names, cubic=smooth + ACCELERATION, held=held)
     return driven_damper(damper, source,
                          name=name or f"recorded_{damper.name}")
 

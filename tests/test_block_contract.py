@@ -22,7 +22,11 @@ from blocks.static_maps import (bouc_wen_force, optimal_force,
                                 ride_outputs, suspension_stroke,
                                 viscous_damper, relative_velocity,
                                 scheduled_coefficient, spencer_force)
+from blocks.force_maps import (bingham_force, biviscous_force,
+                               hysteretic_biviscous_force, polynomial_force,
+                               tanh_force)
 from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
+from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.constants.vehicle import QUARTER_CAR
 
 RNG = np.random.default_rng(3)
@@ -66,6 +70,16 @@ CASES = [
     (ride_outputs(), QUARTER_CAR,
      lambda: (np.zeros((0, T)), RNG.normal(size=(4, T))
               * [[0.05], [0.05], [500.0], [0.02]])),
+    (bingham_force(), DEFAULTS["bingham"],
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)))),
+    (biviscous_force(), DEFAULTS["biviscous"],
+     lambda: (np.zeros((0, T)), RNG.normal(size=(2, T)) * 0.05)),
+    (hysteretic_biviscous_force(), DEFAULTS["hysteretic_biviscous"],
+     lambda: (np.zeros((0, T)), RNG.normal(size=(3, T)) * 0.05)),
+    (polynomial_force(), DEFAULTS["polynomial"],
+     lambda: (np.zeros((0, T)), RNG.normal(size=(3, T)) * 0.2)),
+    (tanh_force(), DEFAULTS["tanh"],
+     lambda: (np.zeros((0, T)), RNG.normal(size=(3, T)) * 0.02)),
     (viscous_damper(), {"c": 1000.0},
      lambda: (np.zeros((0, T)), RNG.normal(size=(1, T)))),
     (optimal_force(), {"k_travel": 8600.0, "k_body": -1900.0,

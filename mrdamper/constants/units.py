@@ -7,7 +7,16 @@ in :data:`mrdamper.constants.thesis.TABLE_3_1_PRINTED_UNITS`.)"""
 UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",
          "c1a": "N s/m", "c1b": "N s/m/A", "k0a": "N/m", "k0b": "N/m/A",
          "k0": "N/m", "k1": "N/m", "gamma": "1/m^n", "beta": "1/m^n",
-         "A": "-", "n": "-", "eta": "1/s", "x0": "m"}
+         "A": "-", "n": "-", "eta": "1/s", "x0": "m",
+         # the models of the Chapter 2 review (mrdamper.constants.zoo);
+         # a slope "/A" is per unit of command (per V for a driver voltage)
+         "f0": "N", "fca": "N", "fcb": "N/A", "c_pra": "N s/m",
+         "c_prb": "N s/m/A", "c_poa": "N s/m", "c_pob": "N s/m/A",
+         "vy": "m/s", "vd": "m/s", "ca": "N s/m", "cb": "N s/m/A",
+         "k": "N/m", "tanh_beta": "s/m", "tanh_delta": "-",
+         "p0b": "N/A", "q0a": "N", "q0b": "N/A",
+         **{f"{c}{i}{s}": f"N (s/m)^{i}" + ("/A" if s == "b" else "")
+            for c in "pq" for i in range(1, 7) for s in "ab"}}
 
 
 #: Signal -> (what it is, its unit as simulated; "-" for none).

@@ -40,6 +40,13 @@ RANGES = {
     "c1a": _above(0.0), "c1b": _at_least(0.0),
     "k0a": _at_least(0.0), "k0b": _at_least(0.0),
     "k0": _at_least(0.0), "k1": _at_least(0.0), "x0": _ANY,
+    # the models of the Chapter 2 review (mrdamper.constants.zoo)
+    "fca": _at_least(0.0), "fcb": _at_least(0.0),
+    "c_pra": _at_least(0.0), "c_prb": _at_least(0.0),
+    "c_poa": _at_least(0.0), "c_pob": _at_least(0.0),
+    "vy": _above(0.0), "vd": _at_least(0.0),
+    "ca": _at_least(0.0), "cb": _at_least(0.0), "k": _at_least(0.0),
+    "tanh_beta": _at_least(0.0), "tanh_delta": _ANY, "f0": _ANY,
     "X": _at_least(0.0), "omega": _above(0.0),
     "Fc_amplitude": _above(0.0), "Fc_period": _above(0.0), "Fc_phase": _ANY,
     "gain_b": _ANY, "gain_g": _ANY, "i_min": _ANY, "i_max": _ANY,

@@ -8,13 +8,17 @@ from diagrams.force_tracking import force_tracking_loop
 from diagrams.modified_bouc_wen import (modified_bouc_wen_damper,
                                         modified_bouc_wen_model)
 from diagrams.recorded import driven_damper
+from diagrams.reviewed import FORCE_MAPS, damper_builder
 from mrdamper.engine.simulation import prepare, simulate
 
 #: Model key -> builder of the complete diagram (Fig 3.11, Fig 3.19).
 MODELS = {"bw": bouc_wen_model, "mbw": modified_bouc_wen_model}
 
-#: Model key -> builder of the damper alone (inputs i, x, xdot).
-DAMPERS = {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper}
+#: Model key -> builder of the damper alone (inputs i, x, xdot; and xddot
+#: for the models that switch on the acceleration's sign): the two of the
+#: thesis and those its Chapter 2 reviews (:mod:`diagrams.reviewed`).
+DAMPERS = {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper,
+           **{model: damper_builder(model) for model in FORCE_MAPS}}
 
 
 def diagram_for(model, waveform=None, excitation=None, current=None):

@@ -133,7 +133,8 @@ class Current:
         changes); with ``"linear"``, interpolated between samples. Before
         the first time and after the last, the nearest sample's value.
     hold : str
-        ``"zoh"`` or ``"linear"``.
+        ``"zoh"``, ``"linear"`` or ``"cubic"`` (the cubic spline, for a
+        command measured as an analog signal).
     """
     times: tuple
     values: tuple
@@ -154,6 +155,7 @@ class Current:
         if self.hold == "zoh" or len(self.times) < 4:
             return steps(self.times, self.values, signal="i", name="current")
         return sampled_signals(self.times, [self.values], ["i"],
+                               cubic=("i",) if self.hold == "cubic" else (),
                                name="current")
 
 

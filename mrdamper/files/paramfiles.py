@@ -6,7 +6,7 @@ import json
 import sys
 
 from mrdamper.constants.errors import InputError
-from mrdamper.constants.thesis import TABLE_3_1
+from mrdamper.constants.zoo import PARAMETERS as TABLE_3_1
 from mrdamper.constants.validation import ParameterError, validate_params
 
 
@@ -31,9 +31,40 @@ def _load(path):
         raise ParamsFileError(f"{path}: not valid JSON{where}") from None
 
 
+#: The units a parameter file's ``"command"`` may name: a current or a
+#: driver voltage (:attr:`mrdamper.studies.identification.Fit.command_unit`).
+COMMAND_UNITS = ("A", "V")
+
+
+def command_unit(source):
+    """The unit of the command a parameter file's parameters take: its
+    ``"command"`` key, ``"A"`` (a current, the thesis's) or ``"V"`` (a
+    driver voltage, as fitted to a measured record of Spencer et al.'s
+    damper); ``"A"`` for a file without the key.
+
+    Parameters
+    ----------
+    source : str, path or dict
+        The file, or its content already read.
+
+    Raises
+    ------
+    ParamsFileError
+        If the key is there but names neither.
+    """
+    data = source if isinstance(source, dict) else _load(source)
+    name = "parameter file" if isinstance(source, dict) else str(source)
+    unit = data.get("command", "A") if isinstance(data, dict) else "A"
+    if unit not in COMMAND_UNITS:
+        raise ParamsFileError(f"{name}: key 'command': {unit!r} is not one "
+                              f"of {', '.join(COMMAND_UNITS)}")
+    return unit
+
+
 def read_params(path, model=None):
     """Read a parameter file ``{"model": "bw", "params": {...}}`` (as
-    ``mrdamper identify --out`` writes it; other keys are ignored).
+    ``mrdamper identify --out`` writes it; other keys are ignored but
+    ``"command"``, checked by :func:`command_unit`).
 
     Parameters
     ----------
@@ -76,6 +107,7 @@ def read_params(path, model=None):
     if model is not None and found != model:
         raise ParamsFileError(f"{path}: key 'model': the file is for {found!r},"
                               f" not {model!r}")
+    command_unit(data)
     params = data.get("params")
     if not isinstance(params, dict):
         raise ParamsFileError(f"{path}: key 'params': expected an object of "

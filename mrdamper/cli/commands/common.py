@@ -186,11 +186,11 @@ def add_duration_option(parser):
                              f"or the --motion recording's length)")
 
 
-def add_hold_option(parser, help_text):
+def add_hold_option(parser, help_text, default="zoh"):
     """``--current-hold``: how a recorded current is played back."""
     from mrdamper.constants.choices import CURRENT_HOLDS
     parser.add_argument("--current-hold", choices=CURRENT_HOLDS,
-                        default=CURRENT_HOLDS[0], help=help_text)
+                        default=default, help=help_text)
 
 
 def add_backend_option(parser):

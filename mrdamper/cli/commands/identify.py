@@ -3,8 +3,7 @@
 import json
 import sys
 
-from mrdamper.cli.commands.common import (add_hold_option, check_output,
-                                      model_choices)
+from mrdamper.cli.commands.common import add_hold_option, check_output
 from mrdamper.files.staging import write_text
 from mrdamper.cli.options import POSITIVE, SEED, rated_current
 from mrdamper.constants.thesis import RATED_CURRENT_A
@@ -18,12 +17,58 @@ INITIAL_STATES = ("auto", "rest", "estimate")
 CURRENT = rated_current(RATED_CURRENT_A)
 
 
+def is_measured(args):
+    """Whether ``--csv`` is read as a measured record
+    (:func:`mrdamper.files.measured.read_measured`): a record the project
+    carries, a file whose header has no ``t,x,i,F`` trace, or any of
+    ``--columns``, ``--sample-rate``, ``--window``."""
+    from mrdamper.constants.records import RECORDS
+    if args.csv in RECORDS or args.columns or args.sample_rate or args.window:
+        return True
+    if args.current is not None or args.current_column is not None:
+        return False
+    from pathlib import Path
+    from mrdamper.files.measured import _header, parse_header
+    path = Path(args.csv)
+    if not path.is_file():
+        return False                  # read_trace names the missing file
+    names = {parse_header(cell)[0] for cell in _header(path)}
+    return not {"t", "x", "i", "F"} <= names
+
+
+def measured_trace(args):
+    """The trace of a measured record, its reader's warnings printed once
+    each on stderr."""
+    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
+    from mrdamper.files.measured import (parse_columns, parse_window,
+                                         read_measured)
+    from mrdamper.studies.identification import Trace
+    columns = parse_columns(args.columns) if args.columns else None
+    window = parse_window(args.window) if args.window else None
+    record = read_measured(args.csv, columns, args.sample_rate)
+    if window:
+        record = record.window(*window)
+    for line in dict.fromkeys(record.warnings):
+        print(f"warning: {record.source}: {line}", file=sys.stderr,
+              flush=True)
+    return Trace.from_measured(record, args.current_hold
+                               or MEASURED_COMMAND_HOLD)
+
+
 def run(args):
     """Fit, print, and write the JSON."""
     from mrdamper.studies.identification import identify, read_trace
+    from mrdamper.studies.identification.model import MEASURED_FD_STEP
+    from mrdamper.studies.identification.trace import (FIT_SOLVER,
+                                                       MEASURED_SOLVER)
     check_output("--out", args.out)
-    trace = read_trace(args.csv, current_column=args.current_column,
-                       current=args.current, current_hold=args.current_hold)
+    measured = is_measured(args)
+    if measured:
+        trace = measured_trace(args)
+    else:
+        trace = read_trace(args.csv, current_column=args.current_column,
+                           current=args.current,
+                           current_hold=args.current_hold or "zoh")
     from mrdamper.studies.executors import check_scheduler, remote_or_local
     check_scheduler(args.scheduler)
     with remote_or_local(args.scheduler) as executor:
@@ -31,6 +76,8 @@ def run(args):
                        budget_s=args.budget, seed=args.seed,
                        initial_state=args.initial_state,
                        backend=args.backend, executor=executor, workers=args.workers,
+                       solver=MEASURED_SOLVER if measured else FIT_SOLVER,
+                       fd_step=MEASURED_FD_STEP if measured else None,
                        progress=lambda line: print(line, file=sys.stderr,
                                                    flush=True))
     for line in fit.summary():
@@ -47,14 +94,31 @@ def add(sub):
                          "trace (Section 3.5)",
         epilog="example: mrdamper identify --model bw --csv trace.csv "
                "--out fit.json")
-    parser.add_argument("--model", required=True, choices=model_choices(),
-                        help="bw: Bouc-Wen (Fig 3.11); mbw: modified "
-                             "(Fig 3.19)")
+    from mrdamper.constants.zoo import DESCRIPTIONS
+    parser.add_argument("--model", required=True, choices=list(DESCRIPTIONS),
+                        help="; ".join(f"{k}: {v}"
+                                       for k, v in DESCRIPTIONS.items()))
     parser.add_argument("--csv", required=True,
                         help="trace: a header row with the columns t,x,i,F "
                              "(s, m, A, N, or units in the header: 't [ms]', "
                              "'F (kN)'; optionally xdot, m/s), uniformly "
-                             "sampled; ',' ';' or tab separated")
+                             "sampled; ',' ';' or tab separated; or a "
+                             "measured record: one the project carries "
+                             "(ranran_50, ransim_u) or a CSV file of one "
+                             "(see --columns)")
+    parser.add_argument("--columns", metavar="MAP",
+                        help="a measured record's columns: SIGNAL=HEADER"
+                             "[UNIT],... of t, x, xdot, v (command voltage) "
+                             "or i (current), F, e.g. "
+                             "x=D[cm],xdot=V[cm/s],v=Y[V],F=F[N]")
+    parser.add_argument("--sample-rate", type=POSITIVE, metavar="HZ",
+                        help="a measured record's sampling rate, where its "
+                             "printed time is rounded and it has no fs "
+                             "column")
+    parser.add_argument("--window", metavar="A:B",
+                        help="fit on the record's A to B s only (either may "
+                             "be left out; the run starts 1 s before A, "
+                             "unscored)")
     parser.add_argument("--out", help="write the fitted parameters to this "
                                       "JSON file (read back by simulate "
                                       "--params)")
@@ -66,10 +130,12 @@ def add(sub):
                          help="a constant commanded current, for a trace "
                               "without a current column (e.g. simulate's "
                               "output at --current A)")
-    add_hold_option(parser, "how the commanded current goes between "
-                             "samples: held (zoh, as a DAC or Simulink's "
-                             "From Workspace without interpolation) or "
-                             "joined linearly")
+    add_hold_option(parser, "how the command goes between samples: held "
+                             "(zoh, as a DAC or Simulink's From Workspace "
+                             "without interpolation; the default for a "
+                             "t,x,i,F trace), joined linearly, or by the "
+                             "cubic spline (a measured analog command: the "
+                             "default for a measured record)", default=None)
     parser.add_argument("--initial-state", choices=INITIAL_STATES,
                         default="auto",
                         help="the state at the first sample: at rest, "

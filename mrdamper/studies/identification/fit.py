@@ -5,12 +5,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mrdamper.studies.identification.model import (FD_STEP, FITTED, INVARIANTS,
+from mrdamper.studies.identification.model import (FITTED, INVARIANTS, OFFSETS,
+                                           REVIEWED,
                                            UNDETERMINED_RELATIVE_STD,
                                            at_current, invariants,
                                            regressors_at, rescale)
 from mrdamper.studies.sweep import sweep
-from mrdamper.constants.thesis import TABLE_3_1
+from mrdamper.constants.zoo import PARAMETERS
 from mrdamper.constants.units import UNITS
 
 
@@ -58,6 +59,10 @@ class Fit:
     undetermined : list of str
         Fitted parameters the data do not determine (see
         :data:`UNDETERMINED_RELATIVE_STD`).
+    command_unit : str
+        The command's unit, ``"A"`` or ``"V"`` (:attr:`Trace.command_unit`):
+        the unit the slopes are per, written to the parameter file as
+        ``"command"``.
     """
     model: str
     params: dict
@@ -79,6 +84,7 @@ class Fit:
     initial_state: dict = field(default_factory=dict)
     initial_state_std: dict = field(default_factory=dict)
     undetermined: list = field(default_factory=list)
+    command_unit: str = "A"
 
     def written(self):
         """The parameters a parameter file gets: those fitted, and A (the
@@ -95,7 +101,7 @@ class Fit:
         details; ``fit.currents_A`` is what
         :func:`mrdamper.files.paramfiles.warn_outside_fit` compares a run's
         currents with."""
-        return {"model": self.model,
+        return {"model": self.model, "command": self.command_unit,
                 "params": self.written(),
                 "fit": {
                     "currents_A": [float(c) for c in self.currents_A],
@@ -123,13 +129,16 @@ class Fit:
         """Printable lines: parameters with standard errors, invariants,
         the fit's RMS error and the warnings."""
         low, high = self.currents_A
+        unit = self.command_unit
         lines = [f"{self.model}: fitted to {self.samples} samples, "
                  f"{self.evaluations} simulations, {self.elapsed_s:.1f} s"
                  f"{'' if self.converged else ' (not converged)'}",
-                 f"currents: {low:g} to {high:g} A, "
-                 + ("held between samples (zero-order hold)"
-                    if self.current_hold == "zoh"
-                    else "joined linearly between samples")
+                 f"command: {'a driver voltage' if unit == 'V' else 'a current'}"
+                 f" ({unit}), {low:g} to {high:g} {unit}, "
+                 + {"zoh": "held between samples (zero-order hold)",
+                    "linear": "joined linearly between samples",
+                    "cubic": "played back by the cubic spline"}[
+                        self.current_hold]
                  + " (--current-hold)",
                  f"scale: {self.scale}", "parameters (value ± standard "
                  "error):"]
@@ -137,12 +146,17 @@ class Fit:
             value, std = self.params[name], self.std.get(name, 0.0)
             note = "" if name in self.fitted else "  (held)"
             lines.append(f"  {name:8s} = {value:<14.6g} ± {_fmt_std(std):<10s}"
-                         f" {UNITS[name]}{note}")
-        lines.append("invariant combinations (what the force determines):")
+                         f" {command_units(UNITS[name], unit)}{note}")
+        if self.invariants:
+            lines.append("invariant combinations (what the force "
+                         "determines):" if self.model in ("bw", "mbw")
+                         else "derived:")
         for name, value in self.invariants.items():
             lines.append(f"  {name:21s} = {value:<14.6g} ± "
                          f"{_fmt_std(self.invariants_std[name]):<10s} "
-                         f"{INVARIANTS.get(name, '')}")
+                         f"{command_units(INVARIANTS.get(name, ''), unit)}"
+                         f"{'N' if name.startswith('f0') else ''}"
+                         f"{'m' if name.startswith('x0') else ''}")
         if self.initial_state:
             lines.append("initial state at the first sample (estimated):")
             for name, value in self.initial_state.items():
@@ -153,6 +167,12 @@ class Fit:
                      f"the force's RMS {self.rms_force_N:.4g} N)")
         lines += [f"warning: {w}" for w in self.warnings] or ["warnings: none"]
         return lines
+
+
+def command_units(text, unit):
+    """A unit as printed for a command in ``unit``: the slopes "/A" are
+    per V for a driver voltage."""
+    return text.replace("/A", "/V") if unit == "V" else text
 
 
 def _fmt_std(value):
@@ -174,7 +194,8 @@ def finish(search, problem, q, converged, reasons, scale_A,
     search.evaluations += 1
     search.say("confidence: Jacobian at the optimum")
     low, high = problem.bounds()
-    steps = np.where(q + FD_STEP <= high, FD_STEP, -FD_STEP)
+    step = problem.fd_step
+    steps = np.where(q + step <= high, step, -step)
     points = [q + h * e for h, e in zip(steps, np.eye(len(q)))]
     search.evaluations += len(points)
     perturbed = sweep(regressors_at, [(problem, tuple(p)) for p in points],
@@ -189,17 +210,25 @@ def finish(search, problem, q, converged, reasons, scale_A,
     cov, blind = _pinv_normal(jac)
     cov *= sigma2
 
-    order = list(TABLE_3_1[problem.model])
+    order = list(PARAMETERS[problem.model])
+    reviewed = problem.model in REVIEWED
 
     def reported(vector):
         p = problem.params(vector[:len(q)], vector[len(q):])
-        scaled = rescale(p, scale_A)
-        combinations = invariants(p)
-        if current:
+        if reviewed:
+            p = {**PARAMETERS[problem.model], **p}
+        scaled = p if reviewed else rescale(p, scale_A)
+        combinations = {} if reviewed else invariants(p)
+        if problem.model in OFFSETS:
+            name, offset_of = OFFSETS[problem.model]
+            combinations[name] = offset_of(p)
+        if current and not reviewed:
             combinations.update(at_current(p, problem.model, current))
         state = problem.initial_state(vector[:len(q)])
         initial = {}
-        if state is not None:
+        if state is not None and reviewed:
+            initial = {"u0": state[0]}
+        elif state is not None:
             initial = {"u0": state[0], "z0": state[1] * scale_A / p["A"],
                        "z0/z_max": state[1]}
             if problem.model == "mbw":
@@ -230,21 +259,27 @@ def finish(search, problem, q, converged, reasons, scale_A,
 
     held = sorted(k for k in problem.fixed if k in FITTED[problem.model])
     fitted = [k for k in FITTED[problem.model] if k not in held and k != "A"]
-    for k in held + ["A", "x0"]:
+    for k in held + ["A"]:
         std_params[k] = 0.0
     warnings = list(reasons)
     undetermined = []
+    trace = problem.trace
+    # a free-signed offset may be 0: judged against the stroke or the force
+    scales = {"x0": float(np.ptp(trace.x)),
+              "f0": float(np.sqrt(np.mean(trace.fitted_F ** 2)))}
     for name in fitted:
         value, s = params[name], std_params[name]
-        if not s <= UNDETERMINED_RELATIVE_STD * abs(value):
+        scale = max(abs(value), scales.get(name, 0.0))
+        if not s <= UNDETERMINED_RELATIVE_STD * scale:
             undetermined.append(name)
             warnings.append(_undetermined(name, value, s))
     if not converged:
         warnings.append("the local fit did not converge within the budget; "
                         "the parameters are the best found so far")
     rms = float(np.sqrt(np.mean(residual ** 2)))
-    table_A = TABLE_3_1[problem.model]["A"]
-    scale = (f"A is held at {scale_A:g}"
+    table_A = PARAMETERS[problem.model].get("A")
+    scale = ("none: the model has no hysteretic variable to scale"
+             if reviewed else f"A is held at {scale_A:g}"
              + (" (Table 3.1's value)" if scale_A == table_A else "")
              + ": the force is unchanged under z -> s z, alpha -> alpha/s, "
                "A -> A s, beta and gamma -> s^(1-n) times theirs, so only "
@@ -259,11 +294,12 @@ def finish(search, problem, q, converged, reasons, scale_A,
                {k: float(v) for k, v in inv.items()},
                {k: float(v) for k, v in std_inv.items()},
                fitted, held, scale, rms,
-               float(np.sqrt(np.mean(trace.F ** 2))), warnings,
-               search.evaluations, elapsed, converged, len(trace.t),
+               float(np.sqrt(np.mean(trace.fitted_F ** 2))), warnings,
+               search.evaluations, elapsed, converged, len(trace.fitted_F),
                trace.currents(), trace.current_hold,
                {k: float(v) for k, v in initial.items()},
-               {k: float(v) for k, v in std_initial.items()}, undetermined)
+               {k: float(v) for k, v in std_initial.items()}, undetermined,
+               trace.command_unit)
 
 
 def _undetermined(name, value, std):

@@ -13,14 +13,49 @@ from mrdamper.engine.fastpath import flatten
 from mrdamper.studies.identification.trace import FIT_SOLVER, Trace
 from mrdamper.engine.simulation import SimulationError, Solver, bind, simulate
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+from mrdamper.constants.zoo import DEFAULTS, POLYNOMIAL_COEFFICIENTS
 
 #: Parameters of each model the fit determines, in Table 3.1's order.
 FITTED = {
-    "bw": ("alpha_a", "alpha_b", "c0a", "c0b", "k0a", "k0b", "gamma", "beta",
-           "A", "n", "eta"),
+    "bw": ("alpha_a", "alpha_b", "c0a", "c0b", "k0a", "k0b", "x0", "gamma",
+           "beta", "A", "n", "eta"),
     "mbw": ("alpha_a", "alpha_b", "c0a", "c0b", "c1a", "c1b", "k0", "k1",
-            "gamma", "beta", "A", "n", "eta"),
+            "x0", "gamma", "beta", "A", "n", "eta"),
 }
+
+@dataclass(frozen=True)
+class Reviewed:
+    """How a model of the Chapter 2 review (:mod:`diagrams.reviewed`) is
+    fitted: its force is linear in ``linear`` once ``searched`` (names of
+    :data:`BOX`; ``log10_NAME`` searches log10 of parameter NAME) and the
+    command filter's eta are given. A linear parameter is >= 0 unless it
+    is in ``free``."""
+    searched: tuple
+    linear: tuple
+    free: tuple = ("f0",)
+
+
+#: The models of the Chapter 2 review and how each is fitted.
+REVIEWED = {
+    "bingham": Reviewed((), ("fca", "fcb", "c0a", "c0b", "f0")),
+    "biviscous": Reviewed(("log10_vy",),
+                          ("c_pra", "c_prb", "c_poa", "c_pob", "f0")),
+    "hysteretic_biviscous": Reviewed(
+        ("log10_vy", "log10_vd"), ("c_pra", "c_prb", "c_poa", "c_pob", "f0")),
+    "polynomial": Reviewed((), POLYNOMIAL_COEFFICIENTS + ("f0",),
+                           POLYNOMIAL_COEFFICIENTS + ("f0",)),
+    "tanh": Reviewed(("log10_tanh_beta", "tanh_delta"),
+                     ("ca", "cb", "k", "alpha_a", "alpha_b", "f0")),
+}
+FITTED.update({model: tuple(DEFAULTS[model]) for model in REVIEWED})
+
+#: The force offset each model's x0 stands for, reported beside it with
+#: its standard error: the force at x = 0 that the spring term leaves
+#: (at zero command for the Bouc-Wen model, whose stiffness is k0a + k0b u).
+OFFSETS = {"bw": ("f0 = -k0a*x0", lambda p: -p["k0a"] * p["x0"]),
+           "mbw": ("f0 = -k1*x0", lambda p: -p["k1"] * p["x0"]),
+           "tanh": ("x0 = -f0/k", lambda p: (-p["f0"] / p["k"] if p["k"] > 0
+                                            else math.inf))}
 
 #: Standard error, relative to the value, above which a parameter is
 #: reported as not determined by the data.
@@ -37,7 +72,15 @@ INVARIANTS = {
 #: The coefficients of each model that depend on the current, as
 #: (offset, slope) pairs of Eq 2.3 / Eq 2.8.
 SCHEDULED = {"bw": (("alpha_a", "alpha_b"), ("c0a", "c0b"), ("k0a", "k0b")),
-             "mbw": (("alpha_a", "alpha_b"), ("c0a", "c0b"), ("c1a", "c1b"))}
+             "mbw": (("alpha_a", "alpha_b"), ("c0a", "c0b"), ("c1a", "c1b")),
+             # the review's models: each "..a" offset with its "..b" slope
+             # (the polynomial's constant term: f0 with p0b)
+             **{model: tuple((name[:-1] + "a" if name != "p0b" else "f0",
+                              name) for name in DEFAULTS[model]
+                             if name.endswith("b") and (
+                                 name[:-1] + "a" in DEFAULTS[model]
+                                 or name == "p0b"))
+                for model in REVIEWED}}
 
 #: Search box of the nonlinear parameters (physical ranges): name ->
 #: (low, high, description).
@@ -48,6 +91,10 @@ BOX = {
                                                    "to 20"),
     "log10_eta": (0.0, 4.0, "eta from 1 to 1e4 1/s"),
     "n": (1.0, 4.0, "n from 1 to 4"),
+    # The Bouc-Wen model's spring rest position (Eq 2.1): the force offset
+    # k0 (u) x0 depends on the command, so x0 is searched; every start
+    # has it at 0 (:func:`mrdamper.studies.identification.search.sobol_points`).
+    "x0": (-1.0, 1.0, "spring rest position x0 from -1 to 1 m"),
     # Modified model: coefficients relative to c1a (alpha at z_max = 1).
     "log10_alpha_a/c1a": (-6.0, 1.0, "alpha_a z_max / c1a, m/s"),
     "log10_alpha_b/c1a": (-8.0, 1.0, "alpha_b z_max / c1a, m/s/A"),
@@ -55,6 +102,12 @@ BOX = {
     "log10_c0b/c1a": (-8.0, 1.0, "c0b / c1a, 1/A"),
     "log10_c1b/c1a": (-8.0, 1.0, "c1b / c1a, 1/A"),
     "log10_k0/c1a": (-12.0, 2.0, "k0 / c1a, 1/s"),
+    # The models of the Chapter 2 review (REVIEWED).
+    "log10_vy": (-4.0, 0.0, "yield velocity vy from 1e-4 to 1 m/s"),
+    "log10_vd": (-5.0, -0.5, "pre-yield band's shift vd from 1e-5 to "
+                             "0.3 m/s"),
+    "log10_tanh_beta": (0.0, 4.0, "tanh slope beta from 1 to 1e4 s/m"),
+    "tanh_delta": (-3.0, 3.0, "tanh shift delta from -3 to 3"),
     # The state at the first sample of a trace not from rest.
     "u0": (CURRENT_MIN_A, CURRENT_MAX_A, "filtered current u, A"),
     "z0": (-1.0, 1.0, "z / z_max"),
@@ -64,19 +117,25 @@ BOX = {
 
 #: The initial state of each model a trace not from rest is fitted with,
 #: in the diagram's state order (u, z, y): searched names.
-INITIAL = {"bw": ("u0", "z0"), "mbw": ("u0", "z0", "y0-x0")}
+INITIAL = {"bw": ("u0", "z0"), "mbw": ("u0", "z0", "y0-x0"),
+           **{model: ("u0",) for model in REVIEWED}}
 
 #: Coefficients of the modified model searched relative to c1a.
 MBW_RATIOS = ("alpha_a", "alpha_b", "c0a", "c0b", "c1b", "k0")
 
 #: Finite-difference step of each nonlinear parameter (log10 units, or
-#: absolute for n): large against the solver's error (rtol 1e-8), small
+#: absolute for n and x0, m): large against the solver's error (rtol 1e-8), small
 #: against the curvature. Measured on the modified model fitted to a noisy
 #: trace of Table 3.1's column: with 1e-3 the local fit stalls (xtol) at
 #: an RMS error 6e-4 N above the true parameters' (c1a 3.8 standard errors
 #: off); with 1e-4 it ends below theirs, every parameter within 2 standard
 #: errors.
 FD_STEP = 1e-4
+
+#: The step on a measured record, run with :data:`MEASURED_SOLVER`'s looser
+#: tolerances: the solver's error (about 0.3 N at rtol 1e-7 on ranran_50)
+#: must stay small against the step's effect on the force.
+MEASURED_FD_STEP = 1e-3
 
 
 
@@ -162,16 +221,21 @@ class Problem:
     solver: Solver = FIT_SOLVER
     initial: bool = False
     backend: str | None = None
+    fd_step: float = FD_STEP
 
     # -- the parameter vectors ---------------------------------------------
     @property
     def nonlinear(self):
         """Names of the searched (nonlinear) parameters."""
-        names = ["log10_A_c", "log10_1+beta/gamma"]
+        names = (list(REVIEWED[self.model].searched)
+                 if self.model in REVIEWED
+                 else ["log10_A_c", "log10_1+beta/gamma"])
         if "eta" not in self.fixed:
             names.append("log10_eta")
         if self.fit_n:
             names.append("n")
+        if self.model == "bw" and "x0" not in self.fixed:
+            names.append("x0")
         if self.model == "mbw":
             names += [f"log10_{r}/c1a" for r in MBW_RATIOS
                       if r not in self.fixed]
@@ -189,10 +253,14 @@ class Problem:
     @property
     def linear(self):
         """Names of the parameters solved by linear least squares."""
+        if self.model in REVIEWED:
+            return [p for p in REVIEWED[self.model].linear
+                    if p not in self.fixed]
         if self.model == "bw":
             return [p for p in ("alpha_a", "alpha_b", "c0a", "c0b", "k0a",
                                 "k0b") if p not in self.fixed]
-        return ["c1a", "k1"]
+        # the modified model's offset: F = c1 ydot + k1 x + f0, f0 = -k1 x0
+        return ["c1a", "k1"] + ([] if "x0" in self.fixed else ["f0"])
 
     def bounds(self):
         """(low, high) arrays of the nonlinear parameters."""
@@ -209,6 +277,8 @@ class Problem:
         if not self.initial:
             return None
         named = dict(zip(self.nonlinear, q))
+        if self.model in REVIEWED:
+            return np.array([named.get("u0", 0.0)])
         state = [named.get("u0", 0.0), named["z0"]]
         if self.model == "mbw":
             state.append(float(self.trace.x[0]) + named["y0-x0"])
@@ -223,7 +293,18 @@ class Problem:
         """The full parameter set (z_max = 1 representative) of nonlinear
         ``q`` and linear ``c``."""
         named = dict(zip(self.nonlinear, q))
+        if self.model in REVIEWED:
+            p = dict(self.fixed)
+            for name, value in named.items():
+                if name.startswith("log10_"):
+                    p[name[len("log10_"):]] = 10.0 ** value
+                elif name in DEFAULTS[self.model]:
+                    p[name] = value
+            p.update(zip(self.linear, c))
+            return p
         p = {"x0": 0.0, **self.fixed}
+        if "x0" in named:
+            p["x0"] = named["x0"]
         n = named.get("n", p.get("n"))
         p.update(hysteresis_from_rate(named["log10_A_c"],
                                       named["log10_1+beta/gamma"], n))
@@ -235,6 +316,9 @@ class Problem:
         else:
             scale = linear["c1a"]
             p["c1a"], p["k1"] = scale, linear["k1"]
+            if "f0" in linear:
+                p["x0"] = (-linear["f0"] / linear["k1"] if linear["k1"] > 0
+                           else 0.0)
             for r in MBW_RATIOS:
                 if r not in self.fixed:
                     p[r] = scale * 10.0 ** named[f"log10_{r}/c1a"]
@@ -244,18 +328,26 @@ class Problem:
         """The inverse of :meth:`params`: (q, c) of a parameter set (any z
         scale; it is brought to z_max = 1), the initial state, if searched,
         at rest."""
+        if self.model in REVIEWED:
+            q = [math.log10(params[name[len("log10_"):]])
+                 if name.startswith("log10_") else params[name]
+                 for name in self.nonlinear if name not in self.initial_names]
+            c = np.array([params[name] for name in self.linear])
+            return np.concatenate([q, self.at_rest()]), c
         p = rescale(params, params["A"] / hysteresis_bound(params))
         rate = (p["A"] ** (p["n"] - 1) * (p["beta"] + p["gamma"])) \
             ** (1.0 / p["n"])
         named = {"log10_A_c": math.log10(rate),
                  "log10_1+beta/gamma": math.log10(1.0 + p["beta"] / p["gamma"]),
-                 "log10_eta": math.log10(p["eta"]), "n": p["n"]}
+                 "log10_eta": math.log10(p["eta"]), "n": p["n"],
+                 "x0": p.get("x0", 0.0)}
         if self.model == "mbw":
             for r in MBW_RATIOS:
                 named[f"log10_{r}/c1a"] = math.log10(max(p[r] / p["c1a"],
                                                          1e-300))
         q = np.array([named[name] for name in self.nonlinear
                       if name not in self.initial_names])
+        p["f0"] = -p["k1"] * p.get("x0", 0.0) if "k1" in p else 0.0
         c = np.array([p[name] for name in self.linear])
         return np.concatenate([q, self.at_rest()]), c
 
@@ -264,9 +356,9 @@ class Problem:
         """Parameters to simulate nonlinear ``q`` with: the states do not
         depend on the linear parameters, so these are placeholders (0 for
         the Bouc-Wen coefficients, c1a = 1 and k1 = 0 for the modified)."""
-        if self.model == "bw":
+        if self.model != "mbw":
             return self.params(q, np.zeros(len(self.linear)))
-        return self.params(q, np.array([1.0, 0.0]))
+        return self.params(q, np.array([1.0, 0.0, 0.0][:len(self.linear)]))
 
     def regressors(self, q):
         """Simulate the trace with nonlinear ``q``; return the regressor
@@ -276,7 +368,8 @@ class Problem:
         Each column is the diagram's own force output at the simulated
         states with the linear parameters set to a unit vector (Bouc-Wen:
         F(e_j) - F(0); modified: F(c1a = 1, k1 = 0), which the common scale
-        multiplies, and F(k1 = 1) - F(k1 = 0)).
+        multiplies, F(k1 = 1) - F(k1 = 0), and a column of ones for the
+        offset f0 = -k1 x0).
         """
         diagram = recorded_diagram(self.model, self.trace)
         scenario = replace(self.trace.scenario(self.solver),
@@ -292,36 +385,46 @@ class Problem:
                 scenario, params={**scenario.params, **values}))
             return bound.outputs(response.time, response.states)[row]
 
-        if self.model == "bw":
+        if self.model != "mbw":
             zero = {name: 0.0 for name in self.linear}
             offset = force(zero)
             columns = [force({**zero, name: 1.0}) - offset
                        for name in self.linear]
         else:
             offset = np.zeros(len(response.time))
-            scaled = force({"k1": 0.0})
-            columns = [scaled, force({"k1": 1.0}) - scaled]
-        return np.column_stack(columns), offset
+            scaled = force({"k1": 0.0, "x0": 0.0})
+            columns = [scaled, force({"k1": 1.0, "x0": 0.0}) - scaled]
+            if "f0" in self.linear:
+                columns.append(np.ones(len(response.time)))
+        keep = self.trace.scored()
+        return np.column_stack(columns)[keep], offset[keep]
 
     def project(self, q):
         """Linear parameters of nonlinear ``q`` by bounded linear least
-        squares (every one >= 0; c1a > 0).
+        squares (every one >= 0, but the offset f0, which is free; c1a and
+        k1 > 0, so that x0 = -f0 / k1 exists).
 
         Returns
         -------
         c : ndarray
         residual : ndarray
-            Measured minus fitted force (N), one per sample.
+            Measured minus fitted force (N), one per sample the fit uses
+            (:meth:`Trace.scored`).
         phi, offset : ndarray
             As :meth:`regressors`.
         """
         phi, offset = self.regressors(q)
-        target = self.trace.F - offset
+        target = self.trace.fitted_F - offset
         norms = np.linalg.norm(phi, axis=0)
         norms[norms == 0] = 1.0
         low = np.zeros(phi.shape[1])
+        if self.model in REVIEWED:
+            free = REVIEWED[self.model].free
+            low[[k for k, name in enumerate(self.linear)
+                 if name in free]] = -np.inf
         if self.model == "mbw":
-            low[0] = 1e-12 * norms[0]     # c1a > 0, scaled column
+            low[:2] = 1e-12 * norms[:2]   # c1a, k1 > 0, scaled columns
+            low[2:] = -np.inf             # f0
         solution = optimize.lsq_linear(phi / norms, target,
                                        bounds=(low, np.inf), method="bvls")
         c = solution.x / norms

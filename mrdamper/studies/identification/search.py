@@ -11,11 +11,13 @@ from scipy.stats import qmc
 
 from mrdamper.studies.identification.fit import finish
 from mrdamper.studies.identification.model import (BOX, FD_STEP, FITTED, MBW_RATIOS,
+                                           REVIEWED,
                                            SCHEDULED, Problem, cost,
                                            residual)
 from mrdamper.engine.simulation import SimulationError
 from mrdamper.studies.sweep import default_workers, sweep
 from mrdamper.constants.thesis import TABLE_3_1
+from mrdamper.constants.zoo import PARAMETERS
 from mrdamper.studies.identification.trace import FIT_SOLVER
 
 
@@ -43,9 +45,10 @@ class _Search:
         if self.elapsed() > self.budget_s:
             raise _OutOfTime
 
-    def map(self, function, points):
+    def map(self, function, points, problem=None):
         self.evaluations += len(points)
-        return sweep(function, [(self.problem, tuple(q)) for q in points],
+        problem = problem or self.problem
+        return sweep(function, [(problem, tuple(q)) for q in points],
                      executor=self.executor, workers=self.workers)
 
     def say(self, line):
@@ -57,10 +60,12 @@ class _Search:
             self.best = (rms, np.array(q, dtype=float))
 
     # -- global stage --------------------------------------------------------
-    def global_stage(self, points, share):
+    def global_stage(self, points, share, problem=None):
         """Evaluate ``points`` in batches (two per worker) until done or
         ``share`` of the budget is spent (at least one batch runs); returns
-        [(rms, q)] sorted by cost."""
+        [(rms, q)] sorted by cost. ``problem`` (default: the search's own)
+        is the one the points are costed on: the search's over the first
+        :data:`SEED_DURATION_S` of its trace (:meth:`seeding`)."""
         results = []
         batch = max(1, self.workers) * 2
         for start in range(0, len(points), batch):
@@ -69,19 +74,29 @@ class _Search:
                          f"{len(results)} of {len(points)} starts")
                 break
             chunk = points[start:start + batch]
-            for q, (rms, _) in zip(chunk, self.map(cost, chunk)):
+            for q, (rms, _) in zip(chunk, self.map(cost, chunk, problem)):
                 results.append((rms, np.asarray(q)))
-                self.note(rms, q)
+                if problem is None:
+                    self.note(rms, q)
+            best = min(rms for rms, _ in results)
             self.say(f"global stage {len(results)}/{len(points)} starts, "
-                     f"best RMS {self.best[0]:.4g} N")
+                     f"best RMS {best:.4g} N"
+                     + ("" if problem is None else
+                        f" (on the first {problem.trace.duration:.3g} s)"))
         return sorted(results, key=lambda r: r[0])
+
+    def seeding(self):
+        """The search's problem over the first :data:`SEED_DURATION_S` of
+        its trace."""
+        return replace(self.problem,
+                       trace=self.problem.trace.head(SEED_DURATION_S))
 
     # -- local stage ---------------------------------------------------------
     def residual(self, q):
         self.check()
         r = self.map(residual, [q])[0]
         if r is None:
-            return np.full(len(self.problem.trace.t), 1e6)
+            return np.full(len(self.problem.trace.fitted_F), 1e6)
         self.note(float(np.sqrt(np.mean(r ** 2))), q)
         return r
 
@@ -89,14 +104,15 @@ class _Search:
         """Forward differences of the projected residual, in parallel."""
         self.check()
         low, high = self.problem.bounds()
-        steps = np.where(q + FD_STEP <= high, FD_STEP, -FD_STEP)
+        step = self.problem.fd_step
+        steps = np.where(q + step <= high, step, -step)
         points = [q + h * e for h, e in zip(steps, np.eye(len(q)))]
         if r0 is None:
             points.append(q)
         values = self.map(residual, points)
         base = values.pop() if r0 is None else r0
         if base is None or any(v is None for v in values):
-            return np.zeros((len(self.problem.trace.t), len(q)))
+            return np.zeros((len(self.problem.trace.fitted_F), len(q)))
         return np.column_stack([(v - base) / h for v, h in zip(values, steps)])
 
     def local_stage(self, q0, label):
@@ -133,15 +149,18 @@ def sobol_points(problem, count, seed):
     (seeded), in the order drawn."""
     low, high = problem.bounds()
     sampler = qmc.Sobol(d=len(low), scramble=True, seed=seed)
-    unit = sampler.random(count)
-    return list(qmc.scale(unit, low, high))
+    points = qmc.scale(sampler.random(count), low, high)
+    # every start has the spring at rest at x = 0 (the local stage moves it)
+    points[:, [k for k, name in enumerate(problem.nonlinear)
+               if name == "x0"]] = 0.0
+    return list(points)
 
 
 def _held(trace, model, fit_n):
     """Parameters the trace cannot carry, held at a value, and why."""
-    table = TABLE_3_1[model]
-    fixed, reasons = {"x0": 0.0}, []
-    if not fit_n:
+    table = PARAMETERS[model]
+    fixed, reasons = {}, []
+    if not fit_n and model not in REVIEWED:
         fixed["n"] = 2.0
     current = trace.constant_current()
     pairs = SCHEDULED[model]
@@ -153,7 +172,8 @@ def _held(trace, model, fit_n):
             f"the current is 0 throughout, so the slopes "
             f"{', '.join(b for _, b in pairs)} and the filter rate eta have "
             f"no effect on the force: the slopes are held at 0 and eta at "
-            f"Table 3.1's {table['eta']:g} 1/s")
+            f"{'Table 3.1' if model in TABLE_3_1 else 'the default'}'s "
+            f"{table['eta']:g} 1/s")
     elif current is not None:
         reasons.append(
             f"the current is {current:g} A throughout, so the data determine "
@@ -165,6 +185,15 @@ def _held(trace, model, fit_n):
     return fixed, reasons
 
 
+
+#: Seconds of a trace the global stages rank their starts on (and the
+#: modified model's Bouc-Wen stage fits): a start's cost on the first 5 s
+#: of a measured record ranks it as on the whole (the record is
+#: stationary white noise), at a fraction of a run's cost; the local stage
+#: then fits the whole trace. On ranran_50's 17.25 s of training this is
+#: what keeps the modified model's identification within two minutes
+#: (docs/evidence.md).
+SEED_DURATION_S = 5.0
 
 #: How :func:`identify` treats the state at the first sample.
 INITIAL_STATES = ("auto", "rest", "estimate")
@@ -186,14 +215,15 @@ FROM_REST_SHARE = 0.75
 def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
              progress=None, workers=None, executor=None, scale_A=None,
              global_points=None, starts=None, solver=FIT_SOLVER,
-             initial_state="auto", backend=None):
+             initial_state="auto", backend=None, fd_step=FD_STEP):
     """Fit ``model``'s parameters to ``trace`` from a cold start.
 
     Parameters
     ----------
     trace : Trace
     model : str
-        ``"bw"`` or ``"mbw"``.
+        ``"bw"``, ``"mbw"`` or a model of the Chapter 2 review
+        (:data:`mrdamper.studies.identification.model.REVIEWED`).
     fit_n : bool
         Fit the exponent n too (else n = 2).
     budget_s : float
@@ -229,6 +259,10 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
         that changes the fit.
     backend : str, optional
         The backend of every run (:class:`mrdamper.engine.simulation.Scenario`).
+    fd_step : float
+        The finite-difference step of the Jacobian (:data:`FD_STEP`; on a
+        measured record run with looser tolerances,
+        :data:`MEASURED_FD_STEP`).
 
     Returns
     -------
@@ -243,16 +277,23 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
     started = time.perf_counter()
     workers = workers or default_workers()
     fixed, reasons = _held(trace, model, fit_n)
-    problem = Problem(model, trace, fit_n, fixed, solver, backend=backend)
+    problem = Problem(model, trace, fit_n, fixed, solver, backend=backend,
+                      fd_step=fd_step or FD_STEP)
     share = FROM_REST_SHARE if initial_state == "auto" else 1.0
     search = _Search(problem, share * budget_s, progress, workers, executor,
                      started)
-    search.say(f"{len(trace.t)} samples over {trace.duration:g} s, "
+    search.say(f"{len(trace.fitted_F)} samples over {trace.duration:g} s, "
                f"{len(problem.nonlinear)} searched and "
                f"{len(problem.linear)} linear parameters")
     if model == "bw":
         count = global_points or (64 if fit_n else 32)
-        ranked = search.global_stage(sobol_points(problem, count, seed), 0.4)
+        ranked = search.global_stage(sobol_points(problem, count, seed), 0.4,
+                                     search.seeding())
+    elif model in REVIEWED:
+        # few searched parameters (eta and at most two more): 8 per one
+        count = global_points or 8 * len(problem.nonlinear)
+        ranked = search.global_stage(sobol_points(problem, count, seed), 0.4,
+                                     search.seeding())
     else:
         ranked = _modified_seeds(search, problem, fit_n, seed, global_points)
     converged = False
@@ -277,7 +318,8 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
                 initial_state == "auto")
             reasons = reasons + ([note] if note else [])
     return finish(search, problem, best_q, converged, reasons,
-                   scale_A if scale_A is not None else TABLE_3_1[model]["A"],
+                   scale_A if scale_A is not None
+                   else PARAMETERS[model].get("A"),
                    trace.constant_current())
 
 
@@ -296,7 +338,7 @@ def _not_from_rest(problem, q):
     if r is None:
         return None
     head, tail = _head(r)
-    floor = 1e-9 * float(np.sqrt(np.mean(problem.trace.F ** 2)))
+    floor = 1e-9 * float(np.sqrt(np.mean(problem.trace.fitted_F ** 2)))
     return (head, tail) if head > HEAD_RATIO * tail + floor else None
 
 
@@ -362,14 +404,16 @@ def _distinct(ranked, problem, count):
 
 def _modified_seeds(search, problem, fit_n, seed, count):
     """Global stage of the modified model: fit the Bouc-Wen model to the
-    trace (its own global and local stages), then seed the modified model
+    trace's first :data:`SEED_DURATION_S` (its own global and local
+    stages), then seed the modified model
     around it (c1 from 2 to 1000 times c0, c1b/c1a and k0/c1a over their
     boxes, Sobol), returning the seeds ranked by their cost."""
     held = {k: v for k, v in problem.fixed.items() if k in ("x0", "n", "eta")}
     if problem.fixed.get("alpha_b") == 0.0:          # zero current
         held.update({b: 0.0 for _, b in SCHEDULED["bw"]})
-    bw = Problem("bw", problem.trace, fit_n, held, problem.solver,
-                 backend=problem.backend)
+    bw = Problem("bw", problem.trace.head(SEED_DURATION_S), fit_n, held,
+                 problem.solver, backend=problem.backend,
+                 fd_step=problem.fd_step)
     stage = _Search(bw, 0.6 * search.budget_s, search.progress,
                     search.workers, search.executor, search.started)
     stage.say("Bouc-Wen stage: seeds for the modified model")
@@ -407,6 +451,6 @@ def _modified_seeds(search, problem, fit_n, seed, count):
         low, high = problem.bounds()
         seeds.append(np.clip(q, low, high))
     search.say(f"modified model: {len(seeds)} seeds around the Bouc-Wen fit")
-    return search.global_stage(seeds, 0.7)
+    return search.global_stage(seeds, 0.7, search.seeding())
 
 

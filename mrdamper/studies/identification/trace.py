@@ -22,6 +22,15 @@ MIN_SAMPLES = 50
 #: costs 0.17 s and 0.31 s a run (measured).
 FIT_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-10, max_step=0.01)
 
+#: Solver of the fitting runs on a measured record: the compiled
+#: integrator's Dormand-Prince 5(4) at rtol = 1e-7, atol = 1e-9 (m, m/s,
+#: V). On the 52,000 training samples of ranran_50 with Spencer et al.'s
+#: parameters it moves the force by at most about 0.3 N from rtol = 1e-10
+#: (against a model error of tens of N), and costs about a third of
+#: :data:`FIT_SOLVER`'s run there (which the compiled backend runs at rtol
+#: 1e-10): measured, see docs/evidence.md.
+MEASURED_SOLVER = Solver("RK45", rtol=1e-7, atol=1e-9, max_step=0.01)
+
 
 
 #: An identification's bad trace is a bad recording.
@@ -66,6 +75,13 @@ class Trace:
         How the current is played back between samples
         (:data:`diagrams.recorded.CURRENT_HOLDS`): held (``"zoh"``, the
         default) or joined linearly.
+    valid : ndarray of bool, optional
+        The samples a fit may use (a measured record's saturated force and
+        a window's run-in left out); None: all.
+    command_unit : str
+        The command's unit: ``"A"`` (a commanded current, the thesis's
+        i) or ``"V"`` (a driver voltage, Spencer et al. 1997's v; the
+        models then take u as the filtered voltage).
     """
     t: np.ndarray
     x: np.ndarray
@@ -74,7 +90,41 @@ class Trace:
     F: np.ndarray
     source: str = "trace"
     current_hold: str = DEFAULT_CURRENT_HOLD
+    valid: np.ndarray = None
+    command_unit: str = "A"
 
+    @classmethod
+    def from_measured(cls, record, current_hold=DEFAULT_CURRENT_HOLD):
+        """The trace of a :class:`mrdamper.files.measured.Measured` record
+        (or window of one): its x, xdot, command and force, the fit on its
+        ``valid`` samples only."""
+        trace = cls.from_arrays(record.t, record.x, record.command, record.F,
+                                record.xdot, record.source, current_hold)
+        return replace(trace, valid=np.asarray(record.valid, dtype=bool),
+                       command_unit=record.command_unit)
+
+    def head(self, seconds):
+        """The trace's first ``seconds`` (the whole trace if shorter): what
+        the global stages of a long trace rank their starts on
+        (:data:`mrdamper.studies.identification.search.SEED_DURATION_S`)."""
+        count = int(np.searchsorted(self.t, self.t[0] + seconds, "right"))
+        if count >= len(self.t) or count < MIN_SAMPLES:
+            return self
+        cut = slice(0, count)
+        return replace(self, t=self.t[cut], x=self.x[cut],
+                       xdot=self.xdot[cut], i=self.i[cut], F=self.F[cut],
+                       valid=None if self.valid is None else self.valid[cut])
+
+    def scored(self):
+        """Index of the samples a fit uses (:attr:`valid`)."""
+        if self.valid is None:
+            return slice(None)
+        return np.flatnonzero(self.valid)
+
+    @property
+    def fitted_F(self):
+        """The measured force on the samples a fit uses."""
+        return self.F[self.scored()]
     @classmethod
     def from_arrays(cls, t, x, i, F, xdot=None, source="trace",
                     current_hold=DEFAULT_CURRENT_HOLD):
@@ -126,8 +176,12 @@ class Trace:
         return float(self.t[-1] - self.t[0])
 
     def signals(self):
-        """The recorded inputs of the damper, by signal name."""
-        return {"i": self.i, "x": self.x, "xdot": self.xdot}
+        """The recorded inputs of the damper, by signal name; the
+        acceleration ``xddot`` is the velocity's derivative
+        (``numpy.gradient``, second order), for the models that switch on
+        its sign (:mod:`diagrams.reviewed`)."""
+        return {"i": self.i, "x": self.x, "xdot": self.xdot,
+                "xddot": np.gradient(self.xdot, self.t, edge_order=2)}
 
     def scenario(self, solver=FIT_SOLVER, name=None):
         """The :class:`TraceRun` over this trace: output times on the
@@ -148,7 +202,8 @@ class Trace:
             current_hold=self.current_hold)
 
     def currents(self):
-        """(lowest, highest) commanded current of the trace (A)."""
+        """(lowest, highest) command of the trace (in
+        :attr:`command_unit`)."""
         return float(np.min(self.i)), float(np.max(self.i))
 
     def constant_current(self):
