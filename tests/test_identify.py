@@ -223,8 +223,8 @@ def test_bw_noise_free_through_the_command_line(tmp_path):
     assert "warnings: none" in done.stdout
     saved = json.loads(out.read_text())
     assert saved["model"] == "bw"
-    # what the trace determined, and A (the scale): not n (held at 2), x0
-    assert set(saved["params"]) == set(TABLE_3_1["bw"]) - {"n", "x0"}
+    # what the trace determined (x0 with it), and A (the scale): not n
+    assert set(saved["params"]) == set(TABLE_3_1["bw"]) - {"n"}
     assert saved["params"]["A"] == TABLE_3_1["bw"]["A"]
     assert saved["fit"]["currents_A"] == [0.0, 5.0]
     assert saved["fit"]["current_hold"] == "zoh"

@@ -19,6 +19,26 @@ def run(args):
         from mrdamper.bench.evidence import Tee, check_page
         check_page(args.evidence)
         stream = Tee(sys.stdout)
+    if args.identification:
+        import json
+        import sys as _sys
+        from mrdamper.bench.identification import (format_identification,
+                                                   identification_case)
+        from mrdamper.files.staging import write_text
+        result = identification_case(
+            args.identification, progress=lambda line: print(
+                line, file=_sys.stderr, flush=True))
+        print(format_identification(result), file=stream, flush=True)
+        if args.json:
+            write_text(args.json, json.dumps({"identification": result},
+                                             indent=2) + "\n")
+            print(f"wrote {args.json}")
+        if args.evidence:
+            from mrdamper.bench.evidence import write_evidence
+            write_evidence(args.evidence, stream.text(),
+                           " ".join(args.command_line))
+            print(f"wrote {args.evidence}")
+        return 0
     if args.engines:
         from mrdamper.bench.engines import engine_evidence, format_evidence
         print(format_evidence(engine_evidence(args.repeat)), file=stream,
@@ -67,6 +87,13 @@ def add(sub):
                             "reproduce' on each backend and compare their "
                             "results.json and traces (the Python run takes "
                             "minutes)")
+    from mrdamper.constants.zoo import DESCRIPTIONS
+    bench.add_argument("--identification", metavar="MODEL", nargs="?",
+                       const="mbw", choices=list(DESCRIPTIONS), default=None,
+                       help="instead of the cases: time 'mrdamper identify "
+                            "--model MODEL' (default mbw) on the training "
+                            "part of the measured record ranran_50 and score "
+                            "it on the held-out windows (about two minutes)")
     bench.add_argument("--ride-duration", metavar="S", type=POSITIVE,
                        default=None,
                        help="with --reproduce: reproduce's --ride-duration "
