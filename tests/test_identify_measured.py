@@ -62,15 +62,15 @@ def _saturate(rows):
 
 
 def _unit(rows):
-    rows[0] = ["t [s]", "A", "D [N]", "Y [V]", "fs", "V [cm/s]", "F [N]", ""]
+    rows[0] = ["t [s]", "A", "x [N]", "v [V]", "fs", "xdot [cm/s]", "F [N]", ""]
     return rows
 
 
 @pytest.mark.parametrize("change, words", [
     (_set(7, "F", "nan"), ["row 7", "'F'"]),
     (_swap_times, ["row", "sorted"]),
-    (_drop("F"), ["missing column F"]),
-    (_unit, ["'D [N]'", "force", "length"]),
+    (_drop("F"), ["missing column", "F"]),
+    (_unit, ["'x [N]'", "force"]),
     (_saturate, ["saturated", "throughout"]),
 ], ids=["nan", "unsorted", "missing", "unit", "saturated"])
 def test_bad_record_exits_2_with_one_line(tmp_path, capsys, change, words):

@@ -290,8 +290,8 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
         ranked = search.global_stage(sobol_points(problem, count, seed), 0.4,
                                      search.seeding())
     elif model in REVIEWED:
-        # few searched parameters (eta and at most two more): 8 per one
-        count = global_points or 8 * len(problem.nonlinear)
+        # few searched parameters (eta and at most two more): 8, 16, 32
+        count = global_points or 2 ** (2 + len(problem.nonlinear))
         ranked = search.global_stage(sobol_points(problem, count, seed), 0.4,
                                      search.seeding())
     else:

@@ -28,7 +28,8 @@ FIT_SOLVER = Solver("LSODA", rtol=1e-8, atol=1e-10, max_step=0.01)
 #: parameters it moves the force by at most about 0.3 N from rtol = 1e-10
 #: (against a model error of tens of N), and costs about a third of
 #: :data:`FIT_SOLVER`'s run there (which the compiled backend runs at rtol
-#: 1e-10): measured, see docs/evidence.md.
+#: 1e-10): see docs/evidence.md,
+#: section "Identification on a measured record".
 MEASURED_SOLVER = Solver("RK45", rtol=1e-7, atol=1e-9, max_step=0.01)
 
 
@@ -296,7 +297,7 @@ def simulated_trace(model, signals, params=None, noise_N=0.0, seed=0,
     scenario = replace(clean.scenario(solver or Solver(), name=name),
                        backend=backend)
     response = simulate(clean.diagram(model, params), scenario)
-    force = response.outputs["F"]
+    force = np.array(response.outputs["F"], dtype=float)
     if noise_N:
         force = force + np.random.default_rng(seed).normal(0.0, noise_N,
                                                            len(force))
