@@ -20,7 +20,8 @@ CURRENT = rated_current(RATED_CURRENT_A)
 def is_measured(args):
     """Whether ``--csv`` is read as a measured record
     (:func:`mrdamper.files.measured.read_measured`): a record the project
-    carries, a file whose header has no ``t,x,i,F`` trace, or any of
+    carries, a file whose header has a voltage ``v`` or not the ``t, x,
+    F`` of a trace, or any of
     ``--columns``, ``--sample-rate``, ``--window``."""
     from mrdamper.constants.records import RECORDS
     if args.csv in RECORDS or args.columns or args.sample_rate or args.window:
@@ -32,8 +33,9 @@ def is_measured(args):
     path = Path(args.csv)
     if not path.is_file():
         return False                  # read_trace names the missing file
-    names = {parse_header(cell)[0] for cell in _header(path)}
-    return not {"t", "x", "i", "F"} <= names
+    names = {parse_header(cell)[0] for cell in _header(path) if cell.strip()}
+    # a trace names t, x, F (and i); a record a voltage v, or its own names
+    return bool(names) and ("v" in names or not {"t", "x", "F"} <= names)
 
 
 def measured_trace(args):
