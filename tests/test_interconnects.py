@@ -22,7 +22,7 @@ def project_diagrams():
     recorded = recorded_damper(DAMPERS["bw"](), Recording(t, {
         "i": np.ones_like(t), "x": np.sin(t), "xdot": np.cos(t)}))
     return ([MODELS[m]() for m in MODELS]
-            + [force_tracking_loop(DAMPERS[m](), w) for m in DAMPERS
+            + [force_tracking_loop(DAMPERS[m](), w) for m in MODELS
                for w in ("sine", "square")] + [recorded])
 
 
