@@ -12,12 +12,14 @@ import subprocess
 import pytest
 
 
-#: ``reproduce --ride-duration`` in the tests: a short quarter-car study
-#: (4 s of road C, a 10 s sweep), so that the suite does not run the
-#: report's 100 s one; every test that runs ``reproduce`` passes
-#: :data:`SHORT_STUDY`.
+#: ``reproduce --ride-duration`` and ``--measured-models`` in the tests: a
+#: short quarter-car study (4 s of road C, a 10 s sweep) and one quick
+#: model fitted to the measured record (Bingham's), so that the suite does
+#: not run the report's 100 s study and its eight fits (the network and
+#: the review's models are checked by their own tests); every test that
+#: runs ``reproduce`` passes :data:`SHORT_STUDY`.
 RIDE_DURATION_S = "4"
-SHORT_STUDY = ("--ride-duration", RIDE_DURATION_S)
+SHORT_STUDY = ("--ride-duration", RIDE_DURATION_S, "--measured-models", "bingham")
 
 
 

@@ -56,8 +56,11 @@ def step_record(duration=0.3, rate=2000.0):
 
 @pytest.mark.parametrize("backend", ["python", "compiled"])
 def test_the_command_lags_follow_the_step_response(backend):
+    """The command held between samples (a true step) through each lag:
+    2 (1 - exp(-t / tau)) after it."""
     record = step_record()
-    response = networks.run(networks.untrained(), record, backend)
+    response = networks.run(networks.untrained(), record, backend,
+                            hold="zoh")
     after = np.clip(record.t - 0.1, 0.0, None)
     for k, tau in enumerate(networks.COMMAND_LAGS_S, start=1):
         expected = np.where(record.t >= 0.1, 2.0 * (1 - np.exp(-after / tau)),

@@ -13,19 +13,16 @@ only.
 """
 
 import time
-from dataclasses import replace
-
-import numpy as np
 
 from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
 from mrdamper.constants.records import (FIT_END_S, FIT_RECORD,
                                         HELD_OUT_START_S, SECOND_END_S,
                                         SECOND_RECORD)
-from mrdamper.engine.simulation import Solver, simulate
 from mrdamper.files.measured import read_measured
 from mrdamper.studies.identification import Trace, identify
 from mrdamper.studies.identification.model import MEASURED_FD_STEP
 from mrdamper.studies.identification.trace import MEASURED_SOLVER
+from mrdamper.studies.validation import validate
 
 #: The windows a fit is scored on: (label, record, start, end).
 WINDOWS = (("held_out", FIT_RECORD, HELD_OUT_START_S, None),
@@ -35,18 +32,13 @@ WINDOWS = (("held_out", FIT_RECORD, HELD_OUT_START_S, None),
 TARGET_S = 120.0
 
 
-def score(model, params, record, start, end, unit="V"):
+def score(model, params, record, start, end):
     """RMS error (N) and R² of ``model`` with ``params`` run free over
-    ``record``'s window [start, end] s."""
-    window = read_measured(record).window(start, end)
-    trace = Trace.from_measured(window, MEASURED_COMMAND_HOLD)
-    response = simulate(trace.diagram(model, params),
-                        replace(trace.scenario(Solver()), backend="compiled"))
-    keep = window.valid
-    error = (response.outputs["F"] - trace.F)[keep]
-    measured = trace.F[keep]
-    return (float(np.sqrt(np.mean(error ** 2))),
-            float(1.0 - np.mean(error ** 2) / np.var(measured)))
+    ``record``'s window [start, end] s (:func:`mrdamper.studies.validation.
+    validate`)."""
+    found, = validate(model, params, read_measured(record), [(start, end)],
+                      backend="compiled")
+    return found.score.rms_N, found.score.r2
 
 
 def identification_case(model="mbw", budget_s=300.0, progress=None):

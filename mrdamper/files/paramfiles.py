@@ -132,23 +132,6 @@ def read_params(path, model=None):
 
 
 
-#: The units a parameter file's command may be in: a current (Table 3.1's
-#: dampers), or a driver voltage (a damper fitted to a measured record
-#: whose command is a voltage, as Spencer et al. 1997 drive theirs).
-COMMAND_UNITS = ("A", "V")
-
-
-def command_unit(path):
-    """The unit of the command a parameter file's model takes: its key
-    ``"command"``, ``"A"`` when it has none."""
-    data = _load(path)
-    unit = data.get("command", "A") if isinstance(data, dict) else "A"
-    if unit not in COMMAND_UNITS:
-        raise ParamsFileError(f"{path}: key 'command': {unit!r} is not one of "
-                              f"{', '.join(COMMAND_UNITS)}")
-    return unit
-
-
 #: Currents closer than this to the ends of a file's fitted range count as
 #: inside it (A).
 CURRENT_TOLERANCE_A = 1e-9
@@ -249,3 +232,22 @@ def warn_outside_fit(source, currents, warn=_stderr):
     for line in lines:
         warn(line)
     return lines
+
+
+#: The model key of a trained network damper's file
+#: (:class:`mrdamper.studies.networks.Network`).
+NETWORK = "nn"
+
+
+def read_network(path):
+    """The weights of a file ``{"model": "nn", "network": {...}}`` (as
+    ``identify --model nn`` writes it; made a network by
+    :meth:`mrdamper.studies.networks.Network.from_json`), or None for a
+    file of another model."""
+    data = _load(path)
+    if not isinstance(data, dict) or data.get("model") != NETWORK:
+        return None
+    if not isinstance(data.get("network"), dict):
+        raise ParamsFileError(f"{path}: key 'network': expected the trained "
+                              f"network's weights (an object)")
+    return data["network"]

@@ -15,7 +15,8 @@ from mrdamper.studies import scenarios
 from mrdamper.files.exports import write_matlab_folder
 from mrdamper.files.staging import staged_directory, write_text
 from mrdamper.studies.identification.study import identification_results
-from mrdamper.studies.measured import measured_results
+from mrdamper.studies.measured import MODELS as MEASURED_MODELS
+from mrdamper.studies.measured import submit as submit_measured
 from mrdamper.studies.numbers import rounded
 from mrdamper.studies.progress import Progress
 from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
@@ -369,7 +370,8 @@ def damper_figures(out_dir, responses, tracking_responses):
 
 
 def write_results(out_dir, stream=sys.stderr,
-                  ride_duration=DURATIONS_S["random"], backend=None):
+                  ride_duration=DURATIONS_S["random"], backend=None,
+                  measured_models=MEASURED_MODELS):
     """Run every scenario and the quarter-car study (its random road
     ``ride_duration`` s long) on ``backend`` (None: the default,
     :func:`mrdamper.engine.backends.chosen`), write ``results.json``, the
@@ -410,7 +412,7 @@ def write_results(out_dir, stream=sys.stderr,
         rows, analysis = table_4_1(responses)
         # the longest tasks first, so that the short ones fill the gaps
         tunings = submit_tunings(pool, backend)
-        measured = pool.submit(measured_results, backend)
+        measured = submit_measured(pool, measured_models, backend)
         identification = background.submit(identification_results, stream,
                                            executor=pool, backend=backend)
         study = submit_study(pool, ride_duration, stream, backend)
@@ -429,7 +431,7 @@ def write_results(out_dir, stream=sys.stderr,
               file=stream, flush=True)
         identified = identification.result()
         quarter_car, ride_responses = study()
-        measured_damper, overlays = measured.result()
+        measured_damper, overlays = measured()
         for future in prepared:   # a failure to prepare is a failure
             future.result()
     results = {
@@ -520,7 +522,8 @@ def against_simulink(out_dir, references, unmatched, responses, stream):
 
 
 def reproduce(out_dir, stream=sys.stderr, reference=None,
-              ride_duration=DURATIONS_S["random"], backend=None):
+              ride_duration=DURATIONS_S["random"], backend=None,
+              measured_models=MEASURED_MODELS):
     """Run every scenario and the quarter-car study
     (:mod:`mrdamper.studies.ridestudy`, its random road ``ride_duration`` s long)
     and write ``results.json``, ``figures/``, ``traces.rrd`` (Rerun, the
@@ -546,7 +549,8 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
         else reference_files(reference)
     with staged_directory(out_dir, OUTPUTS) as build:
         results, responses, ride_responses = write_results(
-            build, stream, ride_duration=ride_duration, backend=backend)
+            build, stream, ride_duration=ride_duration, backend=backend,
+            measured_models=measured_models)
         if reference is not None:
             results["against_simulink"] = against_simulink(
                 build, references, unmatched, responses, stream)

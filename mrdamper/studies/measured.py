@@ -70,18 +70,99 @@ def row(label, kind, parameters, fit_time_s, validations, note=""):
     return entry
 
 
-def fit_network(records, backend=None, progress=None):
-    """The network damper trained on the training window; (Network,
-    fit time, iterations)."""
-    from mrdamper.studies import networks
+#: Every model of the section, the longest fits first (measured on the
+#: 2-core machine: docs/measured-damper.md): the thesis's two, the
+#: Chapter 2 review's five (:data:`mrdamper.constants.zoo.DESCRIPTIONS`)
+#: and the network.
+MODELS = ("hysteretic_biviscous", "polynomial", "mbw", "bw", "tanh",
+          "biviscous", "bingham", "nn")
+
+#: The non-parametric models among :data:`MODELS`.
+NON_PARAMETRIC = ("nn",)
+
+#: The wall-clock cap of each identification (s): far above what a fit
+#: takes, so that its stages end by their own counts and two runs give
+#: the same parameters; only a much slower machine reaches it (and then
+#: the fit says it stopped on its budget).
+IDENTIFY_BUDGET_S = 1800.0
+
+
+def fitted(model, records, backend=None):
+    """``model`` fitted on the training window: (parameters or network,
+    parameter count, fit time s, a note)."""
+    training = training_record(records)
     started = time.perf_counter()
-    trained, info = networks.train(training_record(records),
-                                   backend=backend)
-    return trained, time.perf_counter() - started, info
+    if model in NON_PARAMETRIC:
+        from mrdamper.studies import networks
+        network, info = networks.train(training, backend=backend)
+        return (network, network.parameter_count,
+                time.perf_counter() - started,
+                f"L-BFGS, {info['iterations']} iterations")
+    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
+    from mrdamper.studies.identification import Trace, identify
+    from mrdamper.studies.identification.model import MEASURED_FD_STEP
+    from mrdamper.studies.identification.trace import MEASURED_SOLVER
+    fit = identify(Trace.from_measured(training, MEASURED_COMMAND_HOLD),
+                   model, budget_s=IDENTIFY_BUDGET_S, backend=backend,
+                   solver=MEASURED_SOLVER, fd_step=MEASURED_FD_STEP,
+                   workers=1)
+    note = "converged" if fit.converged else "stopped on its budget"
+    if fit.undetermined:
+        note += f"; not determined by the data: {', '.join(fit.undetermined)}"
+    return fit.params, len(fit.fitted), time.perf_counter() - started, note
 
 
-def measured_results(backend=None, stream=None):
-    """The section's table and the best models' validations.
+def model_row(model, backend=None):
+    """Fit ``model`` and score it on every window: (row, validations). A
+    module-level function, so that a process pool runs one model each."""
+    from mrdamper.constants.zoo import DESCRIPTIONS
+    records = read_records()
+    params, count, seconds, note = fitted(model, records, backend)
+    validations = scored(model, params, records, backend)
+    label = DESCRIPTIONS.get(model, "neural network (lags of the inputs, "
+                                    "two tanh layers)")
+    kind = "non-parametric" if model in NON_PARAMETRIC else "parametric"
+    return row(f"{model}: {label}", kind, count, seconds, validations,
+               note), validations
+
+
+def anchor_row(backend=None):
+    """Spencer et al. 1997's published set on every window: (row,
+    validations)."""
+    records = read_records()
+    validations = scored("mbw", dict(spencer1997.MODIFIED_BOUC_WEN), records,
+                         backend)
+    return row("mbw: Spencer et al. 1997's published parameters", "anchor",
+               len(spencer1997.PRINTED), None, validations,
+               "published; run by the project"), validations
+
+
+def lstm_row():
+    """The dual-attention LSTM, quoted (held-out window only)."""
+    lstm = catalogue.LSTM_ANCHOR
+    return {"model": "dual-attention LSTM (quoted)", "kind": "anchor",
+            "parameters": None, "fit_time_s": None,
+            "note": "its PERFORMANCE_COMPARISON.md, not retrained",
+            "held_out": {"rms_N": lstm["rms_N"], "r2": lstm["r2"]}}
+
+
+def submit(executor, models=MODELS, backend=None):
+    """Submit the section's tasks to ``executor`` (a process pool); a
+    function that waits for them and returns :func:`assemble`'s result."""
+    anchor = executor.submit(anchor_row, backend)
+    tasks = [executor.submit(model_row, m, backend) for m in models]
+    return lambda: assemble(anchor.result(),
+                            [task.result() for task in tasks])
+
+
+def measured_results(models=MODELS, backend=None):
+    """The section in this process (see :func:`assemble`)."""
+    return assemble(anchor_row(backend),
+                    [model_row(m, backend) for m in models])
+
+
+def assemble(anchor, fits):
+    """The section's table and the validations to draw.
 
     Returns
     -------
@@ -90,42 +171,18 @@ def measured_results(backend=None, stream=None):
         (source, warnings), ``best`` (the best parametric and
         non-parametric model by held-out RMS).
     overlays : dict
-        Label -> the validations of that model, for the figures.
+        Model label -> its validations by window, for the figures.
     """
-    def say(line):
-        if stream is not None:
-            print(f"measured damper: {line}", file=stream, flush=True)
-
-    records = read_records()
-    rows, overlays = [], {}
-    spencer = scored("mbw", dict(spencer1997.MODIFIED_BOUC_WEN), records,
-                     backend)
-    label = "modified Bouc-Wen, Spencer et al. 1997's published parameters"
-    rows.append(row(label, "anchor", len(spencer1997.PRINTED), None,
-                    spencer, "published; run by the project"))
-    overlays[label] = spencer
-    say(f"Spencer et al. 1997: held-out RMS "
-        f"{spencer['held_out'].score.rms_N:.1f} N")
-    lstm = catalogue.LSTM_ANCHOR
-    rows.append({"model": "dual-attention LSTM (quoted)", "kind": "anchor",
-                 "parameters": None, "fit_time_s": None,
-                 "note": "its PERFORMANCE_COMPARISON.md, not retrained",
-                 "held_out": {"rms_N": lstm["rms_N"], "r2": lstm["r2"]}})
-    network, seconds, info = fit_network(records, backend)
-    label = "neural network (lags of the inputs, two tanh layers)"
-    validations = scored("nn", network, records, backend)
-    rows.append(row(label, "non-parametric", network.parameter_count,
-                    seconds, validations,
-                    f"L-BFGS, {info['iterations']} iterations"))
-    overlays[label] = validations
-    say(f"network: held-out RMS {validations['held_out'].score.rms_N:.1f} N"
-        f" after {seconds:.0f} s of training")
+    rows = [anchor[0], lstm_row()] + [r for r, _ in fits]
+    overlays = {anchor[0]["model"]: anchor[1]}
+    overlays.update({r["model"]: v for r, v in fits})
     best = {}
     for kind in ("parametric", "non-parametric"):
-        fitted = [r for r in rows if r["kind"] == kind]
-        if fitted:
-            best[kind] = min(fitted, key=lambda r: r["held_out"]["rms_N"])[
-                "model"]
+        candidates = [r for r in rows if r["kind"] == kind]
+        if candidates:
+            best[kind] = min(candidates,
+                             key=lambda r: r["held_out"]["rms_N"])["model"]
+    records = read_records()
     results = {
         "windows": {k: {"record": w[0], "start_s": w[1], "end_s": w[2],
                         "what": w[3]} for k, w in WINDOWS.items()},

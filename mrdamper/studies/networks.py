@@ -105,11 +105,14 @@ def untrained(velocity_lags_s=VELOCITY_LAGS_S, command_lags_s=COMMAND_LAGS_S,
                    np.zeros(hidden[1]), np.zeros(hidden[1]), 0.0, 0.0, 1.0)
 
 
-def run(network, record, backend=None, solver=LAG_SOLVER):
+def run(network, record, backend=None, solver=LAG_SOLVER, hold=None):
     """The network damper's response over ``record`` (outputs at its
-    samples), from rest."""
+    samples), from rest, the command played back as ``hold`` says (as
+    :func:`mrdamper.studies.validation.response` plays a record by
+    default)."""
     from mrdamper.studies.validation import response
-    return response(network.diagram(), {}, record, backend, solver)
+    extra = {} if hold is None else {"hold": hold}
+    return response(network.diagram(), {}, record, backend, solver, **extra)
 
 
 def features(record, backend=None, velocity_lags_s=VELOCITY_LAGS_S,

@@ -3,8 +3,9 @@ inputs alone, scored on its measured force.
 
 The model sees the record's displacement x, velocity xdot and command (a
 driver voltage or a current), played back as identification plays them
-(:meth:`mrdamper.studies.identification.trace.Trace.diagram`: the motion by
-a cubic spline, the command held from each sample to the next), and runs
+(:meth:`mrdamper.studies.identification.trace.Trace.driving`: the motion
+and the measured command by a cubic spline, the acceleration, for the
+models that switch on its sign, the velocity's derivative), and runs
 free from rest at the start of the run: no sample of the measured force
 enters the run. The run starts :data:`mrdamper.files.measured.RUN_IN_S`
 before each window (:meth:`mrdamper.files.measured.Measured.window`), and
@@ -23,6 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
 from mrdamper.engine.simulation import Solver, simulate
 from mrdamper.studies.identification.trace import Trace
 
@@ -91,27 +93,17 @@ class Validation:
         return self.record.t + self.record.start_s
 
 
-def driven(damper, record):
-    """``damper`` (a diagram with inputs i, x, xdot) driven by ``record``'s
-    command, displacement and velocity, played back as
-    :func:`diagrams.recorded.recorded_damper` plays a recording."""
-    from diagrams.recorded import recorded_damper
-    from mrdamper.files.recordings import Recording
-    return recorded_damper(damper, Recording(
-        record.t, {"i": record.command, "x": record.x, "xdot": record.xdot},
-        record.source))
-
-
 def response(damper, params, record, backend=None,
-             solver=VALIDATION_SOLVER):
+             solver=VALIDATION_SOLVER, hold=MEASURED_COMMAND_HOLD):
     """The run of ``damper`` with scenario ``params`` over ``record``
-    (outputs at its samples), from rest; no force of the record enters."""
-    trace = Trace.from_arrays(record.t, record.x, record.command,
-                              np.zeros_like(record.t), record.xdot,
-                              record.source)
+    (outputs at its samples), from rest, driven by the record's command,
+    displacement and velocity as identification plays a measured record
+    (:data:`mrdamper.constants.choices.MEASURED_COMMAND_HOLD`, unless
+    ``hold`` says otherwise); no force of the record enters the diagram."""
+    trace = Trace.from_measured(record, hold)
     scenario = replace(trace.scenario(solver), params=dict(params),
                        backend=backend)
-    return simulate(driven(damper, record), scenario)
+    return simulate(trace.driving(damper), scenario)
 
 
 def damper_of(model, params):

@@ -4,6 +4,7 @@ import json
 import sys
 
 from mrdamper.cli.commands.common import add_hold_option, check_output
+from mrdamper.constants.errors import CommandError
 from mrdamper.files.staging import write_text
 from mrdamper.cli.options import POSITIVE, SEED, rated_current
 from mrdamper.constants.thesis import RATED_CURRENT_A
@@ -38,13 +39,11 @@ def is_measured(args):
     return bool(names) and ("v" in names or not {"t", "x", "F"} <= names)
 
 
-def measured_trace(args):
-    """The trace of a measured record, its reader's warnings printed once
+def measured_record(args):
+    """The measured record (windowed), its reader's warnings printed once
     each on stderr."""
-    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
     from mrdamper.files.measured import (parse_columns, parse_window,
                                          read_measured)
-    from mrdamper.studies.identification import Trace
     columns = parse_columns(args.columns) if args.columns else None
     window = parse_window(args.window) if args.window else None
     record = read_measured(args.csv, columns, args.sample_rate)
@@ -53,8 +52,45 @@ def measured_trace(args):
     for line in dict.fromkeys(record.warnings):
         print(f"warning: {record.source}: {line}", file=sys.stderr,
               flush=True)
-    return Trace.from_measured(record, args.current_hold
+    return record
+
+
+def measured_trace(args):
+    """The trace of a measured record (:func:`measured_record`)."""
+    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
+    from mrdamper.studies.identification import Trace
+    return Trace.from_measured(measured_record(args), args.current_hold
                                or MEASURED_COMMAND_HOLD)
+
+
+def train_network(args):
+    """``--model nn``: the network damper trained on a measured record,
+    printed and written."""
+    from mrdamper.files.paramfiles import NETWORK
+    from mrdamper.studies import networks
+    from mrdamper.studies.validation import validate
+    if not is_measured(args):
+        raise CommandError(f"argument --model: {NETWORK} is trained on a "
+                           f"measured record (--csv RECORD, e.g. ranran_50 "
+                           f"--window :17.25)")
+    record = measured_record(args)
+    network, info = networks.train(record, backend=args.backend,
+                                   seed=args.seed)
+    found, = validate(NETWORK, network, record, backend=args.backend)
+    print(f"{NETWORK}: {network.parameter_count} weights, trained in "
+          f"{info['fit_time_s']:.1f} s (L-BFGS, {info['iterations']} "
+          f"iterations) on {info['samples']} samples of {record.source}; "
+          f"run free over them: RMS error {found.score.rms_N:.2f} N, R² "
+          f"{found.score.r2:.4f}; command in {record.command_unit}")
+    if args.out:
+        write_text(args.out, json.dumps({
+            "model": NETWORK, "command": record.command_unit,
+            "network": network.as_json(),
+            "fit": {**info, "rms_error_N": found.score.rms_N,
+                    "r2": found.score.r2, "record": record.source,
+                    "window_s": list(record.window_s)}}, indent=2) + "\n")
+        print(f"wrote {args.out}")
+    return 0
 
 
 def run(args):
@@ -64,6 +100,9 @@ def run(args):
     from mrdamper.studies.identification.trace import (FIT_SOLVER,
                                                        MEASURED_SOLVER)
     check_output("--out", args.out)
+    from mrdamper.files.paramfiles import NETWORK
+    if args.model == NETWORK:
+        return train_network(args)
     measured = is_measured(args)
     if measured:
         trace = measured_trace(args)
@@ -97,9 +136,12 @@ def add(sub):
         epilog="example: mrdamper identify --model bw --csv trace.csv "
                "--out fit.json")
     from mrdamper.constants.zoo import DESCRIPTIONS
-    parser.add_argument("--model", required=True, choices=list(DESCRIPTIONS),
+    parser.add_argument("--model", required=True,
+                        choices=list(DESCRIPTIONS) + ["nn"],
                         help="; ".join(f"{k}: {v}"
-                                       for k, v in DESCRIPTIONS.items()))
+                                       for k, v in DESCRIPTIONS.items())
+                        + "; nn: a neural network (lags of the inputs, two "
+                          "tanh layers; a measured record only)")
     parser.add_argument("--csv", required=True,
                         help="trace: a header row with the columns t,x,i,F "
                              "(s, m, A, N, or units in the header: 't [ms]', "

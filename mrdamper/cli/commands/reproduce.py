@@ -29,6 +29,24 @@ def check_ride_duration(seconds):
             f"samples; expected at most about {longest} s") from None
 
 
+def measured_models(text):
+    """The models of ``--measured-models`` (``all``, ``none`` or a comma
+    list), each checked."""
+    from mrdamper.studies.measured import MODELS
+    if text == "all":
+        return MODELS
+    if text == "none":
+        return ()
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in MODELS]
+    if unknown or not names:
+        named = ", ".join(unknown) or repr(text)
+        raise CommandError(f"argument --measured-models: {named}: expected "
+                           f"all, none or a comma list of "
+                           f"{', '.join(MODELS)}")
+    return tuple(m for m in MODELS if m in names)
+
+
 def run(args):
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -40,9 +58,11 @@ def run(args):
                            f"a folder (of exports named after scenarios, "
                            f"e.g. table_4_1__current_2A.mat)")
     check_ride_duration(args.ride_duration)
+    models = measured_models(args.measured_models)
     from mrdamper.pipelines.reproduce import reproduce
     reproduce(args.out, reference=args.reference,
-              ride_duration=args.ride_duration, backend=args.backend)
+              ride_duration=args.ride_duration, backend=args.backend,
+              measured_models=models)
     return 0
 
 
@@ -63,6 +83,12 @@ def add(sub):
                           "quarter-car study (the sweep takes min(60, "
                           "max(10, S)) s, the bump 5 s); a short study "
                           "is for tests")
+    rep.add_argument("--measured-models", metavar="LIST", default="all",
+                     help="the models the section 'Against a measured "
+                          "damper' fits to the measured record: all (the "
+                          "default), none (the published anchors only), or "
+                          "a comma list of hysteretic_biviscous, polynomial, "
+                          "mbw, bw, tanh, biviscous, bingham, nn")
     from mrdamper.cli.commands.common import add_backend_option
     add_backend_option(rep)
     rep.set_defaults(func=run)

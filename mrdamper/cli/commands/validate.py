@@ -16,14 +16,24 @@ def params_of(text):
     ``--params``: a parameter file, or the name of a published set the
     project carries (``spencer1997``)."""
     from mrdamper.constants import spencer1997
-    from mrdamper.constants.thesis import TABLE_3_1
+    from mrdamper.constants.zoo import PARAMETERS
     if text == spencer1997.NAME:
         return ("mbw", dict(spencer1997.MODIFIED_BOUC_WEN),
                 spencer1997.COMMAND_UNIT,
                 "Spencer et al. 1997's published parameters")
-    from mrdamper.files.paramfiles import command_unit, read_params
+    from mrdamper.files.paramfiles import (NETWORK, command_unit,
+                                           read_network, read_params)
+    weights = read_network(text)
+    if weights is not None:
+        from mrdamper.studies.networks import Network
+        try:
+            network = Network.from_json(weights)
+        except (TypeError, ValueError) as err:
+            raise CommandError(f"argument --params: {text}: key 'network': "
+                               f"not a trained network ({err})") from None
+        return NETWORK, network, command_unit(text), text
     model, params = read_params(text)
-    return (model, {**TABLE_3_1[model], **params}, command_unit(text),
+    return (model, {**PARAMETERS[model], **params}, command_unit(text),
             text)
 
 

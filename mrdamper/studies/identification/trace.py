@@ -198,7 +198,12 @@ class Trace:
     def diagram(self, model, params=None):
         """The damper ``model`` driven by this trace's x, xdot and i (the
         current played back as :attr:`current_hold` says)."""
-        return recorded_damper(DAMPERS[model](params), Recording(
+        return self.driving(DAMPERS[model](params))
+
+    def driving(self, damper):
+        """Any ``damper`` diagram (inputs i, x, xdot, and xddot where it
+        takes it) driven by this trace's signals."""
+        return recorded_damper(damper, Recording(
             self.t - self.t[0], self.signals(), self.source),
             current_hold=self.current_hold)
 

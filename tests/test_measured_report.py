@@ -1,0 +1,67 @@
+"""The report's section "Against a measured damper", from the session's
+``mrdamper reproduce`` (``conftest.reproduced``: one model fitted,
+Bingham's, beside the anchors)."""
+
+import re
+
+import pytest
+
+from mrdamper.constants.records import (FIT_END_S, HELD_OUT_START_S,
+                                        LSTM_ANCHOR, SECOND_END_S)
+
+
+@pytest.fixture(scope="module")
+def section(reproduced):
+    out, results, _ = reproduced
+    return out, results["measured_damper"]
+
+
+def test_the_windows_are_the_split_of_the_anchors(section):
+    _, md = section
+    w = md["windows"]
+    assert w["training"]["end_s"] == FIT_END_S
+    assert w["held_out"]["start_s"] == HELD_OUT_START_S
+    assert w["second"]["record"] == "ransim_u"
+    assert w["second"]["end_s"] == SECOND_END_S
+
+
+def test_the_anchors_stand_first(section):
+    """Spencer et al.'s set run by the project (the issue measured the
+    same windows independently: 60.2 N, R² 0.927 and 164.5 N, R² 0.949),
+    then the LSTM as quoted."""
+    _, md = section
+    spencer, lstm = md["rows"][:2]
+    assert spencer["kind"] == lstm["kind"] == "anchor"
+    assert spencer["held_out"]["rms_N"] == pytest.approx(60.2, rel=0.05)
+    assert spencer["second"]["rms_N"] == pytest.approx(164.5, rel=0.05)
+    assert spencer["second"]["r2"] == pytest.approx(0.949, abs=0.01)
+    assert lstm["held_out"] == {"rms_N": LSTM_ANCHOR["rms_N"],
+                                "r2": LSTM_ANCHOR["r2"]}
+
+
+def test_the_fitted_model_is_scored_on_every_window(section):
+    _, md = section
+    fitted = [r for r in md["rows"] if r["kind"] != "anchor"]
+    assert [r["model"].split(":")[0] for r in fitted] == ["bingham"]
+    row = fitted[0]
+    for key in ("training", "held_out", "second"):
+        score = row[key]
+        assert score["samples"] > 1000
+        assert 0 < score["rms_N"] < 1000 and score["r2"] < 1
+        # NRMSE² = 1 - R² on the same samples
+        assert score["nrmse"] ** 2 == pytest.approx(1 - score["r2"])
+    assert row["fit_time_s"] > 0 and row["parameters"] >= 3
+    assert md["best"]["parametric"] == row["model"]
+
+
+def test_the_section_is_on_the_page(section):
+    out, md = section
+    html = (out / "report.html").read_text(encoding="utf-8")
+    assert 'id="measured-damper"' in html
+    table = re.search(r'<table id="measured-damper-table">(.*?)</table>',
+                      html, re.S).group(1)
+    assert table.count("<tr>") == len(md["rows"]) + 1     # and the header
+    for figure in md["figures"]:
+        assert (out / figure["file"]).stat().st_size > 10_000
+        assert figure["file"] in html
+    assert html.count('<figure class="measured">') == len(md["figures"])
