@@ -222,3 +222,25 @@ def test_params_for_a_current_refused_on_a_voltage_record(tmp_path):
     done = mrdamper("validate", "--params", str(params), "--csv", "ranran_50")
     assert done.returncode == 2
     assert "command in A" in done.stderr and "in V" in done.stderr
+
+
+def test_a_network_trained_by_identify_is_read_back_by_validate(tmp_path):
+    """``identify --model nn`` on part of a record writes the trained
+    network; ``validate`` runs that file over the same window and finds
+    the RMS error identify printed (the same weights, the same run)."""
+    out = tmp_path / "nn.json"
+    done = mrdamper("identify", "--model", "nn", "--csv", "ranran_50",
+                    "--window", "2:4", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    printed = float(done.stdout.split("RMS error ")[1].split(" N")[0])
+    data = json.loads(out.read_text())
+    assert data["model"] == "nn" and data["command"] == "V"
+    scored = tmp_path / "v.json"
+    done = mrdamper("validate", "--params", str(out), "--csv", "ranran_50",
+                    "--window", "2:4", "--json", str(scored))
+    assert done.returncode == 0, done.stderr
+    window, = json.loads(scored.read_text())["windows"]
+    assert window["rms_N"] == pytest.approx(printed, abs=0.01)
+    # a network is no parameter file of a thesis model
+    done = mrdamper("identify", "--model", "nn", "--csv", str(out))
+    assert done.returncode == 2 and done.stderr.count("\n") == 1

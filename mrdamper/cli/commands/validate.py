@@ -92,7 +92,9 @@ def run(args):
     if args.json:
         from mrdamper.files.staging import write_text
         write_text(args.json, json.dumps({
-            "model": model, "params": params, "params_from": origin,
+            "model": model, "params": params.as_json()
+            if hasattr(params, "as_json") else params,
+            "params_from": origin,
             "command_unit": unit, "record": args.csv,
             "record_warnings": list(record.warnings),
             "backend": chosen(args.backend), "solver": ran,
