@@ -244,3 +244,34 @@ def test_a_network_trained_by_identify_is_read_back_by_validate(tmp_path):
     # a network is no parameter file of a thesis model
     done = mrdamper("identify", "--model", "nn", "--csv", str(out))
     assert done.returncode == 2 and done.stderr.count("\n") == 1
+
+
+def test_simulate_plays_a_record_as_validate_does(tmp_path):
+    """``simulate --motion RECORD --current-profile RECORD`` with a
+    parameter file for a voltage command runs the model validate runs
+    (from rest at the record's start): the same force; Table 3.1's
+    parameters (a current) are refused for the record's voltage."""
+    from mrdamper.constants.spencer1997 import MODIFIED_BOUC_WEN
+    from mrdamper.studies.validation import model_force
+    params = tmp_path / "spencer.json"
+    params.write_text(json.dumps({"model": "mbw", "command": "V",
+                                  "params": dict(MODIFIED_BOUC_WEN)}))
+    csv_out = tmp_path / "run.csv"
+    # the output grid on the record's samples: 1502 steps at its rate
+    duration = repr(1502 / 3004.8)
+    done = mrdamper("simulate", "--motion", "ranran_50", "--current-profile",
+                    "ranran_50", "--params", str(params), "--duration",
+                    duration, "--samples-per-second", "3004.8", "--csv",
+                    str(csv_out))
+    assert done.returncode == 0, done.stderr
+    rows = np.loadtxt(csv_out, delimiter=",", skiprows=1)
+    header = csv_out.read_text().splitlines()[0].split(",")
+    t, force = rows[:, header.index("t")], rows[:, header.index("F")]
+    record = read_measured("ranran_50").window(None, float(duration))
+    ours = model_force("mbw", dict(MODIFIED_BOUC_WEN), record)
+    assert len(t) == len(record.t) == 1503
+    assert np.allclose(t, record.t, atol=1e-9)
+    assert np.max(np.abs(force - ours)) < 1e-3 * np.max(np.abs(ours))
+    done = mrdamper("simulate", "--motion", "ranran_50", "--current-profile",
+                    "ranran_50", "--duration", "0.5")
+    assert done.returncode == 2 and "command is in V" in done.stderr

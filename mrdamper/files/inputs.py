@@ -16,6 +16,8 @@ interpolation or a DAC holds it) unless ``hold="linear"``.
 import math
 from dataclasses import dataclass
 
+from pathlib import Path
+
 import numpy as np
 from scipy.interpolate import CubicSpline
 
@@ -105,10 +107,33 @@ class Excitation:
         return float(sum(abs(a) for a in self.amplitudes))
 
 
+def is_measured_record(path):
+    """Whether ``path`` names a measured record
+    (:func:`mrdamper.files.measured.read_measured`): one the project
+    carries, or a file in the published NEES layout."""
+    from mrdamper.constants.records import DYKE_COLUMNS, RECORDS
+    from mrdamper.files.measured import _header, parse_header
+    if str(path) in RECORDS:
+        return True
+    file = Path(path)
+    if not file.is_file():
+        return False
+    names = {parse_header(cell)[0] for cell in _header(file) if cell.strip()}
+    return set(DYKE_COLUMNS) <= names
+
+
 def read_motion(path):
     """An :class:`Excitation` from a CSV file with columns ``t`` (s), ``x``
     (m) and optionally ``xdot`` (m/s; else the derivative of the cubic
-    spline through x)."""
+    spline through x); or the displacement and velocity of a measured
+    record (:func:`is_measured_record`, read by
+    :func:`mrdamper.files.measured.read_measured`: time rebuilt, in SI)."""
+    if is_measured_record(path):
+        from mrdamper.files.measured import read_measured
+        record = read_measured(str(path))
+        return Excitation("motion", recording=Recording(
+            record.t, {"x": record.x, "xdot": record.xdot}, record.source,
+            {"x": "m", "xdot": "m/s"}))
     recording = read_csv(
         path, required=("t", "x"), optional=("xdot",), min_samples=4,
         purpose="a motion", limits={"x": (-STROKE_M, STROKE_M, (
@@ -161,13 +186,31 @@ class Current:
 
 def read_current(path, hold="zoh"):
     """A :class:`Current` from a CSV file with columns ``t`` (s) and ``i``
-    (A)."""
+    (A); or the command of a measured record (:func:`is_measured_record`:
+    clipped to the driver's range, played back by the cubic spline as
+    :data:`mrdamper.constants.choices.MEASURED_COMMAND_HOLD` says; its
+    unit is :func:`command_unit_of`'s)."""
+    if is_measured_record(path):
+        from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
+        from mrdamper.files.measured import read_measured
+        record = read_measured(str(path))
+        return Current(tuple(record.t.tolist()),
+                       tuple(record.command.tolist()), MEASURED_COMMAND_HOLD)
     recording = read_csv(
         path, required=("t", "i"), min_samples=1, purpose="a current profile",
         limits={"i": (0.0, RATED_CURRENT_A, (
             f"the damper's rated current, 0-{RATED_CURRENT_A:g} A"))})
     return Current(tuple(recording.t.tolist()),
                    tuple(recording.signals["i"].tolist()), hold)
+
+
+def command_unit_of(path):
+    """The unit of a current profile's command: a measured record's (V
+    for a driver voltage), else A."""
+    if is_measured_record(path):
+        from mrdamper.files.measured import read_measured
+        return read_measured(str(path)).command_unit
+    return "A"
 
 
 def check_stroke(excitation, stroke=STROKE_M):

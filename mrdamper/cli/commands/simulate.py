@@ -36,12 +36,32 @@ def current_of(args):
     return (0.0 if args.current is None else args.current), None
 
 
+def check_command_unit(args):
+    """Refuse a measured record's command voltage (``--current-profile
+    RECORD``) for parameters that take a current, and the other way
+    round."""
+    if args.current_profile is None:
+        return
+    from mrdamper.files.inputs import command_unit_of
+    from mrdamper.files.paramfiles import command_unit
+    profile = command_unit_of(args.current_profile)
+    params = command_unit(args.params) if args.params else "A"
+    if profile != params:
+        taken = (f"{args.params}'s parameters take" if args.params
+                 else "Table 3.1's parameters take")
+        raise CommandError(
+            f"argument --current-profile: {args.current_profile}'s command "
+            f"is in {profile}; {taken} a command in {params} (fit the model "
+            f"to the record with identify, and give its --params)")
+
+
 def scenario_of(args):
     """The run the options describe, every input checked."""
     from mrdamper.engine.simulation import Scenario
     model, params = model_and_params(args)
     excitation = excitation_of(args)
     level, current = current_of(args)
+    check_command_unit(args)
     duration = args.duration
     if duration is None:
         duration = (DURATION_S if excitation is None or excitation.kind !=
