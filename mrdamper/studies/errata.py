@@ -276,6 +276,8 @@ BAD_INPUT = (
      "`RECORD: row 6, column 'F': empty or not a finite number` / `RECORD: row 12, column 't': time 0.011 does not increase (previous 0.019); time must be sorted` / `RECORD: missing column F (the header has ...); name the columns with --columns SIGNAL=HEADER[UNIT], e.g. x=D[cm],v=Y[V]` / `RECORD: column 'x [V]': 'V' is a unit of voltage; x needs one of length` / `RECORD: column 'F': the force is saturated (or constant) throughout; nothing to fit or score`"),
     ("`validate --params FILE --csv ranran_50` with a file fitted to a current (A), the record's command a voltage",
      "`argument --params: FILE: for a command in A; the record's command is in V`"),
+    ('`simulate --motion ranran_50 --current-profile ranran_50` without `--params` (or with a file fitted to a current)',
+     "`argument --current-profile: ranran_50's command is in V; Table 3.1's parameters take a command in A (fit the model to the record with identify, and give its --params)`"),
     ('`validate --csv ranran_50 --window 24:30` (beyond the record)',
      "`ranran_50: --window 24:30 s is not inside the record's 0 to 24.6496 s (START < END)`"),
     ("`identify --csv` with a current below 0 A or above the rated 5 A (a "
