@@ -368,6 +368,8 @@ def context(out_dir, results, generated=None):
         "figures": result_figures(out_dir, results),
         "against_figures": against_figures(out_dir, results),
         "measured_figures": measured_figures(out_dir, results),
+        # what the run measured that results.json leaves out
+        "timings": {"measured_fit_s": {}},
         "quarter_car": quarter_car_context(out_dir, results),
         **errata_context(),
         "versions": found,
@@ -417,7 +419,7 @@ def write_pdf(html, path):
             str(tmp))
 
 
-def write_report(out_dir, results, stream=None):
+def write_report(out_dir, results, stream=None, timings=None):
     """Write ``out_dir/report.html`` and ``out_dir/report.pdf``, each to a
     temporary name first and renamed when complete.
 
@@ -430,10 +432,15 @@ def write_report(out_dir, results, stream=None):
         What ``reproduce`` wrote to ``results.json``.
     stream : file, optional
         Where to print a progress line per stage.
+    timings : dict, optional
+        What this run measured that ``results.json`` leaves out:
+        ``measured_fit_s``, each measured-damper model's fit time (s).
     """
     out_dir = Path(out_dir)
     started = time.perf_counter()
-    html = render_html(context(out_dir, results))
+    ctx = context(out_dir, results)
+    ctx["timings"].update(timings or {})
+    html = render_html(ctx)
     with atomic_path(out_dir / "report.html") as tmp:
         tmp.write_text(html, encoding="utf-8")
     if stream:

@@ -50,7 +50,8 @@ def test_the_fitted_model_is_scored_on_every_window(section):
         assert 0 < score["rms_N"] < 1000 and score["r2"] < 1
         # NRMSE² = 1 - R² on the same samples
         assert score["nrmse"] ** 2 == pytest.approx(1 - score["r2"])
-    assert row["fit_time_s"] > 0 and row["parameters"] >= 3
+    assert row["parameters"] >= 3
+    assert "fit_time_s" not in row       # a time: the report's, not here
     assert md["best"]["parametric"] == row["model"]
 
 

@@ -451,6 +451,10 @@ def write_results(out_dir, stream=sys.stderr,
     results["quarter_car"] = quarter_car
     measured_damper["figures"] = write_measured_figures(
         out_dir, measured_damper, overlays)
+    # the fit times are the report's, not results.json's (two runs give
+    # the same bytes)
+    fit_times = {row["model"]: row.pop("fit_time_s")
+                 for row in measured_damper["rows"]}
     results["measured_damper"] = measured_damper
     for row in measured_damper["rows"]:
         print(f"measured damper: {row['model']}: held-out RMS "
@@ -461,7 +465,8 @@ def write_results(out_dir, stream=sys.stderr,
     write_text(out_dir / "results.json", json.dumps(results, indent=2) + "\n")
     print(f"reproduce: results.json and {2 * len(figures)} figure files in "
           f"{time.perf_counter() - started:.1f} s", file=stream, flush=True)
-    return results, {**responses, **tracking_responses}, ride_responses
+    return (results, {**responses, **tracking_responses}, ride_responses,
+            {"measured_fit_s": fit_times})
 
 
 #: What ``reproduce`` writes into its folder (``against_simulink`` only
@@ -548,7 +553,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     references, unmatched = ({}, []) if reference is None \
         else reference_files(reference)
     with staged_directory(out_dir, OUTPUTS) as build:
-        results, responses, ride_responses = write_results(
+        results, responses, ride_responses, timings = write_results(
             build, stream, ride_duration=ride_duration, backend=backend,
             measured_models=measured_models)
         if reference is not None:
@@ -561,7 +566,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
                                   ride_responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
-        write_report(build, results, stream=stream)
+        write_report(build, results, stream=stream, timings=timings)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)
     return results
