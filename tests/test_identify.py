@@ -223,8 +223,9 @@ def test_bw_noise_free_through_the_command_line(tmp_path):
     assert "warnings: none" in done.stdout
     saved = json.loads(out.read_text())
     assert saved["model"] == "bw"
-    # what the trace determined (x0 with it), and A (the scale): not n
-    assert set(saved["params"]) == set(TABLE_3_1["bw"]) - {"n"}
+    # what the trace determined, and A (the scale): not n, nor x0 (the
+    # trace has no offset for it to give)
+    assert set(saved["params"]) == set(TABLE_3_1["bw"]) - {"n", "x0"}
     assert saved["params"]["A"] == TABLE_3_1["bw"]["A"]
     assert saved["fit"]["currents_A"] == [0.0, 5.0]
     assert saved["fit"]["current_hold"] == "zoh"
@@ -245,6 +246,10 @@ def test_bw_noise_free_through_the_command_line(tmp_path):
     for name in SCALE_FREE["bw"]:
         assert fitted[name] == pytest.approx(P1[name], rel=0.02), name
     for name, value in saved["fit"]["invariants"].items():
+        if name.startswith("f0"):
+            # the trace has no offset (x0 = 0): the fitted one is nil
+            assert abs(value) < 1e-2, (name, value)
+            continue
         assert value == pytest.approx(expected[name], rel=0.02), name
 
     # The fitted set, rescaled, gives the true force under another motion.
@@ -485,7 +490,8 @@ def test_reproduce_reports_identification(reproduced):
     ident = results["identification"]
     rec = ident["bw_from_table_3_1"]
     rows = {r["parameter"]: r for r in rec["parameters"]}
-    assert set(rows) == set(BW) - {"x0"}
+    # x0 too: every model fits its offset (here the trace has none)
+    assert set(rows) == set(BW)
     for name, row in rows.items():
         assert row["true"] == BW[name], name
     for name in ("alpha_a", "alpha_b", "c0a", "c0b", "gamma", "beta", "eta"):

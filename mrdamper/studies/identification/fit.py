@@ -15,6 +15,12 @@ from mrdamper.constants.zoo import PARAMETERS
 from mrdamper.constants.units import UNITS
 
 
+#: A fitted force offset below this fraction of the force's RMS is no
+#: offset the trace has (Table 3.1's spring rates, 1e-3 N/m, give at most
+#: 1e-3 N against hundreds of N).
+OFFSET_FLOOR = 1e-3
+
+
 @dataclass
 class Fit:
     """The result of :func:`identify`.
@@ -89,11 +95,28 @@ class Fit:
     def written(self):
         """The parameters a parameter file gets: those fitted, and A (the
         scale the others are given at); the held ones (n unless fitted,
-        x0, and at zero current the slopes and eta) are left out, so that
+        and at zero current the slopes and eta) and x0 where the offset it
+        gives is not determined are left out, so that
         a file read back keeps Table 3.1's for them
         (:func:`mrdamper.files.paramfiles.read_params`), not a placeholder."""
         return {k: float(self.params[k]) for k in FITTED[self.model]
-                if k in self.fitted or k == "A"}
+                if (k in self.fitted or k == "A")
+                and not (k == "x0" and not self.offset_determined())}
+
+    def offset_determined(self):
+        """Whether the force offset x0 gives (the invariant ``f0 = ...``)
+        is determined by the data: it is not on a trace with no offset
+        (Table 3.1's dampers, whose spring rates are near 0): smaller than
+        :data:`OFFSET_FLOOR` of the force's RMS, or with a standard error
+        above :data:`UNDETERMINED_RELATIVE_STD` of itself. x0 is then left
+        out of the file (read back, Table 3.1's 0)."""
+        for name, value in self.invariants.items():
+            if name.startswith("f0"):
+                std = self.invariants_std.get(name, math.inf)
+                return bool(abs(value) >= OFFSET_FLOOR * self.rms_force_N
+                            and math.isfinite(std)
+                            and std <= UNDETERMINED_RELATIVE_STD * abs(value))
+        return True
 
     def as_json(self):
         """``{"model": ..., "params": {...}, "fit": {...}}``: the form
