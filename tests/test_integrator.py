@@ -136,6 +136,39 @@ def test_event_time_and_the_outputs_before_it(method, direction, expected):
     assert np.abs(seg.y[0] - np.sin(seg.t)).max() < 1e-11
 
 
+@pytest.mark.parametrize("method", list(METHODS))
+def test_sampled_steps_are_the_dense_output_and_change_nothing(method):
+    """solve_steps takes solve's steps (the same outputs, bit for bit,
+    whatever t_eval), and samples each one's dense output: the rows tile
+    [0, t_event] (the last step cut at the located crossing), fractions 0
+    and 1 are the step's own states, and every sample is on sin t to the
+    dense output's accuracy."""
+    fractions = np.array([0.0, 0.2, 0.5, 0.9, 1.0])
+    options = dict(probe=first_state, levels=[0.5], directions=[-1],
+                   method=method, rtol=1e-11, atol=1e-13)
+    t_eval = np.linspace(0.0, 10.0, 101)
+    plain = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), t_eval, **options)
+    seg = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), t_eval,
+                    fractions=fractions, **options)
+    assert plain.steps is None
+    assert np.array_equal(seg.y, plain.y) and seg.nfev == plain.nfev
+    assert seg.t_event == plain.t_event
+    start, stop = seg.steps[:, 0], seg.steps[:, 1]
+    assert start[0] == 0.0 and stop[-1] == seg.t_event
+    assert np.array_equal(start[1:], stop[:-1]) and np.all(stop > start)
+    states = seg.steps[:, 2:].reshape(len(start), 2, len(fractions))
+    assert np.array_equal(states[0, :, 0], [0.0, 1.0])
+    assert np.array_equal(states[-1, :, -1], seg.x_event)
+    assert np.array_equal(states[1:, :, 0], states[:-1, :, -1])
+    t = start[:, None] + fractions * (stop - start)[:, None]
+    assert np.abs(states[:, 0] - np.sin(t)).max() < 1e-9
+    assert np.abs(states[:, 1] - np.cos(t)).max() < 1e-9
+    # the steps do not depend on the output times
+    other = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), [10.0],
+                      fractions=fractions, **options)
+    assert np.array_equal(other.steps, seg.steps)
+
+
 def test_a_signal_starting_on_its_level_does_not_fire():
     # x1 = 0.5 cos t + sin t starts on 0.5 and rises: the first crossing
     # is its fall back through 0.5

@@ -31,12 +31,18 @@ so a restart there sees the right-hand side after the switch.
 ``t_eval`` is served by the dense output, except a time equal to t0 (x0)
 or to a step's end (its state, so t_end's column is the end state).
 
+:func:`solve_steps` is :func:`solve` taking the same steps (the same
+outputs, bit for bit) that also samples each accepted step's dense output
+at given fractions of it, the step's own states at 0 and 1, for what is
+integrated over a run rather than read off its output times
+(:mod:`mrdamper.engine.steps`).
+
 A non-finite rhs value rejects the trial step (factor 0.2), as SciPy's NaN
 error norm does; when the step then falls below 10 ulp of t the status is
 -2 (not -1), ``t_event`` where the value was not finite. A non-finite value
 at an accepted state (f(t0, x0), a Rodas Jacobian) stops at once.
 
-This module is long (about 690 lines) because numba's disk cache checks
+This module is long (about 800 lines) because numba's disk cache checks
 only the file of the function it caches: ``solve`` and every helper
 compiled into it live in this one file, so that editing any of them
 recompiles ``solve`` instead of loading a stale machine code.
@@ -493,35 +499,40 @@ def _emit(t_eval, ie, t_stop, t_old, h, y_old, D, t_end_state, x_end,
     return ie
 
 
-SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
-                         types.float64[:, ::1], types.int64, f8, f8v))(
-    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8)
+@_jit
+def _record(steps, count, t_a, t_b, t_old, h, y_old, y_end, D, fractions,
+            tmp):
+    """Row ``count`` of ``steps`` (grown by doubling when full): the piece
+    [t_a, t_b] of the step from t_old and the states at ``fractions`` of
+    it, y_old and y_end exactly at the fractions 0 and 1, the dense output
+    between; returns (steps, count + 1)."""
+    if count == steps.shape[0]:
+        grown = np.empty((2 * steps.shape[0], steps.shape[1]))
+        grown[:count] = steps[:count]
+        steps = grown
+    n, f = y_old.size, fractions.size
+    steps[count, 0], steps[count, 1] = t_a, t_b
+    for j in range(f):
+        c = fractions[j]
+        if c == 0.0 and t_a == t_old:
+            for i in range(n):
+                steps[count, 2 + i * f + j] = y_old[i]
+        elif c == 1.0:
+            for i in range(n):
+                steps[count, 2 + i * f + j] = y_end[i]
+        else:
+            _dense_at(t_a + c * (t_b - t_a), t_old, h, y_old, D, tmp)
+            for i in range(n):
+                steps[count, 2 + i * f + j] = tmp[i]
+    return steps, count + 1
 
 
-@numba.njit(SIGNATURE, cache=True, error_model="numpy")
-def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
-          rtol, atol, max_step):
-    """Integrate x' = rhs(t, x, p) from (t0, x0) to t_end or to the first
-    event; the arguments as :func:`integrate`'s (``method`` a code of
-    :data:`METHODS`), all float64, arrays C-contiguous.
-
-    Returns
-    -------
-    status : int
-        A key of :data:`STATUS`: 0 t_end reached, 1 an event, -1 step
-        too small or more than :data:`MAX_STEPS`, -2 not finite.
-    nfev : int
-        Right-hand side calls (initial step and Jacobians included).
-    n_out : int
-        Columns of ``y_out`` filled: those of ``t_eval[:n_out]``.
-    y_out : ndarray, shape (n, len(t_eval))
-    event : int
-        Index of the event that stopped the segment, else -1.
-    t_event, x_event : float, ndarray
-        Where the segment stopped: the event's root, t_end, or where it
-        failed (for -2 the time of the non-finite value, x_event the last
-        accepted state).
-    """
+@_jit
+def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+           rtol, atol, max_step, record, fractions):
+    """:func:`solve`, and with ``record`` every accepted step sampled at
+    ``fractions`` (see :func:`solve_steps`): returns solve's seven values,
+    the steps' rows and how many rows are filled."""
     n, m, ie = x0.size, levels.size, 0
     y_out, x_event = np.empty((n, t_eval.size)), x0.copy()
     y, y_new, tmp, scale = x0.copy(), np.empty(n), np.empty(n), np.empty(n)
@@ -530,23 +541,25 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     fx, f0, piv, ctrl = (np.empty(n), np.empty(n), np.empty(n, np.int64),
                          np.zeros(3))
     g_old, g_new, gs = np.empty(m), np.empty(m), np.empty(m)
+    steps = np.empty((256 if record else 0, 2 + n * fractions.size))
+    count, sampled = 0, np.empty(n)
     if method != RK45 and method != RODAS4:
-        return -3, 0, 0, y_out, -1, t0, x_event
+        return -3, 0, 0, y_out, -1, t0, x_event, steps, count
     while ie < t_eval.size and t_eval[ie] <= t0:
         y_out[:, ie] = x0
         ie += 1
     if not t_end > t0:
-        return 0, 0, ie, y_out, -1, t0, x_event
+        return 0, 0, ie, y_out, -1, t0, x_event, steps, count
     rhs(t0, y, p, f0)
     K[0] = f0
     if not _finite(f0):
-        return -2, 1, ie, y_out, -1, t0, x_event
+        return -2, 1, ie, y_out, -1, t0, x_event, steps, count
     if m > 0:
         _event_values(probe, p, t0, y, levels, g_old)
     h_abs = _initial_step(rhs, p, t0, y, f0, t_end, max_step,
                           4 if method == RK45 else 3, rtol, atol, scale,
                           y_new, tmp)
-    t, steps, nfev = t0, 0, 2
+    t, steps_taken, nfev = t0, 0, 2
     while t < t_end:
         if method == RODAS4:                  # f, J and df/dt at (t, y)
             if t > t0:
@@ -557,18 +570,18 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 finite = _jacobian(rhs, p, t, y, f0, J, fx, tmp, scale)
                 nfev += 2 * n + 2
             if not finite:
-                return -2, nfev, ie, y_out, -1, t, y
+                return -2, nfev, ie, y_out, -1, t, y, steps, count
         min_step = 10 * (np.nextafter(t, np.inf) - t)
         h_abs = max(min(h_abs, max_step), min_step)
         rejected, t_bad = False, np.nan
         while True:                           # trial steps until accepted
-            if h_abs < min_step or steps >= MAX_STEPS:
+            if h_abs < min_step or steps_taken >= MAX_STEPS:
                 if np.isfinite(t_bad):
-                    return -2, nfev, ie, y_out, -1, t_bad, y
-                return -1, nfev, ie, y_out, -1, t, y
+                    return -2, nfev, ie, y_out, -1, t_bad, y, steps, count
+                return -1, nfev, ie, y_out, -1, t, y, steps, count
             t_new = min(t + h_abs, t_end)
             h = t_new - t
-            steps += 1
+            steps_taken += 1
             if method == RK45:
                 err, t_bad = _rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
                                            scale, rtol, atol)
@@ -603,15 +616,86 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 _dense_at(t_stop, t, h, y, D, x_event)
             ie = _emit(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
                        y_out)
-            return 1, nfev, ie, y_out, event, t_stop, x_event
-        if not dense and ie < t_eval.size and t_eval[ie] < t_new:
+            if record:
+                steps, count = _record(steps, count, t, t_stop, t, h, y,
+                                       x_event, D, fractions, sampled)
+            return 1, nfev, ie, y_out, event, t_stop, x_event, steps, count
+        if not dense and (record or (ie < t_eval.size
+                                     and t_eval[ie] < t_new)):
             _dense(method, K, h, y, y_new, D)
         ie = _emit(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
+        if record:
+            steps, count = _record(steps, count, t, t_new, t, h, y, y_new,
+                                   D, fractions, sampled)
         y[:] = y_new
         K[0] = K[6]                           # RK45's f(t_new, y_new)
         g_old[:] = g_new
         t = t_new
-    return 0, nfev, ie, y_out, -1, t, y
+    return 0, nfev, ie, y_out, -1, t, y, steps, count
+
+
+SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
+                         types.float64[:, ::1], types.int64, f8, f8v))(
+    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8)
+
+
+@numba.njit(SIGNATURE, cache=True, error_model="numpy")
+def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+          rtol, atol, max_step):
+    """Integrate x' = rhs(t, x, p) from (t0, x0) to t_end or to the first
+    event; the arguments as :func:`integrate`'s (``method`` a code of
+    :data:`METHODS`), all float64, arrays C-contiguous.
+
+    Returns
+    -------
+    status : int
+        A key of :data:`STATUS`: 0 t_end reached, 1 an event, -1 step
+        too small or more than :data:`MAX_STEPS`, -2 not finite.
+    nfev : int
+        Right-hand side calls (initial step and Jacobians included).
+    n_out : int
+        Columns of ``y_out`` filled: those of ``t_eval[:n_out]``.
+    y_out : ndarray, shape (n, len(t_eval))
+    event : int
+        Index of the event that stopped the segment, else -1.
+    t_event, x_event : float, ndarray
+        Where the segment stopped: the event's root, t_end, or where it
+        failed (for -2 the time of the non-finite value, x_event the last
+        accepted state).
+    """
+    status, nfev, n_out, y_out, event, t_event, x_event, _, _ = _solve(
+        rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+        rtol, atol, max_step, False, np.empty(0))
+    return status, nfev, n_out, y_out, event, t_event, x_event
+
+
+STEPS_SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
+                               types.float64[:, ::1], types.int64, f8, f8v,
+                               types.float64[:, ::1], types.int64))(
+    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8,
+    f8v)
+
+
+@numba.njit(STEPS_SIGNATURE, cache=True, error_model="numpy")
+def solve_steps(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                method, rtol, atol, max_step, fractions):
+    """:func:`solve`, taking the same steps, and each accepted step's
+    dense output sampled at ``fractions`` (in [0, 1]) of it, for what is
+    integrated over the run (:mod:`mrdamper.engine.steps`).
+
+    Returns
+    -------
+    solve's seven values, then
+    steps : ndarray, shape (rows, 2 + n len(fractions))
+        Row k: the step's start and end (a step stopped by the event ends
+        at the event), then state i at fraction j in column 2 + i
+        len(fractions) + j (fraction 0 the step's start state, fraction 1
+        its end state, exactly).
+    count : int
+        The rows filled.
+    """
+    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                  method, rtol, atol, max_step, True, fractions)
 
 
 @numba.njit(KERNEL, cache=True)
@@ -657,13 +741,15 @@ def kernel(function):
 
 
 #: What :func:`integrate` returns: ``t``, ``y`` the filled t_eval columns,
-#: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`).
-Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
+#: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`),
+#: ``steps`` the sampled steps when asked for (see :func:`solve_steps`).
+Segment = namedtuple("Segment", "status nfev t y event t_event x_event steps",
+                     defaults=(None,))
 
 
 def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
               levels=(), directions=None, method="RK45", rtol=1e-3,
-              atol=1e-6, max_step=np.inf):
+              atol=1e-6, max_step=np.inf, fractions=None):
     """:func:`solve` with solve_ivp-like arguments.
 
     Parameters
@@ -682,6 +768,9 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
         (-1) or either (0, the default).
     method, rtol, atol, max_step : str, float, float, float
         A key of :data:`METHODS`; tolerances and step limit as solve_ivp's.
+    fractions : array_like, optional
+        Sample every accepted step at these fractions of it
+        (:func:`solve_steps`); the Segment's ``steps`` then holds the rows.
 
     Returns
     -------
@@ -694,10 +783,16 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
                    else directions, dtype=float).reshape(-1)
     if directions.size != levels.size:
         raise ValueError("one direction per level")
-    status, nfev, n_out, y, event, t_event, x_event = solve(
-        kernel(rhs), kernel(probe), f(p, dtype=float).reshape(-1),
-        f(x0, dtype=float).reshape(-1), float(t_span[0]), float(t_span[1]),
-        t_eval.reshape(-1), levels, directions, METHODS[method],
-        float(rtol), float(atol), float(max_step))
+    args = (kernel(rhs), kernel(probe), f(p, dtype=float).reshape(-1),
+            f(x0, dtype=float).reshape(-1), float(t_span[0]),
+            float(t_span[1]), t_eval.reshape(-1), levels, directions,
+            METHODS[method], float(rtol), float(atol), float(max_step))
+    if fractions is None:
+        status, nfev, n_out, y, event, t_event, x_event = solve(*args)
+        steps = None
+    else:
+        status, nfev, n_out, y, event, t_event, x_event, rows, count = \
+            solve_steps(*args, f(fractions, dtype=float).reshape(-1))
+        steps = rows[:count]
     return Segment(status, nfev, t_eval[:n_out], y[:, :n_out], event,
-                   t_event, x_event)
+                   t_event, x_event, steps)
