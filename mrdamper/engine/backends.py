@@ -113,9 +113,12 @@ def native_for(compiled, crossings, params, inputs):
     return None
 
 
-def native_pieces(native, p, state, scenario, breakpoints, crossings):
+def native_pieces(native, p, state, scenario, breakpoints, crossings,
+                  record=False):
     """:func:`mrdamper.engine.simulation.pieces` on the compiled backend: yields
-    ``(times, states, rhs_calls)`` for consecutive runs of output times,
+    ``(times, states, rhs_calls, steps)`` for consecutive runs of output
+    times (``steps`` each solve's accepted steps sampled at
+    :data:`mrdamper.engine.steps.FRACTIONS` with ``record``, else None),
     one compiled solve between restarts, restarting at every one of
     ``breakpoints`` and at every located crossing of ``crossings`` (the
     :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
@@ -127,6 +130,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
     from mrdamper.engine import integrator
     from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError, Watched,
                                    restarted)
+    from mrdamper.engine.steps import FRACTIONS
     method, rtol, atol, max_step = native_solver(scenario.solver)
     watched = Watched([c.level for c in crossings],
                       [c.describe() for c in crossings])
@@ -135,9 +139,18 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
 
     def solve(t0, stop, times, state):
         state = np.ascontiguousarray(state, dtype=float)
-        status, nfev, n_out, y, event, t_event, x_event = integrator.solve(
-            native.rhs, native.probe, p, state, t0, stop, times, levels,
-            np.array(watched.directions), method, rtol, atol, max_step)
+        args = (native.rhs, native.probe, p, state, t0, stop, times, levels,
+                np.array(watched.directions), method, rtol, atol, max_step)
+        steps = None
+        if record:
+            (status, nfev, n_out, y, event, t_event, x_event, rows,
+             count) = integrator.solve_steps(*args, FRACTIONS)
+            rows = rows[:count]
+            steps = (rows[:, 0], rows[:, 1],
+                     rows[:, 2:].reshape(count, len(state), len(FRACTIONS)))
+        else:
+            status, nfev, n_out, y, event, t_event, x_event = \
+                integrator.solve(*args)
         if status < 0:
             what = ("non-finite state derivative" if status == -2
                     else "the step size fell below the spacing of numbers")
@@ -145,7 +158,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
                 f"scenario {scenario.name!r}: compiled solver failed: "
                 f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
         if event < 0:
-            return times[:n_out], y[:, :n_out], nfev, None
+            return times[:n_out], y[:, :n_out], nfev, None, steps
         watched.crossed(event, t_event)
         # The integrator restarts on the crossing's far side, so every
         # signal's side there is its side after the restart: each is
@@ -158,7 +171,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings):
         sides = values - levels
         sides[sides == 0.0] = ON_THE_LEVEL
         watched.directions = [-float(np.sign(v)) for v in sides]
-        return times[:n_out], y[:, :n_out], nfev, (t_event, x_event)
+        return times[:n_out], y[:, :n_out], nfev, (t_event, x_event), steps
 
     yield from restarted(solve, state, scenario, breakpoints, watched)
 

@@ -92,12 +92,14 @@ class Watched:
 def restarted(solve, state, scenario, breakpoints, watched):
     """Integrate over ``scenario`` segment by segment between
     ``breakpoints``, restarting at each located crossing; yields ``(times,
-    states, rhs_calls)`` for consecutive runs of output times.
+    states, rhs_calls, steps)`` for consecutive runs of output times.
 
     ``solve(t0, stop, times, state)`` integrates from ``(t0, state)``
     towards ``stop`` reporting ``times`` and returns ``(times reached,
-    states there, rhs calls, event)``, ``event`` None or the (time, state)
-    of the first crossing, already recorded in ``watched``.
+    states there, rhs calls, event, steps)``, ``event`` None or the (time,
+    state) of the first crossing, already recorded in ``watched``, and
+    ``steps`` None or the solve's sampled steps ``(start, stop, states)``
+    (:mod:`mrdamper.engine.steps`), passed on as they are.
 
     Raises
     ------
@@ -112,13 +114,13 @@ def restarted(solve, state, scenario, breakpoints, watched):
         is_wanted = np.isin(t_eval, wanted)
         while stop - t0 > TIME_TOLERANCE_S:
             first = np.searchsorted(t_eval, t0, side="left")
-            seg_t, seg_y, calls, event = solve(t0, stop, t_eval[first:],
-                                               state)
+            seg_t, seg_y, calls, event, steps = solve(
+                t0, stop, t_eval[first:], state)
             # the times solved are t_eval[first:], as far as the solve went
             keep = is_wanted[first:first + len(seg_t)].copy()
             if event is not None:
                 keep &= seg_t < event[0]
-            yield seg_t[keep], seg_y[:, keep], calls
+            yield seg_t[keep], seg_y[:, keep], calls, steps
             if event is None:
                 state = seg_y[:, -1]
                 break
@@ -133,4 +135,4 @@ def restarted(solve, state, scenario, breakpoints, watched):
             # an event within a rounding error of the segment's end: the
             # output time there, if any, is the state at the event
             at_end = wanted[wanted >= t0]
-            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0
+            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0, None

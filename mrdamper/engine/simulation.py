@@ -217,7 +217,8 @@ def discontinuities(system, scenario):
 CHUNK_ROWS = 50_000
 
 
-def simulate(system, scenario, initial_state=None, fast=True, backend=None):
+def simulate(system, scenario, initial_state=None, fast=True, backend=None,
+             observer=None):
     """Simulate ``system`` under ``scenario``.
 
     The integration runs segment by segment between the restart times the
@@ -257,6 +258,16 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
         (``"python"``; :mod:`mrdamper.engine.backends`); by default the
         scenario's ``backend``, else :func:`mrdamper.engine.backends.chosen`'s
         default. ``fast=False`` runs the Python backend.
+    observer : object, optional
+        Given every accepted step of the integration, for what is
+        integrated over the run rather than read off the output times
+        (:mod:`mrdamper.engine.steps`): its ``signals`` (output labels) are
+        evaluated on each step's dense output at
+        :data:`mrdamper.engine.steps.FRACTIONS` and passed, in time order, to
+        ``observer.steps(StepSamples)``; ``observer.begin(backend,
+        solver)`` is called first with the backend and the solver
+        (:func:`mrdamper.engine.backends.solver_ran`) that integrate the run.
+        The steps, and so the outputs, are the same with or without one.
 
     Returns
     -------
@@ -276,7 +287,7 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None):
         :data:`mrdamper.engine.restarts.CHATTER_WINDOW_S`).
     """
     return next(iter(chunks(system, scenario, initial_state, fast,
-                            rows=None, backend=backend)))
+                            rows=None, backend=backend, observer=observer)))
 
 
 def _set_up(system, scenario):
@@ -312,7 +323,7 @@ def prepare(system, scenario, backend=None):
 
 
 def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
-           backend=None):
+           backend=None, observer=None):
     """:func:`simulate`, the outputs given in consecutive chunks of at
     least ``rows`` output times as the integration proceeds (all at once
     when ``rows`` is None), so that a long run is written out without being
@@ -331,10 +342,11 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
     native = None
     if fast and backends.chosen(backend or scenario.backend) == "compiled":
         native = backends.native_for(compiled, crossings, bound.params, u)
+    record = observer is not None
     if native is not None:
         packed = native.pack(bound.params, u)
         run = backends.native_pieces(native, packed, state, scenario,
-                                     found.times, crossings)
+                                     found.times, crossings, record=record)
         output = functools.partial(native.outputs, p=packed)
     else:
         if fast:
@@ -348,7 +360,15 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
                                         for tk, xk in zip(t, x.T)])
         run = pieces(rhs, state, scenario, found.times, ZeroCrossings(
             bound.probe([c.combo for c in crossings]),
-            [c.level for c in crossings], [c.describe() for c in crossings]))
+            [c.level for c in crossings], [c.describe() for c in crossings]),
+            record=record)
+    if observer is not None:
+        from mrdamper.engine.steps import observing
+        observe = observing(system, scenario, output, observer)
+        observer.begin(backend="compiled" if native is not None
+                       else "python",
+                       solver=backends.solver_ran(scenario.solver,
+                                                  native is not None))
 
     def response(parts):
         t, x = (np.concatenate(p, axis=-1) for p in zip(*parts))
@@ -369,6 +389,8 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
 
     parts, held = [], 0
     for piece in run:
+        if observer is not None and piece[3] is not None:
+            observe(*piece[3])
         parts.append(piece[:2])
         held += len(piece[0])
         if rows is not None and held >= rows:
@@ -402,10 +424,14 @@ def integrate(rhs, state, scenario, breakpoints, crossings=None):
     return t, x, sum(p[2] for p in parts)
 
 
-def pieces(rhs, state, scenario, breakpoints, crossings=None):
+def pieces(rhs, state, scenario, breakpoints, crossings=None, record=False):
     """:func:`integrate` as it proceeds: yields ``(times, states,
-    rhs_calls)`` for consecutive runs of output times, from each solve
-    between restarts (:func:`mrdamper.engine.restarts.restarted`)."""
+    rhs_calls, steps)`` for consecutive runs of output times, from each
+    solve between restarts (:func:`mrdamper.engine.restarts.restarted`);
+    ``steps`` is None, or with ``record`` the solve's accepted steps
+    sampled at :data:`mrdamper.engine.steps.FRACTIONS` (``(start, stop,
+    states)``, :func:`mrdamper.engine.steps.sample`)."""
+    from mrdamper.engine import steps as recorded
     crossings = crossings or ZeroCrossings(None, [], [])
     options = scenario.solver.as_dict()
 
@@ -420,11 +446,14 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
         return dx
 
     def solve(t0, stop, times, state):
+        method = options["method"]
+        if record:
+            method = recorded.recording(method)
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
                 segment = solve_ivp(checked, (t0, stop), state, t_eval=times,
                                     events=crossings.events(t0, state),
-                                    **options)
+                                    **{**options, "method": method})
         except FloatingPointError as err:
             raise SimulationError(f"scenario {scenario.name!r}: {err} in "
                                   f"[{t0:g}, {stop:g}] s") from err
@@ -436,7 +465,10 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None):
         # a solve stopped by an event before any t_eval point gives lists
         seg_t = np.asarray(segment.t, dtype=float)
         seg_y = np.asarray(segment.y, dtype=float).reshape(len(state), -1)
-        return seg_t, seg_y, segment.nfev, event
+        steps = (recorded.sample(method.interpolants,
+                                 None if event is None else event[0])
+                 if record else None)
+        return seg_t, seg_y, segment.nfev, event, steps
 
     yield from restarted(solve, state, scenario, breakpoints, crossings)
 

@@ -1,0 +1,177 @@
+"""A run's steps as the solver took them, for what is integrated over the
+run rather than read off its output times.
+
+Both backends can hand each accepted step to an *observer*
+(:func:`mrdamper.engine.simulation.chunks`' ``observer``): the step's ends
+and its dense output (the solver's own interpolant over the step, the one
+that also gives the output times) sampled at :data:`FRACTIONS` of the
+step, the two ends and the five Gauss-Legendre nodes. A signal's integral
+over a step is then the Gauss-Legendre sum over those nodes (exact for a
+polynomial of degree 9: RK45's quartic dense output squared), and its value
+anywhere in the step the polynomial through the seven samples (exact for a
+dense output of degree 6 or less). Nothing of this changes the steps: the
+solver steps as without an observer, so the traces are the same bits, and
+the steps do not depend on the output times.
+
+- Python backend: :func:`recording` makes a subclass of SciPy's solver
+  class that keeps each accepted step's interpolant (``dense_output()``,
+  which ``solve_ivp`` itself calls for ``t_eval`` and events, and which
+  changes nothing in the solver); :func:`sample` evaluates them.
+- Compiled backend: :func:`mrdamper.engine.integrator.solve_steps`
+  samples each step's dense output inside the integrator.
+
+A step cut short by a located crossing is sampled over the part before the
+crossing.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: The five Gauss-Legendre nodes on [0, 1] and their weights (sum 1).
+GAUSS_NODES, GAUSS_WEIGHTS = (
+    (np.polynomial.legendre.leggauss(5)[0] + 1.0) / 2.0,
+    np.polynomial.legendre.leggauss(5)[1] / 2.0)
+
+#: Where in each step (fractions of it) the dense output is sampled: the
+#: start, the Gauss nodes, the end.
+FRACTIONS = np.concatenate([[0.0], GAUSS_NODES, [1.0]])
+
+#: The columns of :data:`FRACTIONS` that are the Gauss nodes.
+GAUSS_COLUMNS = slice(1, 6)
+
+
+@dataclass
+class StepSamples:
+    """Consecutive steps of a run and signals sampled on them.
+
+    Attributes
+    ----------
+    start, stop : ndarray, shape (K,)
+        Each step's ends (s).
+    values : dict
+        Signal name -> ndarray of shape (K, len(FRACTIONS)), the signal at
+        ``start + FRACTIONS * (stop - start)``.
+    """
+    start: np.ndarray
+    stop: np.ndarray
+    values: dict
+
+    def __len__(self):
+        return len(self.start)
+
+    def times(self):
+        """The sample times, shape (K, len(FRACTIONS))."""
+        return node_times(self.start, self.stop)
+
+
+def node_times(start, stop):
+    """The times of :data:`FRACTIONS` of each step [start, stop]."""
+    start, stop = np.asarray(start, float), np.asarray(stop, float)
+    return start[:, None] + FRACTIONS[None, :] * (stop - start)[:, None]
+
+
+def recording(method):
+    """A subclass of SciPy's solver class for ``method`` (a name
+    ``solve_ivp`` takes, or an ``OdeSolver`` class) whose instances keep
+    the interpolant of every accepted step in the class's list
+    ``interpolants``; one class per solve (``solve_ivp`` builds the
+    instance)."""
+    from scipy.integrate._ivp.ivp import METHODS
+    base = METHODS[method] if isinstance(method, str) else method
+
+    class Recording(base):
+        interpolants = []
+
+        def step(self):
+            message = super().step()
+            if self.status != "failed" and self.t != self.t_old:
+                type(self).interpolants.append(self.dense_output())
+            return message
+
+    Recording.interpolants = []
+    Recording.__name__ = f"Recording{base.__name__}"
+    return Recording
+
+
+def sample(interpolants, stop=None):
+    """The steps of ``interpolants`` (SciPy dense outputs of consecutive
+    steps), the last one ending at ``stop`` if given (a located crossing):
+    ``(start, stop, states)``, states of shape (K, n, len(FRACTIONS)).
+
+    LSODA's interpolants (Nordsieck polynomials) are evaluated together;
+    any other one by its own call."""
+    from scipy.integrate._ivp.lsoda import LsodaDenseOutput
+    k = len(interpolants)
+    starts = np.array([d.t_old for d in interpolants], dtype=float)
+    stops = np.array([d.t for d in interpolants], dtype=float)
+    if stop is not None and k:
+        stops[-1] = stop
+    if not k:
+        return starts, stops, np.zeros((0, 0, len(FRACTIONS)))
+    times = node_times(starts, stops)
+    lsoda = [j for j, d in enumerate(interpolants)
+             if type(d) is LsodaDenseOutput]
+    n = len(np.atleast_1d(interpolants[0](times[0, 0])))
+    states = np.empty((k, n, len(FRACTIONS)))
+    if lsoda:
+        order = max(interpolants[j].yh.shape[1] for j in lsoda) - 1
+        yh = np.zeros((len(lsoda), n, order + 1))
+        for row, j in enumerate(lsoda):
+            d = interpolants[j]
+            yh[row, :, :d.yh.shape[1]] = d.yh
+        ref = np.array([interpolants[j].t for j in lsoda])
+        h = np.array([interpolants[j].h for j in lsoda])
+        x = (times[lsoda] - ref[:, None]) / h[:, None]
+        powers = x[:, :, None] ** np.arange(order + 1)[None, None, :]
+        states[lsoda] = np.einsum("knq,kfq->knf", yh, powers)
+    done = set(lsoda)
+    for j, d in enumerate(interpolants):
+        if j not in done:
+            states[j] = np.asarray(d(times[j])).reshape(n, -1)
+    return starts, stops, states
+
+
+def observing(system, scenario, output, observer):
+    """A function of one solve's sampled steps ``(start, stop, states)``
+    (states of shape (K, n, len(FRACTIONS))) that evaluates
+    ``observer.signals``, outputs of ``system``, there with ``output(t,
+    x)`` (the backend's outputs at many times, states one column per time)
+    and passes them to ``observer.steps`` as :class:`StepSamples`.
+
+    Raises
+    ------
+    ValueError
+        When a signal is not an output of ``system``.
+    mrdamper.engine.restarts.SimulationError
+        When an output is not finite at a sample.
+    """
+    from mrdamper.engine.restarts import SimulationError
+    labels = list(system.output_labels)
+    missing = [s for s in observer.signals if s not in labels]
+    if missing:
+        raise ValueError(f"scenario {scenario.name!r}: {missing} are not "
+                         f"outputs of {system.name}")
+    rows = [labels.index(s) for s in observer.signals]
+
+    def observe(start, stop, states):
+        if len(start) == 0:
+            return
+        k, n, f = states.shape
+        t = node_times(start, stop).ravel()
+        x = np.ascontiguousarray(states.transpose(1, 0, 2).reshape(n, k * f))
+        try:
+            with np.errstate(over="raise", invalid="raise", divide="raise"):
+                y = np.asarray(output(t, x))[rows]
+        except FloatingPointError as err:
+            raise SimulationError(f"scenario {scenario.name!r}: {err} while "
+                                  f"evaluating the outputs at the steps"
+                                  ) from err
+        if not np.all(np.isfinite(y)):
+            bad = np.argwhere(~np.isfinite(y))[0]
+            raise SimulationError(f"scenario {scenario.name!r}: non-finite "
+                                  f"outputs at t = {t[bad[1]]:g} s")
+        observer.steps(StepSamples(
+            np.asarray(start, float), np.asarray(stop, float),
+            {s: y[j].reshape(k, f) for j, s in enumerate(observer.signals)}))
+    return observe
