@@ -132,6 +132,12 @@ def sample(interpolants, stop=None):
     return starts, stops, states
 
 
+#: Steps passed to an observer at once (a long solve's are cut into
+#: batches of this many): the outputs at their samples then take a few
+#: tens of megabytes at most.
+BATCH_STEPS = 16_384
+
+
 def observing(system, scenario, output, observer):
     """A function of one solve's sampled steps ``(start, stop, states)``
     (states of shape (K, n, len(FRACTIONS))) that evaluates
@@ -155,8 +161,11 @@ def observing(system, scenario, output, observer):
     rows = [labels.index(s) for s in observer.signals]
 
     def observe(start, stop, states):
-        if len(start) == 0:
-            return
+        for first in range(0, len(start), BATCH_STEPS):
+            part = slice(first, first + BATCH_STEPS)
+            observe_batch(start[part], stop[part], states[part])
+
+    def observe_batch(start, stop, states):
         k, n, f = states.shape
         t = node_times(start, stop).ravel()
         x = np.ascontiguousarray(states.transpose(1, 0, 2).reshape(n, k * f))
