@@ -1,13 +1,16 @@
 """The ISO 2631-1 Wk weighting (``blocks.weighting``) against the
-standard's table, and the ride metrics (``mrdamper.studies.ridemetrics``) against
-closed forms: sines, an AR(1) process, a second-order system."""
+standard's table, the ride metrics of samples (``mrdamper.studies.ridemetrics``)
+against closed forms: sines, an AR(1) process, a second-order system; and
+the metrics integrated over a run's steps
+(``mrdamper.studies.runstatistics``) against closed forms and a dense
+reference."""
 
 import math
 
 import control as ct
 import numpy as np
 import pytest
-from scipy import signal
+from scipy import integrate, signal
 
 from blocks.weighting import wk_weighting
 from mrdamper.constants.iso2631 import WK_TABLE, WK_TABLE_FIRST_BAND, WK_TABLE_SCALE
@@ -177,3 +180,98 @@ def test_uneven_samples_are_refused():
         weighted_rms(t, np.zeros(4))
     with pytest.raises(ValueError, match="uniformly"):
         transmissibility(t, np.zeros(4), np.zeros(4))
+
+
+# -- integrated over a run's steps (mrdamper.studies.runstatistics) ---------
+
+def _steps(duration, seed, shortest=1e-4, longest=5e-4):
+    """Steps of random lengths tiling [0, duration], as a solver's."""
+    h = np.random.default_rng(seed).uniform(shortest, longest,
+                                            int(2 * duration / shortest))
+    edges = np.concatenate([[0.0], np.cumsum(h)])
+    edges = np.append(edges[edges < duration], duration)
+    return edges[:-1], edges[1:]
+
+
+def _observe(statistics, start, stop, signals, seed):
+    """Show ``statistics`` the steps in batches of random sizes, each
+    signal (a function of time) sampled at the steps' fractions."""
+    from mrdamper.engine.steps import StepSamples, node_times
+    statistics.begin(backend="test", solver={})
+    sizes = np.random.default_rng(seed).integers(1, 5000, len(start))
+    cuts = np.concatenate([[0], np.cumsum(sizes)])
+    cuts = cuts[cuts < len(start)].tolist() + [len(start)]
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        t = node_times(start[a:b], stop[a:b])
+        statistics.steps(StepSamples(start[a:b], stop[a:b],
+                                     {name: f(t) for name, f in
+                                      signals.items()}))
+
+
+def test_run_statistics_of_known_signals():
+    """y = B + A sin(w t + phi) on 12 s of uneven steps, shown in uneven
+    batches, the window from 5.0 s (inside a step): the window's RMS and
+    mean and the run's within 1e-12 of the closed forms, the largest and
+    smallest values (located inside their steps) within 1e-12 of B +- A
+    and their times within 1e-6 s, the time below a level within 1e-9 of
+    the closed form (1/2 + arcsin((L - B) / A) / pi of whole periods)."""
+    from mrdamper.studies.runstatistics import RunStatistics
+    A, B, f, phi, level = 0.7, 0.2, 1.25, 0.4, 0.5
+    w = 2 * np.pi * f
+
+    def y(t):
+        return B + A * np.sin(w * t + phi)
+
+    def integral_of_square(t):
+        return ((B * B + A * A / 2) * t - 2 * A * B * np.cos(w * t + phi) / w
+                - A * A * np.sin(2 * (w * t + phi)) / (4 * w))
+    start, stop = _steps(12.0, 1)
+    statistics = RunStatistics(["y"], window_start=5.0, below=("y", level))
+    _observe(statistics, start, stop, {"y": y}, 2)
+    window = (integral_of_square(12.0) - integral_of_square(5.0)) / 7.0
+    assert statistics.rms("y") == pytest.approx(math.sqrt(window), rel=1e-12)
+    run = (integral_of_square(12.0) - integral_of_square(0.0)) / 12.0
+    assert statistics.rms("y", "run") == pytest.approx(math.sqrt(run),
+                                                       rel=1e-12)
+    mean = B + A * (np.cos(w * 5 + phi) - np.cos(w * 12 + phi)) / (w * 7)
+    assert statistics.mean("y") == pytest.approx(mean, rel=1e-12)
+    highest, when = statistics.maximum("y")
+    assert highest == pytest.approx(B + A, rel=1e-12)
+    assert abs(np.sin(w * when + phi) - 1) < 1e-11
+    lowest, when = statistics.minimum("y", "run")
+    assert lowest == pytest.approx(B - A, rel=1e-12)
+    assert abs(np.sin(w * when + phi) + 1) < 1e-11
+    assert statistics.peak("y") == pytest.approx(B + A, rel=1e-12)
+    # 15 whole periods in the run
+    expected = 0.5 + math.asin((level - B) / A) / math.pi
+    assert statistics.fraction_below() == pytest.approx(expected, rel=1e-9)
+
+
+@pytest.mark.parametrize("f", [0.5, 4.0, 16.0, 63.0])
+def test_run_statistics_weight_by_wk_exactly(f):
+    """a = sin(2 pi f t) from rest on 8 s of uneven steps, the window from
+    4 s: the Wk-weighted RMS (the filter run over the steps by
+    ModalFilter) against forced_response of the same filter over the sine
+    sampled at 50 kHz, its linear interpolation's gain sinc^2(f / fs)
+    taken out, within 1e-10 (measured 5e-12 and less; the sample-based
+    weighted_rms of the sine at 1000 samples per second is low by 9e-7 at
+    0.5 Hz to 1.3e-2 at 63 Hz); and the same result whatever the
+    batches."""
+    from mrdamper.studies.runstatistics import RunStatistics
+    start, stop = _steps(8.0, 3)
+
+    def a(t):
+        return np.sin(2 * np.pi * f * t)
+    found = []
+    for seed in (4, 5):
+        statistics = RunStatistics([], window_start=4.0, weighted="a")
+        _observe(statistics, start, stop, {"a": a}, seed)
+        found.append(statistics.weighted_rms())
+    assert found[0] == pytest.approx(found[1], rel=1e-12)
+    fs = 50_000.0
+    t = np.linspace(0.0, 8.0, int(8 * fs) + 1)
+    weighted = ct.forced_response(H, t, a(t)).outputs / np.sinc(f / fs) ** 2
+    half = len(t) // 2                       # t = 4 s
+    reference = math.sqrt(integrate.simpson(weighted[half:] ** 2,
+                                            x=t[half:]) / 4.0)
+    assert found[0] == pytest.approx(reference, rel=1e-10)

@@ -3,8 +3,20 @@ Wk-weighted RMS, RMS and largest suspension travel, RMS dynamic tyre load,
 the statistical error of a sample RMS, and the transmissibility from the
 road to the body.
 
-Every function takes uniformly sampled traces (SI units) as the
-simulation writes them.
+Two ways in:
+
+- :class:`mrdamper.studies.runstatistics.RunStatistics`, what a run's
+  metrics are: an observer of the integration
+  (:func:`mrdamper.engine.simulation.chunks`' ``observer``) that integrates
+  each signal's square over every step the solver took, on the step's
+  dense output (Gauss-Legendre, :mod:`mrdamper.engine.steps`), runs the Wk
+  filter exactly over the same dense output, and locates each maximum
+  inside its step. So the metrics are integrals over the run, to the
+  solver's accuracy, and do not depend on the output rate.
+- The functions of uniformly sampled traces (SI units): :func:`rms` (the
+  mean of the samples' squares), :func:`weighted_rms`, :func:`ride_metrics`,
+  for a record given as samples (a measurement, a file), and the
+  statistical error and transmissibility, which are about samples anyway.
 """
 
 import math
@@ -199,7 +211,10 @@ def transmissibility(t, road, body, band=None, segments=8):
 
 def ride_metrics(t, body_acceleration, suspension_travel, tyre_load,
                  discard=0.0):
-    """The ride metrics of a run (SI units).
+    """The ride metrics of sampled traces (SI units): each RMS the mean of
+    the samples' squares, the largest travel the largest sample (a run's
+    own are
+    :class:`mrdamper.studies.runstatistics.RunStatistics`').
 
     Parameters
     ----------
@@ -235,3 +250,4 @@ def ride_metrics(t, body_acceleration, suspension_travel, tyre_load,
         "suspension_travel_max": float(np.max(np.abs(travel))),
         "tyre_load_rms": rms(np.asarray(tyre_load)[keep]),
     }
+
