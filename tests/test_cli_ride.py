@@ -4,9 +4,11 @@ with nothing written."""
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
+from scipy.integrate import simpson
 
 from cli_runner import mrdamper
 from mrdamper.constants.vehicle import QUARTER_CAR
@@ -40,12 +42,17 @@ def test_a_short_ride_writes_json_csv_and_rrd_that_agree(tmp_path):
     assert header[0] == "t" and {"zr", "zs", "zu", "x", "xdot", "zs_ddot",
                                  "tyre_load", "Fc", "F", "i"} <= set(header)
     column = {name: values[:, k] for k, name in enumerate(header)}
-    # the metrics, recomputed from the CSV by plain numpy (a bump from
-    # rest: over the whole run)
-    assert data["metrics"]["suspension_travel_max"] == pytest.approx(
-        np.abs(column["x"]).max(), rel=1e-8)
+    # the metrics, recomputed from the CSV (a bump from rest: over the
+    # whole run): the RMS by Simpson's rule over its 1000 samples per
+    # second, within 1e-6 (the sample mean, N + 1 samples for N
+    # intervals, is 1e-4 low); the largest travel, located inside its
+    # step, at least the largest sample and within 1e-4 of it
+    t = column["t"]
     assert data["metrics"]["tyre_load_rms"] == pytest.approx(
-        np.sqrt(np.mean(column["tyre_load"] ** 2)), rel=1e-8)
+        np.sqrt(simpson(column["tyre_load"] ** 2, x=t) / t[-1]), rel=1e-6)
+    largest = np.abs(column["x"]).max()
+    assert largest <= data["metrics"]["suspension_travel_max"] \
+        <= largest * (1 + 1e-4)
     # the CSV's own physics: the body's acceleration is Newton's law of
     # the written forces, and the travel is body minus wheel
     ms, ks = QUARTER_CAR["ms"], QUARTER_CAR["ks"]
@@ -158,9 +165,55 @@ def test_a_ride_beyond_the_model_warns_and_says_so_in_the_json(tmp_path):
     lifted = np.mean(values["tyre_load"] < -static)
     assert lifted > 0 and np.abs(values["x"]).max() > 1.0
     assert len(data["warnings"]) == 2
-    assert f"{100 * lifted:.3g} %" in data["warnings"][1]
+    # the time below, from the run's steps, and the share of the CSV's
+    # samples below: within a sample interval per crossing
+    reported = float(re.search(r"for ([0-9.e+-]+) % of the run",
+                               data["warnings"][1]).group(1)) / 100
+    crossings = np.count_nonzero(np.diff(values["tyre_load"] < -static))
+    assert abs(reported - lifted) <= crossings * 1e-3 / 2.0 + 5e-4 * lifted
     assert "warning: the suspension travel reaches" in done.stderr
     calm = mrdamper("ride", "--road", "A", "--duration", "2", "--json",
                     str(target))
     assert json.loads(target.read_text())["warnings"] == []
     assert "warning" not in calm.stderr
+
+
+def test_the_metrics_do_not_depend_on_the_output_rate(tmp_path):
+    """Two seconds of road C (the window after the first second, as the Wk
+    filter's settling time is cut to half the run) at 100 and at 2000
+    samples per second, on each backend: the same metrics within 1e-9
+    (they are integrated over the solver's steps, which do not depend on
+    the output times: the same numbers); the two backends within 1e-6.
+    The JSON names the backend and the solver that ran: on the compiled
+    backend RK45 at rtol = atol = 1e-12, the requested LSODA beside it.
+    Before, each RMS was the mean of the output samples: 0.3 to 0.6 %
+    apart between these two rates."""
+    found = {}
+    for backend in ("python", "compiled"):
+        for rate in ("100", "2000"):
+            target = tmp_path / f"{backend}-{rate}.json"
+            done = mrdamper("ride", "--road", "C", "--duration", "2",
+                            "--samples-per-second", rate, "--backend",
+                            backend, "--json", str(target))
+            assert done.returncode == 0, done.stderr
+            data = json.loads(target.read_text())
+            found[backend, rate] = data["metrics"]
+            assert data["samples_per_second"] == float(rate)
+            assert data["backend"] == backend
+            assert data["metrics_window_s"] == [1.0, 2.0]
+            assert data["solver"]["requested"] == {
+                "method": "LSODA", "rtol": 1e-10, "atol": 1e-10,
+                "max_step": 0.01}
+            assert f"({backend} backend)" in done.stdout
+        expected = ({"method": "RK45", "rtol": 1e-12, "atol": 1e-12}
+                    if backend == "compiled" else
+                    {"method": "LSODA", "rtol": 1e-10, "atol": 1e-10})
+        assert {k: data["solver"][k] for k in expected} == expected
+        assert data["solver"]["text"].startswith(
+            f"{expected['method']}, rtol = {expected['rtol']:g}")
+        for name, value in found[backend, "100"].items():
+            assert found[backend, "2000"][name] == pytest.approx(
+                value, rel=1e-9), (backend, name)
+    for name, value in found["python", "2000"].items():
+        assert found["compiled", "2000"][name] == pytest.approx(
+            value, rel=1e-6), name

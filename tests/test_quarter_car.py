@@ -1,6 +1,8 @@
 """The quarter car (issue 13): its blocks and diagram against a linear
 quarter car written out by hand here, the semi-active laws, the energy
-balance, and the located reversals of the damper's stroke rate."""
+balance, the located reversals of the damper's stroke rate, and the ride
+metrics integrated over the run against a dense run's samples and across
+the two backends."""
 
 import numpy as np
 import pytest
@@ -200,3 +202,88 @@ def test_commanded_current_stays_within_its_limits(controller):
     if controller in ("skyhook", "groundhook", "hybrid"):
         Fc, xdot = signal_values(r, "Fc"), signal_values(r, "xdot")
         assert np.all(Fc * xdot >= -1e-9)
+
+
+def _dense_reference(response, duration):
+    """The ride metrics of a run from its own output samples, by plain
+    numpy and SciPy: Simpson's rule over the samples for each RMS (the Wk
+    filter by ``control.forced_response`` on them), the largest sample of
+    |x| refined by the parabola through it and its two neighbours."""
+    from blocks.weighting import wk_weighting
+    t = response.time
+    v = {s: signal_values(response, s) for s in ("zs_ddot", "x",
+                                                 "tyre_load")}
+    weighted = ct.forced_response(wk_weighting(), t, v["zs_ddot"]).outputs
+
+    def rms(y):
+        return float(np.sqrt(integrate.simpson(y * y, x=t) / duration))
+    x = np.abs(v["x"])
+    j = int(np.argmax(x))
+    y0, y1, y2 = x[j - 1:j + 2]
+    offset = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
+    return {"body_acceleration_rms": rms(v["zs_ddot"]),
+            "body_acceleration_wk_rms": rms(weighted),
+            "suspension_travel_rms": rms(v["x"]),
+            "suspension_travel_max": float(y1 - 0.25 * (y0 - y2) * offset),
+            "sampled_travel_max": float(x[j]),
+            "tyre_load_rms": rms(v["tyre_load"])}
+
+
+def test_ride_metrics_are_the_integrals_over_the_run():
+    """The bump under the passive damper, its metrics integrated over the
+    solver's steps (mrdamper.studies.runstatistics), against the same run
+    sampled at 20 kHz and integrated by Simpson's rule: each RMS within
+    1e-9 (measured 4e-11 and less), the Wk-weighted one within 1e-6 (the
+    reference's own error, its input linear between samples, is about
+    1e-7), the largest travel at least the largest sample and within 1e-8
+    of the parabola through the samples around it (measured 3e-11). The
+    sample means of the default 1000 samples per second, as the metrics
+    were before, miss by 1e-4 (N + 1 samples for N intervals) and the
+    sampled largest travel by 8e-5: far outside these tolerances."""
+    from mrdamper.studies.suspension import (metrics_from, metrics_of,
+                                             ride_statistics)
+    ride = Ride(Road(kind="bump", speed=20.0), samples_per_second=20_000)
+    diagram = ride.diagram()
+    statistics = ride_statistics(ride, diagram)
+    dense = run_ride(ride, diagram=diagram, statistics=statistics)
+    metrics = metrics_of(ride, statistics)
+    reference = _dense_reference(dense, ride.duration)
+    tolerance = {"body_acceleration_rms": 1e-9,
+                 "body_acceleration_wk_rms": 1e-6,
+                 "suspension_travel_rms": 1e-9,
+                 "suspension_travel_max": 1e-8, "tyre_load_rms": 1e-9}
+    for name, rel in tolerance.items():
+        assert metrics[name] == pytest.approx(reference[name], rel=rel), name
+    assert metrics["suspension_travel_max"] >= reference["sampled_travel_max"]
+    default = ride.with_(samples_per_second=None)
+    sampled = run_ride(default)
+    old = metrics_from(default, sampled.time,
+                       *(signal_values(sampled, s)
+                         for s in ("zs_ddot", "x", "tyre_load")))
+    for name, rel in tolerance.items():
+        assert abs(old[name] / reference[name] - 1) > 30 * rel, name
+
+
+def test_the_two_backends_give_the_same_metrics():
+    """A short run of road C (the window after the Wk settling, cut inside
+    a step) and the bump, under skyhook: the Python backend (LSODA, rtol =
+    atol = 1e-10) and the compiled one (RK45 at 1e-12) within 1e-6
+    (measured 3e-8 and less), each saying which solver ran."""
+    from mrdamper.engine.simulation import simulate
+    from mrdamper.studies.suspension import (initial_state, metrics_of,
+                                             ride_statistics)
+    for road in (Road(kind="random", road_class="C", speed=20.0, seed=0,
+                      duration=2.0), Road(kind="bump", speed=20.0)):
+        ride = Ride(road, controller="skyhook")
+        diagram = ride.diagram()
+        found = {}
+        for backend in ("python", "compiled"):
+            statistics = ride_statistics(ride, diagram)
+            simulate(diagram, ride.scenario(), initial_state(diagram, road),
+                     backend=backend, observer=statistics)
+            found[backend] = metrics_of(ride, statistics)
+            assert statistics.backend == backend
+        assert statistics.solver["method"] == "RK45"
+        assert statistics.solver["rtol"] == statistics.solver["atol"] == 1e-12
+        for name, value in found["python"].items():
+            assert found["compiled"][name] == pytest.approx(value, rel=1e-6)

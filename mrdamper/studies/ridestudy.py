@@ -155,9 +155,9 @@ def damper_entry():
 
 def metrics_discard(road):
     """The start (s) the ride metrics leave out on ``road``, as
-    :func:`mrdamper.studies.suspension.metrics_from` takes it: the Wk filter's
-    settling time on a random road (at most half the run), none from
-    rest."""
+    :func:`mrdamper.studies.suspension.metrics_discard` takes it: the Wk
+    filter's settling time on a random road (at most half the run), none
+    from rest."""
     from mrdamper.studies.ridemetrics import WK_SETTLING_S
     if road.kind != "random":
         return 0.0
@@ -184,24 +184,26 @@ def study_run(ride):
     seconds it took."""
     from mrdamper.studies.ridemetrics import transmissibility
     from mrdamper.engine.simulation import discontinuities, signal_values
-    from mrdamper.studies.suspension import metrics_of, run_ride, validity_warnings
+    from mrdamper.studies.suspension import (metrics_of, ride_statistics,
+                                             run_ride, validity_warnings)
     started = time.perf_counter()
     diagram = ride.diagram()
-    response = run_ride(ride, diagram=diagram)
-    force = signal_values(response, "F")
+    statistics = ride_statistics(ride, diagram)
+    response = run_ride(ride, diagram=diagram, statistics=statistics)
     current = signal_values(response, "i")     # None: the linear damper
-    entry = {"metrics": metrics_of(ride, response),
-             "force_peak_N": float(np.max(np.abs(force))),
+    if "i" in statistics.signals:              # the controller's current
+        current = statistics.mean("i", "run")
+    elif current is not None:                  # the passive damper's input
+        current = float(np.mean(current))
+    entry = {"metrics": metrics_of(ride, statistics),
+             "force_peak_N": statistics.peak("F", "run"),
              "suspension_travel_end_m": float(
                  signal_values(response, "x")[-1]),
-             "current_mean_A": (None if current is None
-                                else float(np.mean(current))),
+             "current_mean_A": current,
              "located_crossings": [
                  c.describe() for c in
                  discontinuities(diagram, ride.scenario()).crossings],
-             "warnings": validity_warnings(
-                 ride, signal_values(response, "x"),
-                 signal_values(response, "tyre_load"))}
+             "warnings": validity_warnings(ride, statistics)}
     if ride.road.kind == "sweep":
         f, magnitude = transmissibility(
             response.time, signal_values(response, "zr"),

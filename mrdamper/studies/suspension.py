@@ -332,14 +332,16 @@ def initial_state(diagram, road):
     return state
 
 
-def simulate_ride(ride, rows=None, diagram=None):
+def simulate_ride(ride, rows=None, diagram=None, statistics=None):
     """Simulate ``ride`` from :func:`initial_state`; yields its response
     in chunks of at least ``rows`` output times (all at once when None),
-    as :func:`mrdamper.engine.simulation.chunks`."""
+    as :func:`mrdamper.engine.simulation.chunks`, every step the solver
+    takes shown to ``statistics`` if given (:func:`ride_statistics`)."""
     from mrdamper.engine.simulation import chunks
     diagram = diagram or ride.diagram()
     yield from chunks(diagram, ride.scenario(),
-                      initial_state(diagram, ride.road), rows=rows)
+                      initial_state(diagram, ride.road), rows=rows,
+                      observer=statistics)
 
 
 def prepare_ride(ride):
@@ -350,47 +352,94 @@ def prepare_ride(ride):
     return prepare(ride.diagram(), ride.scenario())
 
 
-def run_ride(ride, diagram=None):
+def run_ride(ride, diagram=None, statistics=None):
     """:func:`simulate_ride` whole: one response (a module-level function,
     so that worker processes can run rides)."""
-    return next(simulate_ride(ride, diagram=diagram))
+    return next(simulate_ride(ride, diagram=diagram, statistics=statistics))
 
 
-def metrics_of(ride, response):
-    """The ride metrics of ``ride``'s response
-    (:func:`mrdamper.studies.ridemetrics.ride_metrics`), over the whole run for a
-    bump or a sweep (from rest), after the Wk filter's settling time
-    (:data:`mrdamper.studies.ridemetrics.WK_SETTLING_S`) for a random road."""
-    from mrdamper.engine.simulation import signal_values
-    return metrics_from(ride, response.time,
-                        *(signal_values(response, s)
-                          for s in ("zs_ddot", "x", "tyre_load")))
+#: The signals :func:`ride_statistics` follows, and the current where the
+#: controller makes it.
+RIDE_SIGNALS = ("zs_ddot", "x", "tyre_load", "F")
+
+
+def metrics_discard(ride):
+    """The start (s) the ride metrics leave out: none for a bump or a
+    sweep (from rest), the Wk filter's settling time
+    (:data:`mrdamper.studies.ridemetrics.WK_SETTLING_S`, 3.9 s) on a random
+    road, at most half the run."""
+    from mrdamper.studies.ridemetrics import WK_SETTLING_S
+    if ride.road.kind != "random":
+        return 0.0
+    return min(WK_SETTLING_S, 0.5 * ride.duration)
+
+
+def static_tyre_load(ride):
+    """The tyre's static load (ms + mu) g (N)."""
+    from mrdamper.constants.vehicle import STANDARD_GRAVITY
+    car = ride.vehicle_params()
+    return (car["ms"] + car["mu"]) * STANDARD_GRAVITY
+
+
+def ride_statistics(ride, diagram):
+    """The observer that gathers ``ride``'s metrics from its steps as they
+    are integrated (:class:`mrdamper.studies.runstatistics.RunStatistics`):
+    :data:`RIDE_SIGNALS` (and the current ``i`` where ``diagram`` outputs
+    it) over the window after :func:`metrics_discard`, the body
+    acceleration's Wk weighting, and the time the dynamic tyre load spends
+    below minus the static load."""
+    from mrdamper.studies.runstatistics import RunStatistics
+    signals = RIDE_SIGNALS + (("i",) if "i" in diagram.output_labels
+                              else ())
+    return RunStatistics(signals, window_start=metrics_discard(ride),
+                         weighted="zs_ddot",
+                         below=("tyre_load", -static_tyre_load(ride)))
+
+
+def metrics_of(ride, statistics):
+    """The ride metrics of a run of ``ride`` from its
+    :func:`ride_statistics` (SI units), over the window after
+    :func:`metrics_discard`: ``body_acceleration_rms`` (m/s^2),
+    ``body_acceleration_wk_rms`` (m/s^2, ISO 2631-1 Wk, the filter from
+    rest at t = 0), ``suspension_travel_rms`` (m), ``suspension_travel_max``
+    (m, the largest |x|, located), ``tyre_load_rms`` (N); each RMS is
+    sqrt(integral of the square dt / the window's length), integrated over
+    the solver's steps. The signals are taken as given (no mean
+    removed)."""
+    return {
+        "body_acceleration_rms": statistics.rms("zs_ddot"),
+        "body_acceleration_wk_rms": statistics.weighted_rms(),
+        "suspension_travel_rms": statistics.rms("x"),
+        "suspension_travel_max": statistics.peak("x"),
+        "tyre_load_rms": statistics.rms("tyre_load"),
+    }
 
 
 def metrics_from(ride, t, body_acceleration, travel, tyre_load):
-    """:func:`metrics_of` from the traces themselves."""
-    from mrdamper.studies.ridemetrics import WK_SETTLING_S, ride_metrics
-    discard = WK_SETTLING_S if ride.road.kind == "random" else 0.0
+    """The ride metrics of sampled traces of ``ride``
+    (:func:`mrdamper.studies.ridemetrics.ride_metrics`: each RMS the mean of
+    the samples' squares, the largest travel the largest sample), over the
+    same window as :func:`metrics_of`: for a record given as samples."""
+    from mrdamper.studies.ridemetrics import ride_metrics
     return ride_metrics(t, body_acceleration, travel, tyre_load,
-                        discard=min(discard, 0.5 * ride.duration))
+                        discard=metrics_discard(ride))
 
 
-def validity_warnings(ride, travel, tyre_load):
+def validity_warnings(ride, statistics):
     """Where the run left what the model holds for: the stroke beyond the
     damper's +-:data:`mrdamper.constants.thesis.STROKE_M`, and the tyre lifting off
     the road (the dynamic tyre load below minus the static load
-    (ms + mu) g; the model keeps the tyre on the road). One line each,
-    none when the run stayed inside."""
+    (ms + mu) g; the model keeps the tyre on the road), from the run's
+    :func:`ride_statistics` over the whole run. One line each, none when
+    the run stayed inside."""
     from mrdamper.constants.thesis import STROKE_M
-    from mrdamper.constants.vehicle import STANDARD_GRAVITY
-    car = ride.vehicle_params()
-    static = (car["ms"] + car["mu"]) * STANDARD_GRAVITY
+    static = static_tyre_load(ride)
     warnings = []
-    largest = float(np.max(np.abs(travel)))
+    largest = statistics.peak("x", "run")
     if largest > STROKE_M:
         warnings.append(f"the suspension travel reaches {largest:.3g} m, "
                         f"beyond the damper's stroke of +-{STROKE_M:g} m")
-    lifted = float(np.mean(np.asarray(tyre_load) < -static))
+    lifted = statistics.fraction_below()
     if lifted > 0:
         warnings.append(f"the tyre would leave the road for {100 * lifted:.3g}"
                         f" % of the run (dynamic tyre load below -{static:.0f}"

@@ -117,8 +117,8 @@ def run(args):
     from mrdamper.files.staging import csv_rows
     from mrdamper.engine.backends import solver_ran
     from mrdamper.engine.simulation import signal_values
-    from mrdamper.studies.suspension import (metrics_from, simulate_ride,
-                                     validity_warnings)
+    from mrdamper.studies.suspension import (metrics_of, ride_statistics,
+                                             simulate_ride, validity_warnings)
 
     check_outputs(args)
     check_output("--json", args.json)
@@ -135,7 +135,7 @@ def run(args):
     report = sys.stderr if args.csv == "-" else sys.stdout
     urls = viewers_of(args)
     progress = run_progress("ride", scenario.duration)
-    kept = {s: [] for s in ("t", "zs_ddot", "x", "tyre_load", "F")}
+    statistics = ride_statistics(ride, diagram)
     stream = None
     with contextlib.ExitStack() as stack:
         write_csv = log_rrd = None
@@ -147,20 +147,17 @@ def run(args):
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
                 views=ride_views, colours=RIDE_COLOURS, urls=urls))
             log_rrd = stream.log
-        for chunk in simulate_ride(ride, rows=50_000, diagram=diagram):
+        for chunk in simulate_ride(ride, rows=50_000, diagram=diagram,
+                                   statistics=statistics):
             values = {c: chunk.time if c == "t" else signal_values(chunk, c)
                       for c in columns}
-            for name, parts in kept.items():
-                parts.append(values[name])
             if write_csv:
                 write_csv(np.column_stack([values[c] for c in columns]))
             if log_rrd:
                 log_rrd(chunk)
             progress.at(float(chunk.time[-1]))
-        trace = {k: np.concatenate(v) for k, v in kept.items()}
-        metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
-                               trace["x"], trace["tyre_load"])
-        warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
+        metrics = metrics_of(ride, statistics)
+        warnings = validity_warnings(ride, statistics)
         if args.json:
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
@@ -168,9 +165,11 @@ def run(args):
                 "solver": {**solver_ran(ride.solver,
                                         args.backend == "compiled"),
                            "requested": ride.solver.as_dict()},
+                "metrics_window_s": [statistics.window_start,
+                                     statistics.end],
                 "warnings": warnings,
-                "force_range_N": [float(np.min(trace["F"])),
-                                  float(np.max(trace["F"]))]}))
+                "force_range_N": [statistics.minimum("F", "run")[0],
+                                  statistics.maximum("F", "run")[0]]}))
     for warning in warnings:
         print(f"mrdamper ride: warning: {warning}", file=sys.stderr)
     print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
