@@ -1,5 +1,24 @@
 """``mrdamper ride``: the damper in a quarter car on a road, under a
-semi-active controller, and the ride figures of the run."""
+semi-active controller, and the ride figures of the run.
+
+The roads: an ISO 8608 class (a random profile, 100 s by default); the
+bump, one haversine 50 mm high and 5 m long whose start is 10 m down the
+road (:data:`mrdamper.constants.vehicle.BUMP_START_M`), so at the default
+20 m/s the wheel meets it at 0.5 s and leaves it at 0.75 s, and the run
+lasts 5 s (:data:`mrdamper.constants.vehicle.DURATIONS_S`; ``--duration``
+must reach the bump's end, (start + length) / speed); the sweep, 60 s.
+
+The figures are integrated over the run's steps as the solver takes them
+(:func:`mrdamper.studies.suspension.ride_statistics`), so they do not
+depend on ``--samples-per-second``, which sets the CSV and Rerun rows
+only: each RMS is sqrt(integral of the square dt / the window's length),
+the window the whole run on the bump and the sweep (from rest) and from
+the Wk filter's settling time (3.9 s, at most half the run) on a random
+road; the largest travel and the force range are located inside their
+steps. ``--json`` also names the backend and the solver that integrated
+the run (on the compiled backend the compiled integrator's method and
+tolerances, the requested solver beside them).
+"""
 
 import contextlib
 import json
@@ -219,7 +238,12 @@ def add(sub):
                     "hybrid), and print the ride figures. The bump is "
                     f"{bump}; its run lasts {DURATIONS_S['bump']:g} s "
                     "unless --duration says otherwise (at least until the "
-                    "bump's end).",
+                    "bump's end). The figures are integrated over the "
+                    "solver's steps, whatever --samples-per-second: each "
+                    "RMS over the whole run on a bump or sweep, after the "
+                    "Wk filter's 3.9 s of settling (at most half the run) "
+                    "on a random road; the largest travel located inside "
+                    "its step.",
         epilog="examples:\n"
                "  mrdamper ride --controller skyhook --json ride.json\n"
                "  mrdamper ride --controller passive --current 5 --road bump "
@@ -251,7 +275,9 @@ def add(sub):
                       help="simulated time, s (default: random "
                            f"{DURATIONS_S['random']:g}, bump "
                            f"{DURATIONS_S['bump']:g}, sweep "
-                           f"{DURATIONS_S['sweep']:g})")
+                           f"{DURATIONS_S['sweep']:g}); a bump's run must "
+                           f"last until the bump's end, ({BUMP_START_M:g} + "
+                           f"{BUMP_LENGTH_M:g}) m / --speed")
     ride.add_argument("--seed", type=integer(0, "an integer >= 0"),
                       default=0, help="the random road's seed")
     ride.add_argument("--vehicle", metavar="FILE.json",
@@ -286,14 +312,16 @@ def add(sub):
                                 f"commands (default {default:g})")
     ride.add_argument("--samples-per-second", type=POSITIVE, default=None,
                       metavar="N",
-                      help="output rate (default: 20 per period of the "
-                           "road's fastest component, at least 1000)")
+                      help="output rate of the CSV and Rerun traces "
+                           "(default: 20 per period of the road's fastest "
+                           "component, at least 1000); the figures do not "
+                           "depend on it")
     ride.add_argument("--csv", metavar="FILE",
                       help="write t and every signal of the run, '-' for "
                            "standard output")
     ride.add_argument("--json", metavar="FILE",
-                      help="write the metrics, vehicle, damper, controller "
-                           "and road")
+                      help="write the metrics, vehicle, damper, controller, "
+                           "road, and the backend and solver that ran")
     ride.add_argument("--rrd", metavar="FILE",
                       help="write the run's traces to this Rerun file")
     add_viewer_options(ride)
