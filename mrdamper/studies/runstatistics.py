@@ -163,8 +163,13 @@ def _gauss(n):
 
 
 #: The pieces of a step between consecutive sampled fractions, over which
-#: :class:`ModalFilter` advances its states.
+#: :class:`ModalFilter` advances its states; their lengths are symmetric,
+#: so only three differ (the exponentials are computed for those).
 _PIECE_START, _PIECE_LENGTH = FRACTIONS[:-1], np.diff(FRACTIONS)
+_LENGTHS, _LENGTH_OF_PIECE = np.unique(np.round(_PIECE_LENGTH, 12),
+                                       return_inverse=True)
+_LENGTHS = np.array([_PIECE_LENGTH[_LENGTH_OF_PIECE == j][0]
+                     for j in range(len(_LENGTHS))])
 
 
 def _piece_rule(n):
@@ -236,21 +241,24 @@ class ModalFilter:
         u, w, inputs = _RULES[4 if longest <= _SHORT_PIECE else 8]
         a = (values @ inputs.T).reshape(k, pieces, len(u))
         length = h[:, None] * _PIECE_LENGTH[None, :]          # (K, pieces)
+        distinct = h[:, None] * _LENGTHS[None, :]
         output = np.zeros((k, len(GAUSS_NODES)))
         for i, p in enumerate(self.poles):
-            kernel = np.exp(p * length[:, :, None] * (1.0 - u))
-            forced = length * np.einsum("kjq,q->kj", kernel * a, w)
-            # the forced response from each step's start to each fraction
-            decay = np.exp(p * length)
+            kernel = np.exp(p * distinct[:, :, None] * (1.0 - u))
+            forced = length * ((kernel[:, _LENGTH_OF_PIECE] * a) @ w)
+            # from each step's start to each fraction: the decay and the
+            # forced response
+            decay = np.exp(p * distinct)[:, _LENGTH_OF_PIECE]
             relative = np.empty((k, pieces), dtype=complex)
+            reach = np.empty((k, pieces), dtype=complex)
             previous = np.zeros(k, dtype=complex)
+            factor = np.ones(k, dtype=complex)
             for j in range(pieces):
                 previous = decay[:, j] * previous + forced[:, j]
-                relative[:, j] = previous
+                factor = factor * decay[:, j]
+                relative[:, j], reach[:, j] = previous, factor
             at_start = self._starts(i, p, start, stop, relative[:, -1])
-            fractions = FRACTIONS[1:-1]
-            states = (np.exp(p * h[:, None] * fractions[None, :])
-                      * at_start[:, None] + relative[:, :-1])
+            states = reach[:, :-1] * at_start[:, None] + relative[:, :-1]
             output += self.factor[i] * (self.residues[i] * states).real
         self.time = float(stop[-1])
         return output
@@ -323,20 +331,47 @@ class RunStatistics:
         self.start = self.end = None
         self.backend = self.solver = None
         self.steps_seen = 0
+        self._buffer, self._buffered = [], 0
+
+    #: Steps gathered before they are integrated together (the compiled
+    #: backend hands over a solve's steps, often only some hundreds,
+    #: between two located crossings).
+    BUFFER_STEPS = 8192
 
     def begin(self, backend, solver):
         self.backend, self.solver = backend, solver
 
     def steps(self, samples):
+        """Take the next steps of the run (:class:`StepSamples`)."""
         if not len(samples):
             return
+        self._buffer.append(samples)
+        self._buffered += len(samples)
+        self.steps_seen += len(samples)
+        if self._buffered >= self.BUFFER_STEPS:
+            self._flush()
+
+    def _flush(self):
+        if not self._buffer:
+            return
+        parts, self._buffer, self._buffered = self._buffer, [], 0
+        if len(parts) == 1:
+            samples = parts[0]
+        else:
+            samples = StepSamples(
+                np.concatenate([p.start for p in parts]),
+                np.concatenate([p.stop for p in parts]),
+                {name: np.concatenate([p.values[name] for p in parts])
+                 for name in self.signals})
+        self._integrate(samples)
+
+    def _integrate(self, samples):
         samples = split_steps(samples, self.window_start)
         start, stop = samples.start, samples.stop
         h = stop - start
         if self.start is None:
             self.start = float(start[0])
         self.end = float(stop[-1])
-        self.steps_seen += len(h)
         window = start >= self.window_start
         parts = {"run": np.ones(len(h), dtype=bool)}
         if not self._whole:
@@ -373,6 +408,7 @@ class RunStatistics:
         return "run" if self._whole else part
 
     def _length(self, part):
+        self._flush()
         if self.end is None:
             raise ValueError("no step of the run was observed")
         first = self.window_start if part == "window" else self.start
@@ -384,25 +420,29 @@ class RunStatistics:
 
     def mean(self, name, part="window"):
         """The time average of ``name`` over the window or the run."""
-        return self._integral[self._part(part)][name] / self._length(part)
+        length = self._length(part)
+        return self._integral[self._part(part)][name] / length
 
     def rms(self, name, part="window"):
         """sqrt(integral of name^2 dt / duration) over the window or the
         run."""
-        return math.sqrt(self._square[self._part(part)][name]
-                         / self._length(part))
+        length = self._length(part)
+        return math.sqrt(self._square[self._part(part)][name] / length)
 
     def weighted_rms(self):
         """The Wk-weighted RMS of ``weighted`` over the window."""
-        return math.sqrt(self._weighted_square / self._length("window"))
+        length = self._length("window")
+        return math.sqrt(self._weighted_square / length)
 
     def maximum(self, name, part="window"):
         """The largest value of ``name`` (located) and its time."""
+        self._length(part)
         found = self._highest[name, self._part(part)]
         return found.value, found.time
 
     def minimum(self, name, part="window"):
         """The smallest value of ``name`` (located) and its time."""
+        self._length(part)
         found = self._lowest[name, self._part(part)]
         return -found.value, found.time
 
@@ -413,4 +453,5 @@ class RunStatistics:
     def fraction_below(self):
         """The share of the run during which ``below``'s signal is below
         its level."""
-        return self._time_below / self._length("run")
+        length = self._length("run")
+        return self._time_below / length
