@@ -114,11 +114,11 @@ def native_for(compiled, crossings, params, inputs):
 
 
 def native_pieces(native, p, state, scenario, breakpoints, crossings,
-                  record=False):
+                  observer=None):
     """:func:`mrdamper.engine.simulation.pieces` on the compiled backend: yields
-    ``(times, states, rhs_calls, steps)`` for consecutive runs of output
-    times (``steps`` each solve's accepted steps sampled at
-    :data:`mrdamper.engine.steps.FRACTIONS` with ``record``, else None),
+    ``(times, states, rhs_calls, None)`` for consecutive runs of output
+    times (every accepted step shown to ``observer``'s compiled kernel
+    inside the solve when given, :mod:`mrdamper.engine.steps`),
     one compiled solve between restarts, restarting at every one of
     ``breakpoints`` and at every located crossing of ``crossings`` (the
     :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
@@ -132,6 +132,8 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
                                    restarted)
     from mrdamper.engine.steps import FRACTIONS
     method, rtol, atol, max_step = native_solver(scenario.solver)
+    observe = (None if observer is None
+               else integrator.kernel(observer.kernel))
     watched = Watched([c.level for c in crossings],
                       [c.describe() for c in crossings])
     levels = np.array(watched.levels, dtype=float)
@@ -142,12 +144,11 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         args = (native.rhs, native.probe, p, state, t0, stop, times, levels,
                 np.array(watched.directions), method, rtol, atol, max_step)
         steps = None
-        if record:
-            (status, nfev, n_out, y, event, t_event, x_event, rows,
-             count) = integrator.solve_steps(*args, FRACTIONS)
-            rows = rows[:count]
-            steps = (rows[:, 0], rows[:, 1],
-                     rows[:, 2:].reshape(count, len(state), len(FRACTIONS)))
+        if observer is not None:
+            status, nfev, n_out, y, event, t_event, x_event = \
+                integrator.solve_observed(
+                    *args, native.output, observe, FRACTIONS,
+                    native.compiled.noutputs, observer.config, observer.acc)
         else:
             status, nfev, n_out, y, event, t_event, x_event = \
                 integrator.solve(*args)

@@ -31,11 +31,12 @@ so a restart there sees the right-hand side after the switch.
 ``t_eval`` is served by the dense output, except a time equal to t0 (x0)
 or to a step's end (its state, so t_end's column is the end state).
 
-:func:`solve_steps` is :func:`solve` taking the same steps (the same
-outputs, bit for bit) that also samples each accepted step's dense output
-at given fractions of it, the step's own states at 0 and 1, for what is
+:func:`solve_observed` is :func:`solve` taking the same steps (the same
+outputs, bit for bit) that also shows each accepted step to a compiled
+observer, the outputs sampled on the step's dense output at given
+fractions of it (the step's own states at 0 and 1), for what is
 integrated over a run rather than read off its output times
-(:mod:`mrdamper.engine.steps`).
+(:mod:`mrdamper.engine.steps`): nothing of the steps is stored.
 
 A non-finite rhs value rejects the trial step (factor 0.2), as SciPy's NaN
 error norm does; when the step then falls below 10 ulp of t the status is
@@ -500,39 +501,41 @@ def _emit(t_eval, ie, t_stop, t_old, h, y_old, D, t_end_state, x_end,
 
 
 @_jit
-def _record(steps, count, t_a, t_b, t_old, h, y_old, y_end, D, fractions,
-            tmp):
-    """Row ``count`` of ``steps`` (grown by doubling when full): the piece
-    [t_a, t_b] of the step from t_old and the states at ``fractions`` of
-    it, y_old and y_end exactly at the fractions 0 and 1, the dense output
-    between; returns (steps, count + 1)."""
-    if count == steps.shape[0]:
-        grown = np.empty((2 * steps.shape[0], steps.shape[1]))
-        grown[:count] = steps[:count]
-        steps = grown
-    n, f = y_old.size, fractions.size
-    steps[count, 0], steps[count, 1] = t_a, t_b
+def _observe(observe, output, p, t_a, t_b, t_old, h, y_old, y_end, D,
+             fractions, fresh, x, values, row, config, acc):
+    """Show the piece [t_a, t_b] of the step from t_old to ``observe``:
+    row j of ``values`` the outputs at ``fractions[j]`` of it (the states
+    there y_old and y_end exactly at the fractions 0 and 1, the dense
+    output between); row 0 is reused from the step before (its last row)
+    unless ``fresh``; ``row`` is [t_b, values.ravel()]."""
+    f = fractions.size
     for j in range(f):
         c = fractions[j]
+        if j == 0 and c == 0.0 and not fresh:
+            continue
         if c == 0.0 and t_a == t_old:
-            for i in range(n):
-                steps[count, 2 + i * f + j] = y_old[i]
+            x[:] = y_old
         elif c == 1.0:
-            for i in range(n):
-                steps[count, 2 + i * f + j] = y_end[i]
+            x[:] = y_end
         else:
-            _dense_at(t_a + c * (t_b - t_a), t_old, h, y_old, D, tmp)
-            for i in range(n):
-                steps[count, 2 + i * f + j] = tmp[i]
-    return steps, count + 1
+            _dense_at(t_a + c * (t_b - t_a), t_old, h, y_old, D, x)
+        output(t_a + c * (t_b - t_a), x, p, values[j])
+    row[0] = t_b
+    n_out = values.shape[1]
+    for j in range(f):
+        for i in range(n_out):
+            row[1 + j * n_out + i] = values[j, i]
+    observe(t_a, row, config, acc)
+    if fractions[0] == 0.0 and fractions[f - 1] == 1.0:
+        values[0] = values[f - 1]
 
 
 @_jit
 def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
-           rtol, atol, max_step, record, fractions):
-    """:func:`solve`, and with ``record`` every accepted step sampled at
-    ``fractions`` (see :func:`solve_steps`): returns solve's seven values,
-    the steps' rows and how many rows are filled."""
+           rtol, atol, max_step, record, output, observe, fractions,
+           n_outputs, config, acc):
+    """:func:`solve`, and with ``record`` every accepted step shown to
+    ``observe`` (see :func:`solve_observed`)."""
     n, m, ie = x0.size, levels.size, 0
     y_out, x_event = np.empty((n, t_eval.size)), x0.copy()
     y, y_new, tmp, scale = x0.copy(), np.empty(n), np.empty(n), np.empty(n)
@@ -541,19 +544,20 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     fx, f0, piv, ctrl = (np.empty(n), np.empty(n), np.empty(n, np.int64),
                          np.zeros(3))
     g_old, g_new, gs = np.empty(m), np.empty(m), np.empty(m)
-    steps = np.empty((256 if record else 0, 2 + n * fractions.size))
-    count, sampled = 0, np.empty(n)
+    values = np.empty((fractions.size if record else 0, n_outputs))
+    row = np.empty(1 + values.size)
+    sampled, fresh = np.empty(n), True
     if method != RK45 and method != RODAS4:
-        return -3, 0, 0, y_out, -1, t0, x_event, steps, count
+        return -3, 0, 0, y_out, -1, t0, x_event
     while ie < t_eval.size and t_eval[ie] <= t0:
         y_out[:, ie] = x0
         ie += 1
     if not t_end > t0:
-        return 0, 0, ie, y_out, -1, t0, x_event, steps, count
+        return 0, 0, ie, y_out, -1, t0, x_event
     rhs(t0, y, p, f0)
     K[0] = f0
     if not _finite(f0):
-        return -2, 1, ie, y_out, -1, t0, x_event, steps, count
+        return -2, 1, ie, y_out, -1, t0, x_event
     if m > 0:
         _event_values(probe, p, t0, y, levels, g_old)
     h_abs = _initial_step(rhs, p, t0, y, f0, t_end, max_step,
@@ -570,15 +574,15 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 finite = _jacobian(rhs, p, t, y, f0, J, fx, tmp, scale)
                 nfev += 2 * n + 2
             if not finite:
-                return -2, nfev, ie, y_out, -1, t, y, steps, count
+                return -2, nfev, ie, y_out, -1, t, y
         min_step = 10 * (np.nextafter(t, np.inf) - t)
         h_abs = max(min(h_abs, max_step), min_step)
         rejected, t_bad = False, np.nan
         while True:                           # trial steps until accepted
             if h_abs < min_step or steps_taken >= MAX_STEPS:
                 if np.isfinite(t_bad):
-                    return -2, nfev, ie, y_out, -1, t_bad, y, steps, count
-                return -1, nfev, ie, y_out, -1, t, y, steps, count
+                    return -2, nfev, ie, y_out, -1, t_bad, y
+                return -1, nfev, ie, y_out, -1, t, y
             t_new = min(t + h_abs, t_end)
             h = t_new - t
             steps_taken += 1
@@ -617,21 +621,28 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             ie = _emit(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
                        y_out)
             if record:
-                steps, count = _record(steps, count, t, t_stop, t, h, y,
-                                       x_event, D, fractions, sampled)
-            return 1, nfev, ie, y_out, event, t_stop, x_event, steps, count
+                _observe(observe, output, p, t, t_stop, t, h, y, x_event, D,
+                         fractions, fresh, sampled, values, row, config, acc)
+            return 1, nfev, ie, y_out, event, t_stop, x_event
         if not dense and (record or (ie < t_eval.size
                                      and t_eval[ie] < t_new)):
             _dense(method, K, h, y, y_new, D)
         ie = _emit(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
         if record:
-            steps, count = _record(steps, count, t, t_new, t, h, y, y_new,
-                                   D, fractions, sampled)
+            _observe(observe, output, p, t, t_new, t, h, y, y_new, D,
+                     fractions, fresh, sampled, values, row, config, acc)
+            fresh = False
         y[:] = y_new
         K[0] = K[6]                           # RK45's f(t_new, y_new)
         g_old[:] = g_new
         t = t_new
-    return 0, nfev, ie, y_out, -1, t, y, steps, count
+    return 0, nfev, ie, y_out, -1, t, y
+
+
+#: An observer of steps has :data:`KERNEL`'s type: ``observe(t_a, row,
+#: config, acc)``, row = [t_b, the outputs at each fraction] (see
+#: :func:`solve_observed`).
+OBSERVER = RHS
 
 
 SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
@@ -663,39 +674,34 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
         failed (for -2 the time of the non-finite value, x_event the last
         accepted state).
     """
-    status, nfev, n_out, y_out, event, t_event, x_event, _, _ = _solve(
-        rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
-        rtol, atol, max_step, False, np.empty(0))
-    return status, nfev, n_out, y_out, event, t_event, x_event
+    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                  method, rtol, atol, max_step, False, rhs, rhs, np.empty(0),
+                  0, np.empty(0), np.empty(0))
 
 
-STEPS_SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
-                               types.float64[:, ::1], types.int64, f8, f8v,
-                               types.float64[:, ::1], types.int64))(
-    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8,
-    f8v)
+OBSERVED_SIGNATURE = SIGNATURE.return_type(
+    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
 
 
-@numba.njit(STEPS_SIGNATURE, cache=True, error_model="numpy")
-def solve_steps(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
-                method, rtol, atol, max_step, fractions):
-    """:func:`solve`, taking the same steps, and each accepted step's
-    dense output sampled at ``fractions`` (in [0, 1]) of it, for what is
+@numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
+def solve_observed(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                   method, rtol, atol, max_step, output, observe, fractions,
+                   n_outputs, config, acc):
+    """:func:`solve`, taking the same steps (the same results, bit for
+    bit), that shows every accepted step to ``observe``, for what is
     integrated over the run (:mod:`mrdamper.engine.steps`).
 
-    Returns
-    -------
-    solve's seven values, then
-    steps : ndarray, shape (rows, 2 + n len(fractions))
-        Row k: the step's start and end (a step stopped by the event ends
-        at the event), then state i at fraction j in column 2 + i
-        len(fractions) + j (fraction 0 the step's start state, fraction 1
-        its end state, exactly).
-    count : int
-        The rows filled.
+    ``output(t, x, p, y)`` writes the ``n_outputs`` outputs at (t, x);
+    after each step [t_a, t_b] (one stopped by the event ends at the
+    event), ``observe(t_a, row, config, acc)`` is called with ``row`` =
+    [t_b, values.ravel()], row j of ``values`` (len(fractions),
+    n_outputs) the outputs at ``t_a + fractions[j] (t_b - t_a)`` on the
+    step's dense output (at the fractions 0 and 1 the step's own states),
+    and may update ``acc``. Returns solve's seven values.
     """
     return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
-                  method, rtol, atol, max_step, True, fractions)
+                  method, rtol, atol, max_step, True, output, observe,
+                  fractions, n_outputs, config, acc)
 
 
 @numba.njit(KERNEL, cache=True)
@@ -704,7 +710,8 @@ def no_probe(t, x, p, g):
 
 
 class Kernel(WrapperAddressProtocol):
-    """A rhs or probe (a dispatcher compiled with :data:`KERNEL`) as numba
+    """A rhs, probe, output or observer (a dispatcher compiled with
+    :data:`KERNEL`) as numba
     unboxes it fastest: its type and its C wrapper's address held, not
     rebuilt per call (numba's wrapper address protocol)."""
 
@@ -741,15 +748,13 @@ def kernel(function):
 
 
 #: What :func:`integrate` returns: ``t``, ``y`` the filled t_eval columns,
-#: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`),
-#: ``steps`` the sampled steps when asked for (see :func:`solve_steps`).
-Segment = namedtuple("Segment", "status nfev t y event t_event x_event steps",
-                     defaults=(None,))
+#: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`).
+Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
 
 
 def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
               levels=(), directions=None, method="RK45", rtol=1e-3,
-              atol=1e-6, max_step=np.inf, fractions=None):
+              atol=1e-6, max_step=np.inf, observed=None):
     """:func:`solve` with solve_ivp-like arguments.
 
     Parameters
@@ -768,9 +773,11 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
         (-1) or either (0, the default).
     method, rtol, atol, max_step : str, float, float, float
         A key of :data:`METHODS`; tolerances and step limit as solve_ivp's.
-    fractions : array_like, optional
-        Sample every accepted step at these fractions of it
-        (:func:`solve_steps`); the Segment's ``steps`` then holds the rows.
+    observed : tuple, optional
+        ``(output, observe, fractions, n_outputs, config, acc)``: show
+        every accepted step to ``observe`` as :func:`solve_observed` does
+        (``output`` and ``observe`` dispatchers compiled with
+        :data:`KERNEL`, ``acc`` updated in place).
 
     Returns
     -------
@@ -787,12 +794,13 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
             f(x0, dtype=float).reshape(-1), float(t_span[0]),
             float(t_span[1]), t_eval.reshape(-1), levels, directions,
             METHODS[method], float(rtol), float(atol), float(max_step))
-    if fractions is None:
+    if observed is None:
         status, nfev, n_out, y, event, t_event, x_event = solve(*args)
-        steps = None
     else:
-        status, nfev, n_out, y, event, t_event, x_event, rows, count = \
-            solve_steps(*args, f(fractions, dtype=float).reshape(-1))
-        steps = rows[:count]
+        output, observe, fractions, n_outputs, config, acc = observed
+        status, nfev, n_out, y, event, t_event, x_event = solve_observed(
+            *args, kernel(output), kernel(observe),
+            f(fractions, dtype=float).reshape(-1), int(n_outputs),
+            f(config, dtype=float).reshape(-1), acc)
     return Segment(status, nfev, t_eval[:n_out], y[:, :n_out], event,
-                   t_event, x_event, steps)
+                   t_event, x_event)

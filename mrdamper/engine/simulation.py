@@ -261,13 +261,16 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None,
     observer : object, optional
         Given every accepted step of the integration, for what is
         integrated over the run rather than read off the output times
-        (:mod:`mrdamper.engine.steps`): its ``signals`` (output labels) are
-        evaluated on each step's dense output at
-        :data:`mrdamper.engine.steps.FRACTIONS` and passed, in time order, to
-        ``observer.steps(StepSamples)``; ``observer.begin(backend,
-        solver)`` is called first with the backend and the solver
-        (:func:`mrdamper.engine.backends.solver_ran`) that integrate the run.
-        The steps, and so the outputs, are the same with or without one.
+        (:mod:`mrdamper.engine.steps`): ``observer.begin(backend, solver,
+        labels)`` is called first with the backend, the solver
+        (:func:`mrdamper.engine.backends.solver_ran`) that integrate the
+        run and its output labels; then the outputs on each step's dense
+        output at :data:`mrdamper.engine.steps.FRACTIONS` go, in time
+        order, to the compiled ``observer.kernel(t_a, t_b, values,
+        observer.config, observer.acc)``: inside the compiled integrator on
+        the compiled backend, through ``observer.steps(start, stop,
+        values)`` in batches on the Python backend. The steps, and so the
+        outputs, are the same with or without one.
 
     Returns
     -------
@@ -343,10 +346,17 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
     if fast and backends.chosen(backend or scenario.backend) == "compiled":
         native = backends.native_for(compiled, crossings, bound.params, u)
     record = observer is not None
+    if observer is not None:
+        observer.begin(backend="compiled" if native is not None
+                       else "python",
+                       solver=backends.solver_ran(scenario.solver,
+                                                  native is not None),
+                       labels=system.output_labels)
     if native is not None:
         packed = native.pack(bound.params, u)
         run = backends.native_pieces(native, packed, state, scenario,
-                                     found.times, crossings, record=record)
+                                     found.times, crossings,
+                                     observer=observer)
         output = functools.partial(native.outputs, p=packed)
     else:
         if fast:
@@ -364,11 +374,7 @@ def chunks(system, scenario, initial_state=None, fast=True, rows=CHUNK_ROWS,
             record=record)
     if observer is not None:
         from mrdamper.engine.steps import observing
-        observe = observing(system, scenario, output, observer)
-        observer.begin(backend="compiled" if native is not None
-                       else "python",
-                       solver=backends.solver_ran(scenario.solver,
-                                                  native is not None))
+        observe = observing(scenario, output, observer)
 
     def response(parts):
         t, x = (np.concatenate(p, axis=-1) for p in zip(*parts))

@@ -17,14 +17,14 @@ the steps do not depend on the output times.
   class that keeps each accepted step's interpolant (``dense_output()``,
   which ``solve_ivp`` itself calls for ``t_eval`` and events, and which
   changes nothing in the solver); :func:`sample` evaluates them.
-- Compiled backend: :func:`mrdamper.engine.integrator.solve_steps`
-  samples each step's dense output inside the integrator.
+- Compiled backend: :func:`mrdamper.engine.integrator.solve_observed`
+  samples each step's dense output inside the integrator, evaluates the
+  outputs there and calls the observer's compiled kernel, step by step:
+  nothing of the steps is stored.
 
 A step cut short by a located crossing is sampled over the part before the
 crossing.
 """
-
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -39,30 +39,6 @@ FRACTIONS = np.concatenate([[0.0], GAUSS_NODES, [1.0]])
 
 #: The columns of :data:`FRACTIONS` that are the Gauss nodes.
 GAUSS_COLUMNS = slice(1, 6)
-
-
-@dataclass
-class StepSamples:
-    """Consecutive steps of a run and signals sampled on them.
-
-    Attributes
-    ----------
-    start, stop : ndarray, shape (K,)
-        Each step's ends (s).
-    values : dict
-        Signal name -> ndarray of shape (K, len(FRACTIONS)), the signal at
-        ``start + FRACTIONS * (stop - start)``.
-    """
-    start: np.ndarray
-    stop: np.ndarray
-    values: dict
-
-    def __len__(self):
-        return len(self.start)
-
-    def times(self):
-        """The sample times, shape (K, len(FRACTIONS))."""
-        return node_times(self.start, self.stop)
 
 
 def node_times(start, stop):
@@ -138,27 +114,21 @@ def sample(interpolants, stop=None):
 BATCH_STEPS = 16_384
 
 
-def observing(system, scenario, output, observer):
-    """A function of one solve's sampled steps ``(start, stop, states)``
-    (states of shape (K, n, len(FRACTIONS))) that evaluates
-    ``observer.signals``, outputs of ``system``, there with ``output(t,
+def observing(scenario, output, observer):
+    """The Python backend's way to ``observer``: a function of one solve's
+    sampled steps ``(start, stop, states)`` (states of shape (K, n,
+    len(FRACTIONS))) that evaluates the outputs there with ``output(t,
     x)`` (the backend's outputs at many times, states one column per time)
-    and passes them to ``observer.steps`` as :class:`StepSamples`.
+    and passes them, :data:`BATCH_STEPS` steps at a time, to
+    ``observer.steps(start, stop, values)``, values of shape (K,
+    len(FRACTIONS), outputs).
 
     Raises
     ------
-    ValueError
-        When a signal is not an output of ``system``.
     mrdamper.engine.restarts.SimulationError
         When an output is not finite at a sample.
     """
     from mrdamper.engine.restarts import SimulationError
-    labels = list(system.output_labels)
-    missing = [s for s in observer.signals if s not in labels]
-    if missing:
-        raise ValueError(f"scenario {scenario.name!r}: {missing} are not "
-                         f"outputs of {system.name}")
-    rows = [labels.index(s) for s in observer.signals]
 
     def observe(start, stop, states):
         for first in range(0, len(start), BATCH_STEPS):
@@ -171,7 +141,7 @@ def observing(system, scenario, output, observer):
         x = np.ascontiguousarray(states.transpose(1, 0, 2).reshape(n, k * f))
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
-                y = np.asarray(output(t, x))[rows]
+                y = np.asarray(output(t, x))
         except FloatingPointError as err:
             raise SimulationError(f"scenario {scenario.name!r}: {err} while "
                                   f"evaluating the outputs at the steps"
@@ -180,7 +150,6 @@ def observing(system, scenario, output, observer):
             bad = np.argwhere(~np.isfinite(y))[0]
             raise SimulationError(f"scenario {scenario.name!r}: non-finite "
                                   f"outputs at t = {t[bad[1]]:g} s")
-        observer.steps(StepSamples(
-            np.asarray(start, float), np.asarray(stop, float),
-            {s: y[j].reshape(k, f) for j, s in enumerate(observer.signals)}))
+        observer.steps(np.asarray(start, float), np.asarray(stop, float),
+                       y.reshape(len(y), k, f).transpose(1, 2, 0))
     return observe

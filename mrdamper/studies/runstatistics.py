@@ -2,296 +2,401 @@
 off its output times: :class:`RunStatistics`, an observer of the
 integration (:func:`mrdamper.engine.simulation.chunks`' ``observer``).
 
-Each step arrives as its dense output sampled at
+Each step arrives as the diagram's outputs on the step's dense output at
 :data:`mrdamper.engine.steps.FRACTIONS` (both ends and the five
-Gauss-Legendre nodes). Then
+Gauss-Legendre nodes), and :func:`observe_step` adds it to an
+accumulator. Then
 
 - the integral of a signal, or of its square, over the step is the
   Gauss-Legendre sum (exact for polynomials of degree 9: the square of
   RK45's quartic dense output);
 - the signal anywhere in the step is the polynomial through its seven
   samples (exact for a dense output of degree 6 or less), whose largest
-  value is located where its derivative vanishes (:class:`Extreme`), and
-  whose time below a level is found from its roots;
+  value is located where its derivative vanishes (Newton from the largest
+  sample, in the steps whose bound can beat the largest value so far),
+  and whose time below a level is found from its roots;
 - a linear filter (ISO 2631-1's Wk) is run exactly over the same
-  polynomials from rest (:class:`ModalFilter`), and its output's square
-  integrated like any other signal's.
+  polynomials from rest: split into modes zeta' = p zeta + a(t), each is
+  advanced over a step by the Taylor series of its exact solution in the
+  step's fraction s, n b_n = p h b_(n-1) + h a_(n-1) (b_0 the state at the
+  step's start, a_k the input polynomial's coefficients), which for a
+  polynomial input is the solution itself, summed to rounding; its
+  output's square is integrated like any other signal's.
 
-Since the solver's steps do not depend on the output times, nor do the
-metrics: they agree at any ``samples_per_second`` to rounding.
+The step kernel is numba code: on the compiled backend the compiled
+integrator calls it after every step
+(:func:`mrdamper.engine.integrator.solve_observed`), on the Python backend
+:func:`observe_steps` calls it over each batch of steps. Since the
+solver's steps do not depend on the output times, nor do the metrics:
+they agree at any ``samples_per_second`` to rounding.
 """
 
 import math
 
+import numba
 import numpy as np
 
-from blocks.weighting import wk_weighting
-from mrdamper.engine.steps import (FRACTIONS, GAUSS_COLUMNS, GAUSS_NODES,
-                                   GAUSS_WEIGHTS, StepSamples)
+from mrdamper.engine.integrator import KERNEL
+from mrdamper.engine.steps import FRACTIONS, GAUSS_NODES, GAUSS_WEIGHTS
 
+_jit = numba.njit(cache=True, error_model="numpy")
 
-def lagrange_matrix(points, nodes=FRACTIONS):
-    """L of shape (len(points), len(nodes)): ``values @ L.T`` is the
-    polynomial through (nodes, values) at ``points``."""
-    points = np.asarray(points, dtype=float).ravel()
-    matrix = np.ones((len(points), len(nodes)))
-    for j, xj in enumerate(nodes):
-        for m, xm in enumerate(nodes):
-            if m != j:
-                matrix[:, j] *= (points - xm) / (xj - xm)
-    return matrix
-
-
+_F = len(FRACTIONS)
 #: Coefficients (in s^0 .. s^6) of the polynomial through the samples of a
-#: step at :data:`FRACTIONS`: ``values @ _MONOMIAL.T``.
-_MONOMIAL = np.linalg.inv(np.vander(FRACTIONS, increasing=True))
-_POWERS = np.arange(len(FRACTIONS))
-#: The widest gap between the sampled fractions.
-_GAP = float(np.max(np.diff(FRACTIONS)))
+#: step at :data:`FRACTIONS`: ``_MONOMIAL @ values``.
+_MONOMIAL = np.ascontiguousarray(
+    np.linalg.inv(np.vander(FRACTIONS, increasing=True)))
+#: sum k (k - 1) |c_k| bounds |p''| on [0, 1]; between two samples g apart
+#: a function with |p''| <= C exceeds the larger of them by at most
+#: C g^2 / 8.
+_CURVATURE = np.arange(_F) * (np.arange(_F) - 1.0)
+_GAP2_8 = float(np.max(np.diff(FRACTIONS))) ** 2 / 8.0
+
+_NODES = np.ascontiguousarray(GAUSS_NODES)
+_WEIGHTS = np.ascontiguousarray(GAUSS_WEIGHTS)
+#: The Gauss nodes and the step's end, where a filter's output is had.
+_FILTER_POINTS = np.concatenate([GAUSS_NODES, [1.0]])
+#: A filter's mode is advanced over pieces of a step no longer than this
+#: (in |p h|), where its Taylor series loses no accuracy.
+_PIECE_Z = 4.0
+_SERIES_TERMS = 96
+
+# -- the accumulator's layout -------------------------------------------------
+# config: [window_start, n_signals, weighted column, below column, below
+#          level, n_modes, columns..., (pole re, im, residue re, im,
+#          factor) per mode]
+# acc:    [start, end, steps, weighted square, time below, pad x3,
+#          per signal (window, run) x (integral, square, max, t_max, min,
+#          t_min), per mode (state re, im)]
+_HEAD = 6
+_ACC_HEAD = 8
+_PART = 6
+_SIGNAL = 2 * _PART
 
 
-def _coefficients(values):
-    return values @ _MONOMIAL.T
+@_jit
+def _coefficients(values, column, out):
+    """The coefficients of the polynomial through column ``column`` of
+    ``values`` (one row per fraction) into ``out``."""
+    for k in range(_F):
+        total = 0.0
+        for j in range(_F):
+            total += _MONOMIAL[k, j] * values[j, column]
+        out[k] = total
 
 
-def _overshoot(coefficients):
-    """How far each step's polynomial can rise above its largest sample
-    (or fall below its smallest): |p''| <= sum k (k - 1) |c_k| on [0, 1],
-    and between two samples g apart a function with |p''| <= C exceeds the
-    larger of them by at most C g^2 / 8."""
-    curvature = np.abs(coefficients[:, 2:]) @ (_POWERS[2:] * (_POWERS[2:] - 1))
-    return curvature * _GAP ** 2 / 8.0
-
-
-def _polynomial_max(coefficients, values):
-    """The largest value of the polynomial on [0, 1] and where (s): at an
-    end or where its derivative vanishes."""
-    derivative = coefficients[1:] * _POWERS[1:]
-    candidates = [0.0, 1.0]
-    if np.any(derivative != 0.0):
-        top = np.max(np.nonzero(derivative)[0])
-        roots = np.roots(derivative[:top + 1][::-1]) if top > 0 else []
-        for root in roots:
-            if abs(root.imag) <= 1e-9 and 0.0 < root.real < 1.0:
-                candidates.append(float(root.real))
-    s = np.array(candidates)
-    found = np.polyval(coefficients[::-1], s)
-    found[0], found[1] = values[0], values[-1]   # the samples themselves
-    best = int(np.argmax(found))
-    return float(found[best]), float(s[best])
-
-
-class Extreme:
-    """The largest value of a signal over the steps it is shown, located
-    on each step's polynomial through its samples (:data:`FRACTIONS`):
-    only the steps whose bound (largest sample plus :func:`_overshoot`) is
-    above the best value found are searched, from the highest bound down.
-    """
-
-    def __init__(self):
-        self.value, self.time = -math.inf, math.nan
-
-    def update(self, start, stop, values):
-        if not len(values):
-            return
-        largest = values.max(axis=1)
-        first = int(np.argmax(largest))
-        if largest[first] > self.value:
-            column = int(np.argmax(values[first]))
-            self.value = float(largest[first])
-            self.time = float(start[first] + FRACTIONS[column]
-                              * (stop[first] - start[first]))
-        coefficients = _coefficients(values)
-        bound = largest + _overshoot(coefficients)
-        for k in np.argsort(-bound):
-            if bound[k] <= self.value:
-                break
-            value, s = _polynomial_max(coefficients[k], values[k])
-            if value > self.value:
-                self.value = value
-                self.time = float(start[k] + s * (stop[k] - start[k]))
-
-
-def _time_below(start, stop, values, level):
-    """The time (s) each step's polynomial spends below ``level``, summed."""
-    h = stop - start
-    coefficients = _coefficients(values)
-    margin = _overshoot(coefficients)
-    below = values.max(axis=1) + margin < level
-    total = float(np.sum(h[below]))
-    mixed = np.flatnonzero(~below & (values.min(axis=1) - margin < level))
-    for k in mixed:
-        c = coefficients[k].copy()
-        c[0] -= level
-        top = np.max(np.nonzero(c)[0]) if np.any(c != 0) else 0
-        roots = np.roots(c[:top + 1][::-1]) if top > 0 else []
-        cuts = np.sort([0.0, 1.0] + [float(r.real) for r in roots
-                                     if abs(r.imag) <= 1e-9
-                                     and 0.0 < r.real < 1.0])
-        middles = (cuts[:-1] + cuts[1:]) / 2
-        inside = np.polyval(c[::-1], middles) < 0
-        total += float(h[k] * np.sum(np.diff(cuts)[inside]))
+@_jit
+def _poly(c, s):
+    total = 0.0
+    for k in range(c.size - 1, -1, -1):
+        total = total * s + c[k]
     return total
 
 
-def split_steps(samples, at):
-    """``samples`` with the step that holds time ``at`` inside it cut in
-    two there, each part resampled at :data:`FRACTIONS` from the step's
-    polynomial, so that every step is either before ``at`` or after it."""
-    start, stop = samples.start, samples.stop
-    inside = np.flatnonzero((start < at) & (at < stop))
-    if not len(inside):
-        return samples
-    k = int(inside[0])
-    s0 = (at - start[k]) / (stop[k] - start[k])
-    before = lagrange_matrix(s0 * FRACTIONS)
-    after = lagrange_matrix(s0 + (1.0 - s0) * FRACTIONS)
-
-    def cut(array, first, second):
-        return np.concatenate([array[:k], [first, second], array[k + 1:]])
-    values = {name: np.concatenate([v[:k], v[k:k + 1] @ before.T,
-                                    v[k:k + 1] @ after.T, v[k + 1:]])
-              for name, v in samples.values.items()}
-    return StepSamples(cut(start, start[k], at), cut(stop, at, stop[k]),
-                       values)
+@_jit
+def _poly_slope(c, s):
+    total = 0.0
+    for k in range(c.size - 1, 0, -1):
+        total = total * s + k * c[k]
+    return total
 
 
-def _gauss(n):
-    """The n-point Gauss-Legendre nodes and weights on [0, 1]."""
-    nodes, weights = np.polynomial.legendre.leggauss(n)
-    return (nodes + 1.0) / 2.0, weights / 2.0
+@_jit
+def _poly_curve(c, s):
+    total = 0.0
+    for k in range(c.size - 1, 1, -1):
+        total = total * s + k * (k - 1) * c[k]
+    return total
 
 
-#: The pieces of a step between consecutive sampled fractions, over which
-#: :class:`ModalFilter` advances its states; their lengths are symmetric,
-#: so only three differ (the exponentials are computed for those).
-_PIECE_START, _PIECE_LENGTH = FRACTIONS[:-1], np.diff(FRACTIONS)
-_LENGTHS, _LENGTH_OF_PIECE = np.unique(np.round(_PIECE_LENGTH, 12),
-                                       return_inverse=True)
-_LENGTHS = np.array([_PIECE_LENGTH[_LENGTH_OF_PIECE == j][0]
-                     for j in range(len(_LENGTHS))])
+@_jit
+def _overshoot(c):
+    total = 0.0
+    for k in range(2, c.size):
+        total += _CURVATURE[k] * abs(c[k])
+    return total * _GAP2_8
 
 
-def _piece_rule(n):
-    """An n-point Gauss-Legendre rule on each piece: its nodes u, weights
-    and the matrix giving the input there from the step's samples."""
-    u, w = _gauss(n)
-    points = _PIECE_START[:, None] + _PIECE_LENGTH[:, None] * u[None, :]
-    return u, w, lagrange_matrix(points)
+@_jit
+def _peak_near(c, lo, hi, s):
+    """Newton on p' = 0 from s, kept in [lo, hi]: (value, s) of the best
+    point met."""
+    best_s, best = s, _poly(c, s)
+    for _ in range(40):
+        slope, curve = _poly_slope(c, s), _poly_curve(c, s)
+        if curve >= 0.0:                 # not a maximum's neighbourhood:
+            step = (hi - lo) * 0.25 * (1.0 if slope > 0 else -1.0)
+        else:
+            step = -slope / curve
+        new = min(max(s + step, lo), hi)
+        value = _poly(c, new)
+        if value > best:
+            best, best_s = value, new
+        if abs(new - s) <= 1e-15:
+            break
+        s = new
+    return best, best_s
 
 
-#: Gauss-Legendre rules of 4 and 8 points on each piece. Over a piece of
-#: length d h, the integrand is e^(p d h (1 - u)) times the input (a
-#: polynomial of degree 6): the 4-point rule is exact for the polynomial
-#: and within 6e-10 |z|^8 for the exponential, z = p d h; it serves where
-#: |z| <= :data:`_SHORT_PIECE` (2e-12 of the piece's forcing; the ride's
-#: steps of a few tenths of a millisecond give |z| about 0.03 at the Wk
-#: filter's fastest pole, 628 rad/s), the 8-point rule (2e-23 |z|^16)
-#: elsewhere.
-_RULES = {4: _piece_rule(4), 8: _piece_rule(8)}
-_SHORT_PIECE = 0.5
-#: A run of steps integrated together spans at most this (s); see
-#: :meth:`ModalFilter._starts`.
-_GROUP_S = 0.5
+@_jit
+def _polynomial_max(c, values, column, sign):
+    """The largest value of sign * p on [0, 1] and where (s): from each
+    sample that is the largest of its neighbours, Newton on p'."""
+    best, best_s = -np.inf, 0.0
+    for j in range(_F):
+        v = sign * values[j, column]
+        if v > best:
+            best, best_s = v, FRACTIONS[j]
+    for j in range(_F):
+        v = sign * values[j, column]
+        left = sign * values[j - 1, column] if j > 0 else -np.inf
+        right = sign * values[j + 1, column] if j < _F - 1 else -np.inf
+        if v >= left and v >= right:
+            lo = FRACTIONS[j - 1] if j > 0 else 0.0
+            hi = FRACTIONS[j + 1] if j < _F - 1 else 1.0
+            value, s = _peak_near(c, lo, hi, FRACTIONS[j])
+            if value > best:
+                best, best_s = value, s
+    return best, best_s
 
 
-class ModalFilter:
-    """A strictly proper linear filter run exactly over a run's steps, from
-    rest, its input the polynomial through each step's samples.
+@_jit
+def _extreme(t_a, h, values, column, sign, acc, at, largest, margin, c):
+    """acc[at], acc[at + 1]: the largest sign * signal and its time;
+    ``largest`` the largest sample of sign * signal, ``margin`` how far
+    the step's polynomial ``c`` can rise above it."""
+    if largest + margin <= acc[at]:
+        return                      # no point of the step can beat it
+    value, s = _polynomial_max(c * sign, values, column, sign)
+    if value > acc[at]:
+        acc[at], acc[at + 1] = value, t_a + s * h
 
-    The transfer function is split into partial fractions, W(s) = sum_i
-    r_i / (s - p_i) (distinct poles), so the output is y = sum_i r_i
-    zeta_i with zeta_i' = p_i zeta_i + a(t), one complex state per pole
-    (a conjugate pair taken once, doubled). Over a step [t, t + h], with a
-    the polynomial through the step's samples, each state is advanced
-    piece by piece between the sampled fractions c_j < c_(j+1) (d their
-    distance):
 
-        zeta(c_(j+1)) = e^(p d h) zeta(c_j)
-                        + d h integral_0^1 e^(p d h (1 - u)) a(c_j + d u) du,
+@_jit
+def _part(t_a, h, values, column, acc, base, parts, c):
+    """The step's integral, square and extremes of one signal, added to
+    the ``parts`` parts (window, run) from ``base`` on (``c`` room for
+    the step's polynomial)."""
+    integral, square = 0.0, 0.0
+    for j in range(_NODES.size):
+        v = values[1 + j, column]
+        integral += _WEIGHTS[j] * v
+        square += _WEIGHTS[j] * v * v
+    high, low = -np.inf, np.inf
+    for j in range(_F):
+        high = max(high, values[j, column])
+        low = min(low, values[j, column])
+    _coefficients(values, column, c)
+    margin = _overshoot(c)
+    for part in range(parts):
+        at = base + part * _PART
+        acc[at] += h * integral
+        acc[at + 1] += h * square
+        _extreme(t_a, h, values, column, 1.0, acc, at + 2, high, margin, c)
+        _extreme(t_a, h, values, column, -1.0, acc, at + 4, -low, margin, c)
 
-    the integral by a Gauss-Legendre rule (:data:`_RULES`). So y is had at
-    the step's Gauss nodes, and the integral of y^2 over the step is the
-    same Gauss-Legendre sum as any other signal's.
-    """
 
-    def __init__(self, tf):
-        num = np.asarray(tf.num[0][0], dtype=float)
-        den = np.asarray(tf.den[0][0], dtype=float)
-        if len(num) >= len(den):
-            raise ValueError("the filter must be strictly proper")
-        poles = np.roots(den)
-        if len(np.unique(np.round(poles, 9))) < len(poles):
-            raise ValueError("the filter's poles must be distinct")
-        residues = np.polyval(num, poles) / np.polyval(np.polyder(den), poles)
-        keep = poles.imag >= 0
-        self.poles = poles[keep]
-        self.residues = residues[keep]
-        self.factor = np.where(self.poles.imag > 0, 2.0, 1.0)
-        self.state = np.zeros(len(self.poles), dtype=complex)
-        self.time = 0.0
+@_jit
+def _resampled(c, s0, n_columns, column):
+    """Samples at FRACTIONS of [s0, 1] of the polynomial c, in one column
+    of an array shaped as a step's values."""
+    out = np.zeros((_F, n_columns))
+    for j in range(_F):
+        out[j, column] = _poly(c, s0 + (1.0 - s0) * FRACTIONS[j])
+    return out
 
-    def update(self, start, stop, values):
-        """Advance over the steps; the output at each step's Gauss nodes,
-        shape (K, 5)."""
-        h = stop - start
-        k, pieces = len(h), len(_PIECE_LENGTH)
-        longest = float(np.max(h)) * float(np.max(_PIECE_LENGTH)) * float(
-            np.max(np.abs(self.poles)))
-        u, w, inputs = _RULES[4 if longest <= _SHORT_PIECE else 8]
-        a = (values @ inputs.T).reshape(k, pieces, len(u))
-        length = h[:, None] * _PIECE_LENGTH[None, :]          # (K, pieces)
-        distinct = h[:, None] * _LENGTHS[None, :]
-        output = np.zeros((k, len(GAUSS_NODES)))
-        for i, p in enumerate(self.poles):
-            kernel = np.exp(p * distinct[:, :, None] * (1.0 - u))
-            forced = length * ((kernel[:, _LENGTH_OF_PIECE] * a) @ w)
-            # from each step's start to each fraction: the decay and the
-            # forced response
-            decay = np.exp(p * distinct)[:, _LENGTH_OF_PIECE]
-            relative = np.empty((k, pieces), dtype=complex)
-            reach = np.empty((k, pieces), dtype=complex)
-            previous = np.zeros(k, dtype=complex)
-            factor = np.ones(k, dtype=complex)
-            for j in range(pieces):
-                previous = decay[:, j] * previous + forced[:, j]
-                factor = factor * decay[:, j]
-                relative[:, j], reach[:, j] = previous, factor
-            at_start = self._starts(i, p, start, stop, relative[:, -1])
-            states = reach[:, :-1] * at_start[:, None] + relative[:, :-1]
-            output += self.factor[i] * (self.residues[i] * states).real
-        self.time = float(stop[-1])
-        return output
 
-    def _starts(self, i, p, start, stop, forced_end):
-        """Mode i's state at each step's start, advancing ``self.state``
-        to the last step's end.
+@_jit
+def _below(h, values, column, level):
+    """The time the step's polynomial spends below ``level``."""
+    low, high = np.inf, -np.inf
+    for j in range(_F):
+        low = min(low, values[j, column])
+        high = max(high, values[j, column])
+    c = np.empty(_F)
+    _coefficients(values, column, c)
+    margin = _overshoot(c)
+    if high + margin < level:
+        return h
+    if low - margin >= level:
+        return 0.0
+    c[0] -= level
+    total = 0.0
+    for j in range(_F - 1):
+        a, b = FRACTIONS[j], FRACTIONS[j + 1]
+        fa, fb = _poly(c, a), _poly(c, b)
+        if fa < 0.0 and fb < 0.0:
+            total += b - a
+        elif (fa < 0.0) != (fb < 0.0):
+            lo, hi, flo = a, b, fa         # bisection on the sign change
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                fm = _poly(c, mid)
+                if (fm < 0.0) == (flo < 0.0):
+                    lo, flo = mid, fm
+                else:
+                    hi = mid
+                if hi - lo <= 1e-16:
+                    break
+            root = 0.5 * (lo + hi)
+            total += (root - a) if fa < 0.0 else (b - root)
+    return h * total
 
-        In a run of steps from t_g, Z_k = zeta(t_k) e^(-p (t_k - t_g))
-        gains forced_end_k e^(-p (stop_k - t_g)) per step (a gap between
-        steps is free decay), so Z is a cumulative sum; runs of steps span
-        at most :data:`_GROUP_S`, where e^(-p t) stays far from overflow
-        (e^222 at the Wk filter's fastest pole)."""
-        result = np.empty(len(start), dtype=complex)
-        zeta, now, j = self.state[i], self.time, 0
-        while j < len(start):
-            end = max(j + 1, int(np.searchsorted(stop, start[j] + _GROUP_S,
-                                                 side="right")))
-            origin = start[j]
-            first = zeta * np.exp(p * (origin - now))
-            if end == j + 1:
-                result[j] = first
-                zeta = np.exp(p * (stop[j] - origin)) * first + forced_end[j]
-            else:
-                terms = forced_end[j:end] * np.exp(-p * (stop[j:end] - origin))
-                sums = np.cumsum(terms)
-                result[j] = first
-                result[j + 1:end] = (np.exp(p * (start[j + 1:end] - origin))
-                                     * (first + sums[:-1]))
-                zeta = np.exp(p * (stop[end - 1] - origin)) * (first + sums[-1])
-            now, j = stop[end - 1], end
-        self.state[i] = zeta
-        return result
+
+@_jit
+def _mode_at(zeta0, z, h, ca, points, out):
+    """A mode zeta' = p zeta + a over a step (z = p h, a the polynomial
+    with coefficients ca in the step's fraction s) from zeta0: zeta at
+    each of ``points`` (increasing fractions in (0, 1]) into ``out``;
+    returns zeta at s = 1."""
+    pieces = max(1, int(math.ceil(abs(z) / _PIECE_Z)))
+    width = 1.0 / pieces
+    b = np.empty(_SERIES_TERMS, dtype=np.complex128)
+    local = np.empty(ca.size)
+    k = 0
+    start = zeta0
+    for piece in range(pieces):
+        s_a = piece * width
+        # the input in the piece's own fraction u: a(s_a + width u)
+        for m in range(ca.size):
+            local[m] = 0.0
+        for m in range(ca.size - 1, -1, -1):      # Horner's Taylor shift
+            for q in range(ca.size - 1, 0, -1):
+                local[q] = local[q] * s_a + local[q - 1]
+            local[0] = local[0] * s_a + ca[m]
+        scale = 1.0
+        for m in range(ca.size):
+            local[m] *= scale
+            scale *= width
+        zp, hp = z * width, h * width
+        b[0] = start
+        terms = 1
+        for n in range(1, _SERIES_TERMS):
+            forcing = hp * local[n - 1] if n - 1 < ca.size else 0.0
+            b[n] = (zp * b[n - 1] + forcing) / n
+            terms = n + 1
+            if n > ca.size and abs(b[n]) <= 1e-18 * (abs(b[0]) + abs(b[1])
+                                                     + 1e-300):
+                break
+        s_b = 1.0 if piece == pieces - 1 else (piece + 1) * width
+        while k < points.size and points[k] <= s_b:
+            u = (points[k] - s_a) / width
+            value = 0.0 + 0.0j
+            for n in range(terms - 1, -1, -1):
+                value = value * u + b[n]
+            out[k] = value
+            k += 1
+        end = 0.0 + 0.0j
+        for n in range(terms - 1, -1, -1):
+            end = end + b[n]
+        start = end
+    return start
+
+
+@_jit
+def _weighted(t_a, h, values, config, acc, offset):
+    """Advance the filter's modes over the step; the integral of its
+    output's square over the step's part in the window."""
+    column, n_modes = int(config[2]), int(config[5])
+    window = config[0]
+    ca = np.empty(_F)
+    _coefficients(values, column, ca)
+    s0 = 0.0
+    if t_a < window:
+        s0 = (window - t_a) / h
+    points = np.empty(_FILTER_POINTS.size)
+    if s0 > 0.0:
+        for j in range(_NODES.size):
+            points[j] = s0 + (1.0 - s0) * _NODES[j]
+        points[_NODES.size] = 1.0
+    else:
+        points[:] = _FILTER_POINTS
+    modes = offset + int(config[1])
+    y = np.zeros(_FILTER_POINTS.size)
+    states = np.empty(_FILTER_POINTS.size, dtype=np.complex128)
+    gap = t_a - acc[1]
+    for m in range(n_modes):
+        at = modes + 5 * m
+        p = config[at] + 1j * config[at + 1]
+        r = config[at + 2] + 1j * config[at + 3]
+        factor = config[at + 4]
+        s = _ACC_HEAD + int(config[1]) * _SIGNAL + 2 * m
+        zeta = acc[s] + 1j * acc[s + 1]
+        if gap > 0.0:                         # free decay between steps
+            zeta *= np.exp(p * gap)
+        end = _mode_at(zeta, p * h, h, ca, points, states)
+        acc[s], acc[s + 1] = end.real, end.imag
+        for j in range(_FILTER_POINTS.size):
+            y[j] += factor * (r * states[j]).real
+    if s0 >= 1.0:
+        return 0.0
+    square = 0.0
+    for j in range(_NODES.size):
+        square += _WEIGHTS[j] * y[j] * y[j]
+    return (1.0 - s0) * h * square
+
+
+@numba.njit(KERNEL, cache=True, error_model="numpy")
+def observe_step(t_a, row, config, acc):
+    """Add the step [t_a, row[0]] to ``acc`` (:class:`RunStatistics`'
+    layout), ``row[1:]`` the outputs at :data:`FRACTIONS` of it, one
+    fraction after another (the integrator's observer,
+    :func:`mrdamper.engine.integrator.solve_observed`)."""
+    t_b = row[0]
+    values = row[1:].reshape((_F, (row.size - 1) // _F))
+    h = t_b - t_a
+    if not h > 0.0:
+        return
+    if acc[2] == 0.0:
+        acc[0] = t_a
+    window, n_signals = config[0], int(config[1])
+    c = np.empty(_F)
+    for k in range(n_signals):
+        column = int(config[_HEAD + k])
+        base = _ACC_HEAD + k * _SIGNAL
+        if t_a >= window:                   # the window and the run
+            _part(t_a, h, values, column, acc, base, 2, c)
+            continue
+        _part(t_a, h, values, column, acc, base + _PART, 1, c)    # the run
+        if t_b > window:                    # the step the window starts in
+            inside = _resampled(c, (window - t_a) / h, values.shape[1],
+                                column)
+            _part(window, t_b - window, inside, column, acc, base, 1, c)
+    if config[2] >= 0:
+        acc[3] += _weighted(t_a, h, values, config, acc, _HEAD)
+    if config[3] >= 0:
+        acc[4] += _below(h, values, int(config[3]), config[4])
+    acc[1] = t_b
+    acc[2] += 1.0
+
+
+@_jit
+def observe_steps(start, stop, values, config, acc):
+    """:func:`observe_step` over consecutive steps, ``values`` of shape
+    (steps, len(FRACTIONS), outputs)."""
+    row = np.empty(1 + values.shape[1] * values.shape[2])
+    for k in range(start.size):
+        row[0] = stop[k]
+        row[1:] = values[k].ravel()
+        observe_step(start[k], row, config, acc)
+
+
+def modes(tf):
+    """A strictly proper transfer function with distinct poles as partial
+    fractions, W(s) = sum_i r_i / (s - p_i): (poles, residues, factors),
+    a conjugate pair taken once with the factor 2 (the output is sum_i
+    factor_i Re(r_i zeta_i), zeta_i' = p_i zeta_i + a)."""
+    num = np.asarray(tf.num[0][0], dtype=float)
+    den = np.asarray(tf.den[0][0], dtype=float)
+    if len(np.trim_zeros(num, "f")) >= len(np.trim_zeros(den, "f")):
+        raise ValueError("the filter must be strictly proper")
+    poles = np.roots(den)
+    if len(np.unique(np.round(poles, 9))) < len(poles):
+        raise ValueError("the filter's poles must be distinct")
+    residues = np.polyval(num, poles) / np.polyval(np.polyder(den), poles)
+    keep = poles.imag >= 0
+    poles, residues = poles[keep], residues[keep]
+    return poles, residues, np.where(poles.imag > 0, 2.0, 1.0)
 
 
 class RunStatistics:
@@ -302,116 +407,98 @@ class RunStatistics:
     For each of ``signals``: the integrals of it and of its square over the
     window [``window_start``, end] and over the whole run (Gauss-Legendre
     on each step's dense output), and its largest and smallest values over
-    both, located inside their steps (:class:`Extreme`); for ``weighted``,
-    the same integral of its Wk-weighted square (ISO 2631-1,
-    :func:`blocks.weighting.wk_weighting` run by :class:`ModalFilter` from
-    rest at t = 0); for ``below`` = (signal, level), the time the signal
-    spends below the level. ``begin`` records the backend and solver that
-    integrated the run.
+    both, located inside their steps; for ``weighted``, the same integral
+    of its square weighted by ``filter`` (a python-control transfer
+    function, by default ISO 2631-1's Wk,
+    :func:`blocks.weighting.wk_weighting`), run from rest at t = 0; for
+    ``below`` = (signal, level), the time the signal spends below the
+    level. ``begin`` records the backend and the solver that integrated
+    the run and where the signals are among the outputs.
+
+    Attributes
+    ----------
+    kernel : numba dispatcher
+        :func:`observe_step`, ``kernel(t_a, row, config, acc)``.
+    config, acc : ndarray
+        Its arguments for this run (set by :meth:`begin`).
     """
 
-    def __init__(self, signals, window_start=0.0, weighted=None, below=None):
+    kernel = observe_step
+
+    def __init__(self, signals, window_start=0.0, weighted=None, below=None,
+                 filter=None):
         self.signals = tuple(dict.fromkeys(
             [*signals, *([weighted] if weighted else []),
              *([below[0]] if below else [])]))
         self.window_start = float(window_start)
         self.weighted, self.below = weighted, below
-        # a window from the run's start (t = 0) is the whole run
         self._whole = self.window_start <= 0.0
-        self.filter = ModalFilter(wk_weighting()) if weighted else None
-        zero = {s: 0.0 for s in self.signals}
-        self._integral = {"window": dict(zero), "run": dict(zero)}
-        self._square = {"window": dict(zero), "run": dict(zero)}
-        self._weighted_square = 0.0
-        self._time_below = 0.0
-        self._highest = {(s, w): Extreme() for s in self.signals
-                         for w in ("window", "run")}
-        self._lowest = {(s, w): Extreme() for s in self.signals
-                        for w in ("window", "run")}
-        self.start = self.end = None
+        if weighted and filter is None:
+            from blocks.weighting import wk_weighting
+            filter = wk_weighting()
+        self.modes = modes(filter) if weighted else (np.zeros(0),) * 3
         self.backend = self.solver = None
-        self.steps_seen = 0
-        self._buffer, self._buffered = [], 0
+        self.config = self.acc = None
 
-    #: Steps gathered before they are integrated together (the compiled
-    #: backend hands over a solve's steps, often only some hundreds,
-    #: between two located crossings).
-    BUFFER_STEPS = 8192
-
-    def begin(self, backend, solver):
+    def begin(self, backend, solver, labels):
+        """Before the run: the backend and solver that integrate it, and
+        the run's output labels (the values' columns)."""
         self.backend, self.solver = backend, solver
+        labels = list(labels)
+        missing = [s for s in self.signals if s not in labels]
+        if missing:
+            raise ValueError(f"{missing} are not outputs of the run")
+        poles, residues, factors = self.modes
+        config = [self.window_start, len(self.signals),
+                  labels.index(self.weighted) if self.weighted else -1,
+                  labels.index(self.below[0]) if self.below else -1,
+                  self.below[1] if self.below else 0.0, len(poles),
+                  *[labels.index(s) for s in self.signals]]
+        for p, r, f in zip(poles, residues, factors):
+            config += [p.real, p.imag, r.real, r.imag, f]
+        self.config = np.array(config, dtype=float)
+        self.acc = np.zeros(_ACC_HEAD + len(self.signals) * _SIGNAL
+                            + 2 * len(poles))
+        for k in range(len(self.signals)):
+            for part in (0, _PART):
+                at = _ACC_HEAD + k * _SIGNAL + part
+                self.acc[at + 2] = self.acc[at + 4] = -np.inf
+                self.acc[at + 3] = self.acc[at + 5] = np.nan
 
-    def steps(self, samples):
-        """Take the next steps of the run (:class:`StepSamples`)."""
-        if not len(samples):
-            return
-        self._buffer.append(samples)
-        self._buffered += len(samples)
-        self.steps_seen += len(samples)
-        if self._buffered >= self.BUFFER_STEPS:
-            self._flush()
-
-    def _flush(self):
-        if not self._buffer:
-            return
-        parts, self._buffer, self._buffered = self._buffer, [], 0
-        if len(parts) == 1:
-            samples = parts[0]
-        else:
-            samples = StepSamples(
-                np.concatenate([p.start for p in parts]),
-                np.concatenate([p.stop for p in parts]),
-                {name: np.concatenate([p.values[name] for p in parts])
-                 for name in self.signals})
-        self._integrate(samples)
-
-    def _integrate(self, samples):
-        samples = split_steps(samples, self.window_start)
-        start, stop = samples.start, samples.stop
-        h = stop - start
-        if self.start is None:
-            self.start = float(start[0])
-        self.end = float(stop[-1])
-        window = start >= self.window_start
-        parts = {"run": np.ones(len(h), dtype=bool)}
-        if not self._whole:
-            parts["window"] = window
-        for name in self.signals:
-            values = samples.values[name]
-            gauss = values[:, GAUSS_COLUMNS]
-            integral = h * (gauss @ GAUSS_WEIGHTS)
-            square = h * ((gauss * gauss) @ GAUSS_WEIGHTS)
-            for part, keep in parts.items():
-                if not np.any(keep):
-                    continue
-                self._integral[part][name] += float(np.sum(integral[keep]))
-                self._square[part][name] += float(np.sum(square[keep]))
-                self._highest[name, part].update(start[keep], stop[keep],
-                                                 values[keep])
-                self._lowest[name, part].update(start[keep], stop[keep],
-                                                -values[keep])
-        if self.filter is not None:
-            weighted = self.filter.update(start, stop,
-                                          samples.values[self.weighted])
-            square = h * ((weighted * weighted) @ GAUSS_WEIGHTS)
-            self._weighted_square += float(np.sum(square[window]))
-        if self.below is not None:
-            name, level = self.below
-            self._time_below += _time_below(start, stop,
-                                            samples.values[name], level)
+    def steps(self, start, stop, values):
+        """Take the next steps of the run: ``values`` of shape (steps,
+        len(FRACTIONS), outputs), the outputs at the fractions of each."""
+        observe_steps(np.ascontiguousarray(start, dtype=float),
+                      np.ascontiguousarray(stop, dtype=float),
+                      np.ascontiguousarray(values, dtype=float),
+                      self.config, self.acc)
 
     # -- results --------------------------------------------------------------
 
-    def _part(self, part):
+    @property
+    def start(self):
+        return float(self.acc[0])
+
+    @property
+    def end(self):
+        return float(self.acc[1])
+
+    @property
+    def steps_seen(self):
+        return int(self.acc[2])
+
+    def _at(self, name, part):
         if part not in ("window", "run"):
             raise ValueError(f"part must be 'window' or 'run', got {part!r}")
-        return "run" if self._whole else part
+        whole = part == "run" or self._whole
+        return (_ACC_HEAD + self.signals.index(name) * _SIGNAL
+                + (_PART if whole else 0))
 
     def _length(self, part):
-        self._flush()
-        if self.end is None:
+        if self.acc is None or self.steps_seen == 0:
             raise ValueError("no step of the run was observed")
-        first = self.window_start if part == "window" else self.start
+        first = (self.window_start if part == "window" and not self._whole
+                 else self.start)
         length = self.end - first
         if not length > 0:
             raise ValueError(f"the window from {self.window_start:g} s holds "
@@ -421,30 +508,30 @@ class RunStatistics:
     def mean(self, name, part="window"):
         """The time average of ``name`` over the window or the run."""
         length = self._length(part)
-        return self._integral[self._part(part)][name] / length
+        return float(self.acc[self._at(name, part)]) / length
 
     def rms(self, name, part="window"):
         """sqrt(integral of name^2 dt / duration) over the window or the
         run."""
         length = self._length(part)
-        return math.sqrt(self._square[self._part(part)][name] / length)
+        return math.sqrt(self.acc[self._at(name, part) + 1] / length)
 
     def weighted_rms(self):
-        """The Wk-weighted RMS of ``weighted`` over the window."""
+        """The weighted RMS of ``weighted`` over the window."""
         length = self._length("window")
-        return math.sqrt(self._weighted_square / length)
+        return math.sqrt(self.acc[3] / length)
 
     def maximum(self, name, part="window"):
         """The largest value of ``name`` (located) and its time."""
         self._length(part)
-        found = self._highest[name, self._part(part)]
-        return found.value, found.time
+        at = self._at(name, part)
+        return float(self.acc[at + 2]), float(self.acc[at + 3])
 
     def minimum(self, name, part="window"):
         """The smallest value of ``name`` (located) and its time."""
         self._length(part)
-        found = self._lowest[name, self._part(part)]
-        return -found.value, found.time
+        at = self._at(name, part)
+        return -float(self.acc[at + 4]), float(self.acc[at + 5])
 
     def peak(self, name, part="window"):
         """The largest |name| (located)."""
@@ -454,4 +541,4 @@ class RunStatistics:
         """The share of the run during which ``below``'s signal is below
         its level."""
         length = self._length("run")
-        return self._time_below / length
+        return float(self.acc[4]) / length
