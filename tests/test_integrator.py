@@ -16,6 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
+from mrdamper.engine.steps import GAUSS_WEIGHTS as GAUSS_WEIGHTS_
 from mrdamper.engine.integrator import (KERNEL, METHODS, Kernel, integrate, kernel,
                                  no_probe, solve)
 
@@ -136,37 +137,60 @@ def test_event_time_and_the_outputs_before_it(method, direction, expected):
     assert np.abs(seg.y[0] - np.sin(seg.t)).max() < 1e-11
 
 
+@numba.njit(KERNEL, cache=True)
+def gauss_of_first_output(t_a, row, config, acc):
+    """An observer: acc = [steps, integral of output 0 by the Gauss nodes
+    (config), first t_a, last t_b, largest gap between steps, largest
+    |output 0 - sin t| at the fractions]."""
+    n_out = (row.size - 1) // config.size
+    if acc[0] == 0:
+        acc[2] = t_a
+    else:
+        acc[4] = max(acc[4], abs(t_a - acc[3]))
+    h = row[0] - t_a
+    for j in range(1, config.size - 1):
+        acc[1] += h * GAUSS_WEIGHTS_[j - 1] * row[1 + j * n_out]
+    for j in range(config.size):
+        t = t_a + config[j] * h
+        acc[5] = max(acc[5], abs(row[1 + j * n_out] - np.sin(t)))
+    acc[3] = row[0]
+    acc[0] += 1
+
+
+@numba.njit(KERNEL, cache=True)
+def both_states(t, x, p, y):
+    y[0], y[1] = x[0], x[1]
+
+
 @pytest.mark.parametrize("method", list(METHODS))
-def test_sampled_steps_are_the_dense_output_and_change_nothing(method):
-    """solve_steps takes solve's steps (the same outputs, bit for bit,
-    whatever t_eval), and samples each one's dense output: the rows tile
-    [0, t_event] (the last step cut at the located crossing), fractions 0
-    and 1 are the step's own states, and every sample is on sin t to the
-    dense output's accuracy."""
-    fractions = np.array([0.0, 0.2, 0.5, 0.9, 1.0])
+def test_observed_steps_are_the_dense_output_and_change_nothing(method):
+    """solve_observed takes solve's steps (the same outputs, bit for bit,
+    whatever t_eval) and shows each one to the observer with the outputs
+    at the fractions on its dense output: the steps tile [0, t_event]
+    (the last cut at the located crossing), every sample is on sin t to
+    the dense output's accuracy, and the Gauss sum of sin t over the
+    steps is 1 - cos(t_event)."""
+    from mrdamper.engine.steps import FRACTIONS
     options = dict(probe=first_state, levels=[0.5], directions=[-1],
                    method=method, rtol=1e-11, atol=1e-13)
     t_eval = np.linspace(0.0, 10.0, 101)
     plain = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), t_eval, **options)
+    acc = np.zeros(6)
     seg = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), t_eval,
-                    fractions=fractions, **options)
-    assert plain.steps is None
+                    observed=(both_states, gauss_of_first_output, FRACTIONS,
+                              2, FRACTIONS, acc), **options)
     assert np.array_equal(seg.y, plain.y) and seg.nfev == plain.nfev
     assert seg.t_event == plain.t_event
-    start, stop = seg.steps[:, 0], seg.steps[:, 1]
-    assert start[0] == 0.0 and stop[-1] == seg.t_event
-    assert np.array_equal(start[1:], stop[:-1]) and np.all(stop > start)
-    states = seg.steps[:, 2:].reshape(len(start), 2, len(fractions))
-    assert np.array_equal(states[0, :, 0], [0.0, 1.0])
-    assert np.array_equal(states[-1, :, -1], seg.x_event)
-    assert np.array_equal(states[1:, :, 0], states[:-1, :, -1])
-    t = start[:, None] + fractions * (stop - start)[:, None]
-    assert np.abs(states[:, 0] - np.sin(t)).max() < 1e-9
-    assert np.abs(states[:, 1] - np.cos(t)).max() < 1e-9
+    assert acc[0] > 10 and acc[2] == 0.0 and acc[3] == seg.t_event
+    assert acc[4] == 0.0                       # no gap between steps
+    assert acc[5] < 1e-9
+    assert acc[1] == pytest.approx(1 - np.cos(seg.t_event), rel=1e-9)
     # the steps do not depend on the output times
-    other = integrate(oscillator, [0.0, 1.0], (0.0, 10.0), [10.0],
-                      fractions=fractions, **options)
-    assert np.array_equal(other.steps, seg.steps)
+    other = np.zeros(6)
+    integrate(oscillator, [0.0, 1.0], (0.0, 10.0), [10.0],
+              observed=(both_states, gauss_of_first_output, FRACTIONS, 2,
+                        FRACTIONS, other), **options)
+    assert np.array_equal(other, acc)
 
 
 def test_a_signal_starting_on_its_level_does_not_fire():

@@ -196,16 +196,17 @@ def _steps(duration, seed, shortest=1e-4, longest=5e-4):
 def _observe(statistics, start, stop, signals, seed):
     """Show ``statistics`` the steps in batches of random sizes, each
     signal (a function of time) sampled at the steps' fractions."""
-    from mrdamper.engine.steps import StepSamples, node_times
-    statistics.begin(backend="test", solver={})
+    from mrdamper.engine.steps import node_times
+    names = list(signals)
+    statistics.begin(backend="test", solver={}, labels=names)
     sizes = np.random.default_rng(seed).integers(1, 5000, len(start))
     cuts = np.concatenate([[0], np.cumsum(sizes)])
     cuts = cuts[cuts < len(start)].tolist() + [len(start)]
     for a, b in zip(cuts[:-1], cuts[1:]):
         t = node_times(start[a:b], stop[a:b])
-        statistics.steps(StepSamples(start[a:b], stop[a:b],
-                                     {name: f(t) for name, f in
-                                      signals.items()}))
+        statistics.steps(start[a:b], stop[a:b],
+                         np.stack([signals[name](t) for name in names],
+                                  axis=2))
 
 
 def test_run_statistics_of_known_signals():
@@ -250,8 +251,8 @@ def test_run_statistics_of_known_signals():
 @pytest.mark.parametrize("f", [0.5, 4.0, 16.0, 63.0])
 def test_run_statistics_weight_by_wk_exactly(f):
     """a = sin(2 pi f t) from rest on 8 s of uneven steps, the window from
-    4 s: the Wk-weighted RMS (the filter run over the steps by
-    ModalFilter) against forced_response of the same filter over the sine
+    4 s: the Wk-weighted RMS (the filter's modes run over the
+    steps) against forced_response of the same filter over the sine
     sampled at 50 kHz, its linear interpolation's gain sinc^2(f / fs)
     taken out, within 1e-10 (measured 5e-12 and less; the sample-based
     weighted_rms of the sine at 1000 samples per second is low by 9e-7 at

@@ -192,8 +192,13 @@ def _part(t_a, h, values, column, acc, base, parts, c):
         at = base + part * _PART
         acc[at] += h * integral
         acc[at + 1] += h * square
-        _extreme(t_a, h, values, column, 1.0, acc, at + 2, high, margin, c)
-        _extreme(t_a, h, values, column, -1.0, acc, at + 4, -low, margin, c)
+        # (checked here: a call costs more than the check)
+        if high + margin > acc[at + 2]:
+            _extreme(t_a, h, values, column, 1.0, acc, at + 2, high, margin,
+                     c)
+        if margin - low > acc[at + 4]:
+            _extreme(t_a, h, values, column, -1.0, acc, at + 4, -low, margin,
+                     c)
 
 
 @_jit
