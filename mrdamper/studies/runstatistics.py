@@ -60,6 +60,8 @@ _FILTER_POINTS = np.concatenate([GAUSS_NODES, [1.0]])
 #: (in |p h|), where its Taylor series loses no accuracy.
 _PIECE_Z = 4.0
 _SERIES_TERMS = 96
+#: 1 / n (a multiplication is cheaper than a complex division).
+_INVERSE = 1.0 / np.maximum(np.arange(_SERIES_TERMS), 1)
 
 # -- the accumulator's layout -------------------------------------------------
 # config: [window_start, n_signals, weighted column, below column, below
@@ -249,67 +251,104 @@ def _below(h, values, column, level):
 
 
 @_jit
-def _mode_at(zeta0, z, h, ca, points, out):
+def _mode_at(zeta0, z, h, ca, points, out, b, local):
     """A mode zeta' = p zeta + a over a step (z = p h, a the polynomial
     with coefficients ca in the step's fraction s) from zeta0: zeta at
     each of ``points`` (increasing fractions in (0, 1]) into ``out``;
-    returns zeta at s = 1."""
+    returns zeta at s = 1. ``b`` (complex, :data:`_SERIES_TERMS`) and
+    ``local`` (ca's size) are room for the series and the shifted
+    input."""
     pieces = max(1, int(math.ceil(abs(z) / _PIECE_Z)))
     width = 1.0 / pieces
-    b = np.empty(_SERIES_TERMS, dtype=np.complex128)
-    local = np.empty(ca.size)
+    n_in = ca.size
     k = 0
     start = zeta0
     for piece in range(pieces):
         s_a = piece * width
-        # the input in the piece's own fraction u: a(s_a + width u)
-        for m in range(ca.size):
-            local[m] = 0.0
-        for m in range(ca.size - 1, -1, -1):      # Horner's Taylor shift
-            for q in range(ca.size - 1, 0, -1):
-                local[q] = local[q] * s_a + local[q - 1]
-            local[0] = local[0] * s_a + ca[m]
-        scale = 1.0
-        for m in range(ca.size):
-            local[m] *= scale
-            scale *= width
+        if pieces == 1:
+            for m in range(n_in):
+                local[m] = ca[m]
+        else:
+            # the input in the piece's own fraction u: a(s_a + width u)
+            for m in range(n_in):
+                local[m] = 0.0
+            for m in range(n_in - 1, -1, -1):     # Horner's Taylor shift
+                for q in range(n_in - 1, 0, -1):
+                    local[q] = local[q] * s_a + local[q - 1]
+                local[0] = local[0] * s_a + ca[m]
+            scale = 1.0
+            for m in range(n_in):
+                local[m] *= scale
+                scale *= width
         zp, hp = z * width, h * width
         b[0] = start
         terms = 1
+        floor = 0.0
         for n in range(1, _SERIES_TERMS):
-            forcing = hp * local[n - 1] if n - 1 < ca.size else 0.0
-            b[n] = (zp * b[n - 1] + forcing) / n
+            forcing = hp * local[n - 1] if n - 1 < n_in else 0.0
+            b[n] = (zp * b[n - 1] + forcing) * _INVERSE[n]
             terms = n + 1
-            if n > ca.size and abs(b[n]) <= 1e-18 * (abs(b[0]) + abs(b[1])
-                                                     + 1e-300):
+            if n == 1:                  # the terms' scale, |b_0| + |b_1|
+                floor = 1e-18 * (abs(b[0]) + abs(b[1])) + 1e-300
+                floor *= floor
+            if n > n_in and (b[n].real * b[n].real
+                             + b[n].imag * b[n].imag) <= floor:
                 break
         s_b = 1.0 if piece == pieces - 1 else (piece + 1) * width
+        first = k
         while k < points.size and points[k] <= s_b:
-            u = (points[k] - s_a) / width
-            value = 0.0 + 0.0j
-            for n in range(terms - 1, -1, -1):
-                value = value * u + b[n]
-            out[k] = value
+            out[k] = b[terms - 1]
             k += 1
-        end = 0.0 + 0.0j
-        for n in range(terms - 1, -1, -1):
+        end = b[terms - 1]
+        for n in range(terms - 2, -1, -1):   # Horner, the points side by side
+            for j in range(first, k):
+                out[j] = out[j] * ((points[j] - s_a) / width) + b[n]
             end = end + b[n]
         start = end
     return start
 
 
 @_jit
-def _weighted(t_a, h, values, config, acc, offset):
-    """Advance the filter's modes over the step; the integral of its
-    output's square over the step's part in the window."""
-    column, n_modes = int(config[2]), int(config[5])
+def _series(zeta0, z, h, ca, b):
+    """The Taylor series in s of a mode zeta' = p zeta + a over a whole
+    step (z = p h, |z| <= :data:`_PIECE_Z`, a the polynomial with
+    coefficients ca in the step's fraction s) from zeta0: its
+    coefficients into ``b``; returns how many (the later ones below
+    1e-18 of |b_0| + |b_1|)."""
+    n_in = ca.size
+    b[0] = zeta0
+    floor = 0.0
+    for n in range(1, _SERIES_TERMS):
+        forcing = h * ca[n - 1] if n - 1 < n_in else 0.0
+        b[n] = (z * b[n - 1] + forcing) * _INVERSE[n]
+        if n == 1:                      # the terms' scale, |b_0| + |b_1|
+            floor = 1e-18 * (abs(b[0]) + abs(b[1])) + 1e-300
+            floor *= floor
+        if n > n_in and (b[n].real * b[n].real
+                         + b[n].imag * b[n].imag) <= floor:
+            return n + 1
+    return _SERIES_TERMS
+
+
+@_jit
+def _weighted(t_a, h, ca, config, acc, offset, points, y, states, series,
+              local, combined):
+    """Advance the filter's modes over the step (``ca`` the coefficients
+    of its input's polynomial); the integral of its output's square over
+    the step's part in the window. The output is sum_m factor_m Re(r_m
+    zeta_m): over a step short beside a mode (|p h| <= :data:`_PIECE_Z`,
+    nearly always) the mode's series goes into the output's own real
+    series (``combined``, :data:`_SERIES_TERMS`), evaluated once at the
+    points; a longer step's mode is evaluated piece by piece
+    (:func:`_mode_at`). The rest is room: ``points``, ``y`` and
+    ``states`` of :data:`_FILTER_POINTS`' size (``states`` complex),
+    ``series`` and ``local`` as :func:`_mode_at`'s."""
+    n_modes = int(config[5])
     window = config[0]
-    ca = np.empty(_F)
-    _coefficients(values, column, ca)
     s0 = 0.0
     if t_a < window:
         s0 = (window - t_a) / h
-    points = np.empty(_FILTER_POINTS.size)
+    n_points = _FILTER_POINTS.size
     if s0 > 0.0:
         for j in range(_NODES.size):
             points[j] = s0 + (1.0 - s0) * _NODES[j]
@@ -317,27 +356,45 @@ def _weighted(t_a, h, values, config, acc, offset):
     else:
         points[:] = _FILTER_POINTS
     modes = offset + int(config[1])
-    y = np.zeros(_FILTER_POINTS.size)
-    states = np.empty(_FILTER_POINTS.size, dtype=np.complex128)
+    y[:] = 0.0
+    used = 0
     gap = t_a - acc[1]
     for m in range(n_modes):
         at = modes + 5 * m
         p = config[at] + 1j * config[at + 1]
-        r = config[at + 2] + 1j * config[at + 3]
+        r_re, r_im = config[at + 2], config[at + 3]
         factor = config[at + 4]
         s = _ACC_HEAD + int(config[1]) * _SIGNAL + 2 * m
         zeta = acc[s] + 1j * acc[s + 1]
         if gap > 0.0:                         # free decay between steps
             zeta *= np.exp(p * gap)
-        end = _mode_at(zeta, p * h, h, ca, points, states)
+        z = p * h
+        if abs(z) <= _PIECE_Z:
+            terms = _series(zeta, z, h, ca, series)
+            while used < terms:
+                combined[used] = 0.0
+                used += 1
+            end = 0.0 + 0.0j
+            for n in range(terms):
+                bn = series[n]
+                combined[n] += factor * (r_re * bn.real - r_im * bn.imag)
+                end += bn
+        else:
+            end = _mode_at(zeta, z, h, ca, points, states, series, local)
+            for j in range(n_points):
+                y[j] += factor * (r_re * states[j].real
+                                  - r_im * states[j].imag)
         acc[s], acc[s + 1] = end.real, end.imag
-        for j in range(_FILTER_POINTS.size):
-            y[j] += factor * (r * states[j]).real
     if s0 >= 1.0:
         return 0.0
     square = 0.0
     for j in range(_NODES.size):
-        square += _WEIGHTS[j] * y[j] * y[j]
+        u = points[j]
+        value = 0.0
+        for n in range(used - 1, -1, -1):
+            value = value * u + combined[n]
+        value += y[j]
+        square += _WEIGHTS[j] * value * value
     return (1.0 - s0) * h * square
 
 
@@ -368,7 +425,13 @@ def observe_step(t_a, row, config, acc):
                                 column)
             _part(window, t_b - window, inside, column, acc, base, 1, c)
     if config[2] >= 0:
-        acc[3] += _weighted(t_a, h, values, config, acc, _HEAD)
+        n_points = _FILTER_POINTS.size
+        _coefficients(values, int(config[2]), c)
+        acc[3] += _weighted(t_a, h, c, config, acc, _HEAD, np.empty(n_points),
+                            np.empty(n_points),
+                            np.empty(n_points, dtype=np.complex128),
+                            np.empty(_SERIES_TERMS, dtype=np.complex128),
+                            np.empty(_F), np.empty(_SERIES_TERMS))
     if config[3] >= 0:
         acc[4] += _below(h, values, int(config[3]), config[4])
     acc[1] = t_b
