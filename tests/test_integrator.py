@@ -140,7 +140,8 @@ def test_event_time_and_the_outputs_before_it(method, direction, expected):
 @numba.njit(KERNEL, cache=True)
 def gauss_of_first_output(t_a, row, config, acc):
     """An observer: acc = [steps, integral of output 0 by the Gauss nodes
-    (config), first t_a, last t_b, largest gap between steps, largest
+    (config the fractions: the five Gauss nodes, after 0 if it is
+    there), first t_a, last t_b, largest gap between steps, largest
     |output 0 - sin t| at the fractions]."""
     n_out = (row.size - 1) // config.size
     if acc[0] == 0:
@@ -148,8 +149,9 @@ def gauss_of_first_output(t_a, row, config, acc):
     else:
         acc[4] = max(acc[4], abs(t_a - acc[3]))
     h = row[0] - t_a
-    for j in range(1, config.size - 1):
-        acc[1] += h * GAUSS_WEIGHTS_[j - 1] * row[1 + j * n_out]
+    first = 1 if config[0] == 0.0 else 0
+    for j in range(GAUSS_WEIGHTS_.size):
+        acc[1] += h * GAUSS_WEIGHTS_[j] * row[1 + (first + j) * n_out]
     for j in range(config.size):
         t = t_a + config[j] * h
         acc[5] = max(acc[5], abs(row[1 + j * n_out] - np.sin(t)))
@@ -162,15 +164,21 @@ def both_states(t, x, p, y):
     y[0], y[1] = x[0], x[1]
 
 
+@pytest.mark.parametrize("ends", [False, True])
 @pytest.mark.parametrize("method", list(METHODS))
-def test_observed_steps_are_the_dense_output_and_change_nothing(method):
+def test_observed_steps_are_the_dense_output_and_change_nothing(method,
+                                                                ends):
     """solve_observed takes solve's steps (the same outputs, bit for bit,
     whatever t_eval) and shows each one to the observer with the outputs
     at the fractions on its dense output: the steps tile [0, t_event]
     (the last cut at the located crossing), every sample is on sin t to
     the dense output's accuracy, and the Gauss sum of sin t over the
-    steps is 1 - cos(t_event)."""
+    steps is 1 - cos(t_event). The fractions are the ride's (the Gauss
+    nodes), or with the steps' ends (0, where the row is the step
+    before's last, and 1)."""
     from mrdamper.engine.steps import FRACTIONS
+    if ends:
+        FRACTIONS = np.concatenate([[0.0], FRACTIONS, [1.0]])
     options = dict(probe=first_state, levels=[0.5], directions=[-1],
                    method=method, rtol=1e-11, atol=1e-13)
     t_eval = np.linspace(0.0, 10.0, 101)

@@ -5,13 +5,27 @@ Both backends can hand each accepted step to an *observer*
 (:func:`mrdamper.engine.simulation.chunks`' ``observer``): the step's ends
 and its dense output (the solver's own interpolant over the step, the one
 that also gives the output times) sampled at :data:`FRACTIONS` of the
-step, the two ends and the five Gauss-Legendre nodes. A signal's integral
-over a step is then the Gauss-Legendre sum over those nodes (exact for a
-polynomial of degree 9: RK45's quartic dense output squared), and its value
-anywhere in the step the polynomial through the seven samples (exact for a
-dense output of degree 6 or less). Nothing of this changes the steps: the
-solver steps as without an observer, so the traces are the same bits, and
-the steps do not depend on the output times.
+step, the five Gauss-Legendre nodes. A signal's integral over a step is
+then the Gauss-Legendre sum over those nodes, and its value anywhere in
+the step the polynomial through the five samples.
+
+Why five, and why no ends: Gauss-Legendre with m nodes is exact for
+polynomials of degree 2m - 1. The compiled backend's RK45 has a quartic
+dense output, so a signal linear in the states (the suspension travel;
+the body acceleration and the Bouc-Wen force under a constant current) is
+a quartic in the step's fraction, and its square, of degree 8, is
+integrated exactly by 5 nodes and by no fewer (4 are exact to degree 7).
+The five samples also determine that quartic: the polynomial through them
+is the signal over the whole step, its value at the ends included, so
+samples at the ends would add nothing. (Rodas4's dense output is cubic,
+its square of degree 6: exact as well.) A signal that is not a quartic in
+the fraction (the tyre load, which reads the road's spline at t; a
+product of states, as the force under a varying current; any signal on
+the Python backend, whose LSODA interpolants reach degree 12) is
+integrated to O(h^10) and interpolated to O(h^5) per step of length h.
+Nothing of this changes the steps: the solver steps as without an
+observer, so the traces are the same bits, and the steps do not depend on
+the output times.
 
 - Python backend: :func:`recording` makes a subclass of SciPy's solver
   class that keeps each accepted step's interpolant (``dense_output()``,
@@ -34,11 +48,8 @@ GAUSS_NODES, GAUSS_WEIGHTS = (
     np.polynomial.legendre.leggauss(5)[1] / 2.0)
 
 #: Where in each step (fractions of it) the dense output is sampled: the
-#: start, the Gauss nodes, the end.
-FRACTIONS = np.concatenate([[0.0], GAUSS_NODES, [1.0]])
-
-#: The columns of :data:`FRACTIONS` that are the Gauss nodes.
-GAUSS_COLUMNS = slice(1, 6)
+#: Gauss nodes.
+FRACTIONS = GAUSS_NODES
 
 
 def node_times(start, stop):

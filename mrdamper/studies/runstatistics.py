@@ -3,25 +3,27 @@ off its output times: :class:`RunStatistics`, an observer of the
 integration (:func:`mrdamper.engine.simulation.chunks`' ``observer``).
 
 Each step arrives as the diagram's outputs on the step's dense output at
-:data:`mrdamper.engine.steps.FRACTIONS` (both ends and the five
-Gauss-Legendre nodes), and :func:`observe_step` adds it to an
-accumulator. Then
+:data:`mrdamper.engine.steps.FRACTIONS` (the five Gauss-Legendre nodes;
+why five and no ends: :mod:`mrdamper.engine.steps`), and
+:func:`observe_step` adds it to an accumulator. Then
 
 - the integral of a signal, or of its square, over the step is the
   Gauss-Legendre sum (exact for polynomials of degree 9: the square of
   RK45's quartic dense output);
-- the signal anywhere in the step is the polynomial through its seven
-  samples (exact for a dense output of degree 6 or less), whose largest
-  value is located where its derivative vanishes (Newton from the largest
-  sample, in the steps whose bound can beat the largest value so far),
-  and whose time below a level is found from its roots;
+- the signal anywhere in the step is the quartic through its five
+  samples (the signal itself where it is linear in RK45's states), whose
+  largest value is located where its derivative vanishes (Newton from the
+  largest of its values at the ends and the samples, in the steps whose
+  bound can beat the largest value so far), and whose time below a level
+  is found from its roots;
 - a linear filter (ISO 2631-1's Wk) is run exactly over the same
   polynomials from rest: split into modes zeta' = p zeta + a(t), each is
   advanced over a step by the Taylor series of its exact solution in the
   step's fraction s, n b_n = p h b_(n-1) + h a_(n-1) (b_0 the state at the
   step's start, a_k the input polynomial's coefficients), which for a
-  polynomial input is the solution itself, summed to rounding; its
-  output's square is integrated like any other signal's.
+  polynomial input is the solution itself, summed to rounding; the
+  output, sum_m Re(r_m zeta_m), is then one real series, and its square
+  is integrated like any other signal's.
 
 The step kernel is numba code: on the compiled backend the compiled
 integrator calls it after every step
@@ -42,20 +44,26 @@ from mrdamper.engine.steps import FRACTIONS, GAUSS_NODES, GAUSS_WEIGHTS
 _jit = numba.njit(cache=True, error_model="numpy")
 
 _F = len(FRACTIONS)
-#: Coefficients (in s^0 .. s^6) of the polynomial through the samples of a
+#: Coefficients (in s^0 .. s^4) of the polynomial through the samples of a
 #: step at :data:`FRACTIONS`: ``_MONOMIAL @ values``.
 _MONOMIAL = np.ascontiguousarray(
     np.linalg.inv(np.vander(FRACTIONS, increasing=True)))
-#: sum k (k - 1) |c_k| bounds |p''| on [0, 1]; between two samples g apart
+#: Where the step's polynomial is looked at for its extremes and its time
+#: below a level: the step's ends (the polynomial's value there) and the
+#: samples.
+_BREAKS = np.concatenate([[0.0], FRACTIONS, [1.0]])
+_B = _BREAKS.size
+#: sum k (k - 1) |c_k| bounds |p''| on [0, 1]; between two breaks g apart
 #: a function with |p''| <= C exceeds the larger of them by at most
 #: C g^2 / 8.
 _CURVATURE = np.arange(_F) * (np.arange(_F) - 1.0)
-_GAP2_8 = float(np.max(np.diff(FRACTIONS))) ** 2 / 8.0
+_GAP2_8 = float(np.max(np.diff(_BREAKS))) ** 2 / 8.0
 
 _NODES = np.ascontiguousarray(GAUSS_NODES)
 _WEIGHTS = np.ascontiguousarray(GAUSS_WEIGHTS)
 #: The Gauss nodes and the step's end, where a filter's output is had.
 _FILTER_POINTS = np.concatenate([GAUSS_NODES, [1.0]])
+_P = _FILTER_POINTS.size
 #: A filter's mode is advanced over pieces of a step no longer than this
 #: (in |p h|), where its Taylor series loses no accuracy.
 _PIECE_Z = 4.0
@@ -64,16 +72,23 @@ _SERIES_TERMS = 96
 _INVERSE = 1.0 / np.maximum(np.arange(_SERIES_TERMS), 1)
 
 # -- the accumulator's layout -------------------------------------------------
-# config: [window_start, n_signals, weighted column, below column, below
+# config: [window_start, n_signals, weighted signal, below signal, below
 #          level, n_modes, columns..., (pole re, im, residue re, im,
-#          factor) per mode]
+#          factor) per mode]   (a signal: its index among the columns)
 # acc:    [start, end, steps, weighted square, time below, pad x3,
 #          per signal (window, run) x (integral, square, max, t_max, min,
-#          t_min), per mode (state re, im)]
+#          t_min), per mode (state re, im), then the kernel's room: per
+#          signal its step's coefficients (_F) and values at _BREAKS (_B),
+#          the filter's points and output (_P each) and series]
 _HEAD = 6
 _ACC_HEAD = 8
 _PART = 6
 _SIGNAL = 2 * _PART
+
+
+def _room(n_signals):
+    """The kernel's room at the end of ``acc``."""
+    return n_signals * (_F + _B) + 2 * _P + _SERIES_TERMS
 
 
 @_jit
@@ -112,6 +127,20 @@ def _poly_curve(c, s):
 
 
 @_jit
+def _at_breaks(c, values, column, out):
+    """The step's polynomial (coefficients c, through column ``column``
+    of ``values``) at :data:`_BREAKS`: its samples, and its value at the
+    ends."""
+    out[0] = c[0]
+    for j in range(_F):
+        out[1 + j] = values[j, column]
+    end = 0.0
+    for k in range(_F):
+        end += c[k]
+    out[_B - 1] = end
+
+
+@_jit
 def _overshoot(c):
     total = 0.0
     for k in range(2, c.size):
@@ -141,66 +170,63 @@ def _peak_near(c, lo, hi, s):
 
 
 @_jit
-def _polynomial_max(c, values, column, sign):
-    """The largest value of sign * p on [0, 1] and where (s): from each
-    sample that is the largest of its neighbours, Newton on p'."""
+def _polynomial_max(c, at, sign):
+    """The largest value of p (coefficients c) on [0, 1] and where (s),
+    ``at`` sign * p's values at :data:`_BREAKS`: from each break whose
+    value is the largest of its neighbours, Newton on p'."""
     best, best_s = -np.inf, 0.0
-    for j in range(_F):
-        v = sign * values[j, column]
+    for j in range(_B):
+        v = sign * at[j]
         if v > best:
-            best, best_s = v, FRACTIONS[j]
-    for j in range(_F):
-        v = sign * values[j, column]
-        left = sign * values[j - 1, column] if j > 0 else -np.inf
-        right = sign * values[j + 1, column] if j < _F - 1 else -np.inf
+            best, best_s = v, _BREAKS[j]
+    for j in range(_B):
+        v = sign * at[j]
+        left = sign * at[j - 1] if j > 0 else -np.inf
+        right = sign * at[j + 1] if j < _B - 1 else -np.inf
         if v >= left and v >= right:
-            lo = FRACTIONS[j - 1] if j > 0 else 0.0
-            hi = FRACTIONS[j + 1] if j < _F - 1 else 1.0
-            value, s = _peak_near(c, lo, hi, FRACTIONS[j])
+            lo = _BREAKS[j - 1] if j > 0 else 0.0
+            hi = _BREAKS[j + 1] if j < _B - 1 else 1.0
+            value, s = _peak_near(c, lo, hi, _BREAKS[j])
             if value > best:
                 best, best_s = value, s
     return best, best_s
 
 
 @_jit
-def _extreme(t_a, h, values, column, sign, acc, at, largest, margin, c):
-    """acc[at], acc[at + 1]: the largest sign * signal and its time;
-    ``largest`` the largest sample of sign * signal, ``margin`` how far
-    the step's polynomial ``c`` can rise above it."""
-    if largest + margin <= acc[at]:
-        return                      # no point of the step can beat it
-    value, s = _polynomial_max(c * sign, values, column, sign)
-    if value > acc[at]:
-        acc[at], acc[at + 1] = value, t_a + s * h
+def _extreme(t_a, h, at, sign, acc, where, c):
+    """acc[where], acc[where + 1]: the largest sign * signal and its
+    time, if the step's polynomial ``c`` (``at`` its values at
+    :data:`_BREAKS`) beats it."""
+    value, s = _polynomial_max(c * sign, at, sign)
+    if value > acc[where]:
+        acc[where], acc[where + 1] = value, t_a + s * h
 
 
 @_jit
-def _part(t_a, h, values, column, acc, base, parts, c):
+def _part(t_a, h, values, column, acc, base, parts, c, at):
     """The step's integral, square and extremes of one signal, added to
-    the ``parts`` parts (window, run) from ``base`` on (``c`` room for
-    the step's polynomial)."""
+    the ``parts`` parts (window, run) from ``base`` on (``c`` and ``at``
+    the step's polynomial's coefficients and values at
+    :data:`_BREAKS`)."""
     integral, square = 0.0, 0.0
-    for j in range(_NODES.size):
-        v = values[1 + j, column]
+    for j in range(_F):
+        v = values[j, column]
         integral += _WEIGHTS[j] * v
         square += _WEIGHTS[j] * v * v
     high, low = -np.inf, np.inf
-    for j in range(_F):
-        high = max(high, values[j, column])
-        low = min(low, values[j, column])
-    _coefficients(values, column, c)
+    for j in range(_B):
+        high = max(high, at[j])
+        low = min(low, at[j])
     margin = _overshoot(c)
     for part in range(parts):
-        at = base + part * _PART
-        acc[at] += h * integral
-        acc[at + 1] += h * square
+        where = base + part * _PART
+        acc[where] += h * integral
+        acc[where + 1] += h * square
         # (checked here: a call costs more than the check)
-        if high + margin > acc[at + 2]:
-            _extreme(t_a, h, values, column, 1.0, acc, at + 2, high, margin,
-                     c)
-        if margin - low > acc[at + 4]:
-            _extreme(t_a, h, values, column, -1.0, acc, at + 4, -low, margin,
-                     c)
+        if high + margin > acc[where + 2]:
+            _extreme(t_a, h, at, 1.0, acc, where + 2, c)
+        if margin - low > acc[where + 4]:
+            _extreme(t_a, h, at, -1.0, acc, where + 4, c)
 
 
 @_jit
@@ -214,31 +240,29 @@ def _resampled(c, s0, n_columns, column):
 
 
 @_jit
-def _below(h, values, column, level):
-    """The time the step's polynomial spends below ``level``."""
+def _below(h, c, at, level):
+    """The time the step's polynomial (coefficients c, values ``at`` at
+    :data:`_BREAKS`) spends below ``level``."""
     low, high = np.inf, -np.inf
-    for j in range(_F):
-        low = min(low, values[j, column])
-        high = max(high, values[j, column])
-    c = np.empty(_F)
-    _coefficients(values, column, c)
+    for j in range(_B):
+        low = min(low, at[j])
+        high = max(high, at[j])
     margin = _overshoot(c)
     if high + margin < level:
         return h
     if low - margin >= level:
         return 0.0
-    c[0] -= level
     total = 0.0
-    for j in range(_F - 1):
-        a, b = FRACTIONS[j], FRACTIONS[j + 1]
-        fa, fb = _poly(c, a), _poly(c, b)
+    for j in range(_B - 1):
+        a, b = _BREAKS[j], _BREAKS[j + 1]
+        fa, fb = at[j] - level, at[j + 1] - level
         if fa < 0.0 and fb < 0.0:
             total += b - a
         elif (fa < 0.0) != (fb < 0.0):
             lo, hi, flo = a, b, fa         # bisection on the sign change
             for _ in range(60):
                 mid = 0.5 * (lo + hi)
-                fm = _poly(c, mid)
+                fm = _poly(c, mid) - level
                 if (fm < 0.0) == (flo < 0.0):
                     lo, flo = mid, fm
                 else:
@@ -251,88 +275,92 @@ def _below(h, values, column, level):
 
 
 @_jit
-def _mode_at(zeta0, z, h, ca, points, out, b, local):
+def _mode_at(zeta0, z, h, ca, points, out):
     """A mode zeta' = p zeta + a over a step (z = p h, a the polynomial
-    with coefficients ca in the step's fraction s) from zeta0: zeta at
-    each of ``points`` (increasing fractions in (0, 1]) into ``out``;
-    returns zeta at s = 1. ``b`` (complex, :data:`_SERIES_TERMS`) and
-    ``local`` (ca's size) are room for the series and the shifted
-    input."""
+    with coefficients ca in the step's fraction s) from zeta0, in pieces
+    with |z| <= :data:`_PIECE_Z` each: zeta at each of ``points``
+    (increasing fractions in (0, 1]) into ``out``; returns zeta at s =
+    1."""
     pieces = max(1, int(math.ceil(abs(z) / _PIECE_Z)))
     width = 1.0 / pieces
-    n_in = ca.size
+    b = np.empty(_SERIES_TERMS, dtype=np.complex128)
+    local = np.empty(ca.size)
     k = 0
     start = zeta0
     for piece in range(pieces):
         s_a = piece * width
-        if pieces == 1:
-            for m in range(n_in):
-                local[m] = ca[m]
-        else:
-            # the input in the piece's own fraction u: a(s_a + width u)
-            for m in range(n_in):
-                local[m] = 0.0
-            for m in range(n_in - 1, -1, -1):     # Horner's Taylor shift
-                for q in range(n_in - 1, 0, -1):
-                    local[q] = local[q] * s_a + local[q - 1]
-                local[0] = local[0] * s_a + ca[m]
-            scale = 1.0
-            for m in range(n_in):
-                local[m] *= scale
-                scale *= width
+        # the input in the piece's own fraction u: a(s_a + width u)
+        for m in range(ca.size):
+            local[m] = 0.0
+        for m in range(ca.size - 1, -1, -1):      # Horner's Taylor shift
+            for q in range(ca.size - 1, 0, -1):
+                local[q] = local[q] * s_a + local[q - 1]
+            local[0] = local[0] * s_a + ca[m]
+        scale = 1.0
+        for m in range(ca.size):
+            local[m] *= scale
+            scale *= width
         zp, hp = z * width, h * width
         b[0] = start
         terms = 1
-        floor = 0.0
         for n in range(1, _SERIES_TERMS):
-            forcing = hp * local[n - 1] if n - 1 < n_in else 0.0
+            forcing = hp * local[n - 1] if n - 1 < ca.size else 0.0
             b[n] = (zp * b[n - 1] + forcing) * _INVERSE[n]
             terms = n + 1
-            if n == 1:                  # the terms' scale, |b_0| + |b_1|
-                floor = 1e-18 * (abs(b[0]) + abs(b[1])) + 1e-300
-                floor *= floor
-            if n > n_in and (b[n].real * b[n].real
-                             + b[n].imag * b[n].imag) <= floor:
+            if n > ca.size and abs(b[n]) <= 1e-18 * (abs(b[0]) + abs(b[1])
+                                                     + 1e-300):
                 break
         s_b = 1.0 if piece == pieces - 1 else (piece + 1) * width
-        first = k
         while k < points.size and points[k] <= s_b:
-            out[k] = b[terms - 1]
+            u = (points[k] - s_a) / width
+            value = 0.0 + 0.0j
+            for n in range(terms - 1, -1, -1):
+                value = value * u + b[n]
+            out[k] = value
             k += 1
-        end = b[terms - 1]
-        for n in range(terms - 2, -1, -1):   # Horner, the points side by side
-            for j in range(first, k):
-                out[j] = out[j] * ((points[j] - s_a) / width) + b[n]
+        end = 0.0 + 0.0j
+        for n in range(terms - 1, -1, -1):
             end = end + b[n]
         start = end
     return start
 
 
 @_jit
-def _series(zeta0, z, h, ca, b):
-    """The Taylor series in s of a mode zeta' = p zeta + a over a whole
-    step (z = p h, |z| <= :data:`_PIECE_Z`, a the polynomial with
-    coefficients ca in the step's fraction s) from zeta0: its
-    coefficients into ``b``; returns how many (the later ones below
-    1e-18 of |b_0| + |b_1|)."""
+def _series_into(zeta0, z, h, ca, weight_re, weight_im, combined, used):
+    """A mode zeta' = p zeta + a over a whole step (z = p h, |z| <=
+    :data:`_PIECE_Z`, a the polynomial with coefficients ca in the step's
+    fraction s) from zeta0, by its Taylor series in s, n b_n = z b_(n-1)
+    + h a_(n-1), summed until a term is below 1e-18 of |b_0| + |b_1|:
+    Re(weight b_n) added to ``combined[n]`` (its entries from ``used``
+    on set to 0 first). Returns (zeta at s = 1, the entries of
+    ``combined`` now in use)."""
     n_in = ca.size
-    b[0] = zeta0
+    b = zeta0
+    end = b
+    if used == 0:
+        combined[0] = 0.0
+        used = 1
+    combined[0] += weight_re * b.real - weight_im * b.imag
     floor = 0.0
     for n in range(1, _SERIES_TERMS):
         forcing = h * ca[n - 1] if n - 1 < n_in else 0.0
-        b[n] = (z * b[n - 1] + forcing) * _INVERSE[n]
+        previous = b
+        b = (z * b + forcing) * _INVERSE[n]
+        end += b
+        if n >= used:
+            combined[n] = 0.0
+            used = n + 1
+        combined[n] += weight_re * b.real - weight_im * b.imag
         if n == 1:                      # the terms' scale, |b_0| + |b_1|
-            floor = 1e-18 * (abs(b[0]) + abs(b[1])) + 1e-300
+            floor = 1e-18 * (abs(previous) + abs(b)) + 1e-300
             floor *= floor
-        if n > n_in and (b[n].real * b[n].real
-                         + b[n].imag * b[n].imag) <= floor:
-            return n + 1
-    return _SERIES_TERMS
+        if n > n_in and b.real * b.real + b.imag * b.imag <= floor:
+            break
+    return end, used
 
 
 @_jit
-def _weighted(t_a, h, ca, config, acc, offset, points, y, states, series,
-              local, combined):
+def _weighted(t_a, h, ca, config, acc, offset, points, y, combined):
     """Advance the filter's modes over the step (``ca`` the coefficients
     of its input's polynomial); the integral of its output's square over
     the step's part in the window. The output is sum_m factor_m Re(r_m
@@ -340,15 +368,13 @@ def _weighted(t_a, h, ca, config, acc, offset, points, y, states, series,
     nearly always) the mode's series goes into the output's own real
     series (``combined``, :data:`_SERIES_TERMS`), evaluated once at the
     points; a longer step's mode is evaluated piece by piece
-    (:func:`_mode_at`). The rest is room: ``points``, ``y`` and
-    ``states`` of :data:`_FILTER_POINTS`' size (``states`` complex),
-    ``series`` and ``local`` as :func:`_mode_at`'s."""
+    (:func:`_mode_at`). ``points`` and ``y`` (:data:`_P` each) are
+    room."""
     n_modes = int(config[5])
     window = config[0]
     s0 = 0.0
     if t_a < window:
         s0 = (window - t_a) / h
-    n_points = _FILTER_POINTS.size
     if s0 > 0.0:
         for j in range(_NODES.size):
             points[j] = s0 + (1.0 - s0) * _NODES[j]
@@ -362,28 +388,21 @@ def _weighted(t_a, h, ca, config, acc, offset, points, y, states, series,
     for m in range(n_modes):
         at = modes + 5 * m
         p = config[at] + 1j * config[at + 1]
-        r_re, r_im = config[at + 2], config[at + 3]
         factor = config[at + 4]
+        r_re, r_im = factor * config[at + 2], factor * config[at + 3]
         s = _ACC_HEAD + int(config[1]) * _SIGNAL + 2 * m
         zeta = acc[s] + 1j * acc[s + 1]
         if gap > 0.0:                         # free decay between steps
             zeta *= np.exp(p * gap)
         z = p * h
         if abs(z) <= _PIECE_Z:
-            terms = _series(zeta, z, h, ca, series)
-            while used < terms:
-                combined[used] = 0.0
-                used += 1
-            end = 0.0 + 0.0j
-            for n in range(terms):
-                bn = series[n]
-                combined[n] += factor * (r_re * bn.real - r_im * bn.imag)
-                end += bn
+            end, used = _series_into(zeta, z, h, ca, r_re, r_im, combined,
+                                     used)
         else:
-            end = _mode_at(zeta, z, h, ca, points, states, series, local)
-            for j in range(n_points):
-                y[j] += factor * (r_re * states[j].real
-                                  - r_im * states[j].imag)
+            states = np.empty(_P, dtype=np.complex128)
+            end = _mode_at(zeta, z, h, ca, points, states)
+            for j in range(_P):
+                y[j] += r_re * states[j].real - r_im * states[j].imag
         acc[s], acc[s + 1] = end.real, end.imag
     if s0 >= 1.0:
         return 0.0
@@ -412,28 +431,41 @@ def observe_step(t_a, row, config, acc):
     if acc[2] == 0.0:
         acc[0] = t_a
     window, n_signals = config[0], int(config[1])
-    c = np.empty(_F)
+    room = _ACC_HEAD + n_signals * _SIGNAL + 2 * int(config[5])
+    breaks = room + n_signals * _F
     for k in range(n_signals):
         column = int(config[_HEAD + k])
+        c = acc[room + k * _F:room + (k + 1) * _F]
+        at = acc[breaks + k * _B:breaks + (k + 1) * _B]
+        _coefficients(values, column, c)
+        _at_breaks(c, values, column, at)
         base = _ACC_HEAD + k * _SIGNAL
         if t_a >= window:                   # the window and the run
-            _part(t_a, h, values, column, acc, base, 2, c)
+            _part(t_a, h, values, column, acc, base, 2, c, at)
             continue
-        _part(t_a, h, values, column, acc, base + _PART, 1, c)    # the run
+        _part(t_a, h, values, column, acc, base + _PART, 1, c, at)  # run
         if t_b > window:                    # the step the window starts in
             inside = _resampled(c, (window - t_a) / h, values.shape[1],
                                 column)
-            _part(window, t_b - window, inside, column, acc, base, 1, c)
+            c_in, at_in = np.empty(_F), np.empty(_B)
+            _coefficients(inside, column, c_in)
+            _at_breaks(c_in, inside, column, at_in)
+            _part(window, t_b - window, inside, column, acc, base, 1, c_in,
+                  at_in)
+    filter_room = breaks + n_signals * _B
     if config[2] >= 0:
-        n_points = _FILTER_POINTS.size
-        _coefficients(values, int(config[2]), c)
-        acc[3] += _weighted(t_a, h, c, config, acc, _HEAD, np.empty(n_points),
-                            np.empty(n_points),
-                            np.empty(n_points, dtype=np.complex128),
-                            np.empty(_SERIES_TERMS, dtype=np.complex128),
-                            np.empty(_F), np.empty(_SERIES_TERMS))
+        k = int(config[2])
+        acc[3] += _weighted(t_a, h, acc[room + k * _F:room + (k + 1) * _F],
+                            config, acc, _HEAD,
+                            acc[filter_room:filter_room + _P],
+                            acc[filter_room + _P:filter_room + 2 * _P],
+                            acc[filter_room + 2 * _P:
+                                filter_room + 2 * _P + _SERIES_TERMS])
     if config[3] >= 0:
-        acc[4] += _below(h, values, int(config[3]), config[4])
+        k = int(config[3])
+        acc[4] += _below(h, acc[room + k * _F:room + (k + 1) * _F],
+                         acc[breaks + k * _B:breaks + (k + 1) * _B],
+                         config[4])
     acc[1] = t_b
     acc[2] += 1.0
 
@@ -518,15 +550,15 @@ class RunStatistics:
             raise ValueError(f"{missing} are not outputs of the run")
         poles, residues, factors = self.modes
         config = [self.window_start, len(self.signals),
-                  labels.index(self.weighted) if self.weighted else -1,
-                  labels.index(self.below[0]) if self.below else -1,
+                  self.signals.index(self.weighted) if self.weighted else -1,
+                  self.signals.index(self.below[0]) if self.below else -1,
                   self.below[1] if self.below else 0.0, len(poles),
                   *[labels.index(s) for s in self.signals]]
         for p, r, f in zip(poles, residues, factors):
             config += [p.real, p.imag, r.real, r.imag, f]
         self.config = np.array(config, dtype=float)
         self.acc = np.zeros(_ACC_HEAD + len(self.signals) * _SIGNAL
-                            + 2 * len(poles))
+                            + 2 * len(poles) + _room(len(self.signals)))
         for k in range(len(self.signals)):
             for part in (0, _PART):
                 at = _ACC_HEAD + k * _SIGNAL + part
