@@ -276,3 +276,26 @@ def test_run_statistics_weight_by_wk_exactly(f):
     reference = math.sqrt(integrate.simpson(weighted[half:] ** 2,
                                             x=t[half:]) / 4.0)
     assert found[0] == pytest.approx(reference, rel=1e-10)
+
+
+def test_run_statistics_weight_by_wk_over_long_steps():
+    """As above at 0.5 Hz on steps of 5 to 20 ms, where the filter's
+    fastest mode (|p| = 628 /s) is advanced in pieces (|p h| up to 12.6,
+    beyond the series' 4 a piece): within 1e-10 of the same reference
+    (measured 5e-12)."""
+    from mrdamper.studies.runstatistics import _PIECE_Z, RunStatistics
+    start, stop = _steps(8.0, 6, shortest=5e-3, longest=2e-2)
+    assert 628.0 * np.max(stop - start) > 2 * _PIECE_Z
+    f = 0.5
+
+    def a(t):
+        return np.sin(2 * np.pi * f * t)
+    statistics = RunStatistics([], window_start=4.0, weighted="a")
+    _observe(statistics, start, stop, {"a": a}, 7)
+    fs = 50_000.0
+    t = np.linspace(0.0, 8.0, int(8 * fs) + 1)
+    weighted = ct.forced_response(H, t, a(t)).outputs / np.sinc(f / fs) ** 2
+    half = len(t) // 2
+    reference = math.sqrt(integrate.simpson(weighted[half:] ** 2,
+                                            x=t[half:]) / 4.0)
+    assert statistics.weighted_rms() == pytest.approx(reference, rel=1e-10)

@@ -31,6 +31,12 @@ integrator calls it after every step
 :func:`observe_steps` calls it over each batch of steps. Since the
 solver's steps do not depend on the output times, nor do the metrics:
 they agree at any ``samples_per_second`` to rounding.
+
+This module is long (about 640 lines) for the reason
+:mod:`mrdamper.engine.integrator` is: numba's disk cache checks only the
+file of the function it caches, so :func:`observe_step` and every helper
+compiled into it live in this one file, and editing any of them
+recompiles the kernel instead of loading a stale machine code.
 """
 
 import math
@@ -79,7 +85,8 @@ _INVERSE = 1.0 / np.maximum(np.arange(_SERIES_TERMS), 1)
 #          per signal (window, run) x (integral, square, max, t_max, min,
 #          t_min), per mode (state re, im), then the kernel's room: per
 #          signal its step's coefficients (_F) and values at _BREAKS (_B),
-#          the filter's points and output (_P each) and series]
+#          the filter's points and output (_P each), its output's series
+#          and a mode's (re, im) (_SERIES_TERMS each)]
 _HEAD = 6
 _ACC_HEAD = 8
 _PART = 6
@@ -88,7 +95,7 @@ _SIGNAL = 2 * _PART
 
 def _room(n_signals):
     """The kernel's room at the end of ``acc``."""
-    return n_signals * (_F + _B) + 2 * _P + _SERIES_TERMS
+    return n_signals * (_F + _B) + 2 * _P + 3 * _SERIES_TERMS
 
 
 @_jit
@@ -275,15 +282,39 @@ def _below(h, c, at, level):
 
 
 @_jit
+def _series(zeta0, z, h, ca, b_re, b_im):
+    """A mode zeta' = p zeta + a over a step or a piece of one (z = p h,
+    |z| <= :data:`_PIECE_Z`, a the polynomial with coefficients ca in its
+    fraction s) from zeta0: the Taylor series of zeta in s, n b_n = z
+    b_(n-1) + h a_(n-1), into ``b_re``, ``b_im`` until a term is below
+    1e-18 of |b_0| + |b_1|; returns how many terms."""
+    n_in = ca.size
+    b = zeta0
+    b_re[0], b_im[0] = b.real, b.imag
+    floor = 0.0
+    for n in range(1, _SERIES_TERMS):
+        forcing = h * ca[n - 1] if n - 1 < n_in else 0.0
+        previous = b
+        b = (z * b + forcing) * _INVERSE[n]
+        b_re[n], b_im[n] = b.real, b.imag
+        if n == 1:                      # the terms' scale, |b_0| + |b_1|
+            floor = 1e-18 * (abs(previous) + abs(b)) + 1e-300
+            floor *= floor
+        if n > n_in and b.real * b.real + b.imag * b.imag <= floor:
+            return n + 1
+    return _SERIES_TERMS
+
+
+@_jit
 def _mode_at(zeta0, z, h, ca, points, out):
     """A mode zeta' = p zeta + a over a step (z = p h, a the polynomial
-    with coefficients ca in the step's fraction s) from zeta0, in pieces
-    with |z| <= :data:`_PIECE_Z` each: zeta at each of ``points``
-    (increasing fractions in (0, 1]) into ``out``; returns zeta at s =
-    1."""
+    with coefficients ca in the step's fraction s) from zeta0, by
+    :func:`_series` over pieces with |z| <= :data:`_PIECE_Z` each: zeta
+    at each of ``points`` (increasing fractions in (0, 1]) into ``out``;
+    returns zeta at s = 1."""
     pieces = max(1, int(math.ceil(abs(z) / _PIECE_Z)))
     width = 1.0 / pieces
-    b = np.empty(_SERIES_TERMS, dtype=np.complex128)
+    b_re, b_im = np.empty(_SERIES_TERMS), np.empty(_SERIES_TERMS)
     local = np.empty(ca.size)
     k = 0
     start = zeta0
@@ -300,67 +331,24 @@ def _mode_at(zeta0, z, h, ca, points, out):
         for m in range(ca.size):
             local[m] *= scale
             scale *= width
-        zp, hp = z * width, h * width
-        b[0] = start
-        terms = 1
-        for n in range(1, _SERIES_TERMS):
-            forcing = hp * local[n - 1] if n - 1 < ca.size else 0.0
-            b[n] = (zp * b[n - 1] + forcing) * _INVERSE[n]
-            terms = n + 1
-            if n > ca.size and abs(b[n]) <= 1e-18 * (abs(b[0]) + abs(b[1])
-                                                     + 1e-300):
-                break
+        terms = _series(start, z * width, h * width, local, b_re, b_im)
         s_b = 1.0 if piece == pieces - 1 else (piece + 1) * width
         while k < points.size and points[k] <= s_b:
             u = (points[k] - s_a) / width
             value = 0.0 + 0.0j
             for n in range(terms - 1, -1, -1):
-                value = value * u + b[n]
+                value = value * u + (b_re[n] + 1j * b_im[n])
             out[k] = value
             k += 1
-        end = 0.0 + 0.0j
+        start = 0.0 + 0.0j
         for n in range(terms - 1, -1, -1):
-            end = end + b[n]
-        start = end
+            start = start + (b_re[n] + 1j * b_im[n])
     return start
 
 
 @_jit
-def _series_into(zeta0, z, h, ca, weight_re, weight_im, combined, used):
-    """A mode zeta' = p zeta + a over a whole step (z = p h, |z| <=
-    :data:`_PIECE_Z`, a the polynomial with coefficients ca in the step's
-    fraction s) from zeta0, by its Taylor series in s, n b_n = z b_(n-1)
-    + h a_(n-1), summed until a term is below 1e-18 of |b_0| + |b_1|:
-    Re(weight b_n) added to ``combined[n]`` (its entries from ``used``
-    on set to 0 first). Returns (zeta at s = 1, the entries of
-    ``combined`` now in use)."""
-    n_in = ca.size
-    b = zeta0
-    end = b
-    if used == 0:
-        combined[0] = 0.0
-        used = 1
-    combined[0] += weight_re * b.real - weight_im * b.imag
-    floor = 0.0
-    for n in range(1, _SERIES_TERMS):
-        forcing = h * ca[n - 1] if n - 1 < n_in else 0.0
-        previous = b
-        b = (z * b + forcing) * _INVERSE[n]
-        end += b
-        if n >= used:
-            combined[n] = 0.0
-            used = n + 1
-        combined[n] += weight_re * b.real - weight_im * b.imag
-        if n == 1:                      # the terms' scale, |b_0| + |b_1|
-            floor = 1e-18 * (abs(previous) + abs(b)) + 1e-300
-            floor *= floor
-        if n > n_in and b.real * b.real + b.imag * b.imag <= floor:
-            break
-    return end, used
-
-
-@_jit
-def _weighted(t_a, h, ca, config, acc, offset, points, y, combined):
+def _weighted(t_a, h, ca, config, acc, offset, points, y, combined, b_re,
+              b_im):
     """Advance the filter's modes over the step (``ca`` the coefficients
     of its input's polynomial); the integral of its output's square over
     the step's part in the window. The output is sum_m factor_m Re(r_m
@@ -368,8 +356,8 @@ def _weighted(t_a, h, ca, config, acc, offset, points, y, combined):
     nearly always) the mode's series goes into the output's own real
     series (``combined``, :data:`_SERIES_TERMS`), evaluated once at the
     points; a longer step's mode is evaluated piece by piece
-    (:func:`_mode_at`). ``points`` and ``y`` (:data:`_P` each) are
-    room."""
+    (:func:`_mode_at`). ``points`` and ``y`` (:data:`_P` each), ``b_re``
+    and ``b_im`` (:data:`_SERIES_TERMS` each) are room."""
     n_modes = int(config[5])
     window = config[0]
     s0 = 0.0
@@ -396,8 +384,16 @@ def _weighted(t_a, h, ca, config, acc, offset, points, y, combined):
             zeta *= np.exp(p * gap)
         z = p * h
         if abs(z) <= _PIECE_Z:
-            end, used = _series_into(zeta, z, h, ca, r_re, r_im, combined,
-                                     used)
+            terms = _series(zeta, z, h, ca, b_re, b_im)
+            while used < terms:
+                combined[used] = 0.0
+                used += 1
+            end_re, end_im = 0.0, 0.0
+            for n in range(terms):
+                combined[n] += r_re * b_re[n] - r_im * b_im[n]
+                end_re += b_re[n]
+                end_im += b_im[n]
+            end = end_re + 1j * end_im
         else:
             states = np.empty(_P, dtype=np.complex128)
             end = _mode_at(zeta, z, h, ca, points, states)
@@ -453,14 +449,18 @@ def observe_step(t_a, row, config, acc):
             _part(window, t_b - window, inside, column, acc, base, 1, c_in,
                   at_in)
     filter_room = breaks + n_signals * _B
+    series = filter_room + 2 * _P
     if config[2] >= 0:
         k = int(config[2])
         acc[3] += _weighted(t_a, h, acc[room + k * _F:room + (k + 1) * _F],
                             config, acc, _HEAD,
                             acc[filter_room:filter_room + _P],
                             acc[filter_room + _P:filter_room + 2 * _P],
-                            acc[filter_room + 2 * _P:
-                                filter_room + 2 * _P + _SERIES_TERMS])
+                            acc[series:series + _SERIES_TERMS],
+                            acc[series + _SERIES_TERMS:
+                                series + 2 * _SERIES_TERMS],
+                            acc[series + 2 * _SERIES_TERMS:
+                                series + 3 * _SERIES_TERMS])
     if config[3] >= 0:
         k = int(config[3])
         acc[4] += _below(h, acc[room + k * _F:room + (k + 1) * _F],
