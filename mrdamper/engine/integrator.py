@@ -31,12 +31,19 @@ so a restart there sees the right-hand side after the switch.
 ``t_eval`` is served by the dense output, except a time equal to t0 (x0)
 or to a step's end (its state, so t_end's column is the end state).
 
+:func:`solve_observed` is :func:`solve` taking the same steps (the same
+outputs, bit for bit) that also shows each accepted step to a compiled
+observer, the outputs sampled on the step's dense output at given
+fractions of it (the step's own states at 0 and 1), for what is
+integrated over a run rather than read off its output times
+(:mod:`mrdamper.engine.steps`): nothing of the steps is stored.
+
 A non-finite rhs value rejects the trial step (factor 0.2), as SciPy's NaN
 error norm does; when the step then falls below 10 ulp of t the status is
 -2 (not -1), ``t_event`` where the value was not finite. A non-finite value
 at an accepted state (f(t0, x0), a Rodas Jacobian) stops at once.
 
-This module is long (about 690 lines) because numba's disk cache checks
+This module is long (about 800 lines) because numba's disk cache checks
 only the file of the function it caches: ``solve`` and every helper
 compiled into it live in this one file, so that editing any of them
 recompiles ``solve`` instead of loading a stale machine code.
@@ -493,35 +500,42 @@ def _emit(t_eval, ie, t_stop, t_old, h, y_old, D, t_end_state, x_end,
     return ie
 
 
-SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
-                         types.float64[:, ::1], types.int64, f8, f8v))(
-    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8)
+@_jit
+def _observe(observe, output, p, t_a, t_b, t_old, h, y_old, y_end, D,
+             fractions, fresh, x, values, row, config, acc):
+    """Show the piece [t_a, t_b] of the step from t_old to ``observe``:
+    row j of ``values`` the outputs at ``fractions[j]`` of it (the states
+    there y_old and y_end exactly at the fractions 0 and 1, the dense
+    output between); row 0 is reused from the step before (its last row)
+    unless ``fresh``; ``row`` is [t_b, values.ravel()]."""
+    f = fractions.size
+    for j in range(f):
+        c = fractions[j]
+        if j == 0 and c == 0.0 and not fresh:
+            continue
+        if c == 0.0 and t_a == t_old:
+            x[:] = y_old
+        elif c == 1.0:
+            x[:] = y_end
+        else:
+            _dense_at(t_a + c * (t_b - t_a), t_old, h, y_old, D, x)
+        output(t_a + c * (t_b - t_a), x, p, values[j])
+    row[0] = t_b
+    n_out = values.shape[1]
+    for j in range(f):
+        for i in range(n_out):
+            row[1 + j * n_out + i] = values[j, i]
+    observe(t_a, row, config, acc)
+    if fractions[0] == 0.0 and fractions[f - 1] == 1.0:
+        values[0] = values[f - 1]
 
 
-@numba.njit(SIGNATURE, cache=True, error_model="numpy")
-def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
-          rtol, atol, max_step):
-    """Integrate x' = rhs(t, x, p) from (t0, x0) to t_end or to the first
-    event; the arguments as :func:`integrate`'s (``method`` a code of
-    :data:`METHODS`), all float64, arrays C-contiguous.
-
-    Returns
-    -------
-    status : int
-        A key of :data:`STATUS`: 0 t_end reached, 1 an event, -1 step
-        too small or more than :data:`MAX_STEPS`, -2 not finite.
-    nfev : int
-        Right-hand side calls (initial step and Jacobians included).
-    n_out : int
-        Columns of ``y_out`` filled: those of ``t_eval[:n_out]``.
-    y_out : ndarray, shape (n, len(t_eval))
-    event : int
-        Index of the event that stopped the segment, else -1.
-    t_event, x_event : float, ndarray
-        Where the segment stopped: the event's root, t_end, or where it
-        failed (for -2 the time of the non-finite value, x_event the last
-        accepted state).
-    """
+@_jit
+def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+           rtol, atol, max_step, record, output, observe, fractions,
+           n_outputs, config, acc):
+    """:func:`solve`, and with ``record`` every accepted step shown to
+    ``observe`` (see :func:`solve_observed`)."""
     n, m, ie = x0.size, levels.size, 0
     y_out, x_event = np.empty((n, t_eval.size)), x0.copy()
     y, y_new, tmp, scale = x0.copy(), np.empty(n), np.empty(n), np.empty(n)
@@ -530,6 +544,9 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     fx, f0, piv, ctrl = (np.empty(n), np.empty(n), np.empty(n, np.int64),
                          np.zeros(3))
     g_old, g_new, gs = np.empty(m), np.empty(m), np.empty(m)
+    values = np.empty((fractions.size if record else 0, n_outputs))
+    row = np.empty(1 + values.size)
+    sampled, fresh = np.empty(n), True
     if method != RK45 and method != RODAS4:
         return -3, 0, 0, y_out, -1, t0, x_event
     while ie < t_eval.size and t_eval[ie] <= t0:
@@ -546,7 +563,7 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     h_abs = _initial_step(rhs, p, t0, y, f0, t_end, max_step,
                           4 if method == RK45 else 3, rtol, atol, scale,
                           y_new, tmp)
-    t, steps, nfev = t0, 0, 2
+    t, steps_taken, nfev = t0, 0, 2
     while t < t_end:
         if method == RODAS4:                  # f, J and df/dt at (t, y)
             if t > t0:
@@ -562,13 +579,13 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
         h_abs = max(min(h_abs, max_step), min_step)
         rejected, t_bad = False, np.nan
         while True:                           # trial steps until accepted
-            if h_abs < min_step or steps >= MAX_STEPS:
+            if h_abs < min_step or steps_taken >= MAX_STEPS:
                 if np.isfinite(t_bad):
                     return -2, nfev, ie, y_out, -1, t_bad, y
                 return -1, nfev, ie, y_out, -1, t, y
             t_new = min(t + h_abs, t_end)
             h = t_new - t
-            steps += 1
+            steps_taken += 1
             if method == RK45:
                 err, t_bad = _rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
                                            scale, rtol, atol)
@@ -603,15 +620,88 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 _dense_at(t_stop, t, h, y, D, x_event)
             ie = _emit(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
                        y_out)
+            if record:
+                _observe(observe, output, p, t, t_stop, t, h, y, x_event, D,
+                         fractions, fresh, sampled, values, row, config, acc)
             return 1, nfev, ie, y_out, event, t_stop, x_event
-        if not dense and ie < t_eval.size and t_eval[ie] < t_new:
+        if not dense and (record or (ie < t_eval.size
+                                     and t_eval[ie] < t_new)):
             _dense(method, K, h, y, y_new, D)
         ie = _emit(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
+        if record:
+            _observe(observe, output, p, t, t_new, t, h, y, y_new, D,
+                     fractions, fresh, sampled, values, row, config, acc)
+            fresh = False
         y[:] = y_new
         K[0] = K[6]                           # RK45's f(t_new, y_new)
         g_old[:] = g_new
         t = t_new
     return 0, nfev, ie, y_out, -1, t, y
+
+
+#: An observer of steps has :data:`KERNEL`'s type: ``observe(t_a, row,
+#: config, acc)``, row = [t_b, the outputs at each fraction] (see
+#: :func:`solve_observed`).
+OBSERVER = RHS
+
+
+SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
+                         types.float64[:, ::1], types.int64, f8, f8v))(
+    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8)
+
+
+@numba.njit(SIGNATURE, cache=True, error_model="numpy")
+def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+          rtol, atol, max_step):
+    """Integrate x' = rhs(t, x, p) from (t0, x0) to t_end or to the first
+    event; the arguments as :func:`integrate`'s (``method`` a code of
+    :data:`METHODS`), all float64, arrays C-contiguous.
+
+    Returns
+    -------
+    status : int
+        A key of :data:`STATUS`: 0 t_end reached, 1 an event, -1 step
+        too small or more than :data:`MAX_STEPS`, -2 not finite.
+    nfev : int
+        Right-hand side calls (initial step and Jacobians included).
+    n_out : int
+        Columns of ``y_out`` filled: those of ``t_eval[:n_out]``.
+    y_out : ndarray, shape (n, len(t_eval))
+    event : int
+        Index of the event that stopped the segment, else -1.
+    t_event, x_event : float, ndarray
+        Where the segment stopped: the event's root, t_end, or where it
+        failed (for -2 the time of the non-finite value, x_event the last
+        accepted state).
+    """
+    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                  method, rtol, atol, max_step, False, rhs, rhs, np.empty(0),
+                  0, np.empty(0), np.empty(0))
+
+
+OBSERVED_SIGNATURE = SIGNATURE.return_type(
+    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
+
+
+@numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
+def solve_observed(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                   method, rtol, atol, max_step, output, observe, fractions,
+                   n_outputs, config, acc):
+    """:func:`solve`, taking the same steps (the same results, bit for
+    bit), that shows every accepted step to ``observe``, for what is
+    integrated over the run (:mod:`mrdamper.engine.steps`).
+
+    ``output(t, x, p, y)`` writes the ``n_outputs`` outputs at (t, x);
+    after each step [t_a, t_b] (one stopped by the event ends at the
+    event), ``observe(t_a, row, config, acc)`` is called with ``row`` =
+    [t_b, values.ravel()], row j of ``values`` (len(fractions),
+    n_outputs) the outputs at ``t_a + fractions[j] (t_b - t_a)`` on the
+    step's dense output (at the fractions 0 and 1 the step's own states),
+    and may update ``acc``. Returns solve's seven values.
+    """
+    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
+                  method, rtol, atol, max_step, True, output, observe,
+                  fractions, n_outputs, config, acc)
 
 
 @numba.njit(KERNEL, cache=True)
@@ -620,7 +710,8 @@ def no_probe(t, x, p, g):
 
 
 class Kernel(WrapperAddressProtocol):
-    """A rhs or probe (a dispatcher compiled with :data:`KERNEL`) as numba
+    """A rhs, probe, output or observer (a dispatcher compiled with
+    :data:`KERNEL`) as numba
     unboxes it fastest: its type and its C wrapper's address held, not
     rebuilt per call (numba's wrapper address protocol)."""
 
@@ -663,7 +754,7 @@ Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
 
 def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
               levels=(), directions=None, method="RK45", rtol=1e-3,
-              atol=1e-6, max_step=np.inf):
+              atol=1e-6, max_step=np.inf, observed=None):
     """:func:`solve` with solve_ivp-like arguments.
 
     Parameters
@@ -682,6 +773,11 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
         (-1) or either (0, the default).
     method, rtol, atol, max_step : str, float, float, float
         A key of :data:`METHODS`; tolerances and step limit as solve_ivp's.
+    observed : tuple, optional
+        ``(output, observe, fractions, n_outputs, config, acc)``: show
+        every accepted step to ``observe`` as :func:`solve_observed` does
+        (``output`` and ``observe`` dispatchers compiled with
+        :data:`KERNEL`, ``acc`` updated in place).
 
     Returns
     -------
@@ -694,10 +790,17 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
                    else directions, dtype=float).reshape(-1)
     if directions.size != levels.size:
         raise ValueError("one direction per level")
-    status, nfev, n_out, y, event, t_event, x_event = solve(
-        kernel(rhs), kernel(probe), f(p, dtype=float).reshape(-1),
-        f(x0, dtype=float).reshape(-1), float(t_span[0]), float(t_span[1]),
-        t_eval.reshape(-1), levels, directions, METHODS[method],
-        float(rtol), float(atol), float(max_step))
+    args = (kernel(rhs), kernel(probe), f(p, dtype=float).reshape(-1),
+            f(x0, dtype=float).reshape(-1), float(t_span[0]),
+            float(t_span[1]), t_eval.reshape(-1), levels, directions,
+            METHODS[method], float(rtol), float(atol), float(max_step))
+    if observed is None:
+        status, nfev, n_out, y, event, t_event, x_event = solve(*args)
+    else:
+        output, observe, fractions, n_outputs, config, acc = observed
+        status, nfev, n_out, y, event, t_event, x_event = solve_observed(
+            *args, kernel(output), kernel(observe),
+            f(fractions, dtype=float).reshape(-1), int(n_outputs),
+            f(config, dtype=float).reshape(-1), acc)
     return Segment(status, nfev, t_eval[:n_out], y[:, :n_out], event,
                    t_event, x_event)

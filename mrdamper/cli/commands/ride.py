@@ -1,5 +1,24 @@
 """``mrdamper ride``: the damper in a quarter car on a road, under a
-semi-active controller, and the ride figures of the run."""
+semi-active controller, and the ride figures of the run.
+
+The roads: an ISO 8608 class (a random profile, 100 s by default); the
+bump, one haversine 50 mm high and 5 m long whose start is 10 m down the
+road (:data:`mrdamper.constants.vehicle.BUMP_START_M`), so at the default
+20 m/s the wheel meets it at 0.5 s and leaves it at 0.75 s, and the run
+lasts 5 s (:data:`mrdamper.constants.vehicle.DURATIONS_S`; ``--duration``
+must reach the bump's end, (start + length) / speed); the sweep, 60 s.
+
+The figures are integrated over the run's steps as the solver takes them
+(:func:`mrdamper.studies.suspension.ride_statistics`), so they do not
+depend on ``--samples-per-second``, which sets the CSV and Rerun rows
+only: each RMS is sqrt(integral of the square dt / the window's length),
+the window the whole run on the bump and the sweep (from rest) and from
+the Wk filter's settling time (3.9 s, at most half the run) on a random
+road; the largest travel and the force range are located inside their
+steps. ``--json`` also names the backend and the solver that integrated
+the run (on the compiled backend the compiled integrator's method and
+tolerances, the requested solver beside them).
+"""
 
 import contextlib
 import json
@@ -117,8 +136,8 @@ def run(args):
     from mrdamper.files.staging import csv_rows
     from mrdamper.engine.backends import solver_ran
     from mrdamper.engine.simulation import signal_values
-    from mrdamper.studies.suspension import (metrics_from, simulate_ride,
-                                     validity_warnings)
+    from mrdamper.studies.suspension import (metrics_of, ride_statistics,
+                                             simulate_ride, validity_warnings)
 
     check_outputs(args)
     check_output("--json", args.json)
@@ -135,7 +154,7 @@ def run(args):
     report = sys.stderr if args.csv == "-" else sys.stdout
     urls = viewers_of(args)
     progress = run_progress("ride", scenario.duration)
-    kept = {s: [] for s in ("t", "zs_ddot", "x", "tyre_load", "F")}
+    statistics = ride_statistics(ride, diagram)
     stream = None
     with contextlib.ExitStack() as stack:
         write_csv = log_rrd = None
@@ -147,20 +166,17 @@ def run(args):
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
                 views=ride_views, colours=RIDE_COLOURS, urls=urls))
             log_rrd = stream.log
-        for chunk in simulate_ride(ride, rows=50_000, diagram=diagram):
+        for chunk in simulate_ride(ride, rows=50_000, diagram=diagram,
+                                   statistics=statistics):
             values = {c: chunk.time if c == "t" else signal_values(chunk, c)
                       for c in columns}
-            for name, parts in kept.items():
-                parts.append(values[name])
             if write_csv:
                 write_csv(np.column_stack([values[c] for c in columns]))
             if log_rrd:
                 log_rrd(chunk)
             progress.at(float(chunk.time[-1]))
-        trace = {k: np.concatenate(v) for k, v in kept.items()}
-        metrics = metrics_from(ride, trace["t"], trace["zs_ddot"],
-                               trace["x"], trace["tyre_load"])
-        warnings = validity_warnings(ride, trace["x"], trace["tyre_load"])
+        metrics = metrics_of(ride, statistics)
+        warnings = validity_warnings(ride, statistics)
         if args.json:
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
@@ -168,9 +184,11 @@ def run(args):
                 "solver": {**solver_ran(ride.solver,
                                         args.backend == "compiled"),
                            "requested": ride.solver.as_dict()},
+                "metrics_window_s": [statistics.window_start,
+                                     statistics.end],
                 "warnings": warnings,
-                "force_range_N": [float(np.min(trace["F"])),
-                                  float(np.max(trace["F"]))]}))
+                "force_range_N": [statistics.minimum("F", "run")[0],
+                                  statistics.maximum("F", "run")[0]]}))
     for warning in warnings:
         print(f"mrdamper ride: warning: {warning}", file=sys.stderr)
     print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
@@ -220,7 +238,12 @@ def add(sub):
                     "hybrid), and print the ride figures. The bump is "
                     f"{bump}; its run lasts {DURATIONS_S['bump']:g} s "
                     "unless --duration says otherwise (at least until the "
-                    "bump's end).",
+                    "bump's end). The figures are integrated over the "
+                    "solver's steps, whatever --samples-per-second: each "
+                    "RMS over the whole run on a bump or sweep, after the "
+                    "Wk filter's 3.9 s of settling (at most half the run) "
+                    "on a random road; the largest travel located inside "
+                    "its step.",
         epilog="examples:\n"
                "  mrdamper ride --controller skyhook --json ride.json\n"
                "  mrdamper ride --controller passive --current 5 --road bump "
@@ -252,7 +275,9 @@ def add(sub):
                       help="simulated time, s (default: random "
                            f"{DURATIONS_S['random']:g}, bump "
                            f"{DURATIONS_S['bump']:g}, sweep "
-                           f"{DURATIONS_S['sweep']:g})")
+                           f"{DURATIONS_S['sweep']:g}); a bump's run must "
+                           f"last until the bump's end, ({BUMP_START_M:g} + "
+                           f"{BUMP_LENGTH_M:g}) m / --speed")
     ride.add_argument("--seed", type=integer(0, "an integer >= 0"),
                       default=0, help="the random road's seed")
     ride.add_argument("--vehicle", metavar="FILE.json",
@@ -287,14 +312,16 @@ def add(sub):
                                 f"commands (default {default:g})")
     ride.add_argument("--samples-per-second", type=POSITIVE, default=None,
                       metavar="N",
-                      help="output rate (default: 20 per period of the "
-                           "road's fastest component, at least 1000)")
+                      help="output rate of the CSV and Rerun traces "
+                           "(default: 20 per period of the road's fastest "
+                           "component, at least 1000); the figures do not "
+                           "depend on it")
     ride.add_argument("--csv", metavar="FILE",
                       help="write t and every signal of the run, '-' for "
                            "standard output")
     ride.add_argument("--json", metavar="FILE",
-                      help="write the metrics, vehicle, damper, controller "
-                           "and road")
+                      help="write the metrics, vehicle, damper, controller, "
+                           "road, and the backend and solver that ran")
     ride.add_argument("--rrd", metavar="FILE",
                       help="write the run's traces to this Rerun file")
     add_viewer_options(ride)
