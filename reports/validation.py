@@ -127,9 +127,8 @@ def write_measured_figures(out_dir, results, overlays):
     ``results["figures"]``: file, caption."""
     from reports.figures import save_figure
     entries = []
-    shown = [("anchor", label) for label, v in overlays.items()
-             if any(r["model"] == label and r["kind"] == "anchor"
-                    for r in results["rows"])]
+    shown = [("anchor", r["model"]) for r in results["rows"]
+             if r["kind"] == "anchor" and r["model"] in overlays]
     shown += sorted(results.get("best", {}).items())
     for k, (kind, label) in enumerate(shown):
         validations = [overlays[label][w] for w in OVERLAY_WINDOWS]

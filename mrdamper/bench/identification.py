@@ -14,52 +14,39 @@ only.
 
 import time
 
-from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
-from mrdamper.constants.records import (FIT_END_S, FIT_RECORD,
-                                        HELD_OUT_START_S, SECOND_END_S,
-                                        SECOND_RECORD)
-from mrdamper.files.measured import read_measured
-from mrdamper.studies.identification import Trace, identify
-from mrdamper.studies.identification.model import MEASURED_FD_STEP
-from mrdamper.studies.identification.trace import MEASURED_SOLVER
-from mrdamper.studies.validation import validate
+from mrdamper.constants.records import FIT_END_S, FIT_RECORD
+from mrdamper.studies.measured import (WINDOWS, identified, read_records,
+                                       scored, training_record)
 
-#: The windows a fit is scored on: (label, record, start, end).
-WINDOWS = (("held_out", FIT_RECORD, HELD_OUT_START_S, None),
-           ("second_record", SECOND_RECORD, None, SECOND_END_S))
+#: The windows a fit is scored on (:data:`mrdamper.studies.measured.
+#: WINDOWS`), as printed.
+SCORED = ("held_out", "second")
 
 #: The target of issue 22 (s), for the printed verdict.
 TARGET_S = 120.0
 
 
-def score(model, params, record, start, end):
-    """RMS error (N) and R² of ``model`` with ``params`` run free over
-    ``record``'s window [start, end] s (:func:`mrdamper.studies.validation.
-    validate`)."""
-    found, = validate(model, params, read_measured(record), [(start, end)],
-                      backend="compiled")
-    return found.score.rms_N, found.score.r2
-
-
 def identification_case(model="mbw", budget_s=300.0, progress=None):
     """Identify ``model`` on ranran_50 before :data:`FIT_END_S` and score
-    it; returns a JSON-able dict."""
-    record = read_measured(FIT_RECORD).window(None, FIT_END_S)
-    trace = Trace.from_measured(record, MEASURED_COMMAND_HOLD)
+    it as the report's section does (:mod:`mrdamper.studies.measured`);
+    returns a JSON-able dict."""
+    records = read_records()
     started = time.perf_counter()
-    fit = identify(trace, model, budget_s=budget_s, backend="compiled",
-                   solver=MEASURED_SOLVER, fd_step=MEASURED_FD_STEP,
-                   progress=progress)
+    fit = identified(model, training_record(records), budget_s=budget_s,
+                     backend="compiled", progress=progress)
     elapsed = time.perf_counter() - started
     result = {"model": model, "samples": fit.samples,
               "elapsed_s": round(elapsed, 1),
               "evaluations": fit.evaluations, "converged": fit.converged,
               "training_rms_N": round(fit.rms_error_N, 2),
               "target_s": TARGET_S}
-    for label, name, start, end in WINDOWS:
-        rms, r2 = score(model, fit.params, name, start, end)
+    validations = scored(model, fit.params, records, "compiled", SCORED)
+    for label in SCORED:
+        name, start, end, _ = WINDOWS[label]
+        score = validations[label].score
         result[label] = {"record": name, "window_s": [start, end],
-                         "rms_N": round(rms, 2), "r2": round(r2, 4)}
+                         "rms_N": round(score.rms_N, 2),
+                         "r2": round(score.r2, 4)}
     return result
 
 
@@ -74,7 +61,7 @@ def format_identification(result):
              f"{result['evaluations']} simulations"
              f"{'' if result['converged'] else ', not converged'}; "
              f"training RMS {result['training_rms_N']:.1f} N"]
-    for label, _, _, _ in WINDOWS:
+    for label in SCORED:
         s = result[label]
         start, end = s["window_s"]
         lines.append(f"  {label}: {s['record']} "

@@ -16,7 +16,6 @@ interpolation or a DAC holds it) unless ``hold="linear"``.
 import math
 from dataclasses import dataclass
 
-from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -25,6 +24,7 @@ from blocks.sources import (sampled_signals, sine_excitation, steps,
                             sum_of_sines_excitation, triangle_excitation)
 from mrdamper.constants.errors import InputError
 from mrdamper.constants.choices import CURRENT_HOLDS
+from mrdamper.files.measured import is_published_record
 from mrdamper.files.recordings import Recording, read_csv
 from mrdamper.constants.thesis import RATED_CURRENT_A, STROKE_M
 from mrdamper.engine.simulation import SAMPLES_PER_PERIOD
@@ -107,28 +107,13 @@ class Excitation:
         return float(sum(abs(a) for a in self.amplitudes))
 
 
-def is_measured_record(path):
-    """Whether ``path`` names a measured record
-    (:func:`mrdamper.files.measured.read_measured`): one the project
-    carries, or a file in the published NEES layout."""
-    from mrdamper.constants.records import DYKE_COLUMNS, RECORDS
-    from mrdamper.files.measured import _header, parse_header
-    if str(path) in RECORDS:
-        return True
-    file = Path(path)
-    if not file.is_file():
-        return False
-    names = {parse_header(cell)[0] for cell in _header(file) if cell.strip()}
-    return set(DYKE_COLUMNS) <= names
-
-
 def read_motion(path):
     """An :class:`Excitation` from a CSV file with columns ``t`` (s), ``x``
     (m) and optionally ``xdot`` (m/s; else the derivative of the cubic
     spline through x); or the displacement and velocity of a measured
-    record (:func:`is_measured_record`, read by
+    record (:func:`mrdamper.files.measured.is_published_record`, read by
     :func:`mrdamper.files.measured.read_measured`: time rebuilt, in SI)."""
-    if is_measured_record(path):
+    if is_published_record(path):
         from mrdamper.files.measured import read_measured
         record = read_measured(str(path))
         return Excitation("motion", recording=Recording(
@@ -186,11 +171,12 @@ class Current:
 
 def read_current(path, hold="zoh"):
     """A :class:`Current` from a CSV file with columns ``t`` (s) and ``i``
-    (A); or the command of a measured record (:func:`is_measured_record`:
+    (A); or the command of a measured record
+    (:func:`mrdamper.files.measured.is_published_record`:
     clipped to the driver's range, played back by the cubic spline as
     :data:`mrdamper.constants.choices.MEASURED_COMMAND_HOLD` says; its
     unit is :func:`command_unit_of`'s)."""
-    if is_measured_record(path):
+    if is_published_record(path):
         from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
         from mrdamper.files.measured import read_measured
         record = read_measured(str(path))
@@ -205,11 +191,13 @@ def read_current(path, hold="zoh"):
 
 
 def command_unit_of(path):
-    """The unit of a current profile's command: a measured record's (V
-    for a driver voltage), else A."""
-    if is_measured_record(path):
-        from mrdamper.files.measured import read_measured
-        return read_measured(str(path)).command_unit
+    """The unit of a current profile's command: a published record's (its
+    ``Y`` column, a driver voltage, :data:`mrdamper.constants.records.
+    DYKE_COLUMNS`), else A."""
+    if is_published_record(path):
+        from mrdamper.constants.records import DYKE_COLUMNS
+        return next(unit for signal, unit, _ in DYKE_COLUMNS.values()
+                    if signal == "v")
     return "A"
 
 

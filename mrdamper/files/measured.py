@@ -35,7 +35,6 @@ throughout, a window outside the record.
 """
 
 import math
-import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -208,6 +207,27 @@ def resolve(source):
         raise MeasuredError(f"{source}: no such file, and no record the "
                             f"project carries (those: {', '.join(RECORDS)})")
     return path
+
+
+def header_names(source):
+    """The column names (units stripped) of the header of ``source``, a
+    CSV file; an empty set for what is no readable file (the reader then
+    says why)."""
+    path = Path(source)
+    if not path.is_file():
+        return set()
+    try:
+        return {parse_header(cell)[0] for cell in _header(path)
+                if cell.strip()}
+    except MeasuredError:
+        return set()
+
+
+def is_published_record(source):
+    """Whether ``source`` is a record the project carries, or a file in
+    the published NEES layout (:data:`DYKE_COLUMNS`)."""
+    return str(source) in RECORDS or set(DYKE_COLUMNS) <= header_names(
+        source)
 
 
 def _header(path):

@@ -22,6 +22,7 @@ import time
 from mrdamper.constants import records as catalogue
 from mrdamper.constants import spencer1997
 from mrdamper.files.measured import read_measured
+from mrdamper.files.paramfiles import NETWORK
 from mrdamper.studies.validation import validate
 
 #: The three windows every model is scored on: key -> (record, start, end,
@@ -48,11 +49,13 @@ def training_record(records):
     return records[name].window(start, end)
 
 
-def scored(model, params, records, backend=None):
+def scored(model, params, records, backend=None, windows=tuple(WINDOWS)):
     """The :class:`mrdamper.studies.validation.Validation` of ``model``
-    with ``params`` on every window of :data:`WINDOWS`: key -> it."""
+    with ``params`` on each of ``windows`` (keys of :data:`WINDOWS`, all
+    by default): key -> it."""
     found = {}
-    for key, (name, start, end, _) in WINDOWS.items():
+    for key in windows:
+        name, start, end, _ = WINDOWS[key]
         found[key], = validate(model, params, records[name], [(start, end)],
                                backend=backend)
     return found
@@ -75,16 +78,32 @@ def row(label, kind, parameters, fit_time_s, validations, note=""):
 #: Chapter 2 review's five (:data:`mrdamper.constants.zoo.DESCRIPTIONS`)
 #: and the network.
 MODELS = ("hysteretic_biviscous", "polynomial", "mbw", "bw", "tanh",
-          "biviscous", "bingham", "nn")
+          "biviscous", "bingham", NETWORK)
 
-#: The non-parametric models among :data:`MODELS`.
-NON_PARAMETRIC = ("nn",)
+#: The non-parametric models among :data:`MODELS`: the network.
+NON_PARAMETRIC = (NETWORK,)
 
 #: The wall-clock cap of each identification (s): far above what a fit
 #: takes, so that its stages end by their own counts and two runs give
 #: the same parameters; only a much slower machine reaches it (and then
 #: the fit says it stopped on its budget).
 IDENTIFY_BUDGET_S = 1800.0
+
+
+def identified(model, record, budget_s=IDENTIFY_BUDGET_S, backend=None,
+               workers=None, progress=None):
+    """The :class:`mrdamper.studies.identification.Fit` of a parametric
+    ``model`` to a measured ``record`` (or window of one), as ``identify
+    --csv RECORD`` makes it: the command played back by the spline, the
+    measured record's solver and finite-difference step."""
+    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
+    from mrdamper.studies.identification import Trace, identify
+    from mrdamper.studies.identification.model import MEASURED_FD_STEP
+    from mrdamper.studies.identification.trace import MEASURED_SOLVER
+    return identify(Trace.from_measured(record, MEASURED_COMMAND_HOLD),
+                    model, budget_s=budget_s, backend=backend,
+                    solver=MEASURED_SOLVER, fd_step=MEASURED_FD_STEP,
+                    workers=workers, progress=progress)
 
 
 def fitted(model, records, backend=None):
@@ -98,14 +117,7 @@ def fitted(model, records, backend=None):
         return (network, network.parameter_count,
                 time.perf_counter() - started,
                 f"L-BFGS, {info['iterations']} iterations")
-    from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
-    from mrdamper.studies.identification import Trace, identify
-    from mrdamper.studies.identification.model import MEASURED_FD_STEP
-    from mrdamper.studies.identification.trace import MEASURED_SOLVER
-    fit = identify(Trace.from_measured(training, MEASURED_COMMAND_HOLD),
-                   model, budget_s=IDENTIFY_BUDGET_S, backend=backend,
-                   solver=MEASURED_SOLVER, fd_step=MEASURED_FD_STEP,
-                   workers=1)
+    fit = identified(model, training, backend=backend, workers=1)
     note = "converged" if fit.converged else "stopped on its budget"
     if fit.undetermined:
         note += f"; not determined by the data: {', '.join(fit.undetermined)}"

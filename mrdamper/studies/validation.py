@@ -20,7 +20,7 @@ Scores (:func:`score`), per window:
 - the mean error (a bias the model does not carry), N.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -48,12 +48,7 @@ class Score:
     mean_error_N: float
 
     def as_json(self):
-        return {"window_s": list(self.window_s), "samples": self.samples,
-                "rms_N": self.rms_N, "nrmse": self.nrmse, "r2": self.r2,
-                "peak_measured_N": self.peak_measured_N,
-                "peak_model_N": self.peak_model_N,
-                "peak_error_N": self.peak_error_N,
-                "mean_error_N": self.mean_error_N}
+        return {**asdict(self), "window_s": list(self.window_s)}
 
 
 def score(measured, model, valid, window_s=(0.0, float("inf"))):

@@ -24,17 +24,13 @@ def is_measured(args):
     carries, a file whose header has a voltage ``v`` or not the ``t, x,
     F`` of a trace, or any of
     ``--columns``, ``--sample-rate``, ``--window``."""
-    from mrdamper.constants.records import RECORDS
-    if args.csv in RECORDS or args.columns or args.sample_rate or args.window:
+    from mrdamper.files.measured import header_names, is_published_record
+    if is_published_record(args.csv) or args.columns or args.sample_rate \
+            or args.window:
         return True
     if args.current is not None or args.current_column is not None:
         return False
-    from pathlib import Path
-    from mrdamper.files.measured import _header, parse_header
-    path = Path(args.csv)
-    if not path.is_file():
-        return False                  # read_trace names the missing file
-    names = {parse_header(cell)[0] for cell in _header(path) if cell.strip()}
+    names = header_names(args.csv)      # none: read_trace names the file
     # a trace names t, x, F (and i); a record a voltage v, or its own names
     return bool(names) and ("v" in names or not {"t", "x", "F"} <= names)
 
@@ -136,8 +132,9 @@ def add(sub):
         epilog="example: mrdamper identify --model bw --csv trace.csv "
                "--out fit.json")
     from mrdamper.constants.zoo import DESCRIPTIONS
+    from mrdamper.files.paramfiles import NETWORK
     parser.add_argument("--model", required=True,
-                        choices=list(DESCRIPTIONS) + ["nn"],
+                        choices=list(DESCRIPTIONS) + [NETWORK],
                         help="; ".join(f"{k}: {v}"
                                        for k, v in DESCRIPTIONS.items())
                         + "; nn: a neural network (lags of the inputs, two "
