@@ -275,3 +275,21 @@ def test_simulate_plays_a_record_as_validate_does(tmp_path):
     done = mrdamper("simulate", "--motion", "ranran_50", "--current-profile",
                     "ranran_50", "--duration", "0.5")
     assert done.returncode == 2 and "command is in V" in done.stderr
+
+
+def test_a_record_beyond_the_memory_is_refused_before_it_is_read(
+        monkeypatch, tmp_path):
+    """The estimate (text size, a gzip file's from its trailer) against
+    the memory available, before any parsing."""
+    import gzip as gz
+    from mrdamper.files import measured, staging
+    path = tmp_path / "r.csv.gz"
+    text = "t,x [cm],v [V],F\n" + "".join(f"{k / 1000!r},0.1,1,{k % 9}\n"
+                                          for k in range(5000))
+    path.write_bytes(gz.compress(text.encode()))
+    assert measured.text_bytes(path) == len(text)
+    monkeypatch.setattr(staging, "available_memory", lambda: 10 * len(text))
+    assert len(read_measured(str(path)).t) == 5000
+    monkeypatch.setattr(staging, "available_memory", lambda: 5 * len(text))
+    with pytest.raises(MeasuredError, match="more than the"):
+        read_measured(str(path))

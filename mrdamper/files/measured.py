@@ -54,6 +54,12 @@ SATURATED_RUN = 5
 #: rebuilt grid (floating point and the rate's own rounding).
 ROUNDING_SLACK = 0.05
 
+#: Bytes of memory reading a record takes per byte of its text (pyarrow's
+#: table, the float columns, the time column as text and the copies
+#: beside them; measured as peak resident memory on ranran_50 read after
+#: ransim_u: 3.7), with margin.
+READ_BYTES_PER_TEXT_BYTE = 6
+
 #: Seconds of the record run before a window's start, not scored: the
 #: model's state there is unknown, and this long forgets it (the command
 #: filter's time constant is ~5 ms, a velocity reversal resets z).
@@ -304,6 +310,7 @@ def read_measured(source, columns=None, sample_rate=None):
     """
     path = resolve(str(source))
     name = str(source)
+    check_memory(name, path)
     import pyarrow as pa
     import pyarrow.csv as pacsv
     header = [cell.strip() for cell in _header(path)]
@@ -364,6 +371,32 @@ def read_measured(source, columns=None, sample_rate=None):
     return Measured(t - t[0], values["x"], xdot, cmd,
                     "V" if command == "v" else "A", values["F"], valid, name,
                     rate, tuple(warnings), start_s=float(t[0]))
+
+
+def text_bytes(path):
+    """The size of a CSV file's text: the file's, or a gzip file's
+    uncompressed size (its trailer, modulo 4 GiB, and never below the
+    compressed size)."""
+    size = path.stat().st_size
+    if path.suffix != ".gz" or size < 4:
+        return size
+    with open(path, "rb") as f:
+        f.seek(-4, 2)
+        stated = int.from_bytes(f.read(4), "little")
+    return max(stated, size)
+
+
+def check_memory(source, path):
+    """Refuse, before reading it, a record whose reading would take more
+    memory than is available (:data:`READ_BYTES_PER_TEXT_BYTE`)."""
+    from mrdamper.files.staging import available_memory
+    needed = READ_BYTES_PER_TEXT_BYTE * text_bytes(path)
+    free = available_memory()
+    if free is not None and needed > free:
+        raise MeasuredError(
+            f"{source}: reading the record takes about {needed / 1e6:,.0f} "
+            f"MB, more than the {free / 1e6:,.0f} MB available; cut it into "
+            f"shorter files")
 
 
 def last_digit(cell):

@@ -116,3 +116,19 @@ def csv_rows(path, columns, stdout=None):
         with open(tmp, "w", encoding="utf-8", newline="") as stream:
             stream.write(header)
             yield writer(stream)
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (Linux's
+    MemAvailable; else the free pages), or None where neither is known."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None

@@ -278,6 +278,8 @@ BAD_INPUT = (
      "`argument --params: FILE: for a command in A; the record's command is in V`"),
     ('`simulate --motion ranran_50 --current-profile ranran_50` without `--params` (or with a file fitted to a current)',
      "`argument --current-profile: ranran_50's command is in V; Table 3.1's parameters take a command in A (fit the model to the record with identify, and give its --params)`"),
+    ('`validate --csv BIG.csv.gz` (or `identify`, `simulate --motion`) whose reading would take more memory than is available (6 bytes a byte of its text)',
+     '`BIG.csv.gz: reading the record takes about 48,000 MB, more than the 20,000 MB available; cut it into shorter files`, before it is read'),
     ('`validate --csv ranran_50 --window 24:30` (beyond the record)',
      "`ranran_50: --window 24:30 s is not inside the record's 0 to 24.6496 s (START < END)`"),
     ("`identify --csv` with a current below 0 A or above the rated 5 A (a "

@@ -5,6 +5,7 @@ import os
 from pathlib import Path
 
 from mrdamper.constants.errors import CommandError
+from mrdamper.files.staging import available_memory  # noqa: F401  (used below)
 from mrdamper.cli.options import POSITIVE
 from mrdamper.constants.thesis import TABLE_3_1
 
@@ -395,22 +396,6 @@ def check_size(args, rows, columns):
                 f"available; shorten --duration or lower "
                 f"--samples-per-second (--csv and --sdi-csv are written as "
                 f"the run proceeds)")
-
-
-def available_memory():
-    """Bytes of memory available to a new allocation (Linux's
-    MemAvailable; else the free pages), or None where neither is known."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (AttributeError, OSError, ValueError):
-        return None
 
 
 def run_progress(label, duration):
