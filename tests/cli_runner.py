@@ -17,6 +17,17 @@ def mrdamper(*args, cwd=None, timeout=900):
                           timeout=timeout)
 
 
+def main_exit(argv):
+    """``mrdamper.cli.main(argv)`` in this process: its exit status,
+    argparse's exits included (for checks of bad input, which end before
+    any work, without a process start each)."""
+    from mrdamper.cli import main
+    try:
+        return main(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
 class Lines:
     """The lines a running process writes on ``stream`` (a text pipe),
     read by a thread as they come, so that a test waits for what the

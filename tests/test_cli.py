@@ -10,7 +10,7 @@ import pytest
 
 from blocks.dynamics import hysteresis_bound
 from flat_models import BW, flat_force
-from cli_runner import mrdamper
+from cli_runner import main_exit, mrdamper
 
 
 
@@ -71,16 +71,24 @@ BAD = [
     (["--duration", "-5"], "--duration"),
     (["--duration", "0"], "--duration"),
     (["--duration", "inf"], "--duration"),
+    # a driver voltage beyond the driver's 0-2.25 V, for a damper whose
+    # parameters take one
+    (["--params", "spencer1997", "--current", "4"],
+     "--current: 4 V is outside the damper's command range, 0-2.25 V"),
+    (["--params", "spencer1997", "--current", "0@0,3@1"], "--current: 3 V"),
 ]
 
 
 @pytest.mark.parametrize("args, option", BAD)
-def test_simulate_refuses_bad_input(tmp_path, args, option):
+def test_simulate_refuses_bad_input(tmp_path, args, option, capsys):
+    # in this process (the command line's main, as a new process runs it),
+    # to spare a process start per case
     path = tmp_path / "run.csv"
-    done = mrdamper("simulate", *args, "--csv", str(path))
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and option in lines[0]
+    code = main_exit(["simulate", *args, "--csv", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0], err
     assert list(tmp_path.iterdir()) == []
 
 

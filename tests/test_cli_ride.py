@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import simpson
 
-from cli_runner import mrdamper
+from cli_runner import main_exit, mrdamper
 from mrdamper.constants.vehicle import QUARTER_CAR
 
 
@@ -99,6 +99,13 @@ BAD = [
     (["--i-min", "3", "--i-max", "2"], "argument --i-min"),
     (["--seed", "-1"], "argument --seed"),
     (["--road", "bump", "--duration", "0.5"], "--duration"),
+    # a damper commanded in V (Spencer et al.'s driver voltage, 0-2.25 V)
+    (["--params", "spencer1997", "--current", "3"],
+     "--current: 3 V is outside the damper's command range, 0-2.25 V"),
+    (["--params", "spencer1997", "--controller", "skyhook", "--i-max", "4"],
+     "argument --i-max: 4 V is outside the damper's command range, "
+     "0-2.25 V"),
+    (["--params", "no-such-set"], "no-such-set: cannot be read"),
 ]
 
 
@@ -109,23 +116,13 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, args,
     # in this process (the command line's own main, as a new process runs
     # it), to spare a process start per case
     target = tmp_path / "ride.json"
-    code = _main(["ride", *args, "--json", str(target), "--csv",
+    code = main_exit(["ride", *args, "--json", str(target), "--csv",
                   str(tmp_path / "ride.csv")])
     err = capsys.readouterr().err
     assert code == 2, err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], err
     assert list(tmp_path.iterdir()) == []
-
-
-def _main(argv):
-    """``mrdamper.cli.main(argv)``'s exit status, argparse's exits
-    included."""
-    from mrdamper.cli import main
-    try:
-        return main(argv)
-    except SystemExit as stop:
-        return stop.code
 
 
 @pytest.mark.parametrize("content, message", [
@@ -142,7 +139,7 @@ def test_a_bad_vehicle_file_is_refused(tmp_path, content, message, capsys):
     vehicle = tmp_path / "car.json"
     vehicle.write_text(json.dumps(content))
     target = tmp_path / "ride.json"
-    code = _main(["ride", "--vehicle", str(vehicle), "--json", str(target)])
+    code = main_exit(["ride", "--vehicle", str(vehicle), "--json", str(target)])
     err = capsys.readouterr().err
     assert code == 2
     lines = err.strip().splitlines()
@@ -217,3 +214,33 @@ def test_the_metrics_do_not_depend_on_the_output_rate(tmp_path):
     for name, value in found["python", "2000"].items():
         assert found["compiled", "2000"][name] == pytest.approx(
             value, rel=1e-6), name
+
+
+def test_the_measured_damper_rides_on_its_driver_voltage(tmp_path):
+    """``--params spencer1997``: the damper of the measured records, its
+    command a driver voltage. The controller commands 0-2.25 V, the
+    driver's range, and reaches both ends on the bump; the preload of its
+    accumulator, k1 x0 from the paper's printed units, is carried by the
+    car's static equilibrium, so before the bump (0.5 s) the car does not
+    move."""
+    from mrdamper.constants.spencer1997 import PRINTED
+    csv_path, json_path = tmp_path / "ride.csv", tmp_path / "ride.json"
+    done = mrdamper("ride", "--params", "spencer1997", "--road", "bump",
+                    "--controller", "skyhook", "--csv", str(csv_path),
+                    "--json", str(json_path))
+    assert done.returncode == 0, done.stderr
+    data = json.loads(json_path.read_text())
+    assert data["damper"]["model"] == "mbw"
+    assert data["damper"]["command_unit"] == "V"
+    k1 = PRINTED["k1"][0] * 100.0            # N/cm -> N/m
+    x0 = PRINTED["x0"][0] / 100.0            # cm -> m
+    assert data["damper"]["preload_N"] == pytest.approx(-k1 * x0)
+    assert (data["controller"]["i_min"], data["controller"]["i_max"]) == \
+        (0.0, 2.25)
+    rows = np.genfromtxt(csv_path, delimiter=",", names=True)
+    assert rows["i"].min() == 0.0 and rows["i"].max() == 2.25
+    before = rows["t"] < 0.5
+    assert np.abs(rows["zs_ddot"][before]).max() < 1e-9
+    assert np.abs(rows["x"][before]).max() < 1e-12
+    # and it rides: the bump moves the body
+    assert np.abs(rows["zs"]).max() > 0.01

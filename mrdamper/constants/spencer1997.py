@@ -49,3 +49,10 @@ COMMAND_UNIT = "V"
 
 #: How commands name this parameter set (``validate --params spencer1997``).
 NAME = "spencer1997"
+
+#: What the set is, where a run names its parameters.
+SOURCE = ("Spencer, Dyke, Sain and Carlson 1997, Table 1 (modified "
+          "Bouc-Wen, fitted over 0-2.25 V)")
+
+#: The command range it was fitted over (V): the driver's.
+FITTED_COMMANDS_V = (0.0, 2.25)

@@ -3,6 +3,15 @@ dimensionless), the one place the identification's output, the traces,
 the exports and the report take them from. (The units Table 3.1 prints are
 in :data:`mrdamper.constants.thesis.TABLE_3_1_PRINTED_UNITS`.)"""
 
+from mrdamper.constants.records import COMMAND_RANGE_V
+from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+
+#: A damper's command range (lowest, highest) by the command's unit: the
+#: thesis's coil current (A), or the current driver's voltage of Spencer
+#: et al.'s damper (V), as a parameter file's ``"command"`` names it
+#: (:func:`mrdamper.files.paramfiles.command_unit`).
+COMMAND_RANGES = {"A": (CURRENT_MIN_A, CURRENT_MAX_A), "V": COMMAND_RANGE_V}
+
 #: Parameter -> its unit as simulated.
 UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",
          "c1a": "N s/m", "c1b": "N s/m/A", "k0a": "N/m", "k0b": "N/m/A",

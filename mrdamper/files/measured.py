@@ -40,9 +40,9 @@ from pathlib import Path
 
 import numpy as np
 
-from mrdamper.constants.records import COMMAND_RANGE_V, DYKE_COLUMNS, RECORDS
+from mrdamper.constants.records import DYKE_COLUMNS, RECORDS
 from mrdamper.constants.errors import InputError
-from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+from mrdamper.constants.units import COMMAND_RANGES
 from mrdamper.files.recordings import QUANTITIES, SI_SCALE, parse_header
 
 #: Equal force samples in a row, at the record's largest or smallest
@@ -66,7 +66,6 @@ READ_BYTES_PER_TEXT_BYTE = 6
 RUN_IN_S = 1.0
 
 #: The range a measured command is clipped to, by its unit.
-COMMAND_RANGE = {"V": COMMAND_RANGE_V, "A": (CURRENT_MIN_A, CURRENT_MAX_A)}
 
 #: Units beyond :data:`mrdamper.files.recordings.SI_SCALE` a measured
 #: record may carry.
@@ -106,7 +105,7 @@ class Measured:
     x, xdot : ndarray
         Displacement (m), velocity (m/s).
     command : ndarray
-        The command, clipped to :data:`COMMAND_RANGE`.
+        The command, clipped to :data:`mrdamper.constants.units.COMMAND_RANGES`.
     command_unit : str
         ``"V"`` (a driver voltage) or ``"A"`` (a current).
     F : ndarray
@@ -472,9 +471,9 @@ def _is_number(cell):
 
 
 def clip_command(source, command, unit):
-    """The command clipped to :data:`COMMAND_RANGE`, and a warning giving
+    """The command clipped to :data:`mrdamper.constants.units.COMMAND_RANGES`, and a warning giving
     the count and extent of the samples outside ("" if none)."""
-    low, high = COMMAND_RANGE[unit]
+    low, high = COMMAND_RANGES[unit]
     outside = (command < low) | (command > high)
     if not outside.any():
         return command, ""

@@ -16,9 +16,27 @@ class ParamsFileError(InputError):
 
 
 
+def published(name):
+    """The content of the parameter file of a published set the project
+    carries, named instead of a file on ``--params`` (``spencer1997``:
+    Spencer et al. 1997's set for the damper of the measured records,
+    :mod:`mrdamper.constants.spencer1997`), or None for any other name."""
+    from mrdamper.constants import spencer1997
+    if str(name) != spencer1997.NAME:
+        return None
+    return {"model": "mbw", "command": spencer1997.COMMAND_UNIT,
+            "params": dict(spencer1997.MODIFIED_BOUC_WEN),
+            "source": spencer1997.SOURCE,
+            "fit": {"currents_A": list(spencer1997.FITTED_COMMANDS_V)}}
+
+
 def _load(path):
-    """The JSON content of a parameter file; ParamsFileError naming the
-    file if it cannot be read or is not JSON."""
+    """The JSON content of a parameter file (or of a :func:`published`
+    set); ParamsFileError naming the file if it cannot be read or is not
+    JSON."""
+    known = published(path)
+    if known is not None:
+        return known
     try:
         with open(path, encoding="utf-8") as f:
             return json.load(f)
@@ -139,8 +157,9 @@ CURRENT_TOLERANCE_A = 1e-9
 
 def fitted_currents(source):
     """The currents a parameter file was fitted on: its
-    ``fit.currents_A``, ``[lowest, highest]`` (A), as ``mrdamper identify
-    --out`` writes it.
+    ``fit.currents_A``, ``[lowest, highest]`` (in the file's
+    :func:`command_unit`: A, or V for a driver voltage), as ``mrdamper
+    identify --out`` writes it.
 
     Parameters
     ----------
@@ -193,8 +212,8 @@ def warn_outside_fit(source, currents, warn=_stderr):
     source : str, path or dict
         The parameter file, or its content.
     currents : float or iterable of float
-        The currents the run commands (A): a constant current, or the
-        lowest and highest a controller may command.
+        The commands of the run (in the file's :func:`command_unit`): a
+        constant one, or the lowest and highest a controller may command.
     warn : callable
         Called with each warning line (default: printed to stderr).
 
@@ -220,11 +239,12 @@ def warn_outside_fit(source, currents, warn=_stderr):
     if not outside:
         return []
     name = "the parameter file" if isinstance(source, dict) else str(source)
-    span = f"{low:g} A" if low == high else f"{low:g} to {high:g} A"
+    unit = command_unit(source)
+    span = f"{low:g} {unit}" if low == high else f"{low:g} to {high:g} {unit}"
     lines = [f"warning: {name} was fitted on a trace at {span} "
              f"(fit.currents_A); used at "
-             f"{', '.join(f'{c:g}' for c in outside)} A it extrapolates"
-             + (": at 0 A the force does not depend on the slopes or "
+             f"{', '.join(f'{c:g}' for c in outside)} {unit} it extrapolates"
+             + (f": at 0 {unit} the force does not depend on the slopes or "
                 "eta, so the file leaves them at Table 3.1's"
                 if low == high == 0.0 else
                 ": at one current the fit barely tells each coefficient's "

@@ -24,7 +24,8 @@ from blocks.static_maps import optimal_force, viscous_damper
 from diagrams.quarter_car import quarter_car_diagram, quarter_car_subsystems
 from mrdamper.constants.errors import InputError
 from mrdamper.engine.simulation import DEFAULT_SOLVER, Scenario, Solver
-from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
+from mrdamper.constants.thesis import CURRENT_MIN_A
+from mrdamper.constants.units import COMMAND_RANGES
 from mrdamper.constants.vehicle import (CLIPPED_FORCE_BAND_N, CONTROLLER_GAINS,
                               CONTROLLERS, DAMPER_KINDS, VEHICLE_UNITS, INNER_LOOP_GAINS, LQR_LIMITS,
                               PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
@@ -165,8 +166,17 @@ class Ride:
         One of :data:`DAMPER_KINDS`.
     damper_params : mapping
         Overrides of the damper model's parameters (Table 3.1 by default).
+        Their force at rest, the -k x0 of a fitted offset
+        (:meth:`preload`), is left to the car's static equilibrium: the
+        car runs with x0 = 0.
+    command_unit : str
+        The unit of the damper's command (a key of
+        :data:`mrdamper.constants.units.COMMAND_RANGES`): ``"A"``, the
+        thesis's current, or ``"V"``, the driver voltage of a damper
+        fitted to a measured record (its parameter file's ``"command"``).
+        The controllers command its range (:meth:`command_range`).
     current : float
-        The passive MR damper's constant current (A).
+        The passive MR damper's constant command (in ``command_unit``).
     damping : float
         The linear damper's c (N s/m).
     vehicle : mapping
@@ -189,6 +199,7 @@ class Ride:
     controller: str = "passive"
     damper: str = "bw"
     damper_params: Mapping[str, float] = field(default_factory=dict)
+    command_unit: str = "A"
     current: float = CURRENT_MIN_A
     damping: float = PASSIVE_DAMPING_N_S_PER_M
     vehicle: Mapping[str, float] = field(default_factory=dict)
@@ -212,6 +223,15 @@ class Ride:
                              f"damper with a current input; the linear "
                              f"damper takes --controller passive only")
         check_vehicle(self.vehicle)
+        if self.command_unit not in COMMAND_RANGES:
+            raise InputError(f"command unit {self.command_unit!r}: allowed: "
+                             f"{', '.join(COMMAND_RANGES)}")
+        low, high = self.command_range()
+        if self.damper != "linear" and not low <= self.current <= high:
+            raise InputError(f"--current: {self.current:g} "
+                             f"{self.command_unit} is outside the damper's "
+                             f"command range, {low:g}-{high:g} "
+                             f"{self.command_unit}")
         if self.duration is None:
             object.__setattr__(self, "duration", self.road.duration)
         _positive("duration", self.duration, "--duration")
@@ -227,18 +247,59 @@ class Ride:
         if self.damper == "linear":
             what = f"linear {self.damping:g} N s/m"
         elif self.controller == "passive":
-            what = f"passive {self.current:g} A"
+            what = f"passive {self.current:g} {self.command_unit}"
         return f"{what} ({self.damper}), road {self.road.label()}"
 
     def vehicle_params(self):
         """The quarter car's parameters."""
         return {**QUARTER_CAR, **self.vehicle}
 
+    def command_range(self):
+        """(lowest, highest) command of the damper (in
+        :attr:`command_unit`): 0-5 A, or the driver's 0-2.25 V."""
+        return COMMAND_RANGES[self.command_unit]
+
+    def inner_loop_gains(self):
+        """The Eq 3.1 loop's default gains for this damper's command: B
+        (per N) scaled by the command range's width against the thesis's
+        0-5 A, so that a force error commands the same fraction of the
+        range whatever its unit; G as it is."""
+        low, high = self.command_range()
+        base_low, base_high = COMMAND_RANGES["A"]
+        scale = (high - low) / (base_high - base_low)
+        return {**INNER_LOOP_GAINS,
+                "gain_b": INNER_LOOP_GAINS["gain_b"] * scale}
+
+    def preload(self):
+        """The damper's force at rest (N) that the car runs without:
+        -k x0, the spring of its model at its offset x0 (k1 of the
+        modified model; k0(I) = k0a + k0b I of the Bouc-Wen model, at the
+        passive command or the controller's lowest). An offset a fit finds
+        is the test rig's (its load cell's zero, the accumulator's preload
+        at the rig's mid-stroke), and a constant force in the car is
+        carried by its static equilibrium as its weight is, so the car
+        runs with x0 = 0 (for the Bouc-Wen model the part k0b I x0 that
+        changes with the command goes with it). 0 for Table 3.1's columns
+        and the linear damper."""
+        if self.damper == "linear":
+            return 0.0
+        from mrdamper.constants.zoo import PARAMETERS
+        p = {**PARAMETERS[self.damper], **self.damper_params}
+        if self.damper == "mbw":
+            spring = p["k1"]
+        else:
+            command = (self.current if self.controller == "passive"
+                       else self.controller_params()["i_min"])
+            spring = p["k0a"] + p["k0b"] * command
+        return float(-spring * p["x0"])
+
     def controller_params(self):
         """The controller's parameters, defaults overridden by ``gains``
-        (the LQR gains designed on this vehicle for clipped-optimal)."""
-        defaults = {**CONTROLLER_GAINS, **INNER_LOOP_GAINS,
-                    "i_min": CURRENT_MIN_A, "i_max": CURRENT_MAX_A,
+        (the LQR gains designed on this vehicle for clipped-optimal; the
+        command limits the damper's :meth:`command_range`)."""
+        low, high = self.command_range()
+        defaults = {**CONTROLLER_GAINS, **self.inner_loop_gains(),
+                    "i_min": low, "i_max": high,
                     "force_band": CLIPPED_FORCE_BAND_N}
         if self.controller == "clipped-optimal":
             defaults.update(lqr_gains(self.vehicle_params()))
@@ -255,7 +316,7 @@ class Ride:
         """Every parameter of the run's diagram that differs from a block
         default: vehicle, damper, controller."""
         damper = ({"c": self.damping} if self.damper == "linear"
-                  else dict(self.damper_params))
+                  else {**self.damper_params, "x0": 0.0})
         return {**self.vehicle_params(), **damper, **self.controller_params()}
 
     def damper_system(self):
@@ -290,12 +351,14 @@ class Ride:
         """What the run was, for ``--json`` and the report."""
         controller = {"name": self.controller, **self.controller_params()}
         if self.controller == "passive" and self.damper != "linear":
-            controller["current_A"] = self.current
+            controller[f"current_{self.command_unit}"] = self.current
         damper = {"model": self.damper}
         if self.damper == "linear":
             damper["damping_N_s_per_m"] = self.damping
         else:
             damper["params"] = dict(self.damper_params) or "Table 3.1"
+            damper["command_unit"] = self.command_unit
+            damper["preload_N"] = self.preload()
         return {"vehicle": self.vehicle_params(), "damper": damper,
                 "controller": controller, "road": self.road.describe(),
                 "duration_s": self.duration,

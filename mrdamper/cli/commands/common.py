@@ -156,10 +156,12 @@ def read_file(option, reader, *args):
 
 def add_params_option(parser, model_option="--model"):
     parser.add_argument(
-        "--params", metavar="FILE.json",
+        "--params", metavar="FILE.json|spencer1997",
         help="the damper's parameters from this JSON file ({\"model\": ..., "
              "\"params\": {...}}, as identify writes it; any subset, the "
-             f"rest Table 3.1's); its model is used unless {model_option} is "
+             f"rest Table 3.1's), or spencer1997, Spencer et al. 1997's "
+             f"published set for the damper of the measured records "
+             f"(commanded in V); its model is used unless {model_option} is "
              f"given")
 
 

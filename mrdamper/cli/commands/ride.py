@@ -69,17 +69,25 @@ def road_of(args):
                 seed=args.seed, duration=args.duration)
 
 
-def gains_of(args):
-    """The gains given on the command line."""
+def gains_of(args, unit="A"):
+    """The gains given on the command line (the command limits in the
+    damper's command ``unit``)."""
+    from mrdamper.constants.units import COMMAND_RANGES
     given = {"c_sky": args.c_sky, "c_ground": args.c_ground,
              "hybrid_weight": args.hybrid_weight, "gain_b": args.gain_b,
              "gain_g": args.gain_g, "i_min": args.i_min, "i_max": args.i_max}
     gains = {k: v for k, v in given.items() if v is not None}
-    low = gains.get("i_min", CURRENT_MIN_A)
-    high = gains.get("i_max", CURRENT_MAX_A)
+    floor, ceiling = COMMAND_RANGES[unit]
+    for option, key in (("--i-min", "i_min"), ("--i-max", "i_max")):
+        if key in gains and not floor <= gains[key] <= ceiling:
+            raise CommandError(f"argument {option}: {gains[key]:g} {unit} is "
+                               f"outside the damper's command range, "
+                               f"{floor:g}-{ceiling:g} {unit}")
+    low = gains.get("i_min", floor)
+    high = gains.get("i_max", ceiling)
     if low > high:
-        raise CommandError(f"argument --i-min: {low:g} A is above --i-max "
-                           f"{high:g} A")
+        raise CommandError(f"argument --i-min: {low:g} {unit} is above "
+                           f"--i-max {high:g} {unit}")
     return gains
 
 
@@ -88,6 +96,7 @@ def ride_of(args):
     input checked."""
     from mrdamper.studies.suspension import Ride
     vehicle = read_vehicle(args.vehicle) if args.vehicle else {}
+    unit = "A"
     if args.damper == "linear":
         if args.params:
             raise CommandError("argument --params: the linear damper has no "
@@ -103,6 +112,9 @@ def ride_of(args):
         model, params = model_and_params(
             _with_model(args, None if args.damper is None else args.damper))
         damper = model
+        if args.params:
+            from mrdamper.files.paramfiles import command_unit
+            unit = command_unit(args.params)
     if args.damper == "linear" and args.controller != "passive":
         raise CommandError(f"argument --controller: {args.controller} needs "
                            f"a damper with a current input; --damper linear "
@@ -115,10 +127,11 @@ def ride_of(args):
     if args.damping is not None:
         extra["damping"] = args.damping
     return Ride(road_of(args), controller=args.controller, damper=damper,
-                damper_params=params,
+                damper_params=params, command_unit=unit,
                 current=CURRENT_MIN_A if args.current is None
                 else args.current,
-                vehicle=vehicle, gains=gains_of(args), backend=args.backend,
+                vehicle=vehicle, gains=gains_of(args, unit),
+                backend=args.backend,
                 samples_per_second=args.samples_per_second, name="ride",
                 **extra)
 
@@ -150,7 +163,9 @@ def run(args):
     check_size(args, rows, len(columns))
     if args.params:
         from mrdamper.files.paramfiles import warn_outside_fit
-        warn_outside_fit(args.params, [ride.current])
+        limits = ride.controller_params()
+        warn_outside_fit(args.params, [ride.current] if not limits else
+                         [limits["i_min"], limits["i_max"]])
     report = sys.stderr if args.csv == "-" else sys.stdout
     urls = viewers_of(args)
     progress = run_progress("ride", scenario.duration)
@@ -260,7 +275,10 @@ def add(sub):
     ride.add_argument("--current", type=rated_current(RATED_CURRENT_A),
                       default=None, metavar="A",
                       help="the passive MR damper's constant current, A "
-                           "(default 0)")
+                           "(default 0); in V, 0-2.25, for a damper whose "
+                           "--params take a driver voltage (\"command\": "
+                           "\"V\", as fitted to a measured record, or "
+                           "spencer1997)")
     ride.add_argument("--damping", type=POSITIVE, default=None,
                       metavar="N_S_PER_M",
                       help=f"the linear damper's c, N s/m (default "
@@ -300,7 +318,9 @@ def add(sub):
                             f"{CONTROLLER_GAINS['hybrid_weight']:g})")
     gains.add_argument("--gain-b", type=number(), default=None, metavar="B",
                        help=f"Eq 3.1's B, A/N (default "
-                            f"{INNER_LOOP_GAINS['gain_b']:g})")
+                            f"{INNER_LOOP_GAINS['gain_b']:g}; for a damper "
+                            f"commanded in V, V/N, by default scaled by "
+                            f"2.25 V / 5 A)")
     gains.add_argument("--gain-g", type=number(), default=None, metavar="G",
                        help=f"Eq 3.1's G (default "
                             f"{INNER_LOOP_GAINS['gain_g']:g})")
@@ -309,7 +329,9 @@ def add(sub):
         gains.add_argument(option, type=rated_current(RATED_CURRENT_A),
                            default=None, metavar="A",
                            help=f"the lowest/highest current a controller "
-                                f"commands (default {default:g})")
+                                f"commands (default {default:g} A, or the "
+                                f"driver's 0-2.25 V range for a damper "
+                                f"commanded in V)")
     ride.add_argument("--samples-per-second", type=POSITIVE, default=None,
                       metavar="N",
                       help="output rate of the CSV and Rerun traces "

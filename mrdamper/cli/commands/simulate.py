@@ -39,13 +39,25 @@ def current_of(args):
 def check_command_unit(args):
     """Refuse a measured record's command voltage (``--current-profile
     RECORD``) for parameters that take a current, and the other way
-    round."""
+    round; and a typed ``--current`` outside the range of the command the
+    parameters take (0-2.25 V for a driver voltage)."""
+    from mrdamper.files.paramfiles import command_unit
+    params = command_unit(args.params) if args.params else "A"
     if args.current_profile is None:
+        if args.current is None:
+            return
+        from mrdamper.constants.units import COMMAND_RANGES
+        low, high = COMMAND_RANGES[params]
+        levels = ([v for _, v in args.current]
+                  if isinstance(args.current, tuple) else [args.current])
+        bad = [v for v in levels if not low <= v <= high]
+        if bad:
+            raise CommandError(
+                f"argument --current: {bad[0]:g} {params} is outside the "
+                f"damper's command range, {low:g}-{high:g} {params}")
         return
     from mrdamper.files.inputs import command_unit_of
-    from mrdamper.files.paramfiles import command_unit
     profile = command_unit_of(args.current_profile)
-    params = command_unit(args.params) if args.params else "A"
     if profile != params:
         taken = (f"{args.params}'s parameters take" if args.params
                  else "Table 3.1's parameters take")

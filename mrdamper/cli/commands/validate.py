@@ -14,15 +14,12 @@ from mrdamper.cli.options import POSITIVE
 def params_of(text):
     """(model, parameters, command unit, where they come from) of
     ``--params``: a parameter file, or the name of a published set the
-    project carries (``spencer1997``)."""
-    from mrdamper.constants import spencer1997
+    project carries (:func:`mrdamper.files.paramfiles.published`)."""
     from mrdamper.constants.zoo import PARAMETERS
-    if text == spencer1997.NAME:
-        return ("mbw", dict(spencer1997.MODIFIED_BOUC_WEN),
-                spencer1997.COMMAND_UNIT,
-                "Spencer et al. 1997's published parameters")
-    from mrdamper.files.paramfiles import (NETWORK, command_unit,
+    from mrdamper.files.paramfiles import (NETWORK, command_unit, published,
                                            read_network, read_params)
+    known = published(text)
+    origin = known["source"] if known else text
     weights = read_network(text)
     if weights is not None:
         from mrdamper.studies.networks import Network
@@ -31,10 +28,10 @@ def params_of(text):
         except (TypeError, ValueError) as err:
             raise CommandError(f"argument --params: {text}: key 'network': "
                                f"not a trained network ({err})") from None
-        return NETWORK, network, command_unit(text), text
+        return NETWORK, network, command_unit(text), origin
     model, params = read_params(text)
     return (model, {**PARAMETERS[model], **params}, command_unit(text),
-            text)
+            origin)
 
 
 def windows_of(args):
