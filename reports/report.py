@@ -145,7 +145,7 @@ RIDE_COLUMNS = [
      True),
     ("tyre_load_rms", "RMS dynamic tyre load", "N", 1.0, 1, True),
     ("force_peak_N", "peak damper force", "N", 1.0, 1, False),
-    ("current_mean_A", "mean current", "A", 1.0, 2, False),
+    ("command_mean", "mean command", "A; V measured", 1.0, 2, False),
 ]
 
 #: The roads of the quarter-car tables, by key, with their captions.
@@ -255,7 +255,8 @@ def quarter_car_context(out_dir, results):
             from blocks.static_maps import viscous_damper
             equations = list(block_of(viscous_damper()).equation)
         elif run["controller"] == "passive":
-            equations = [f"i = {VARIANTS[variant][2]:g} A"]
+            equations = [f"i = {VARIANTS[variant][2]:g} "
+                         f"{run['command_unit']}"]
         else:
             equations = [line for b in controller_blocks(run["controller"])
                          for line in block_of(b).equation]

@@ -14,10 +14,12 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 from rerun.chunk import RrdReader
 
 from conftest import RIDE_DURATION_S
-from mrdamper.studies.ridestudy import ROADS, VARIANTS, run_name, sweep_duration
+from mrdamper.studies.ridestudy import (MEASURED, ROADS, VARIANTS, run_name,
+                                       sweep_duration)
 from mrdamper.constants.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
                               QUARTER_CAR)
 
@@ -47,10 +49,15 @@ def test_every_variant_on_every_road_with_finite_metrics(study):
             assert set(run["metrics"]) == set(METRICS)
             values = list(run["metrics"].values()) + [run["force_peak_N"]]
             assert all(np.isfinite(v) and v > 0 for v in values), run
-            current = run["current_mean_A"]
+            current = run["command_mean"]
             if run["damper"] == "linear":
                 assert current is None
+            elif VARIANTS[variant][1] == MEASURED:
+                # the measured damper: a driver voltage
+                assert run["command_unit"] == "V"
+                assert 0.0 <= current <= 2.25
             else:
+                assert run["command_unit"] == "A"
                 assert 0.0 <= current <= 5.0
     assert entry["roads"]["C"]["duration_s"] == float(RIDE_DURATION_S)
     assert entry["roads"]["bump"]["duration_s"] == DURATIONS_S["bump"]
@@ -58,10 +65,10 @@ def test_every_variant_on_every_road_with_finite_metrics(study):
         float(RIDE_DURATION_S))
     # the passive runs hold their current; the controllers move theirs
     on_c = runs_on(entry, "C")
-    assert on_c["passive 0 A"]["current_mean_A"] == 0.0
-    assert on_c["passive 5 A"]["current_mean_A"] == pytest.approx(5.0,
+    assert on_c["passive 0 A"]["command_mean"] == 0.0
+    assert on_c["passive 5 A"]["command_mean"] == pytest.approx(5.0,
                                                                   abs=0.01)
-    assert 0.0 < on_c["skyhook on-off"]["current_mean_A"] < 5.0
+    assert 0.0 < on_c["skyhook on-off"]["command_mean"] < 5.0
     # the damper's force range, from Table 3.1 here: alpha(I) z_max + c0 v
     from mrdamper.constants.thesis import BOUC_WEN as p
     z_max = (p["A"] / (p["beta"] + p["gamma"])) ** (1 / p["n"])
@@ -157,7 +164,7 @@ COLUMNS = [("body_acceleration_rms", 1.0, 3, True),
            ("suspension_travel_max", 1e3, 2, True),
            ("tyre_load_rms", 1.0, 1, True),
            ("force_peak_N", 1.0, 1, False),
-           ("current_mean_A", 1.0, 2, False)]
+           ("command_mean", 1.0, 2, False)]
 
 
 def test_metric_tables_show_results_json(study, page):
@@ -245,7 +252,12 @@ def test_metrics_agree_with_the_logged_traces(study):
         keep = t >= t[0] + entry["metrics_discard_s"][run["road"]]
 
         def rms(x):
-            return float(np.sqrt(np.mean(x[keep] ** 2)))
+            # the trapezoid rule over the window, as the metrics integrate
+            # over it (a plain mean of ~400 thinned samples is off by up
+            # to 0.6 % for the stiff measured damper's travel)
+            inside = t[keep]
+            return float(np.sqrt(trapezoid(x[keep] ** 2, inside)
+                                 / (inside[-1] - inside[0])))
         metrics = run["metrics"]
         assert rms(acceleration) == pytest.approx(
             metrics["body_acceleration_rms"], rel=0.03), run["name"]

@@ -195,9 +195,8 @@ def command_unit_of(path):
     ``Y`` column, a driver voltage, :data:`mrdamper.constants.records.
     DYKE_COLUMNS`), else A."""
     if is_published_record(path):
-        from mrdamper.constants.records import DYKE_COLUMNS
-        return next(unit for signal, unit, _ in DYKE_COLUMNS.values()
-                    if signal == "v")
+        from mrdamper.constants.records import COMMAND_UNIT
+        return COMMAND_UNIT
     return "A"
 
 

@@ -200,10 +200,12 @@ TRACKING_NOTES = [
 ]
 
 
-def submit_study(executor, ride_duration, stream, backend=None):
-    """Start the quarter-car study (:mod:`mrdamper.studies.ridestudy`, 24 runs, the
-    longest work of ``reproduce``) on ``executor``; returns a function that
-    waits for it and gives (its results entry, its thinned responses)."""
+def submit_study(executor, ride_duration, stream, backend=None,
+                 measured=None):
+    """Start the quarter-car study (:mod:`mrdamper.studies.ridestudy`, 33
+    runs) on ``executor``, its measured damper's runs once ``measured()``
+    gives the damper; returns a function that waits for it and gives (its
+    results entry, its thinned responses)."""
     started = time.perf_counter()
     progress = Progress("quarter car", len(ROADS) * len(VARIANTS), "runs",
                         stream)
@@ -213,7 +215,7 @@ def submit_study(executor, ride_duration, stream, backend=None):
         seconds.append(spent)
         progress.advance(what=f"{name} in {spent:.1f} s")
     collect = quarter_car_study(executor, ride_duration, finished=finished,
-                                backend=backend)
+                                backend=backend, measured=measured)
 
     def collected():
         entry, responses = collect()
@@ -415,7 +417,10 @@ def write_results(out_dir, stream=sys.stderr,
         measured = submit_measured(pool, measured_models, backend)
         identification = background.submit(identification_results, stream,
                                            executor=pool, backend=backend)
-        study = submit_study(pool, ride_duration, stream, backend)
+        # the measured damper's rides wait for its fit (or take the
+        # published set when the section does not fit it)
+        study = submit_study(pool, ride_duration, stream, backend,
+                             measured=measured.car_damper)
         tracking, tracking_responses = tracking_results(
             progress, stream, executor=pool, tunings=tunings,
             backend=backend)

@@ -18,6 +18,8 @@ records it never saw (:mod:`mrdamper.constants.records`).
 """
 
 import time
+from dataclasses import dataclass
+from typing import Mapping
 
 from mrdamper.constants import records as catalogue
 from mrdamper.constants import spencer1997
@@ -125,8 +127,9 @@ def fitted(model, records, backend=None):
 
 
 def model_row(model, backend=None):
-    """Fit ``model`` and score it on every window: (row, validations). A
-    module-level function, so that a process pool runs one model each."""
+    """Fit ``model`` and score it on every window: (row, validations, the
+    fitted parameters or network). A module-level function, so that a
+    process pool runs one model each."""
     from mrdamper.constants.zoo import DESCRIPTIONS
     records = read_records()
     params, count, seconds, note = fitted(model, records, backend)
@@ -135,7 +138,7 @@ def model_row(model, backend=None):
                                     "two tanh layers)")
     kind = "non-parametric" if model in NON_PARAMETRIC else "parametric"
     return row(f"{model}: {label}", kind, count, seconds, validations,
-               note), validations
+               note), validations, params
 
 
 def anchor_row(backend=None):
@@ -158,19 +161,67 @@ def lstm_row():
             "held_out": {"rms_N": lstm["rms_N"], "r2": lstm["r2"]}}
 
 
+#: The model of the measured damper the report puts in the quarter car
+#: (:func:`car_damper`).
+CAR_MODEL = "mbw"
+
+
+@dataclass(frozen=True)
+class CarDamper:
+    """The measured damper as the quarter-car study runs it: ``model``
+    with ``params`` (overrides of its defaults), commanded in
+    ``command_unit``, and what the parameters are (``source``)."""
+    model: str
+    params: Mapping[str, float]
+    command_unit: str
+    source: str
+
+
+def car_damper(fitted=None):
+    """The measured damper for the car: the :data:`CAR_MODEL` parameters
+    ``fitted`` by this section to ``ranran_50``'s training window, or,
+    when the section did not fit that model, Spencer et al. 1997's
+    published set for the same damper."""
+    if fitted is not None:
+        return CarDamper(CAR_MODEL, dict(fitted), catalogue.COMMAND_UNIT,
+                         f"{CAR_MODEL} fitted by this run to "
+                         f"{catalogue.FIT_RECORD} before "
+                         f"{catalogue.FIT_END_S:g} s")
+    return CarDamper("mbw", dict(spencer1997.MODIFIED_BOUC_WEN),
+                     spencer1997.COMMAND_UNIT, spencer1997.SOURCE)
+
+
+class Submitted:
+    """The section's tasks on a process pool (:func:`submit`)."""
+
+    def __init__(self, executor, models, backend):
+        self.anchor = executor.submit(anchor_row, backend)
+        self.tasks = {m: executor.submit(model_row, m, backend)
+                      for m in models}
+
+    def car_damper(self):
+        """:func:`car_damper` of this section's fit of
+        :data:`CAR_MODEL` (waiting for it), or of the published set."""
+        task = self.tasks.get(CAR_MODEL)
+        return car_damper(None if task is None else task.result()[2])
+
+    def __call__(self):
+        """Wait for every task: :func:`assemble`'s result."""
+        return assemble(self.anchor.result(),
+                        [task.result()[:2] for task in self.tasks.values()])
+
+
 def submit(executor, models=MODELS, backend=None):
-    """Submit the section's tasks to ``executor`` (a process pool); a
-    function that waits for them and returns :func:`assemble`'s result."""
-    anchor = executor.submit(anchor_row, backend)
-    tasks = [executor.submit(model_row, m, backend) for m in models]
-    return lambda: assemble(anchor.result(),
-                            [task.result() for task in tasks])
+    """Submit the section's tasks to ``executor`` (a process pool): a
+    :class:`Submitted`, called to wait for them and give
+    :func:`assemble`'s result."""
+    return Submitted(executor, models, backend)
 
 
 def measured_results(models=MODELS, backend=None):
     """The section in this process (see :func:`assemble`)."""
     return assemble(anchor_row(backend),
-                    [model_row(m, backend) for m in models])
+                    [model_row(m, backend)[:2] for m in models])
 
 
 def assemble(anchor, fits):

@@ -1,6 +1,8 @@
 """The report's quarter-car study: every controller against the passive
 damper at 0 A and 5 A and a linear damper, on ISO 8608 road C at 20 m/s
-and on the bump (metrics), and on the sine sweep (transmissibility).
+and on the bump (metrics), and on the sine sweep (transmissibility); and
+the measured damper (:data:`MEASURED`, a damper of a car's size) passive
+at both ends of its driver's range and under skyhook.
 
 The damper is the thesis's Bouc-Wen model with Table 3.1's column
 (:data:`mrdamper.constants.thesis.BOUC_WEN`): a small damper for a car. On its
@@ -24,13 +26,22 @@ import time
 
 import numpy as np
 
+from mrdamper.constants.units import COMMAND_RANGES
 from mrdamper.constants.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
                               SPEED_M_PER_S)
 
 #: The linear damper's label.
 LINEAR = f"linear {PASSIVE_DAMPING_N_S_PER_M:g} N s/m"
 
-#: The runs, by a short label: (controller, damper, passive current A).
+#: The damper kind of :data:`VARIANTS` that stands for the measured
+#: damper, whose parameters the study is given (:func:`study_rides`).
+MEASURED = "measured"
+
+_LOW_V, _HIGH_V = COMMAND_RANGES["V"]
+
+#: The runs, by a short label: (controller, damper, passive command, in A
+#: for Table 3.1's dampers, in V, the driver's voltage, for the measured
+#: one).
 VARIANTS = {
     "passive 0 A": ("passive", "bw", 0.0),
     "passive 5 A": ("passive", "bw", 5.0),
@@ -40,6 +51,9 @@ VARIANTS = {
     "groundhook": ("groundhook", "bw", 0.0),
     "hybrid": ("hybrid", "bw", 0.0),
     "clipped-optimal": ("clipped-optimal", "bw", 0.0),
+    f"measured passive {_LOW_V:g} V": ("passive", MEASURED, _LOW_V),
+    f"measured passive {_HIGH_V:g} V": ("passive", MEASURED, _HIGH_V),
+    "measured skyhook": ("skyhook", MEASURED, _LOW_V),
 }
 
 #: The variants whose body acceleration on road C the report draws.
@@ -100,18 +114,44 @@ def run_name(key, label):
         label.replace("/", " per ").split())
 
 
-def study_rides(duration, backend=None):
-    """Every run of the study: (road key, variant label, Ride), on
-    ``backend`` (:class:`mrdamper.engine.simulation.Scenario`)."""
+def study_rides(duration, backend=None, measured=None):
+    """The runs of the study: (road key, variant label, Ride), on
+    ``backend`` (:class:`mrdamper.engine.simulation.Scenario`): those of
+    Table 3.1's dampers and the linear one, or with ``measured`` (the
+    measured damper: ``model``, ``params``, ``command_unit``, as
+    :class:`mrdamper.studies.measured.CarDamper`) those of the measured
+    damper."""
     from mrdamper.studies.suspension import Ride
     rides = []
     for key in ROADS:
         road = road_for(key, duration)
         for label, (controller, damper, current) in VARIANTS.items():
+            if (damper == MEASURED) != (measured is not None):
+                continue
+            kind = {} if damper != MEASURED else {
+                "damper": measured.model,
+                "damper_params": dict(measured.params),
+                "command_unit": measured.command_unit}
             rides.append((key, label, Ride(
-                road, controller=controller, damper=damper, current=current,
-                backend=backend, name=run_name(key, label))))
+                road, **{"controller": controller, "damper": damper,
+                         **kind}, current=current, backend=backend,
+                name=run_name(key, label))))
     return rides
+
+
+def measured_entry(measured):
+    """What the report says of the measured damper in the car: its model,
+    where its parameters come from, its command and the preload the car
+    runs without (:meth:`mrdamper.studies.suspension.Ride.preload`)."""
+    from mrdamper.studies.suspension import Ride
+    ride = Ride(road_for("bump", DURATIONS_S["bump"]), damper=measured.model,
+                damper_params=dict(measured.params),
+                command_unit=measured.command_unit)
+    return {"model": measured.model, "source": measured.source,
+            "command_unit": measured.command_unit,
+            "command_range": list(ride.command_range()),
+            "params": dict(measured.params),
+            "preload_N": ride.preload()}
 
 
 #: The stroke rates (m/s) at which the report sets the damper's force
@@ -199,7 +239,7 @@ def study_run(ride):
              "force_peak_N": statistics.peak("F", "run"),
              "suspension_travel_end_m": float(
                  signal_values(response, "x")[-1]),
-             "current_mean_A": current,
+             "command_mean": current,
              "located_crossings": [
                  c.describe() for c in
                  discontinuities(diagram, ride.scenario()).crossings],
@@ -231,37 +271,58 @@ def prepare_study(executor, duration=DURATIONS_S["random"], backend=None):
 
 
 def quarter_car_study(executor, duration=DURATIONS_S["random"],
-                      finished=None, backend=None):
-    """Start every run of the study on ``executor`` (on ``backend``, see
+                      finished=None, backend=None, measured=None):
+    """Start the runs of Table 3.1's dampers and the linear one on
+    ``executor`` (on ``backend``, see
     :class:`mrdamper.engine.simulation.Scenario`); returns a function
-    that waits for them and gives (the results' ``quarter_car`` entry,
-    the thinned responses by run name).
+    that starts the measured damper's runs, once ``measured()`` gives the
+    damper (it may wait for its fit; :func:`study_rides`), waits for
+    every run and gives (the results' ``quarter_car`` entry, the thinned
+    responses by run name). Without ``measured`` the study has no
+    measured damper.
 
     ``finished(name, seconds)``, if given, is called as each run ends (in
     the executor's thread), for progress lines."""
     rides = study_rides(duration, backend)
-    futures = [executor.submit(study_run, ride) for _, _, ride in rides]
-    if finished is not None:
-        def report(future, name):
-            if not future.cancelled() and future.exception() is None:
-                finished(name, future.result()[2])
-        for (_, _, ride), future in zip(rides, futures):
-            future.add_done_callback(
-                lambda f, name=ride.name: report(f, name))
+    futures = []
+
+    def start(some):
+        for _, _, ride in some:
+            future = executor.submit(study_run, ride)
+            futures.append(future)
+            if finished is not None:
+                future.add_done_callback(
+                    lambda f, name=ride.name: report(f, name))
+
+    def report(future, name):
+        if not future.cancelled() and future.exception() is None:
+            finished(name, future.result()[2])
+    start(rides)
 
     def collect():
         from mrdamper.constants.vehicle import QUARTER_CAR
+        damper = None if measured is None else measured()
+        if damper is not None:
+            more = study_rides(duration, backend, damper)
+            start(more)
+            rides.extend(more)
+        order = {(key, label): k for k, (key, label) in enumerate(
+            (key, label) for key in ROADS for label in VARIANTS)}
         runs, responses = [], {}
-        for (key, label, ride), future in zip(rides, futures):
+        for (key, label, ride), future in sorted(
+                zip(rides, futures), key=lambda p: order[p[0][:2]]):
             entry, response, _ = future.result()
             responses[ride.name] = response
             runs.append({"road": key, "variant": label,
                          "controller": ride.controller,
-                         "damper": ride.damper, "name": ride.name,
-                         **entry})
+                         "damper": ride.damper,
+                         "command_unit": ride.command_unit,
+                         "name": ride.name, **entry})
         first = rides[0][2]
         return {
             "damper": damper_entry(),
+            "measured_damper": None if damper is None
+            else measured_entry(damper),
             "vehicle": dict(QUARTER_CAR),
             "linear_damping_N_s_per_m": PASSIVE_DAMPING_N_S_PER_M,
             "controller_params": {label: ride.controller_params() for

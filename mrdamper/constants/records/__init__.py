@@ -50,6 +50,9 @@ DYKE_COLUMNS = MappingProxyType({
     "F": ("F", "N", "damper force"),
 })
 
+#: The unit of the records' command (their ``Y`` column): a driver voltage.
+COMMAND_UNIT = DYKE_COLUMNS["Y"][1]
+
 
 @dataclass(frozen=True)
 class Record:
