@@ -473,6 +473,22 @@ def sampled_signals(times, values, names, cubic=(), held=(),
     return leaf(block, inputs=[], outputs=list(names), name=name)
 
 
+#: The spline roots :func:`sampled_reversals` found, by the digests of
+#: its samples: an identification runs the same recorded trace hundreds
+#: of times, and the roots of a 50,000-sample spline take 0.2 s. The
+#: oldest of :data:`_SPLINE_ROOTS_KEPT` go first.
+_SPLINE_ROOTS = {}
+_SPLINE_ROOTS_KEPT = 16
+
+
+def _digest(values):
+    """A digest of an array's bytes (and shape), the key of a cache."""
+    import hashlib
+    values = np.ascontiguousarray(values)
+    return hashlib.blake2b(values.tobytes() + str(values.shape).encode(),
+                           digest_size=16).digest()
+
+
 def sampled_reversals(times, velocity, cubic=False):
     """Times where the interpolated ``velocity`` changes sign.
 
@@ -495,9 +511,15 @@ def sampled_reversals(times, velocity, cubic=False):
     times = np.asarray(times, dtype=float)
     v = np.asarray(velocity, dtype=float)
     if cubic:
-        roots = CubicSpline(times, v).roots(extrapolate=False)
-        roots = roots[np.isfinite(roots)]
-        return np.unique(roots[(roots > times[0]) & (roots < times[-1])])
+        key = (_digest(times), _digest(v))
+        if key not in _SPLINE_ROOTS:
+            roots = CubicSpline(times, v).roots(extrapolate=False)
+            roots = roots[np.isfinite(roots)]
+            if len(_SPLINE_ROOTS) >= _SPLINE_ROOTS_KEPT:
+                _SPLINE_ROOTS.pop(next(iter(_SPLINE_ROOTS)))
+            _SPLINE_ROOTS[key] = np.unique(
+                roots[(roots > times[0]) & (roots < times[-1])])
+        return _SPLINE_ROOTS[key].copy()
     sign = np.sign(v)
     nonzero = np.flatnonzero(sign != 0)
     if len(nonzero) < 2:

@@ -119,17 +119,18 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     ``(times, states, rhs_calls, None)`` for consecutive runs of output
     times (every accepted step shown to ``observer``'s compiled kernel
     inside the solve when given, :mod:`mrdamper.engine.steps`),
-    one compiled solve between restarts, restarting at every one of
-    ``breakpoints`` and at every located crossing of ``crossings`` (the
+    restarting at every one of ``breakpoints`` (inside the compiled
+    solve, :func:`mrdamper.engine.integrator.solve_through`) and at every
+    located crossing of ``crossings`` (the
     :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
-    :func:`mrdamper.engine.restarts.restarted`). After each restart every signal
+    :func:`mrdamper.engine.restarts.restarted_through`). After each restart every signal
     is watched for leaving the side it is on (the integrator restarts on a
     crossing's far side), where the Python backend, whose restart may sit
     on either side of its crossing, turns the fired event's direction
     around."""
     from mrdamper.engine import integrator
-    from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError, Watched,
-                                   restarted)
+    from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError,
+                                          Watched, restarted_through)
     from mrdamper.engine.steps import FRACTIONS
     method, rtol, atol, max_step = native_solver(scenario.solver)
     observe = (None if observer is None
@@ -139,27 +140,30 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     levels = np.array(watched.levels, dtype=float)
     values = np.zeros(len(levels))
 
-    def solve(t0, stop, times, state):
+    def solve(t0, stops, times, state):
         state = np.ascontiguousarray(state, dtype=float)
-        args = (native.rhs, native.probe, p, state, t0, stop, times, levels,
+        args = (native.rhs, native.probe, p, state, t0,
+                np.ascontiguousarray(stops, dtype=float),
+                np.ascontiguousarray(times, dtype=float), levels,
                 np.array(watched.directions), method, rtol, atol, max_step)
         steps = None
         if observer is not None:
             status, nfev, n_out, y, event, t_event, x_event = \
-                integrator.solve_observed(
+                integrator.solve_through_observed(
                     *args, native.output, observe, FRACTIONS,
                     native.compiled.noutputs, observer.config, observer.acc)
         else:
             status, nfev, n_out, y, event, t_event, x_event = \
-                integrator.solve(*args)
+                integrator.solve_through(*args)
         if status < 0:
             what = ("non-finite state derivative" if status == -2
                     else "the step size fell below the spacing of numbers")
             raise SimulationError(
                 f"scenario {scenario.name!r}: compiled solver failed: "
-                f"{what} at t = {t_event:g} s in [{t0:g}, {stop:g}] s")
+                f"{what} at t = {t_event:g} s in [{t0:g}, {stops[-1]:g}] s")
         if event < 0:
-            return times[:n_out], y[:, :n_out], nfev, None, steps
+            return (times[:n_out], y[:, :n_out], nfev, None, steps,
+                    (t_event, x_event))
         watched.crossed(event, t_event)
         # The integrator restarts on the crossing's far side, so every
         # signal's side there is its side after the restart: each is
@@ -172,9 +176,11 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         sides = values - levels
         sides[sides == 0.0] = ON_THE_LEVEL
         watched.directions = [-float(np.sign(v)) for v in sides]
-        return times[:n_out], y[:, :n_out], nfev, (t_event, x_event), steps
+        return (times[:n_out], y[:, :n_out], nfev, (t_event, x_event), steps,
+                (t_event, x_event))
 
-    yield from restarted(solve, state, scenario, breakpoints, watched)
+    yield from restarted_through(solve, state, scenario, breakpoints,
+                                 watched)
 
 
 def native_solver(solver):

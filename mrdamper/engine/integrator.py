@@ -639,6 +639,36 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     return 0, nfev, ie, y_out, -1, t, y
 
 
+@_jit
+def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
+             method, rtol, atol, max_step, record, output, observe,
+             fractions, n_outputs, config, acc):
+    """:func:`_solve` from ``t0`` to each of ``stops`` in turn, restarting
+    at each (a fresh first step, as a new call from the state there), to
+    the last or to the first event; the outputs of ``t_eval`` up to each
+    stop from its piece."""
+    n = x0.size
+    y_out = np.empty((n, t_eval.size))
+    x, t, ie, nfev = x0.copy(), t0, 0, 0
+    for k in range(stops.size):
+        stop = stops[k]
+        j = ie
+        while j < t_eval.size and t_eval[j] <= stop:
+            j += 1
+        status, calls, n_out, y, event, t_event, x_event = _solve(
+            rhs, probe, p, x, t, stop, t_eval[ie:j], levels, directions,
+            method, rtol, atol, max_step, record, output, observe,
+            fractions, n_outputs, config, acc)
+        nfev += calls
+        for c in range(n_out):
+            y_out[:, ie + c] = y[:, c]
+        ie += n_out
+        if status != 0:
+            return status, nfev, ie, y_out, event, t_event, x_event
+        x, t = x_event, stop
+    return 0, nfev, ie, y_out, -1, t, x
+
+
 #: An observer of steps has :data:`KERNEL`'s type: ``observe(t_a, row,
 #: config, acc)``, row = [t_b, the outputs at each fraction] (see
 #: :func:`solve_observed`).
@@ -677,6 +707,29 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
                   method, rtol, atol, max_step, False, rhs, rhs, np.empty(0),
                   0, np.empty(0), np.empty(0))
+
+
+#: :func:`solve_through`'s: :data:`SIGNATURE`'s with ``stops`` (an array)
+#: in the place of ``t_end``.
+THROUGH_SIGNATURE = SIGNATURE.return_type(
+    *SIGNATURE.args[:5], f8v, *SIGNATURE.args[6:])
+
+
+@numba.njit(THROUGH_SIGNATURE, cache=True, error_model="numpy")
+def solve_through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
+                  method, rtol, atol, max_step):
+    """:func:`solve` through restarts at known times: from (t0, x0) to
+    each of the sorted ``stops`` in turn, each piece integrated as a call
+    of :func:`solve` from the state where the last ended would integrate
+    it (the same steps, bit for bit), to the last stop or the first
+    event. So a run restarted at thousands of known times (a measured
+    record's velocity reversals and command switches) returns to Python
+    only at its located events. ``t_eval``: sorted output times from t0;
+    returns solve's seven values (``t_event`` the last stop when none
+    fires)."""
+    return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
+                    directions, method, rtol, atol, max_step, False, rhs,
+                    rhs, np.empty(0), 0, np.empty(0), np.empty(0))
 
 
 OBSERVED_SIGNATURE = SIGNATURE.return_type(
@@ -750,6 +803,21 @@ def kernel(function):
 #: What :func:`integrate` returns: ``t``, ``y`` the filled t_eval columns,
 #: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`).
 Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
+
+
+THROUGH_OBSERVED_SIGNATURE = THROUGH_SIGNATURE.return_type(
+    *THROUGH_SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
+
+
+@numba.njit(THROUGH_OBSERVED_SIGNATURE, cache=True, error_model="numpy")
+def solve_through_observed(rhs, probe, p, x0, t0, stops, t_eval, levels,
+                           directions, method, rtol, atol, max_step, output,
+                           observe, fractions, n_outputs, config, acc):
+    """:func:`solve_through` showing every accepted step to ``observe``
+    as :func:`solve_observed` does (each piece's first step fresh)."""
+    return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
+                    directions, method, rtol, atol, max_step, True, output,
+                    observe, fractions, n_outputs, config, acc)
 
 
 def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,

@@ -136,3 +136,66 @@ def restarted(solve, state, scenario, breakpoints, watched):
             # output time there, if any, is the state at the event
             at_end = wanted[wanted >= t0]
             yield at_end, np.tile(state[:, None], (1, len(at_end))), 0, None
+
+
+#: At most about this many output times per call of a solve that
+#: restarts at the breakpoints itself (:func:`restarted_through`): the
+#: stops of one call end at the first breakpoint past them, so that a
+#: long run is handed on, and written out, as it goes.
+THROUGH_OUTPUTS = 10_000
+
+
+def restarted_through(solve, state, scenario, breakpoints, watched):
+    """:func:`restarted` for a solve that restarts at the breakpoints
+    itself (the compiled integrator's
+    :func:`mrdamper.engine.integrator.solve_through`): the same restarts,
+    at every breakpoint and every located crossing, with the calls into
+    it only at the crossings and every :data:`THROUGH_OUTPUTS` output
+    times. Yields ``(times, states, rhs_calls, steps)`` as
+    :func:`restarted` does.
+
+    ``solve(t0, stops, times, state)`` integrates from ``(t0, state)``
+    through each of ``stops`` (restarting at each) to the last, reporting
+    ``times``; returns ``(times reached, states there, rhs calls, event,
+    steps, end)``: ``event`` as :func:`restarted`'s solve's, ``end`` the
+    (time, state) where it stopped. As in :func:`restarted`, a crossing
+    within :data:`TIME_TOLERANCE_S` of a breakpoint restarts at the
+    breakpoint, the output times between given the state at the
+    crossing.
+    """
+    times = np.asarray(scenario.times(), dtype=float)
+    ends = np.append(np.asarray(breakpoints, dtype=float),
+                     float(scenario.duration))
+    t0, k = 0.0, 0
+    while k < len(ends):
+        first = int(np.searchsorted(times, t0, side="left"))
+        reach = times[min(first + THROUGH_OUTPUTS, len(times) - 1)]
+        m = max(k, min(int(np.searchsorted(ends, reach, side="left")),
+                       len(ends) - 1))
+        upto = (len(times) if m == len(ends) - 1
+                else int(np.searchsorted(times, ends[m], side="left")))
+        seg_t, seg_y, calls, event, steps, end = solve(
+            t0, ends[k:m + 1], times[first:upto], state)
+        if event is None:
+            yield seg_t, seg_y, calls, steps
+            t0, state = end
+            k = m + 1
+            continue
+        keep = seg_t < event[0]
+        yield seg_t[keep], seg_y[:, keep], calls, steps
+        if watched.chattering():
+            raise SimulationError(
+                f"scenario {scenario.name!r}: more than "
+                f"{MAX_ZERO_CROSSINGS} crossings of {watched.names} "
+                f"within {CHATTER_WINDOW_S:g} s, by t = {event[0]:g} s "
+                f"(chattering)")
+        t0, state = event
+        k = int(np.searchsorted(ends, t0, side="right"))
+        if k < len(ends) and ends[k] - t0 <= TIME_TOLERANCE_S:
+            # at the breakpoint within a rounding error: restart there
+            last = k == len(ends) - 1
+            upto = np.searchsorted(times, ends[k],
+                                   side="right" if last else "left")
+            at_end = times[np.searchsorted(times, t0, side="left"):upto]
+            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0, None
+            t0, k = float(ends[k]), k + 1
