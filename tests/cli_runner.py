@@ -28,6 +28,26 @@ def main_exit(argv):
         return stop.code
 
 
+def mrdamper_here(*args, cwd=None):
+    """:func:`mrdamper` run in this process (its main, as a new process
+    runs it, its standard streams captured): for bad input, refused before
+    any work, without a process start per case. Returns the same
+    ``CompletedProcess``."""
+    import contextlib
+    import io
+    out, err = io.StringIO(), io.StringIO()
+    before = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main_exit([str(a) for a in args])
+    finally:
+        os.chdir(before)
+    return subprocess.CompletedProcess(["mrdamper", *map(str, args)],
+                                       code, out.getvalue(), err.getvalue())
+
+
 class Lines:
     """The lines a running process writes on ``stream`` (a text pipe),
     read by a thread as they come, so that a test waits for what the

@@ -17,7 +17,7 @@ import mrdamper.bench.compiled as bench_compiled
 import mrdamper.bench.reference as bench_reference
 from mrdamper.bench import evidence
 from flat_models import flat_force, flat_tracking
-from cli_runner import mrdamper
+from cli_runner import mrdamper, mrdamper_here
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -104,13 +104,13 @@ def test_bench_refuses_an_evidence_page_it_cannot_fill(tmp_path, text,
 
 @pytest.mark.parametrize("value", ["0", "-1", "2.5", "many"])
 def test_bench_refuses_a_bad_repeat_count(value):
-    done = mrdamper("bench", "--repeat", value)
+    done = mrdamper_here("bench", "--repeat", value)
     assert done.returncode == 2
     assert "--repeat" in done.stderr
 
 
 def test_bench_refuses_a_ride_duration_without_reproduce():
-    done = mrdamper("bench", "--ride-duration", "4")
+    done = mrdamper_here("bench", "--ride-duration", "4")
     assert done.returncode == 2
     assert "--ride-duration" in done.stderr
 

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from cli_runner import mrdamper
+from cli_runner import mrdamper, mrdamper_here
 from flat_models import flat_driven_force, flat_force_located
 from test_traces import read_rrd
 
@@ -211,8 +211,8 @@ BAD = [
 @pytest.mark.parametrize("args, option, says", BAD,
                          ids=[" ".join(a) for a, _, _ in BAD])
 def test_inputs_outside_the_damper_refused(tmp_path, args, option, says):
-    done = mrdamper(*args, "--csv" if args[0] != "tune" else "--out",
-                    str(tmp_path / "out"), timeout=120)
+    done = mrdamper_here(*args, "--csv" if args[0] != "tune" else "--out",
+                    str(tmp_path / "out"))
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1
     assert f"argument {option}" in done.stderr and says in done.stderr, \
@@ -411,7 +411,7 @@ def test_a_run_the_recorded_motion_does_not_cover_is_refused(tmp_path):
             (["simulate", "--motion", late], "--motion"),
             (["track", "--waveform", "sine", "--motion", motion, "--period",
               str(np.pi)], "--period")):
-        done = mrdamper(*args)
+        done = mrdamper_here(*args)
         assert done.returncode == 2 and f"argument {option}" in done.stderr
         assert done.stderr.count("\n") == 1, done.stderr
 

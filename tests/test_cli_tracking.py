@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from flat_models import flat_tracking
-from cli_runner import mrdamper
+from cli_runner import mrdamper, mrdamper_here
 
 
 
@@ -62,7 +62,7 @@ BAD = [
                          + [("tune", a, o) for a, o in BAD])
 def test_bad_input_exits_2_naming_the_option(tmp_path, command, args, option):
     extra = ["--csv", str(tmp_path / "out.csv")] if command == "track" else []
-    done = mrdamper(command, *args, *extra)
+    done = mrdamper_here(command, *args, *extra)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], done.stderr
@@ -82,7 +82,7 @@ OTHER_BAD = [
 
 @pytest.mark.parametrize("args, option", OTHER_BAD)
 def test_other_bad_options_exit_2(tmp_path, args, option):
-    done = mrdamper(*args, cwd=tmp_path, timeout=120)
+    done = mrdamper_here(*args, cwd=tmp_path)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], done.stderr

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from cli_runner import mrdamper
+from cli_runner import mrdamper, mrdamper_here
 from mrdamper.constants.records import COMMAND_RANGE_V, RECORDS
 from mrdamper.files.measured import (RUN_IN_S, MeasuredError, parse_columns,
                                      parse_window, read_measured)
@@ -141,7 +141,7 @@ def test_a_bad_record_is_one_line_and_nothing_written(tmp_path, name, spoil,
     spoil(rows)
     path = write(tmp_path / "r.csv", ["t", "x [cm]", "v [V]", "F [N]"], rows)
     out = tmp_path / "v.json"
-    done = mrdamper("validate", "--params", "spencer1997", "--csv",
+    done = mrdamper_here("validate", "--params", "spencer1997", "--csv",
                     str(path), "--json", str(out))
     assert done.returncode == 2, done.stderr
     assert done.stderr.count("\n") == 1 and says in done.stderr, done.stderr

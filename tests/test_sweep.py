@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from cli_runner import Lines, mrdamper
+from cli_runner import Lines, mrdamper, mrdamper_here
 from flat_models import flat_force
 from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD, Point, measure)
 
@@ -156,8 +156,7 @@ def _grid_with(changes):
                          ids=[" ".join(a) for a, _ in BAD])
 def test_bad_input_exits_2_and_writes_nothing(tmp_path, args, message):
     out = tmp_path / "out"
-    done = mrdamper("sweep", *_grid_with(args), "--out", str(out),
-                    timeout=120)
+    done = mrdamper_here("sweep", *_grid_with(args), "--out", str(out))
     assert done.returncode == 2, done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], done.stderr
