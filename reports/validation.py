@@ -42,8 +42,13 @@ def validation_figure(validations, title):
     for row, v in zip(axes, validations):
         t, measured, model, xdot, x = scored(v)
         s = v.score
-        row[0].plot(t, measured, color="0.25", lw=0.6, label="measured")
-        row[0].plot(t, model, color="C1", lw=0.6, label="model")
+        # the lines of 50,000 samples as images inside the vector figure
+        # (rasterized): drawn as paths they make a 4 MB SVG, which the
+        # HTML report inlines and the PDF renderer takes 20 s over
+        row[0].plot(t, measured, color="0.25", lw=0.6, label="measured",
+                    rasterized=True)
+        row[0].plot(t, model, color="C1", lw=0.6, label="model",
+                    rasterized=True)
         row[0].set_xlabel("Time (s)")
         row[0].set_ylabel("Force (N)")
         row[0].set_title(f"{window_name(v)}: RMS {s.rms_N:.1f} N, "
@@ -51,9 +56,9 @@ def validation_figure(validations, title):
         for ax, abscissa, label in ((row[1], xdot, "Velocity (m/s)"),
                                     (row[2], x * 1e3, "Displacement (mm)")):
             ax.plot(abscissa, measured, color="0.25", lw=0.3, alpha=0.8,
-                    label="measured")
+                    label="measured", rasterized=True)
             ax.plot(abscissa, model, color="C1", lw=0.3, alpha=0.8,
-                    label="model")
+                    label="model", rasterized=True)
             ax.set_xlabel(label)
         row[2].legend(**LEGEND)
     fig.suptitle(title, fontsize=10)

@@ -123,14 +123,14 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     solve, :func:`mrdamper.engine.integrator.solve_through`) and at every
     located crossing of ``crossings`` (the
     :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
-    :func:`mrdamper.engine.restarts.restarted_through`). After each restart every signal
+    :func:`mrdamper.engine.restarts.restarted`). After each restart every signal
     is watched for leaving the side it is on (the integrator restarts on a
     crossing's far side), where the Python backend, whose restart may sit
     on either side of its crossing, turns the fired event's direction
     around."""
     from mrdamper.engine import integrator
     from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError,
-                                          Watched, restarted_through)
+                                          Watched, restarted)
     from mrdamper.engine.steps import FRACTIONS
     method, rtol, atol, max_step = native_solver(scenario.solver)
     observe = (None if observer is None
@@ -179,8 +179,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         return (times[:n_out], y[:, :n_out], nfev, (t_event, x_event), steps,
                 (t_event, x_event))
 
-    yield from restarted_through(solve, state, scenario, breakpoints,
-                                 watched)
+    yield from restarted(solve, state, scenario, breakpoints, watched)
 
 
 def native_solver(solver):

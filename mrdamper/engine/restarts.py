@@ -14,32 +14,6 @@ class SimulationError(RuntimeError):
     """A simulation that did not finish, or finished with non-finite values."""
 
 
-def segments(times, breakpoints, duration):
-    """The integration segments between ``breakpoints``.
-
-    Yields
-    ------
-    start, stop : float
-        The segment; no solver step crosses either end.
-    t_eval : ndarray
-        The times the solver reports: ``start``, the output ``times``
-        inside and ``stop`` (so the next segment starts from the state at
-        ``stop``).
-    wanted : ndarray
-        The output times this segment gives (each output time belongs to
-        one segment; the last includes its end).
-    """
-    times = np.asarray(times, dtype=float)
-    bounds = np.concatenate([[0.0], breakpoints, [duration]])
-    # each output time in [start, stop), the last segment's in [start, stop]
-    cuts = np.searchsorted(times, bounds, side="left")
-    cuts[-1] = np.searchsorted(times, duration, side="right")
-    for k, (start, stop) in enumerate(zip(bounds[:-1], bounds[1:])):
-        inside = times[cuts[k]:cuts[k + 1]]
-        t_eval = np.unique(np.concatenate([[start], inside, [stop]]))
-        yield start, stop, t_eval, inside
-
-
 #: More zero crossings than this within :data:`CHATTER_WINDOW_S` of
 #: simulated time is chattering, an error. A legitimate run crosses at
 #: most some hundreds of times a second (the quarter car of issue 13 on a
@@ -89,79 +63,44 @@ class Watched:
                 and self.recent[-1] - self.recent[0] < CHATTER_WINDOW_S)
 
 
-def restarted(solve, state, scenario, breakpoints, watched):
-    """Integrate over ``scenario`` segment by segment between
-    ``breakpoints``, restarting at each located crossing; yields ``(times,
-    states, rhs_calls, steps)`` for consecutive runs of output times.
-
-    ``solve(t0, stop, times, state)`` integrates from ``(t0, state)``
-    towards ``stop`` reporting ``times`` and returns ``(times reached,
-    states there, rhs calls, event, steps)``, ``event`` None or the (time,
-    state) of the first crossing, already recorded in ``watched``, and
-    ``steps`` None or the solve's sampled steps ``(start, stop, states)``
-    (:mod:`mrdamper.engine.steps`), passed on as they are.
-
-    Raises
-    ------
-    SimulationError
-        When the crossings chatter (:meth:`Watched.chattering`).
-    """
-    for start, stop, t_eval, wanted in segments(
-            scenario.times(), breakpoints, scenario.duration):
-        t0 = start
-        # which of t_eval are output times, found once per segment (a
-        # road's segment holds every output time and thousands of restarts)
-        is_wanted = np.isin(t_eval, wanted)
-        while stop - t0 > TIME_TOLERANCE_S:
-            first = np.searchsorted(t_eval, t0, side="left")
-            seg_t, seg_y, calls, event, steps = solve(
-                t0, stop, t_eval[first:], state)
-            # the times solved are t_eval[first:], as far as the solve went
-            keep = is_wanted[first:first + len(seg_t)].copy()
-            if event is not None:
-                keep &= seg_t < event[0]
-            yield seg_t[keep], seg_y[:, keep], calls, steps
-            if event is None:
-                state = seg_y[:, -1]
-                break
-            if watched.chattering():
-                raise SimulationError(
-                    f"scenario {scenario.name!r}: more than "
-                    f"{MAX_ZERO_CROSSINGS} crossings of {watched.names} "
-                    f"within {CHATTER_WINDOW_S:g} s, by t = {event[0]:g} s "
-                    f"(chattering)")
-            t0, state = event
-        else:
-            # an event within a rounding error of the segment's end: the
-            # output time there, if any, is the state at the event
-            at_end = wanted[wanted >= t0]
-            yield at_end, np.tile(state[:, None], (1, len(at_end))), 0, None
-
-
 #: At most about this many output times per call of a solve that
-#: restarts at the breakpoints itself (:func:`restarted_through`): the
+#: restarts at the breakpoints itself (:func:`restarted`): the
 #: stops of one call end at the first breakpoint past them, so that a
 #: long run is handed on, and written out, as it goes.
 THROUGH_OUTPUTS = 10_000
 
 
-def restarted_through(solve, state, scenario, breakpoints, watched):
-    """:func:`restarted` for a solve that restarts at the breakpoints
-    itself (the compiled integrator's
-    :func:`mrdamper.engine.integrator.solve_through`): the same restarts,
-    at every breakpoint and every located crossing, with the calls into
-    it only at the crossings and every :data:`THROUGH_OUTPUTS` output
-    times. Yields ``(times, states, rhs_calls, steps)`` as
-    :func:`restarted` does.
+def restarted(solve, state, scenario, breakpoints, watched,
+              stops_per_call=None):
+    """Integrate over ``scenario``, restarting at every one of
+    ``breakpoints`` and at every located crossing, the one restart policy
+    of both backends; yields ``(times, states, rhs_calls, steps)`` for
+    consecutive runs of output times.
 
     ``solve(t0, stops, times, state)`` integrates from ``(t0, state)``
-    through each of ``stops`` (restarting at each) to the last, reporting
-    ``times``; returns ``(times reached, states there, rhs calls, event,
-    steps, end)``: ``event`` as :func:`restarted`'s solve's, ``end`` the
-    (time, state) where it stopped. As in :func:`restarted`, a crossing
-    within :data:`TIME_TOLERANCE_S` of a breakpoint restarts at the
-    breakpoint, the output times between given the state at the
-    crossing.
+    through each of ``stops`` in turn (no step crosses one; each a
+    restart) to the last, or to the first crossing, reporting ``times``
+    (sorted output times from t0). It returns ``(times reached, states
+    there, rhs calls, event, steps, end)``: ``event`` None or the (time,
+    state) of the first crossing, already recorded in ``watched``;
+    ``steps`` None or the solve's sampled steps ``(start, stop, states)``
+    (:mod:`mrdamper.engine.steps`), passed on as they are; ``end`` the
+    (time, state) where it stopped.
+
+    Each call is given ``stops_per_call`` stops (the Python backend's
+    one), or by default (the compiled integrator, which restarts at them
+    itself: :func:`mrdamper.engine.integrator.solve_through`) those that
+    reach about :data:`THROUGH_OUTPUTS` output times, so that a run
+    restarted at thousands of known times (a measured record's velocity
+    reversals) calls it only at its crossings and as often as a long run
+    is handed on and written out. A crossing within
+    :data:`TIME_TOLERANCE_S` of a breakpoint restarts at the breakpoint,
+    the output times between given the state at the crossing.
+
+    Raises
+    ------
+    SimulationError
+        When the crossings chatter (:meth:`Watched.chattering`).
     """
     times = np.asarray(scenario.times(), dtype=float)
     ends = np.append(np.asarray(breakpoints, dtype=float),
@@ -169,9 +108,12 @@ def restarted_through(solve, state, scenario, breakpoints, watched):
     t0, k = 0.0, 0
     while k < len(ends):
         first = int(np.searchsorted(times, t0, side="left"))
-        reach = times[min(first + THROUGH_OUTPUTS, len(times) - 1)]
-        m = max(k, min(int(np.searchsorted(ends, reach, side="left")),
-                       len(ends) - 1))
+        if stops_per_call is None:
+            reach = times[min(first + THROUGH_OUTPUTS, len(times) - 1)]
+            m = max(k, min(int(np.searchsorted(ends, reach, side="left")),
+                           len(ends) - 1))
+        else:
+            m = min(k + stops_per_call, len(ends)) - 1
         upto = (len(times) if m == len(ends) - 1
                 else int(np.searchsorted(times, ends[m], side="left")))
         seg_t, seg_y, calls, event, steps, end = solve(

@@ -451,13 +451,18 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None, record=False):
                                      f"t = {t:g} s")
         return dx
 
-    def solve(t0, stop, times, state):
+    def solve(t0, stops, times, state):
+        # one stop a call (restarted's stops_per_call): the state there
+        # from an output at it
+        stop, = stops
+        extra = not (len(times) and times[-1] == stop)
+        t_eval = np.append(times, stop) if extra else times
         method = options["method"]
         if record:
             method = recorded.recording(method)
         try:
             with np.errstate(over="raise", invalid="raise", divide="raise"):
-                segment = solve_ivp(checked, (t0, stop), state, t_eval=times,
+                segment = solve_ivp(checked, (t0, stop), state, t_eval=t_eval,
                                     events=crossings.events(t0, state),
                                     **{**options, "method": method})
         except FloatingPointError as err:
@@ -474,9 +479,15 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None, record=False):
         steps = (recorded.sample(method.interpolants,
                                  None if event is None else event[0])
                  if record else None)
-        return seg_t, seg_y, segment.nfev, event, steps
+        end = None
+        if event is None:
+            end = (stop, seg_y[:, -1])
+            if extra:
+                seg_t, seg_y = seg_t[:-1], seg_y[:, :-1]
+        return seg_t, seg_y, segment.nfev, event, steps, end
 
-    yield from restarted(solve, state, scenario, breakpoints, crossings)
+    yield from restarted(solve, state, scenario, breakpoints, crossings,
+                         stops_per_call=1)
 
 
 class ZeroCrossings(Watched):
