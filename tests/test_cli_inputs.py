@@ -439,3 +439,28 @@ def test_track_under_a_recorded_motion(tmp_path):
     force = header.index("F")
     assert np.max(np.abs(a[:, force] - b[:, force])) < 1e-4 * np.max(
         np.abs(b[:, force]))
+
+
+@pytest.mark.parametrize("args", [
+    ["simulate", "--csv", "/proc/o.csv"],
+    ["simulate", "--rrd", "/proc/o.rrd"],
+    ["track", "--waveform", "sine", "--mat", "/proc/t.mat"],
+    ["ride", "--json", "/proc/r.json"],
+    ["compare", "--reference", "missing.mat", "--out", "/proc/x"],
+    ["sweep", "--model", "bw", "--current", "0,1", "--frequency", "1",
+     "--amplitude", "0.01", "--out", "/proc/swo"],
+    ["identify", "--csv", "ranran_50", "--model", "bingham", "--out",
+     "/proc/p.json"],
+    ["validate", "--params", "spencer1997", "--csv", "ranran_50", "--json",
+     "/proc/v.json"],
+    ["reproduce", "--out", "/proc/rp"],
+], ids=lambda a: a[0] + " " + a[-2])
+def test_a_folder_that_takes_no_file_is_refused_before_the_run(args):
+    """/proc takes no new file, whatever its permission bits say (and root
+    passes them all): a probe file finds it out before any work, one line,
+    exit 2."""
+    done = mrdamper_here(*args)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert f"argument {args[-2]}: cannot write in folder /proc" in lines[0]

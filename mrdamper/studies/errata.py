@@ -89,6 +89,11 @@ BAD_INPUT = (
      "--csv: FILE is a file, so FILE/run.csv cannot be written` / `argument "
      "--csv: folder missing does not exist (create it first)`, before "
      "anything runs"),
+    ("`simulate --csv /proc/o.csv` (a folder that takes no new file, "
+     "whatever its permission bits say); the same for every output option "
+     "of every command",
+     "`argument --csv: cannot write in folder /proc: No such file or "
+     "directory` (a probe file made and removed), before anything runs"),
     ("`simulate --duration 1e6 --csv FILE` (an output beyond "
      "`--max-output-mb`, default 1024)",
      "`argument --csv: the output would be about 70,000 MB (1,000,000,001 "

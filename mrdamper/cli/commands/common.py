@@ -21,8 +21,9 @@ def model_choices():
 def check_output(option, path, folder=False, stdout=False):
     """Raise :class:`CommandError` unless ``path`` can be written as the
     output of ``option``: its folder exists and is a folder, and ``path``
-    is not a folder (or, with ``folder``, not a file). ``-`` is standard
-    output where ``stdout`` allows it. Nothing is created."""
+    is not a folder (or, with ``folder``, not a file), and a file can be
+    created in its folder (:func:`probe_folder`). ``-`` is standard output
+    where ``stdout`` allows it. Nothing is left behind."""
     if path is None:
         return
     if path == STDOUT:
@@ -52,6 +53,20 @@ def check_output(option, path, folder=False, stdout=False):
     if not os.access(parent, os.W_OK | os.X_OK):
         raise CommandError(f"argument {option}: cannot write in folder "
                            f"{parent}")
+    probe_folder(option, parent)
+
+
+def probe_folder(option, folder):
+    """Raise :class:`CommandError` unless a file can be created in
+    ``folder``: a probe file made there and removed again (the permission
+    bits do not tell, for root, or on /proc or a read-only mount)."""
+    import tempfile
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".mrdamper-probe-"):
+            pass
+    except OSError as err:
+        raise CommandError(f"argument {option}: cannot write in folder "
+                           f"{folder}: {err.strerror or err}") from None
 
 
 # -- inputs ------------------------------------------------------------------
