@@ -473,12 +473,24 @@ def test_pdf_pages_render(built, tmp_path):
 
 
 def test_pdf_figures_are_vectors(built):
-    done = subprocess.run([tool("pdfimages"), "-list",
-                           str(built["out"] / "report.pdf")],
+    """Every figure is a vector drawing, but for the data lines of the
+    measured overlays (50,000 samples a line, drawn as images inside
+    vector axes, legends and labels: reports.validation): the pages with
+    an image are those overlays' pages, their legend's words in the
+    page's text, no more pages than there are overlays."""
+    pdf = str(built["out"] / "report.pdf")
+    done = subprocess.run([tool("pdfimages"), "-list", pdf],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
-    # The header and its rule only: no raster image anywhere.
-    assert len(done.stdout.strip().splitlines()) == 2, done.stdout
+    rows = done.stdout.strip().splitlines()[2:]      # below the header
+    pages = sorted({int(row.split()[0]) for row in rows})
+    overlays = built["results"]["measured_damper"]["figures"]
+    assert len(pages) <= len(overlays), done.stdout
+    for page in pages:
+        text = subprocess.run([tool("pdftotext"), "-f", str(page), "-l",
+                               str(page), pdf, "-"], capture_output=True,
+                              text=True, timeout=60).stdout
+        assert "Displacement (mm)" in text and "measured" in text, page
 
 
 def test_pdf_text_holds_every_table(pdf_text, tracking_peaks):
