@@ -5,6 +5,7 @@ import csv
 import io
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -464,3 +465,77 @@ def test_a_folder_that_takes_no_file_is_refused_before_the_run(args):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1, done.stderr
     assert f"argument {args[-2]}: cannot write in folder /proc" in lines[0]
+
+
+def capped(cap_bytes, *args):
+    """``mrdamper ARGS`` in a process whose address space is capped at
+    ``cap_bytes`` (``ulimit -v``), so that a request the check lets through
+    fails there, not on the test machine."""
+    import resource
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (cap_bytes, cap_bytes))
+    return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
+                          capture_output=True, text=True, timeout=300,
+                          preexec_fn=cap)
+
+
+#: The address-space cap of the memory tests: the project's imports take
+#: about 2 GB of it (numba's and LLVM's reservations).
+CAP_BYTES = 5 * 2 ** 30
+
+
+@pytest.mark.parametrize("args", [
+    ["simulate", "--duration", "10", "--samples-per-second", "2e7"],
+    ["ride", "--road", "bump", "--samples-per-second", "4e7"],
+    ["compare", "--reference",
+     str(Path(__file__).parent / "fixtures" / "simulink" / "bw_steps_v7.mat"),
+     "--model", "bw", "--duration", "5", "--samples-per-second", "4e6",
+     "--out", "cmp"],
+], ids=lambda a: a[0])
+def test_a_run_beyond_the_memory_is_refused_before_it_starts(tmp_path,
+                                                             args):
+    """2 x 10^8 output times (2 x 10^7 for compare, which holds its run),
+    some GB under a 5 GB address-space cap, where the machine has more:
+    refused in one line naming
+    --samples-per-second and the rate that fits, with or without an output
+    file, where the run would otherwise end in a MemoryError."""
+    done = capped(CAP_BYTES, *[str(tmp_path / a) if a == "cmp" else a
+                               for a in args])
+    assert done.returncode == 2, done.stderr[-2000:]
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr[-2000:]
+    assert "argument --samples-per-second:" in lines[0]
+    assert "MB available; at most" in lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--frequency", "1e-6"], "argument --frequency: 1e-06 Hz for --cycles "
+                              "5 is 5e+06 s of simulated time a point"),
+    (["--frequency", "1", "--cycles", "100000000"],
+     "or at most 100000 --cycles"),
+])
+def test_a_sweep_that_would_take_days_is_refused(tmp_path, args, says):
+    out = tmp_path / "out"
+    done = mrdamper_here("sweep", "--model", "bw", "--current", "0",
+                         "--amplitude", "0.01", *(["--frequency", "1"]
+                                                  if "--frequency" not in args
+                                                  else []), *args,
+                         "--out", str(out))
+    assert done.returncode == 2, done.stderr
+    assert says in done.stderr and done.stderr.count("\n") == 1, done.stderr
+    assert not out.exists()
+
+
+def test_a_sweep_beyond_the_memory_is_refused(tmp_path):
+    """10^5 cycles of 1000 samples at 100 Hz a point, held by each
+    worker: refused under a 5 GB cap with the cycles that fit."""
+    done = capped(CAP_BYTES, "sweep", "--model", "bw", "--current", "0,1",
+                  "--frequency", "100", "--amplitude", "0.01", "--cycles",
+                  "100000", "--out", str(tmp_path / "out"))
+    assert done.returncode == 2, done.stderr[-2000:]
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "argument --cycles:" in lines[0], done.stderr
+    assert "at most" in lines[0]
+    assert not (tmp_path / "out").exists()

@@ -119,8 +119,17 @@ def csv_rows(path, columns, stdout=None):
 
 
 def available_memory():
-    """Bytes of memory available to a new allocation (Linux's
-    MemAvailable; else the free pages), or None where neither is known."""
+    """Bytes of memory available to a new allocation of this process, or
+    None where nothing tells: the least of the machine's (Linux's
+    MemAvailable, else the free pages), what is left of an address-space
+    cap (``ulimit -v``, ``prlimit --as``) and what is left of its control
+    group's ``memory.max``."""
+    found = [_machine_memory(), _address_space_left(), _cgroup_memory_left()]
+    found = [f for f in found if f is not None]
+    return min(found) if found else None
+
+
+def _machine_memory():
     try:
         with open("/proc/meminfo", encoding="ascii") as meminfo:
             for line in meminfo:
@@ -131,4 +140,37 @@ def available_memory():
     try:
         return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (AttributeError, OSError, ValueError):
+        return None
+
+
+def _address_space_left():
+    """RLIMIT_AS less the process's virtual size, or None uncapped."""
+    try:
+        import resource
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft == resource.RLIM_INFINITY:
+            return None
+        with open("/proc/self/statm", encoding="ascii") as statm:
+            size = int(statm.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+        return max(0, soft - size)
+    except (ImportError, OSError, ValueError, IndexError):
+        return None
+
+
+def _cgroup_memory_left():
+    """The control group's (v2) memory.max less its memory.current, or
+    None without a limit."""
+    try:
+        with open("/proc/self/cgroup", encoding="ascii") as cgroup:
+            path = next(line.split(":", 2)[2].strip() for line in cgroup
+                        if line.startswith("0::"))
+        folder = os.path.join("/sys/fs/cgroup", path.lstrip("/"))
+        with open(os.path.join(folder, "memory.max"), encoding="ascii") as f:
+            limit = f.read().strip()
+        if limit == "max":
+            return None
+        with open(os.path.join(folder, "memory.current"),
+                  encoding="ascii") as f:
+            return max(0, int(limit) - int(f.read().strip()))
+    except (OSError, ValueError, StopIteration, IndexError):
         return None

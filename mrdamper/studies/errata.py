@@ -89,6 +89,23 @@ BAD_INPUT = (
      "--csv: FILE is a file, so FILE/run.csv cannot be written` / `argument "
      "--csv: folder missing does not exist (create it first)`, before "
      "anything runs"),
+    ("`simulate --samples-per-second 1e8` (or `ride`, `track`, `compare`; "
+     "a run whose output times would not fit in the memory available: the "
+     "machine's, a `ulimit -v` cap or a control group's), with or without "
+     "an output file",
+     "`argument --samples-per-second: 1e+08 per second over 10 s is "
+     "1,000,000,001 output times, about 126,000 MB in memory, more than "
+     "the 23,500 MB available; at most 18,651,012 per second over 10 s (or "
+     "a shorter --duration)`, before anything runs"),
+    ("`sweep --frequency 1e-6` (a point needing more than 10^7 solver "
+     "steps), `sweep --cycles 1000000` (points beyond the memory, one held "
+     "by each worker)",
+     "`argument --frequency: 1e-06 Hz for --cycles 5 is 5e+06 s of "
+     "simulated time a point, at least 5e+08 solver steps of at most "
+     "0.01 s, beyond 1e+07 a point: give a frequency of at least 5e-05 Hz` "
+     "/ `argument --cycles: 1000000 periods of 1000 samples a point, held "
+     "by each of 2 workers, is about 252,000 MB, more than the 23,486 MB "
+     "available; at most 93,199 cycles`"),
     ("`simulate --csv /proc/o.csv` (a folder that takes no new file, "
      "whatever its permission bits say); the same for every output option "
      "of every command",

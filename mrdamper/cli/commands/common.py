@@ -375,10 +375,45 @@ SDI_CSV_BYTES_PER_VALUE = 14
 MAT_MEMORY_FACTOR = 3
 
 
-def check_size(args, rows, columns):
-    """Refuse, before the run, an output larger than ``--max-output-mb``,
-    with the size it would have, and a MAT file whose run would not fit in
-    the memory available."""
+#: Bytes of memory per output time of a run, by command: the growth of
+#: the peak resident memory from 10^6 to 4 x 10^6 output times, without an
+#: output file, measured on the 2-core machine (simulate 105, ride 35,
+#: track 327 as it holds its run for the score, compare 925 as it holds,
+#: aligns and draws its run), a fifth added; a sweep's worker holds one
+#: point's run as simulate does.
+RUN_BYTES_PER_ROW = {"simulate": 126, "ride": 42, "track": 392,
+                     "compare": 1110, "sweep": 126}
+
+
+def check_memory(args, rows, duration, per_row):
+    """Refuse, before the run, one whose ``rows`` output times would not
+    fit in the memory available at ``per_row`` bytes each
+    (:func:`available_memory`: the machine's, a ``ulimit -v`` cap, a
+    control group's), naming ``--samples-per-second`` and the highest
+    rate that fits over ``duration``."""
+    need = rows * per_row
+    free = available_memory()
+    if free is None or need <= free:
+        return
+    rate = getattr(args, "samples_per_second", None)
+    highest = free / per_row / duration
+    given = (f"{rate:g} per second over {duration:g} s" if rate else
+             f"{duration:g} s at the default rate")
+    raise CommandError(
+        f"argument --samples-per-second: {given} is {rows:,} output times, "
+        f"about {need / 1e6:,.0f} MB in memory, more than the "
+        f"{free / 1e6:,.0f} MB available; at most {highest:,.0f} per second "
+        f"over {duration:g} s (or a shorter --duration)")
+
+
+def check_size(args, rows, columns, duration=None, command=None):
+    """Refuse, before the run, one whose output times would not fit in
+    memory (:func:`check_memory` at ``command``'s
+    :data:`RUN_BYTES_PER_ROW`, given the run's ``duration``), an output
+    larger than ``--max-output-mb``, with the size it would have, and a
+    MAT file whose run would not fit in the memory available."""
+    if duration is not None:
+        check_memory(args, rows, duration, RUN_BYTES_PER_ROW[command])
     limit = args.max_output_mb * 1e6
     for option, path, per_value in (
             ("--csv", args.csv, CSV_BYTES_PER_VALUE),

@@ -115,6 +115,10 @@ def run(args):
         from dataclasses import replace
         scenario = replace(scenario,
                            samples_per_second=reference_rate(references))
+    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW, check_memory
+    check_memory(args, int(round(scenario.duration
+                                 * scenario.samples_per_second)) + 1,
+                 scenario.duration, RUN_BYTES_PER_ROW["compare"])
     from mrdamper.engine.runs import run as simulate_run
     from mrdamper.files.comparison import run_signals
     signals = run_signals(simulate_run(scenario))

@@ -160,7 +160,7 @@ def run(args):
     columns = ["t"] + [s for s in diagram.output_labels] + (
         ["i"] if "i" in diagram.input_labels else [])
     rows = int(round(scenario.duration * scenario.samples_per_second)) + 1
-    check_size(args, rows, len(columns))
+    check_size(args, rows, len(columns), scenario.duration, "ride")
     if args.params:
         from mrdamper.files.paramfiles import warn_outside_fit
         limits = ride.controller_params()

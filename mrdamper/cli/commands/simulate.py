@@ -97,7 +97,7 @@ def run(args):
     scenario = scenario_of(args)
     columns = COLUMNS[scenario.model]
     rows = int(round(scenario.duration * scenario.samples_per_second)) + 1
-    check_size(args, rows, len(columns))
+    check_size(args, rows, len(columns), scenario.duration, "simulate")
     report = sys.stderr if args.csv == "-" else sys.stdout
     if args.params:
         from mrdamper.files.paramfiles import warn_outside_fit

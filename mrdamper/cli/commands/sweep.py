@@ -36,6 +36,51 @@ def check_out(path):
     check_output("--out", path, folder=True)
 
 
+#: The most solver steps one point may need at least (its simulated time
+#: over the solver's max_step): 10^7, some seconds of compiled integration
+#: and minutes on SciPy. A slower excitation (or more --cycles) is a
+#: request for days, refused with the frequency that fits.
+MAX_STEPS_PER_POINT = 1e7
+
+
+def check_points(args, points):
+    """Refuse, before any work, a grid whose slowest point needs more than
+    :data:`MAX_STEPS_PER_POINT` solver steps (its ``--cycles`` periods of
+    the lowest ``--frequency`` over the solver's max_step), or whose
+    points, one held whole by each worker, would not fit in memory."""
+    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW
+    per_row = RUN_BYTES_PER_ROW["sweep"]
+    from mrdamper.files.staging import available_memory
+    from mrdamper.pipelines.characterisation import SAMPLES_PER_PERIOD
+    from mrdamper.studies.sweep import default_workers
+    slowest = min(points, key=lambda p: p.frequency)
+    run = slowest.scenario()
+    max_step = run.solver.max_step
+    steps = run.duration / max_step
+    if steps > MAX_STEPS_PER_POINT:
+        lowest = args.cycles / (MAX_STEPS_PER_POINT * max_step)
+        most = int(MAX_STEPS_PER_POINT * max_step * slowest.frequency)
+        raise CommandError(
+            f"argument --frequency: {slowest.frequency:g} Hz for --cycles "
+            f"{args.cycles} is {run.duration:g} s of simulated time a "
+            f"point, at least {steps:.3g} solver steps of at most "
+            f"{max_step:g} s, beyond {MAX_STEPS_PER_POINT:.0e} a point: "
+            f"give a frequency of at least {lowest:.3g} Hz"
+            + (f", or at most {most} --cycles" if most >= 1 else ""))
+    rows = args.cycles * SAMPLES_PER_PERIOD + 1
+    workers = min(len(points), args.workers or default_workers())
+    need = rows * per_row * workers
+    free = available_memory()
+    if free is not None and need > free:
+        most = int(free / (per_row * workers
+                           * SAMPLES_PER_PERIOD))
+        raise CommandError(
+            f"argument --cycles: {args.cycles} periods of "
+            f"{SAMPLES_PER_PERIOD} samples a point, held by each of "
+            f"{workers} workers, is about {need / 1e6:,.0f} MB, more than "
+            f"the {free / 1e6:,.0f} MB available; at most {most:,} cycles")
+
+
 def run(args):
     from mrdamper.pipelines.characterisation import grid, run_sweep, write_outputs
     from mrdamper.studies.executors import check_scheduler, executor_for
@@ -45,6 +90,7 @@ def run(args):
     name = Path(args.params).name if args.params else "Table 3.1"
     points = grid(model, args.current, args.frequency, args.amplitude,
                   args.cycles, params, name, args.backend)
+    check_points(args, points)
     where = (f"the Dask cluster at {args.scheduler}" if args.scheduler
              else "local worker processes")
     with executor_for(args.scheduler, args.workers) as executor:

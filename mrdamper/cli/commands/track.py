@@ -153,7 +153,7 @@ def run_track(args):
     check_outputs(args)
     scenario = scenario_of(args, gain_b=args.gain_b, gain_g=args.gain_g)
     rows = int(round(scenario.duration * scenario.samples_per_second)) + 1
-    check_size(args, rows, len(COLUMNS))
+    check_size(args, rows, len(COLUMNS), scenario.duration, "track")
     if args.params:
         from mrdamper.files.paramfiles import warn_outside_fit
         warn_outside_fit(args.params, [scenario.params["i_min"],
