@@ -407,13 +407,11 @@ def check_memory(args, rows, duration, per_row):
 
 
 def check_size(args, rows, columns, duration=None, command=None):
-    """Refuse, before the run, one whose output times would not fit in
-    memory (:func:`check_memory` at ``command``'s
-    :data:`RUN_BYTES_PER_ROW`, given the run's ``duration``), an output
-    larger than ``--max-output-mb``, with the size it would have, and a
-    MAT file whose run would not fit in the memory available."""
-    if duration is not None:
-        check_memory(args, rows, duration, RUN_BYTES_PER_ROW[command])
+    """Refuse, before the run, an output larger than ``--max-output-mb``,
+    with the size it would have, a MAT file whose run would not fit in the
+    memory available, and then a run whose output times would not
+    (:func:`check_memory` at ``command``'s :data:`RUN_BYTES_PER_ROW`,
+    given the run's ``duration``)."""
     limit = args.max_output_mb * 1e6
     for option, path, per_value in (
             ("--csv", args.csv, CSV_BYTES_PER_VALUE),
@@ -448,6 +446,8 @@ def check_size(args, rows, columns, duration=None, command=None):
                 f"available; shorten --duration or lower "
                 f"--samples-per-second (--csv and --sdi-csv are written as "
                 f"the run proceeds)")
+    if duration is not None:
+        check_memory(args, rows, duration, RUN_BYTES_PER_ROW[command])
 
 
 def run_progress(label, duration):
