@@ -53,10 +53,19 @@ def build_parser():
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised where the command is, so that it unwinds as from
+    Ctrl-C: its temporary files removed, its worker processes stopped."""
+
+
 def _terminate(signum, frame):
-    """SIGTERM ends a command as Ctrl-C does: its temporary files removed,
-    its worker processes stopped."""
-    sys.exit(128 + signum)
+    raise Terminated
+
+
+#: The exit status and the line of a stopped command, by what stopped it:
+#: 128 + the signal's number, as a shell reports it.
+STOPPED = {KeyboardInterrupt: (128 + 2, "interrupted (Ctrl-C)"),
+           Terminated: (128 + 15, "terminated (SIGTERM)")}
 
 
 def resolve_backend(command, backend):
@@ -88,6 +97,28 @@ def _show_warning(command, show):
     return showwarning
 
 
+def _stopped(command, stop):
+    """The one line and the exit status of a command stopped by ``stop``
+    (:data:`STOPPED`)."""
+    code, what = STOPPED[type(stop)]
+    print(f"\nmrdamper {command}: {what}; its unfinished outputs removed",
+          file=sys.stderr)
+    return code
+
+
+def _stop_behind(err):
+    """The Ctrl-C or SIGTERM behind ``err``, or None: a signal that comes
+    while compiled code runs is raised when it returns, as the cause of a
+    ``SystemError`` ("returned a result with an exception set")."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        seen.add(id(err))
+        if isinstance(err, (KeyboardInterrupt, Terminated)):
+            return err
+        err = err.__cause__ or err.__context__
+    return None
+
+
 def main(argv=None):
     import signal
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
@@ -115,9 +146,14 @@ def main(argv=None):
     except InputError as err:
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, Terminated) as stop:
+        return _stopped(args.command, stop)
     except Exception as err:
         from mrdamper.constants.errors import ViewerError
         from mrdamper.engine.simulation import SimulationError
+        stop = _stop_behind(err)
+        if stop is not None:
+            return _stopped(args.command, stop)
         if not isinstance(err, (SimulationError, ViewerError)):
             raise
         print(f"mrdamper {args.command}: error: {err}", file=sys.stderr)

@@ -72,10 +72,15 @@ def process_pool(workers):
 def _watch_parent(parent, every_s=1.0):
     """Worker initializer: end this worker when the process that started
     it is gone (killed, so that it could not stop its workers), instead of
-    leaving it behind; and let SIGTERM end it at once (a forked worker
+    leaving it behind; let SIGTERM end it at once (a forked worker
     inherits the command line's handler, which would turn it into an
-    exception the worker reports and survives)."""
+    exception the worker reports and survives); and ignore Ctrl-C's
+    SIGINT, which the command line answers by stopping it."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # Ctrl-C reaches the whole foreground process group: the command line
+    # stops its workers itself, where each would print its traceback
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
     def watch():
         while os.getppid() == parent:
             time.sleep(every_s)
