@@ -8,6 +8,7 @@ restarts computed in advance instead of located.
 """
 
 import bisect
+import hashlib
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -483,7 +484,6 @@ _SPLINE_ROOTS_KEPT = 16
 
 def _digest(values):
     """A digest of an array's bytes (and shape), the key of a cache."""
-    import hashlib
     values = np.ascontiguousarray(values)
     return hashlib.blake2b(values.tobytes() + str(values.shape).encode(),
                            digest_size=16).digest()

@@ -82,3 +82,15 @@ def validate_params(params):
             raise ParameterError("i_min", params["i_min"],
                                  f"<= i_max = {params['i_max']!r}")
     return params
+
+
+def check_command(option, value, unit):
+    """Raise :class:`InputError` naming ``option`` unless ``value`` lies in
+    the damper's command range for ``unit``
+    (:data:`mrdamper.constants.units.COMMAND_RANGES`: 0-5 A, or the
+    driver's 0-2.25 V)."""
+    from mrdamper.constants.units import COMMAND_RANGES
+    low, high = COMMAND_RANGES[unit]
+    if not low <= value <= high:
+        raise InputError(f"{option}: {value:g} {unit} is outside the "
+                         f"damper's command range, {low:g}-{high:g} {unit}")

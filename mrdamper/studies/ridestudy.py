@@ -128,14 +128,13 @@ def study_rides(duration, backend=None, measured=None):
         for label, (controller, damper, current) in VARIANTS.items():
             if (damper == MEASURED) != (measured is not None):
                 continue
-            kind = {} if damper != MEASURED else {
+            which = {"damper": damper} if damper != MEASURED else {
                 "damper": measured.model,
                 "damper_params": dict(measured.params),
                 "command_unit": measured.command_unit}
             rides.append((key, label, Ride(
-                road, **{"controller": controller, "damper": damper,
-                         **kind}, current=current, backend=backend,
-                name=run_name(key, label))))
+                road, controller=controller, current=current,
+                backend=backend, name=run_name(key, label), **which)))
     return rides
 
 

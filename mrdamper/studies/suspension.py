@@ -23,6 +23,7 @@ from blocks.control import (clipped_optimal, force_tracking_controller,
 from blocks.static_maps import optimal_force, viscous_damper
 from diagrams.quarter_car import quarter_car_diagram, quarter_car_subsystems
 from mrdamper.constants.errors import InputError
+from mrdamper.constants.validation import check_command
 from mrdamper.engine.simulation import DEFAULT_SOLVER, Scenario, Solver
 from mrdamper.constants.thesis import CURRENT_MIN_A
 from mrdamper.constants.units import COMMAND_RANGES
@@ -226,12 +227,8 @@ class Ride:
         if self.command_unit not in COMMAND_RANGES:
             raise InputError(f"command unit {self.command_unit!r}: allowed: "
                              f"{', '.join(COMMAND_RANGES)}")
-        low, high = self.command_range()
-        if self.damper != "linear" and not low <= self.current <= high:
-            raise InputError(f"--current: {self.current:g} "
-                             f"{self.command_unit} is outside the damper's "
-                             f"command range, {low:g}-{high:g} "
-                             f"{self.command_unit}")
+        if self.damper != "linear":
+            check_command("--current", self.current, self.command_unit)
         if self.duration is None:
             object.__setattr__(self, "duration", self.road.duration)
         _positive("duration", self.duration, "--duration")

@@ -73,16 +73,15 @@ def gains_of(args, unit="A"):
     """The gains given on the command line (the command limits in the
     damper's command ``unit``)."""
     from mrdamper.constants.units import COMMAND_RANGES
+    from mrdamper.constants.validation import check_command
     given = {"c_sky": args.c_sky, "c_ground": args.c_ground,
              "hybrid_weight": args.hybrid_weight, "gain_b": args.gain_b,
              "gain_g": args.gain_g, "i_min": args.i_min, "i_max": args.i_max}
     gains = {k: v for k, v in given.items() if v is not None}
     floor, ceiling = COMMAND_RANGES[unit]
     for option, key in (("--i-min", "i_min"), ("--i-max", "i_max")):
-        if key in gains and not floor <= gains[key] <= ceiling:
-            raise CommandError(f"argument {option}: {gains[key]:g} {unit} is "
-                               f"outside the damper's command range, "
-                               f"{floor:g}-{ceiling:g} {unit}")
+        if key in gains:
+            check_command(f"argument {option}", gains[key], unit)
     low = gains.get("i_min", floor)
     high = gains.get("i_max", ceiling)
     if low > high:

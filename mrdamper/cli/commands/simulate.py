@@ -46,15 +46,10 @@ def check_command_unit(args):
     if args.current_profile is None:
         if args.current is None:
             return
-        from mrdamper.constants.units import COMMAND_RANGES
-        low, high = COMMAND_RANGES[params]
-        levels = ([v for _, v in args.current]
-                  if isinstance(args.current, tuple) else [args.current])
-        bad = [v for v in levels if not low <= v <= high]
-        if bad:
-            raise CommandError(
-                f"argument --current: {bad[0]:g} {params} is outside the "
-                f"damper's command range, {low:g}-{high:g} {params}")
+        from mrdamper.constants.validation import check_command
+        for level in ([v for _, v in args.current]
+                      if isinstance(args.current, tuple) else [args.current]):
+            check_command("argument --current", level, params)
         return
     from mrdamper.files.inputs import command_unit_of
     profile = command_unit_of(args.current_profile)

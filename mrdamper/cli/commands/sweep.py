@@ -49,10 +49,10 @@ def check_points(args, points):
     the lowest ``--frequency`` over the solver's max_step), or whose
     points, one held whole by each worker, would not fit in memory."""
     from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW
-    per_row = RUN_BYTES_PER_ROW["sweep"]
     from mrdamper.files.staging import available_memory
     from mrdamper.pipelines.characterisation import SAMPLES_PER_PERIOD
     from mrdamper.studies.sweep import default_workers
+    per_row = RUN_BYTES_PER_ROW["sweep"]
     slowest = min(points, key=lambda p: p.frequency)
     run = slowest.scenario()
     max_step = run.solver.max_step
@@ -72,8 +72,7 @@ def check_points(args, points):
     need = rows * per_row * workers
     free = available_memory()
     if free is not None and need > free:
-        most = int(free / (per_row * workers
-                           * SAMPLES_PER_PERIOD))
+        most = int(free / (per_row * workers * SAMPLES_PER_PERIOD))
         raise CommandError(
             f"argument --cycles: {args.cycles} periods of "
             f"{SAMPLES_PER_PERIOD} samples a point, held by each of "
