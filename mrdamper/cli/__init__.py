@@ -10,14 +10,14 @@ command that runs imports the numerical libraries.
 import sys
 from importlib import metadata
 
-from mrdamper.cli.commands import (bench, compare, identify, reproduce, ride,
-                               simulate, sweep, track, validate)
+from mrdamper.cli.commands import (bench, compare, fmu, identify, reproduce,
+                                   ride, simulate, sweep, track, validate)
 from mrdamper.constants.errors import InputError
 from mrdamper.cli.options import Parser
 
 #: Each subcommand module's ``add``, in the order ``--help`` lists them.
 COMMANDS = [simulate.add, track.add, ride.add, sweep.add, reproduce.add,
-            identify.add, validate.add, compare.add, bench.add]
+            identify.add, validate.add, compare.add, fmu.add, bench.add]
 
 EXAMPLES = """examples:
   mrdamper reproduce --out out          every Chapter 4 result and the report
@@ -25,6 +25,7 @@ EXAMPLES = """examples:
   mrdamper track --waveform sine --rrd sine.rrd
   mrdamper ride --controller skyhook --json ride.json
   mrdamper validate --params spencer1997 --csv ranran_50 --window 20.95:
+  mrdamper fmu --model mbw --out damper.fmu   the damper for Simulink
   mrdamper <command> --help             the options of one command"""
 
 

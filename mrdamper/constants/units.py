@@ -79,3 +79,33 @@ def unit_key(text):
                         ("s^-2", "/s^2"), ("s^-1", "/s")):
         key = key.replace(wide, plain)
     return key or "-"
+
+
+#: The units a damper's parameters and signals are simulated in, as SI
+#: base-unit exponents (kg, m, s, A): FMI 2.0's ``UnitDefinitions``
+#: (Functional Mock-up Interface 2.0.4, section 2.2.2, ``BaseUnit``) of
+#: an FMU's variables. The derived units as the SI Brochure (9th ed.,
+#: 2019), Table 4, defines them: N = kg m s^-2, V = kg m^2 s^-3 A^-1.
+BASE_UNITS = {"kg": {"kg": 1}, "m": {"m": 1}, "s": {"s": 1}, "A": {"A": 1},
+              "N": {"kg": 1, "m": 1, "s": -2},
+              "V": {"kg": 1, "m": 2, "s": -3, "A": -1}}
+
+
+def base_exponents(unit):
+    """``unit`` (as :data:`UNITS` writes them: ``"N s/m/A"``, ``"1/s"``)
+    as exponents of the SI base units, or None for one with a symbolic
+    power (``"1/m^n"``) or a unit not built from :data:`BASE_UNITS`."""
+    exponents = {}
+    for k, part in enumerate(unit.split("/")):
+        for token in part.split():
+            name, _, power = token.partition("^")
+            if name == "1" and not power:
+                continue
+            if name not in BASE_UNITS or not (power or "1").lstrip(
+                    "-").isdigit():
+                return None
+            sign = 1 if k == 0 else -1
+            for base, e in BASE_UNITS[name].items():
+                exponents[base] = (exponents.get(base, 0)
+                                   + sign * e * int(power or 1))
+    return {base: e for base, e in exponents.items() if e}

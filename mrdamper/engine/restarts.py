@@ -88,10 +88,12 @@ THROUGH_OUTPUTS = 10_000
 
 def restarted(solve, state, scenario, breakpoints, watched,
               stops_per_call=None):
-    """Integrate over ``scenario``, restarting at every one of
-    ``breakpoints`` and at every located crossing, the one restart policy
-    of both backends; yields ``(times, states, rhs_calls, steps)`` for
-    consecutive runs of output times.
+    """Integrate over ``scenario``, from its first output time (0 for a
+    run, a step's start for :class:`mrdamper.engine.stepper.Stepper`) to
+    its ``duration``, restarting at every one of ``breakpoints`` and at
+    every located crossing, the one restart policy of both backends;
+    yields ``(times, states, rhs_calls, steps)`` for consecutive runs of
+    output times.
 
     ``solve(t0, stops, times, state)`` integrates from ``(t0, state)``
     through each of ``stops`` in turn (no step crosses one; each a
@@ -121,7 +123,7 @@ def restarted(solve, state, scenario, breakpoints, watched,
     times = np.asarray(scenario.times(), dtype=float)
     ends = np.append(np.asarray(breakpoints, dtype=float),
                      float(scenario.duration))
-    t0, k = 0.0, 0
+    t0, k = float(times[0]), 0
     while k < len(ends):
         first = int(np.searchsorted(times, t0, side="left"))
         if stops_per_call is None:
