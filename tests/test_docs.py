@@ -26,7 +26,7 @@ DOCS = ROOT / "docs"
 
 #: The reference pages, each linked from the README.
 PAGES = ("options.md", "bad-input.md", "conventions.md", "errata.md",
-         "simulink.md", "quarter-car.md", "characterisation.md",
+         "simulink.md", "fmu.md", "quarter-car.md", "characterisation.md",
          "compiled-backend.md", "measured-damper.md", "evidence.md", "traces-and-report.md",
          "python-api.md", "layout.md", "README.md")
 

@@ -61,10 +61,13 @@ def spec_of(model, params, command_unit, source):
             "units": {k: unit_of(k, command_unit) for k in names}}
 
 
-def complete_description(xml, units):
+def complete_description(xml, units, starts):
     """pythonfmu's model description ``xml`` (bytes) with the variables'
-    ``units`` (name -> unit or None) declared, and the outputs as
-    ``InitialUnknowns``; returns the new XML bytes."""
+    ``units`` (name -> unit or None) declared, the outputs as
+    ``InitialUnknowns``, and the parameters' ``starts`` (name -> value)
+    written to round-trip (Python's shortest repr: pythonfmu prints 16
+    significant digits, which turns 0.14300000000000002 into 0.143);
+    returns the new XML bytes."""
     root = ElementTree.fromstring(xml)
     declared = sorted({u for u in units.values() if u is not None})
     definitions = ElementTree.Element("UnitDefinitions")
@@ -80,9 +83,11 @@ def complete_description(xml, units):
     root.insert(after[-1] + 1, definitions)
     variables = root.find("ModelVariables")
     for variable in variables:
-        unit = units.get(variable.get("name"))
-        if unit is not None:
-            variable.find("Real").set("unit", unit)
+        name, real = variable.get("name"), variable.find("Real")
+        if units.get(name) is not None:
+            real.set("unit", units[name])
+        if name in starts:
+            real.set("start", repr(float(starts[name])))
     structure = root.find("ModelStructure")
     unknowns = ElementTree.SubElement(structure, "InitialUnknowns")
     for unknown in structure.find("Outputs"):
@@ -110,6 +115,7 @@ def write_fmu(path, model, params, command_unit="A", source="Table 3.1"):
                 for item in source_zip.infolist():
                     data = source_zip.read(item)
                     if item.filename == "modelDescription.xml":
-                        data = complete_description(data, spec["units"])
+                        data = complete_description(data, spec["units"],
+                                                    spec["params"])
                     out.writestr(item, data)
     return spec

@@ -1,0 +1,247 @@
+"""``mrdamper fmu``: the damper as an FMI 2.0 co-simulation FMU, checked
+as a host sees it, through FMPy: its model description validated and
+read, and co-simulations driven step by step (inputs set at each
+communication point, held over the step) against ``simulate`` under the
+same held inputs, against the continuous run, and at t = 0."""
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from cli_runner import mrdamper, mrdamper_here
+
+from blocks.sources import sampled_signals, steps
+from diagrams.bouc_wen import bouc_wen_damper
+from diagrams.modified_bouc_wen import modified_bouc_wen_damper
+from diagrams.recorded import driven_damper
+from mrdamper.constants import spencer1997
+from mrdamper.constants.thesis import TABLE_3_1
+from mrdamper.engine.runs import MODELS
+from mrdamper.engine.simulation import Scenario, simulate
+
+DAMPERS = {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper}
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """The FMUs ``mrdamper fmu`` writes: model -> path."""
+    folder = tmp_path_factory.mktemp("fmu")
+    made = {}
+    for model in ("bw", "mbw"):
+        path = folder / f"{model}.fmu"
+        done = mrdamper("fmu", "--model", model, "--out", str(path))
+        assert done.returncode == 0, done.stderr
+        made[model] = path
+    return made
+
+
+def cosimulate(path, times, inputs, params=None):
+    """Outputs F, z, u of the FMU at ``times``, the host setting
+    ``inputs`` (name -> samples at ``times``) at each communication point
+    and stepping to the next; ``params`` set before initialisation."""
+    description = read_model_description(str(path))
+    refs = {v.name: v.valueReference for v in description.modelVariables}
+    fmu = FMU2Slave(guid=description.guid,
+                    unzipDirectory=extract(str(path)),
+                    modelIdentifier=description.coSimulation.modelIdentifier,
+                    instanceName="test")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=times[0])
+    for name, value in (params or {}).items():
+        fmu.setReal([refs[name]], [value])
+    names = list(inputs)
+
+    def set_inputs(k):
+        fmu.setReal([refs[n] for n in names], [inputs[n][k] for n in names])
+
+    set_inputs(0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    wanted = [refs[n] for n in ("F", "z", "u")]
+    rows = [fmu.getReal(wanted)]
+    for k in range(len(times) - 1):
+        fmu.doStep(currentCommunicationPoint=times[k],
+                   communicationStepSize=times[k + 1] - times[k])
+        set_inputs(k + 1)
+        rows.append(fmu.getReal(wanted))
+    fmu.terminate()
+    fmu.freeInstance()
+    return np.array(rows).T
+
+
+def thesis_inputs(times, current=2.0):
+    """The thesis's run sampled: x = sin t (m), xdot = cos t, ``current``."""
+    return {"x": np.sin(times), "xdot": np.cos(times),
+            "i": np.full(len(times), current)}
+
+
+def held_reference(model, times, inputs):
+    """``simulate`` of the damper under ``inputs`` held from each of
+    ``times`` to the next (a zero-order hold, restarted at every sample):
+    F, z, u at ``times``."""
+    names = ["x", "xdot", "i"]
+    source = sampled_signals(times, [inputs[n] for n in names], names,
+                             held=names)
+    response = simulate(
+        driven_damper(DAMPERS[model](), source),
+        Scenario("held", duration=float(times[-1]),
+                 samples_per_second=1.0 / (times[1] - times[0]),
+                 edges=tuple(times[1:-1]), backend="python"))
+    labels = list(response.output_labels)
+    return np.array([response.outputs[labels.index(s)]
+                     for s in ("F", "z", "u")])
+
+
+@pytest.mark.parametrize("model", ["bw", "mbw"])
+def test_fmpy_finds_nothing_to_fault_in_the_model_description(fmus, model):
+    assert validate_fmu(str(fmus[model])) == []
+
+
+@pytest.mark.parametrize("model", ["bw", "mbw"])
+def test_variables_carry_their_units_and_table_3_1_as_start(fmus, model):
+    description = read_model_description(str(fmus[model]))
+    variables = {v.name: v for v in description.modelVariables}
+    causal = {c: sorted(n for n, v in variables.items() if v.causality == c)
+              for c in ("input", "output", "parameter")}
+    assert causal["input"] == ["i", "x", "xdot"]
+    assert causal["output"] == ["F", "u", "z"]
+    assert causal["parameter"] == sorted(TABLE_3_1[model])
+    for name, value in TABLE_3_1[model].items():
+        assert float(variables[name].start) == value, name
+    units = {n: v.unit for n, v in variables.items()}
+    assert (units["x"], units["xdot"], units["i"], units["F"],
+            units["u"]) == ("m", "m/s", "A", "N", "A")
+    assert units["eta"] == "1/s" and units["c0b"] == "N s/m/A"
+    assert units["z"] is None and units["n"] is None
+    defined = {u.name: u for u in description.unitDefinitions}
+    newton = defined["N"].baseUnit
+    assert (newton.kg, newton.m, newton.s, newton.A) == (1, 1, -2, 0)
+    per_amp = defined["N s/m/A"].baseUnit
+    assert (per_amp.kg, per_amp.m, per_amp.s, per_amp.A) == (1, 0, -1, -1)
+    initial = [description.modelVariables.index(variables[n])
+               for n in ("F", "z", "u")]
+    assert sorted(description.modelVariables.index(u.variable)
+                  for u in description.initialUnknowns) == sorted(initial)
+
+
+def test_a_parameter_file_gives_the_start_values_and_the_command_unit(
+        tmp_path):
+    params = tmp_path / "fit.json"
+    params.write_text(json.dumps({"model": "bw",
+                                  "params": {"c0a": 99.5, "eta": 80.0}}))
+    out = tmp_path / "fit.fmu"
+    done = mrdamper("fmu", "--params", str(params), "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    variables = {v.name: v for v in
+                 read_model_description(str(out)).modelVariables}
+    assert float(variables["c0a"].start) == 99.5
+    assert float(variables["eta"].start) == 80.0
+    assert float(variables["c0b"].start) == TABLE_3_1["bw"]["c0b"]
+    published = tmp_path / "spencer.fmu"
+    done = mrdamper("fmu", "--params", spencer1997.NAME, "--out",
+                    str(published))
+    assert done.returncode == 0, done.stderr
+    description = read_model_description(str(published))
+    variables = {v.name: v for v in description.modelVariables}
+    assert variables["i"].unit == "V" and variables["u"].unit == "V"
+    assert variables["c0b"].unit == "N s/m/V"
+    for name, value in spencer1997.MODIFIED_BOUC_WEN.items():
+        assert float(variables[name].start) == value, name
+    assert validate_fmu(str(published)) == []
+
+
+@pytest.mark.parametrize("model", ["bw", "mbw"])
+def test_cosimulation_is_simulate_under_the_held_inputs(fmus, model):
+    """The thesis's run (x = sin t, 2 A) stepped at 10 ms for 2 pi s agrees
+    with ``simulate`` under the same inputs held between communication
+    points to 1e-6 N, and z and u with it."""
+    times = np.linspace(0.0, 2 * np.pi, 629)
+    inputs = thesis_inputs(times)
+    ours = cosimulate(fmus[model], times, inputs)
+    reference = held_reference(model, times, inputs)
+    assert np.max(np.abs(ours[0] - reference[0])) < 1e-6
+    assert np.max(np.abs(ours[1:] - reference[1:])) < 1e-8
+    assert np.ptp(reference[0]) > 500.0          # a real run, not a rest
+
+
+def test_a_stepped_current_is_followed_at_its_communication_point(fmus):
+    """A current stepped 0 -> 2 -> 5 A at communication points: the same
+    agreement, and u rises after each step as the filter of Eq 2.4."""
+    times = np.linspace(0.0, 3.0, 301)
+    inputs = thesis_inputs(times)
+    inputs["i"] = np.select([times < 1.0, times < 2.0], [0.0, 2.0], 5.0)
+    ours = cosimulate(fmus["mbw"], times, inputs)
+    reference = held_reference("mbw", times, inputs)
+    assert np.max(np.abs(ours[0] - reference[0])) < 1e-6
+    eta = TABLE_3_1["mbw"]["eta"]
+    k = int(np.searchsorted(times, 1.05))        # 50 ms after the step
+    expected = 2.0 * (1 - np.exp(-eta * (times[k] - 1.0)))
+    assert ours[2][k] == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_error_against_the_continuous_run_is_first_order(fmus):
+    """Against the continuous run (simulate's x = sin t, 2 A), the error of
+    the held inputs halves when the step halves."""
+    duration = 2 * np.pi
+    continuous = simulate(MODELS["bw"](), Scenario(
+        "continuous", inputs={"i": 2.0}, duration=duration,
+        samples_per_second=200.0 / duration, backend="python"))
+    labels = list(continuous.output_labels)
+    F = continuous.outputs[labels.index("F")]
+    errors = []
+    for count in (201, 401, 801):
+        times = np.linspace(0.0, duration, count)
+        ours = cosimulate(fmus["bw"], times, thesis_inputs(times))
+        stride = (count - 1) // 200
+        errors.append(np.max(np.abs(ours[0][::stride] - F)))
+    ratios = [errors[0] / errors[1], errors[1] / errors[2]]
+    assert all(1.8 < r < 2.2 for r in ratios), (errors, ratios)
+
+
+def test_the_output_at_t_0_is_the_initial_output(fmus):
+    """At rest (z = 0, u = 0) with x(0) = 0 and xdot(0) = 1 m/s, Eq 2.1
+    gives F = c0a xdot + k0a (x - x0) = c0a, as FMPy's own loop reads it."""
+    times = np.linspace(0.0, 0.1, 11)
+    signals = np.array(list(zip(times, *thesis_inputs(times).values())),
+                       dtype=[("time", float), ("x", float),
+                              ("xdot", float), ("i", float)])
+    result = fmpy.simulate_fmu(str(fmus["bw"]), stop_time=0.1,
+                               output_interval=0.01, input=signals,
+                               output=["F", "z", "u"])
+    table = TABLE_3_1["bw"]
+    assert result["F"][0] == pytest.approx(table["c0a"] - table["k0a"]
+                                           * table["x0"], rel=1e-12)
+    assert result["z"][0] == 0.0 and result["u"][0] == 0.0
+    assert result["F"][-1] > 300.0
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--model", "bw", "--out", "damper.zip"], "expected a file name ending"),
+    (["--model", "tanh", "--out", "d.fmu"], "invalid choice: 'tanh'"),
+    (["--model", "bw", "--out", "missing/d.fmu"], "does not exist"),
+    (["--params", "missing.json", "--out", "d.fmu"], "missing.json"),
+])
+def test_bad_requests_are_one_line_and_write_nothing(tmp_path, args,
+                                                     message):
+    done = mrdamper_here("fmu", *args, cwd=tmp_path)
+    err = done.stderr
+    assert done.returncode == 2
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert not list(tmp_path.iterdir())
+
+
+def test_the_fmu_holds_its_slave_and_its_specification(fmus):
+    with zipfile.ZipFile(fmus["mbw"]) as archive:
+        names = set(archive.namelist())
+        spec = json.loads(archive.read("resources/damper.json"))
+    assert {"modelDescription.xml", "binaries/linux64/MRDamper.so",
+            "binaries/win64/MRDamper.dll"} <= names
+    assert spec["model"] == "mbw" and spec["params"] == dict(
+        TABLE_3_1["mbw"])
