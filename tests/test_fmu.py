@@ -245,3 +245,88 @@ def test_the_fmu_holds_its_slave_and_its_specification(fmus):
             "binaries/win64/MRDamper.dll"} <= names
     assert spec["model"] == "mbw" and spec["params"] == dict(
         TABLE_3_1["mbw"])
+
+
+# --- compare --reference model.fmu -------------------------------------------
+
+
+def edited_fmu(source, target, edit=None, drop=()):
+    """A copy of the FMU ``source`` at ``target``, its model description
+    passed through ``edit`` (text -> text) and the members ``drop`` names
+    (prefixes) left out."""
+    with zipfile.ZipFile(source) as old, zipfile.ZipFile(target, "w") as new:
+        for item in old.infolist():
+            if any(item.filename.startswith(d) for d in drop):
+                continue
+            data = old.read(item)
+            if item.filename == "modelDescription.xml" and edit:
+                data = edit(data.decode()).encode()
+            new.writestr(item, data)
+    return target
+
+
+def renamed(text, old, new):
+    return text.replace(f'name="{old}"', f'name="{new}"')
+
+
+def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
+    """Our bw FMU against the bw run, x = sin t at 2 A, at the run's 1 ms:
+    within the first-order error of the held inputs (docs/fmu.md: about
+    5 N at 1 ms); the mbw FMU against the same run is out."""
+    done = mrdamper("compare", "--reference", str(fmus["bw"]), "--current",
+                    "2", "--duration", "2", "--abs-tol", "F=8,z=0.08,u=1e-6",
+                    "--out", str(tmp_path / "same"), cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "inputs x <- x, xdot <- xdot, i <- i" in done.stderr
+    found = json.loads((tmp_path / "same" / "compare.json").read_text())
+    signals = {s["name"]: s for s in found["signals"]}
+    assert sorted(signals) == ["F", "u", "z"]
+    assert 1.0 < signals["F"]["max_abs_difference"] < 8.0
+    done = mrdamper("compare", "--reference", str(fmus["mbw"]), "--current",
+                    "2", "--duration", "2", "--abs-tol", "8", "--signals", "F", "--out", str(tmp_path / "other"),
+                    cwd=tmp_path)
+    assert done.returncode == 1, done.stdout + done.stderr
+
+
+def test_compare_maps_the_fmu_s_inputs_and_outputs_by_name(fmus, tmp_path):
+    fmu = edited_fmu(fmus["bw"], tmp_path / "named.fmu",
+                     lambda t: renamed(renamed(t, "xdot", "speed"), "F",
+                                       "force"))
+    args = ["compare", "--reference", str(fmu), "--current", "2",
+            "--duration", "0.5", "--signals", "F", "--abs-tol", "8",
+            "--out", str(tmp_path / "out")]
+    refused = mrdamper_here(*args, cwd=tmp_path)
+    assert refused.returncode == 2
+    assert "its input 'speed' is no signal of the run" in refused.stderr
+    assert "--map OURS=speed" in refused.stderr
+    done = mrdamper(*args, "--map", "xdot=speed", "--map", "F=force",
+                    cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "speed <- xdot" in done.stderr
+
+
+def not_an_input(text, name):
+    head, rest = text.split(f'name="{name}"', 1)
+    return head + f'name="{name}"' + rest.replace('causality="input"',
+                                                  'causality="local"', 1)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda src, dst: (dst.write_text("not a zip"), dst)[1],
+     "not an FMU: not a zip archive"),
+    (lambda src, dst: edited_fmu(src, dst, lambda t: t[:len(t) // 2]),
+     "its modelDescription.xml does not parse"),
+    (lambda src, dst: edited_fmu(src, dst, lambda t: not_an_input(t, "xdot")),
+     "the FMU has no input for the run's xdot (its inputs: x, i)"),
+    (lambda src, dst: edited_fmu(src, dst, drop=("binaries/linux64",)),
+     "built for another platform: no binary for linux64 (it has win64)"),
+])
+def test_an_fmu_that_cannot_run_is_refused_in_one_line(fmus, tmp_path, make,
+                                                       message):
+    fmu = make(fmus["bw"], tmp_path / "bad.fmu")
+    done = mrdamper_here("compare", "--reference", str(fmu), "--current",
+                         "2", "--out", str(tmp_path / "out"), cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert not (tmp_path / "out").exists()

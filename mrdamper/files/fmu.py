@@ -1,5 +1,7 @@
-"""The damper as an FMI 2.0 co-simulation FMU, for Simulink's FMU Import
-block and any other FMI host (``mrdamper fmu``).
+"""FMUs both ways: the damper as an FMI 2.0 co-simulation FMU, for
+Simulink's FMU Import block and any other FMI host (``mrdamper fmu``), and
+a third-party FMU read and run under a run's inputs through FMPy
+(``compare --reference model.fmu``, :func:`read_fmu`, :func:`run_fmu`).
 
 pythonfmu builds it (its binaries for linux64 and win64 call the
 Python slave :mod:`mrdamper.files.fmu_slave` in the host's Python);
@@ -13,13 +15,19 @@ does not contain the expected set of variables").
 """
 
 import json
+import os
 import shutil
 import tempfile
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
 
-from mrdamper.constants.units import SIGNALS, UNITS, base_exponents
+import numpy as np
+
+from mrdamper.constants.errors import InputError
+from mrdamper.constants.units import (SIGNALS, UNIT_CONVERSIONS, UNITS,
+                                      base_exponents, unit_key)
 from mrdamper.files.staging import atomic_path
 
 #: The slave module copied into the FMU.
@@ -119,3 +127,181 @@ def write_fmu(path, model, params, command_unit="A", source="Table 3.1"):
                                                     spec["params"])
                     out.writestr(item, data)
     return spec
+
+
+# -- a third-party FMU as a reference -----------------------------------------
+
+
+class FmuError(InputError):
+    """An FMU that cannot be run here, or not under the run: one line
+    naming the file."""
+
+
+@dataclass(frozen=True)
+class ModelFmu:
+    """An FMU read by :func:`read_fmu`: its real ``inputs`` and
+    ``outputs`` (name -> unit, ``""`` for none) and the interface it is
+    run through (``"CoSimulation"`` or ``"ModelExchange"``)."""
+    path: str
+    inputs: dict
+    outputs: dict
+    interface: str
+
+
+def is_fmu(path):
+    """Whether ``path`` names an FMU: a ``.fmu`` file, or a zip archive
+    with a model description."""
+    path = os.fspath(path)
+    if path.lower().endswith(".fmu"):
+        return True
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return "modelDescription.xml" in archive.namelist()
+    except (OSError, zipfile.BadZipFile):
+        return False
+
+
+def _unit(variable):
+    return (variable.unit or (variable.declaredType.unit
+                              if variable.declaredType is not None else None)
+            or "")
+
+
+def read_fmu(path):
+    """Check that the FMU at ``path`` can be run here and read its real
+    inputs and outputs.
+
+    Raises
+    ------
+    FmuError
+        A file that is not a zip archive or has no model description, a
+        model description that does not parse, an FMU with no binary for
+        this platform, or with neither interface, or without real outputs.
+    """
+    import fmpy
+    from fmpy import read_model_description, supported_platforms
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise FmuError(f"{path}: no such file")
+    if not zipfile.is_zipfile(path):
+        raise FmuError(f"{path}: not an FMU: not a zip archive (an FMU is a "
+                       f"zip holding modelDescription.xml)")
+    with zipfile.ZipFile(path) as archive:
+        if "modelDescription.xml" not in archive.namelist():
+            raise FmuError(f"{path}: not an FMU: the archive holds no "
+                           f"modelDescription.xml")
+    try:
+        description = read_model_description(path, validate=False)
+    except Exception as err:            # lxml's and FMPy's own errors
+        first = str(err).strip().splitlines()[0] if str(err).strip() else \
+            type(err).__name__
+        raise FmuError(f"{path}: its modelDescription.xml does not parse: "
+                       f"{first}") from None
+    found = supported_platforms(path)
+    platforms = [p for p in found if p != "c-code"]
+    if fmpy.platform not in platforms:
+        carried = ", ".join(platforms) or "no binary"
+        if "c-code" in found:
+            carried += (", and C sources: compile them first, with "
+                        "fmpy.util.compile_platform_binary")
+        raise FmuError(f"{path}: built for another platform: no binary for "
+                       f"{fmpy.platform} (it has {carried})")
+    interface = ("CoSimulation" if description.coSimulation is not None
+                 else "ModelExchange" if description.modelExchange is not None
+                 else None)
+    if interface is None:
+        raise FmuError(f"{path}: neither co-simulation nor model exchange")
+    real = [v for v in description.modelVariables
+            if v.type in ("Real", "Float64", "Float32")]
+    inputs = {v.name: _unit(v) for v in real if v.causality == "input"}
+    outputs = {v.name: _unit(v) for v in real if v.causality == "output"}
+    if not outputs:
+        raise FmuError(f"{path}: the FMU has no real outputs to compare")
+    return ModelFmu(path, inputs, outputs, interface)
+
+
+def _to_unit(path, name, unit, ours):
+    """The factor from the run's unit ``ours`` of a signal to the FMU's
+    input ``name``'s ``unit`` (divide the run's values by it)."""
+    if not unit or unit_key(unit) in ("-", unit_key(ours)) or not ours:
+        return 1.0
+    known = UNIT_CONVERSIONS.get(unit_key(unit))
+    if known is None or unit_key(known[0]) != unit_key(ours):
+        raise FmuError(f"{path}: input {name!r} is in {unit!r}, which the "
+                       f"run's signal in {ours} cannot be converted to")
+    return known[1]
+
+
+def fmu_drive(fmu, names, needed, mapping):
+    """Which signal of the run drives each FMU input: FMU input -> (our
+    name, factor to divide by). By ``mapping`` (our name -> FMU name)
+    where given, else by name, case-insensitively.
+
+    Parameters
+    ----------
+    names : list of str
+        The run's signals.
+    needed : list of str
+        The run's inputs the FMU must take (the damper's x, xdot, i).
+
+    Raises
+    ------
+    FmuError
+        An input the run needs that the FMU does not take, or an FMU input
+        no signal of the run supplies.
+    """
+    by_theirs = {theirs.lower(): ours for ours, theirs in mapping.items()}
+    lower = {n.lower(): n for n in names}
+    drive = {}
+    for theirs, unit in fmu.inputs.items():
+        ours = by_theirs.get(theirs.lower()) or lower.get(theirs.lower())
+        if ours is None:
+            raise FmuError(f"{fmu.path}: its input {theirs!r} is no signal of "
+                           f"the run ({', '.join(names)}); name the one that "
+                           f"drives it with --map OURS={theirs}")
+        drive[theirs] = (ours, _to_unit(fmu.path, theirs, unit,
+                                        SIGNALS.get(ours, ("", ""))[1]))
+    driven = {ours for ours, _ in drive.values()}
+    missing = [n for n in needed if n not in driven]
+    if missing:
+        raise FmuError(
+            f"{fmu.path}: the FMU has no input for the run's {missing[0]} "
+            f"(its inputs: {', '.join(fmu.inputs) or 'none'}); name it with "
+            f"--map {missing[0]}=NAME")
+    return drive
+
+
+def run_fmu(fmu, times, signals, drive):
+    """The FMU's outputs (a list of :class:`mrdamper.files.comparison.Signal`
+    in the FMU's units) over ``times`` (uniform, from the run), its inputs
+    the run's ``signals`` (name -> values at ``times``) as ``drive``
+    (:func:`fmu_drive`) says, through FMPy (a co-simulation's inputs held
+    over each communication step of the run's output interval; a model
+    exchange FMU integrated by FMPy's CVode, its inputs interpolated
+    linearly)."""
+    from fmpy import simulate_fmu
+    from mrdamper.files.comparison import Signal
+    times = np.asarray(times, dtype=float)
+    columns = [("time", times)] + [
+        (theirs, np.asarray(signals[ours], dtype=float) / factor)
+        for theirs, (ours, factor) in drive.items()]
+    table = np.zeros(len(times), dtype=[(n, float) for n, _ in columns])
+    for name, values in columns:
+        table[name] = values
+    step = float(times[1] - times[0])
+    try:
+        result = simulate_fmu(fmu.path, start_time=float(times[0]),
+                              stop_time=float(times[-1]),
+                              output_interval=step, step_size=step,
+                              fmi_type=fmu.interface,
+                              input=table if drive else None,
+                              output=list(fmu.outputs), validate=False)
+    except Exception as err:            # the FMU's own failure
+        text = str(err).strip()
+        raise FmuError(f"{fmu.path}: the FMU failed under the run's inputs: "
+                       f"{text.splitlines()[0] if text else type(err).__name__}"
+                       ) from None
+    return [Signal(name, np.asarray(result["time"], dtype=float),
+                   np.asarray(result[name], dtype=float), unit,
+                   f"{fmu.path}:{name}")
+            for name, unit in fmu.outputs.items()]

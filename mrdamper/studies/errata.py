@@ -290,6 +290,25 @@ BAD_INPUT = (
      "(t,x,F)` / `FILE: columns (--columns) name the columns of an Array "
      "export; this file holds a Structure With Time layout, whose signals "
      "have names`"),
+    ("`compare --reference model.fmu` that is not a zip archive, or "
+     "whose model description does not parse",
+     "`model.fmu: not an FMU: not a zip archive (an FMU is a zip "
+     "holding modelDescription.xml)` / `model.fmu: its "
+     "modelDescription.xml does not parse: ...`"),
+    ("`compare --reference model.fmu` without an input the run drives "
+     "the damper with (x, xdot, i), or with an input no signal of the "
+     "run supplies",
+     "`model.fmu: the FMU has no input for the run's xdot (its inputs:"
+     " x, i); name it with --map xdot=NAME` / `model.fmu: its input "
+     "'speed' is no signal of the run (F, u, z, ...); name the one "
+     "that drives it with --map OURS=speed`"),
+    ("`compare --reference model.fmu` built for another platform",
+     "`model.fmu: built for another platform: no binary for linux64 "
+     "(it has win64)`"),
+    ("`fmu --out damper.zip`, `fmu --model tanh`",
+     "`argument --out: damper.zip: expected a file name ending in "
+     ".fmu` / `argument --model: invalid choice: 'tanh' (choose from "
+     "'bw', 'mbw')`"),
     ("`bench --repeat 0`, `bench --duration -1`",
      "`argument --repeat: ...`, `argument --duration: ...`"),
     ("`reproduce --out FILE` where FILE is a file",

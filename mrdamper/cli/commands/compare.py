@@ -163,11 +163,14 @@ def run(args):
         raise CommandError("argument --reference: required (the MATLAB or "
                            "Simulink export to compare with)")
     check_output("--out", args.out, folder=True)
-    from mrdamper.files.comparison import Tolerances, compare
+    from mrdamper.files.comparison import Tolerances
     from mrdamper.files.references import read_reference
     tolerances = Tolerances(args.abs_tol, args.rel_tol, args.time_tol,
                             args.min_coverage / 100)
     scenario = run_of(args)
+    from mrdamper.files.fmu import is_fmu
+    if is_fmu(args.reference):
+        return run_fmu_reference(args, scenario, tolerances)
     reading = []
     references = read_reference(args.reference, columns=args.columns,
                                 variables=args.variable, notes=reading)
@@ -194,9 +197,60 @@ def run(args):
     from mrdamper.files.comparison import run_signals
     signals = run_signals(simulate_run(scenario))
     signals = {n: signals[n] for n in names}
-    comparison = compare(signals, references, tolerances,
-                         dict(args.map or ()), reference=str(args.reference),
-                         run=scenario.name)
+    return report(args, scenario, signals, references, tolerances,
+                  dict(args.map or ()))
+
+
+def run_fmu_reference(args, scenario, tolerances):
+    """``compare --reference model.fmu``: the FMU run under our run's
+    inputs (:mod:`mrdamper.files.fmu`), every check made before either
+    runs, then compared as a file's signals are."""
+    import numpy as np
+    from mrdamper.engine.runs import DAMPERS
+    from mrdamper.files.comparison import Signal, planned, run_signals
+    from mrdamper.files.fmu import fmu_drive, read_fmu, run_fmu
+    for option, value in (("--columns", args.columns),
+                          ("--variable", args.variable)):
+        if value:
+            raise CommandError(f"argument {option}: for a MAT or CSV "
+                               f"reference, not an FMU")
+    fmu = read_fmu(args.reference)
+    names = run_names(scenario, args.signals)
+    everything = run_names(scenario, None)
+    mapping = dict(args.map or ())
+    inputs = {theirs.lower() for theirs in fmu.inputs}
+    to_inputs = {o: t for o, t in mapping.items() if t.lower() in inputs}
+    to_outputs = {o: t for o, t in mapping.items() if o not in to_inputs}
+    needed = [s for s in DAMPERS[scenario.model]().input_labels
+              if s in everything]
+    drive = fmu_drive(fmu, everything, needed, to_inputs)
+    span = np.array([0.0, scenario.duration])
+    planned(names, [Signal(n, span, np.zeros(2), u, f"{fmu.path}:{n}")
+                    for n, u in fmu.outputs.items()],
+            tolerances, to_outputs, span=(0.0, scenario.duration))
+    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW, check_memory
+    check_memory(args, int(round(scenario.duration
+                                 * scenario.samples_per_second)) + 1,
+                 scenario.duration, RUN_BYTES_PER_ROW["compare"])
+    print_notes(args)
+    print(f"{args.reference}: {fmu.interface}, inputs "
+          + ", ".join(f"{t} <- {o}" for t, (o, _) in drive.items())
+          + f"; outputs {', '.join(fmu.outputs)}", file=sys.stderr)
+    from mrdamper.engine.runs import run as simulate_run
+    every = run_signals(simulate_run(scenario))
+    references = run_fmu(fmu, every["x"].t if "x" in every else
+                         next(iter(every.values())).t,
+                         {n: s.values for n, s in every.items()}, drive)
+    signals = {n: every[n] for n in names}
+    return report(args, scenario, signals, references, tolerances,
+                  to_outputs)
+
+
+def report(args, scenario, signals, references, tolerances, mapping):
+    """Compare, write the folder, print the verdicts; the exit status."""
+    from mrdamper.files.comparison import compare
+    comparison = compare(signals, references, tolerances, mapping,
+                         reference=str(args.reference), run=scenario.name)
     from mrdamper.files.staging import staged_directory
     from reports.comparison import write_comparison
     # all of the output or none of it: built beside DIR, then moved in
@@ -235,7 +289,9 @@ def add(sub):
                "  mrdamper compare --list-scenarios")
     parser.add_argument("--reference", metavar="FILE",
                         help="the export to compare with (the format is "
-                             "read from the file's content)")
+                             "read from the file's content), or an FMU "
+                             "(model.fmu) run under the run's inputs, "
+                             "which --map pairs with its inputs by name")
     parser.add_argument("--scenario", metavar="NAME",
                         help="compare with this run of reproduce (instead "
                              "of the run the options describe)")
