@@ -330,3 +330,15 @@ def test_an_fmu_that_cannot_run_is_refused_in_one_line(fmus, tmp_path, make,
     assert message in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_parameter_set_before_initialisation_is_the_one_run(fmus):
+    """c0a set through FMI to 200 N s/m: at t = 0 (z = 0, u = 0, xdot = 1)
+    F = 200 N, and the run differs from Table 3.1's."""
+    times = np.linspace(0.0, 0.5, 51)
+    table = cosimulate(fmus["bw"], times, thesis_inputs(times))
+    changed = cosimulate(fmus["bw"], times, thesis_inputs(times),
+                         params={"c0a": 200.0})
+    assert changed[0][0] == pytest.approx(200.0, rel=1e-12)
+    assert table[0][0] == pytest.approx(TABLE_3_1["bw"]["c0a"], rel=1e-12)
+    assert np.max(np.abs(changed[0] - table[0])) > 10.0

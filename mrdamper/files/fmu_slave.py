@@ -34,29 +34,28 @@ class MRDamper(Fmi2Slave):
         self.params = dict(spec["params"])
         self.stepper = None
         for name in spec["inputs"]:
-            self.register_variable(Real(
-                name, causality=Fmi2Causality.input,
-                variability=Fmi2Variability.continuous,
-                getter=lambda name=name: self.inputs[name],
-                setter=lambda value, name=name: self._set_input(name, value)))
+            self._register(name, Fmi2Causality.input,
+                           Fmi2Variability.continuous, self.inputs)
         for name in spec["params"]:
-            self.register_variable(Real(
-                name, causality=Fmi2Causality.parameter,
-                variability=Fmi2Variability.fixed,
-                getter=lambda name=name: self.params[name],
-                setter=lambda value, name=name: self._set_param(name, value)))
+            self._register(name, Fmi2Causality.parameter,
+                           Fmi2Variability.fixed, self.params)
         for name in spec["outputs"]:
             self.register_variable(Real(
                 name, causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous,
                 getter=lambda name=name: self._output(name)))
 
-    def _set_input(self, name, value):
-        self.inputs[name] = float(value)
-
-    def _set_param(self, name, value):
-        self.params[name] = float(value)
-        self.stepper = None
+    def _register(self, name, causality, variability, values):
+        """A variable held in ``values`` (the inputs or the parameters);
+        a parameter set anew rebuilds the damper."""
+        def setter(value):
+            values[name] = float(value)
+            if values is self.params:
+                self.stepper = None
+        self.register_variable(Real(name, causality=causality,
+                                    variability=variability,
+                                    getter=lambda: values[name],
+                                    setter=setter))
 
     def _damper(self):
         if self.stepper is None:
