@@ -188,15 +188,6 @@ def write_mat(path, runs):
     return names
 
 
-def format_rows(columns):
-    """CSV lines of the columns (equal-length 1D arrays), every number in
-    the shortest form that reads back as the same double (Python's
-    ``repr``: ``0.1``, ``-1.5e-07``; at most 17 significant digits, as
-    ``%.17g``)."""
-    rows = np.column_stack(columns).tolist()
-    return "".join(",".join(map(repr, row)) + "\n" for row in rows)
-
-
 def sdi_header(trace):
     """The lines above the data: names, ``Unit:`` and ``Interp:``."""
     names = list(trace.signals)
@@ -212,21 +203,27 @@ def sdi_csv_writer(path):
     """Write an SDI CSV file chunk by chunk: yields a function that
     appends a chunk of the run (a response or a :class:`Trace`; the first
     one sets the signals). The file is written under a temporary name and
-    renamed when the block succeeds."""
+    renamed when the block succeeds. Every number is written in the
+    shortest form that reads back as the same double
+    (:func:`mrdamper.files.csvtext.shortest_strings`: ``0.1``,
+    ``-1.5e-7``, ``1``; at most 17 significant digits, as ``%.17g``)."""
+    from mrdamper.files.csvtext import csv_blocks, shortest_strings
     with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8", newline="") as stream:
+        with open(tmp, "wb") as stream:
             signals = []
 
             def write(chunk):
                 trace = trace_of(chunk)
                 if not signals:
                     signals.extend(trace.signals)
-                    stream.write(sdi_header(trace))
+                    stream.write(sdi_header(trace).encode("utf-8"))
                 elif list(trace.signals) != signals:
                     raise ValueError(f"a chunk with signals "
                                      f"{list(trace.signals)}, not {signals}")
-                stream.write(format_rows([trace.time,
-                                          *trace.signals.values()]))
+                for block in csv_blocks([trace.time,
+                                         *trace.signals.values()],
+                                        shortest_strings):
+                    stream.write(block)
             yield write
             if not signals:
                 raise ValueError("no chunk of the run was written")

@@ -94,28 +94,36 @@ def _umask():
 @contextlib.contextmanager
 def csv_rows(path, columns, stdout=None):
     """Write a CSV file of ``columns`` block by block: yields a function
-    that appends the rows of a 2D array. The file is written under a
-    temporary name and renamed when the block succeeds; ``path`` ``-``
-    writes to ``stdout`` (``sys.stdout`` by default) as the rows come."""
+    that appends the rows of a 2D array, every number as ``%.10g`` writes
+    it (:func:`mrdamper.files.csvtext.g_strings`). The file is written
+    under a temporary name and renamed when the block succeeds; ``path``
+    ``-`` writes to ``stdout`` (``sys.stdout`` by default) as the rows
+    come."""
     import sys
     import numpy as np
+    from mrdamper.files.csvtext import csv_blocks, g_strings
 
-    def writer(stream):
+    def writer(emit):
         def write(rows):
-            np.savetxt(stream, rows, delimiter=",", fmt="%.10g")
+            rows = np.asarray(rows, dtype=float)
+            if rows.ndim != 2:
+                raise ValueError(f"rows must be a 2D array, not "
+                                 f"{rows.ndim}D")
+            for block in csv_blocks(rows.T, g_strings):
+                emit(block)
         return write
 
     header = ",".join(columns) + "\n"
     if str(path) == "-":
         stream = stdout or sys.stdout
         stream.write(header)
-        yield writer(stream)
+        yield writer(lambda block: stream.write(block.decode("ascii")))
         stream.flush()
         return
     with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8", newline="") as stream:
-            stream.write(header)
-            yield writer(stream)
+        with open(tmp, "wb") as stream:
+            stream.write(header.encode("utf-8"))
+            yield writer(stream.write)
 
 
 def available_memory():
