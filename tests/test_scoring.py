@@ -9,9 +9,10 @@ from flat_models import flat_tracking
 from mrdamper.studies import tracking
 from mrdamper.engine.runs import run
 from mrdamper.engine.simulation import Scenario
-from mrdamper.studies.tracking import (TrackingScore, check_scorable, score_run,
-                               score_scenario, scoring_run, tracking_scenario,
-                               tracking_score, tune)
+from mrdamper.studies.tracking import (TrackingScore, check_scorable, on_grid,
+                               score_run, score_scenario, scoring_run,
+                               trace_of, tracking_scenario, tracking_score,
+                               tune)
 from mrdamper.constants.validation import ParameterError
 
 T = 2 * np.pi
@@ -203,3 +204,64 @@ def test_tune_with_real_runs_counts_them(monkeypatch):
     assert len(calls) == 3 + 4 + 1
     assert result["local_evaluations"] == 4
     assert result["score"].window_end_s == pytest.approx(2 * T)
+
+
+@pytest.mark.parametrize("duration, rate", [(10.0, 1000), (200.0, 1000),
+                                            (3.0, 777), (1e-3, 1000)])
+def test_on_grid_is_membership_of_the_grid(duration, rate):
+    """:func:`on_grid` against Python's set membership, one time at a
+    time: a scoring run's times (the grid and a window's grid merged), a
+    chunk of them, times next to the grid's (one ulp off) and beyond its
+    ends."""
+    requested = Scenario("s", duration=duration,
+                         samples_per_second=rate).times()
+    window = np.linspace(T / 3, 2 * T, 999)
+    times = np.union1d(requested, window)
+    off = np.nextafter(requested[::7], np.inf)
+    beyond = np.array([-1.0, -1e-300, duration + 1e-3, 1e9])
+    points = set(requested.tolist())
+    for t in (times, times[len(times) // 3:len(times) // 2],
+              np.sort(np.concatenate([requested, off, beyond]))):
+        assert np.array_equal(on_grid(t, requested),
+                              [v in points for v in t.tolist()])
+    assert not on_grid(off, requested).any()
+    assert on_grid(requested, requested).all()
+
+
+def test_the_trace_is_the_scoring_run_at_the_requested_times():
+    """:func:`trace_of` keeps the columns of the scoring run whose times
+    are requested, picked here one by one."""
+    scenario = tracking_scenario("square", *GAINS["square"], duration=13.0)
+    scored = scoring_run(scenario)
+    response = run(scored)
+    trace = trace_of(response, scored)
+    points = set(scenario.times().tolist())
+    keep = [k for k, t in enumerate(response.time.tolist()) if t in points]
+    assert len(keep) == len(scenario.times()) < len(response.time)
+    assert np.array_equal(trace.time, response.time[keep])
+    for name in ("y", "x", "u"):
+        assert np.array_equal(getattr(trace, name),
+                              getattr(response, name)[:, keep])
+
+
+def test_the_score_is_read_at_the_window_grid_of_the_run():
+    """The score from the run's samples at the window's grid, found here by
+    looking each grid time up, and integrated with scipy's trapezoid
+    rule."""
+    scenario = tracking_scenario("sine", *GAINS["sine"], duration=20.0)
+    scored = scoring_run(scenario)
+    response = run(scored)
+    score = tracking_score(response, scored)
+    grid = scored.window.times()
+    index = {t: k for k, t in enumerate(response.time.tolist())}
+    at = [index[t] for t in grid.tolist()]
+    Fc, F, i = (response.outputs[s][at] for s in ("Fc", "F", "i"))
+    span = grid[-1] - grid[0]
+    rms = np.sqrt(trapezoid((F - Fc) ** 2, grid) / span)
+    assert score.rms_error_N == pytest.approx(rms, rel=1e-9)
+    assert score.relative_rms_error == pytest.approx(
+        rms / np.sqrt(trapezoid(Fc ** 2, grid) / span), rel=1e-9)
+    assert (score.desired_peak_N, score.actual_peak_N) == (Fc.max(), F.max())
+    imax = scenario.params["i_max"]
+    assert score.time_at_imax == pytest.approx(
+        trapezoid(i >= imax - 1e-9, grid) / span, rel=1e-9, abs=1e-12)

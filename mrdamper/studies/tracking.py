@@ -207,11 +207,10 @@ def tracking_score(response, scenario):
         scenario = scoring_run(scenario)
     window = scenario.window
     grid = window.times()
-    at = np.searchsorted(response.time, grid)
-    if at[-1] >= len(response.time) or not np.array_equal(
-            response.time[np.minimum(at, len(response.time) - 1)], grid):
+    at = np.flatnonzero(on_grid(response.time, grid))
+    if len(at) != len(grid):
         response = run(scoring_run(scenario.requested, with_trace=False))
-        at = np.searchsorted(response.time, grid)
+        at = np.flatnonzero(on_grid(response.time, grid))
     desired = response.outputs["Fc"][at]
     actual = response.outputs["F"][at]
     current = response.outputs["i"][at]
@@ -230,14 +229,36 @@ def tracking_score(response, scenario):
         time_at_imax=_window_mean(at_imax))
 
 
+def on_grid(times, grid):
+    """Which of ``times`` are points of ``grid``, a uniform grid
+    (``numpy.linspace``): a mask, ``numpy.isin(times, grid)``, found by
+    comparing each time with the grid's points nearest it (its index
+    computed, not searched for)."""
+    times = np.asarray(times, dtype=float)
+    if len(grid) < 2:
+        return np.isin(times, grid)
+    step = (grid[-1] - grid[0]) / (len(grid) - 1)
+    nearest = np.rint((times - grid[0]) / step)
+    np.clip(nearest, 0, len(grid) - 1, out=nearest)
+    nearest = nearest.astype(np.int64)
+    found = grid[nearest] == times
+    for neighbour in (nearest - 1, nearest + 1):
+        np.clip(neighbour, 0, len(grid) - 1, out=neighbour)
+        found |= grid[neighbour] == times
+    return found
+
+
 def trace_of(response, scenario):
     """The part of a :class:`ScoringRun`'s ``response`` at the requested
     scenario's output times (t from 0 to its duration, at its rate)."""
-    keep = np.isin(response.time, scenario.requested.times())
+    keep = on_grid(response.time, scenario.requested.times())
     requested = scenario.requested
+
+    def kept(values):
+        return np.compress(keep, values, axis=-1)
     return ct.TimeResponseData(
-        response.time[keep], response.y[:, keep], response.x[:, keep],
-        response.u[:, keep], output_labels=response.output_labels,
+        kept(response.time), kept(response.y), kept(response.x),
+        kept(response.u), output_labels=response.output_labels,
         state_labels=response.state_labels,
         input_labels=response.input_labels, sysname=response.sysname,
         params=response.params, issiso=False,
