@@ -200,3 +200,27 @@ def test_traces_are_compared_sample_by_sample(tmp_path):
     assert found["/run/F"] == pytest.approx(2e-6)
     assert bench_compiled.trace_differences(ours, ours) == {"/run/F": 0.0}
     assert bench_compiled.trace_differences(ours, shifted) == {"/run/F": None}
+
+
+def test_the_outputs_section_prints_rates_and_fractions():
+    """``bench --outputs``' text from a made-up result (no timing here):
+    the rates in MB/s, the byte-for-byte answer, each fraction in %."""
+    from mrdamper.bench.outputs import format_outputs
+    rate = {"seconds": 0.5, "mb": 20.0, "mb_per_s": 40.0}
+    result = {
+        "writing": {"csv": {**rate, "mb_per_s": 66.84}, "sdi_csv": rate,
+                    "savetxt": {**rate, "mb_per_s": 19.6},
+                    "csv_equals_savetxt": False},
+        "scoring": {"sine": {"run_s": 0.3, "score_s": 0.007,
+                             "trace_s": 0.011, "fraction": 0.06}},
+        "ride_metrics": {"duration_s": 20.0, "plain_s": 0.5,
+                         "observed_s": 0.9, "fraction": 0.8},
+        "sweep_point": {"run_s": 0.0063, "figures_s": 3.3e-5,
+                        "fraction": 0.0052}}
+    text = format_outputs(result)
+    assert "--csv (%.10g)               66.8 MB/s (0.500 s)" in text
+    assert "numpy.savetxt (%.10g)       19.6 MB/s" in text
+    assert "byte for byte: NO" in text
+    assert "18.0 ms for a 0.300 s run: 6.0 %" in text
+    assert "0.900 s observed, 0.500 s plain: 80 % more" in text
+    assert "0.03 ms for a 6.3 ms run: 0.5 %" in text

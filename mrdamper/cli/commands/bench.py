@@ -39,6 +39,10 @@ def run(args):
                            " ".join(args.command_line))
             print(f"wrote {args.evidence}")
         return 0
+    if args.outputs:
+        from mrdamper.bench.outputs import format_outputs, output_case
+        print(format_outputs(output_case(args.repeat)), file=stream,
+              flush=True)
     if args.engines:
         from mrdamper.bench.engines import engine_evidence, format_evidence
         print(format_evidence(engine_evidence(args.repeat)), file=stream,
@@ -74,6 +78,11 @@ def add(sub):
     bench.add_argument("--solvers", action="store_true",
                        help="also compare solvers per scenario class against "
                             "a fine reference (several minutes)")
+    bench.add_argument("--outputs", action="store_true",
+                       help="also time what a command does besides its "
+                            "integration: the CSV and SDI CSV writers (MB/s), "
+                            "the tracking score, the ride metrics and a sweep "
+                            "point's figures against their runs")
     bench.add_argument("--engines", action="store_true",
                        help="also time the compiled engines the compiled "
                             "backend was chosen from (SciPy driving numba "

@@ -1,0 +1,180 @@
+"""``mrdamper bench --outputs``: what a command costs besides its
+integration, measured on the runs the commands make.
+
+- **Writing.** The 200 s force-tracking run of ``track --waveform sine``
+  (200,001 rows: its time and outputs) written as the plain CSV
+  (:func:`mrdamper.files.staging.csv_rows`, ``%.10g``) and as the SDI CSV
+  (:func:`mrdamper.files.exports.write_sdi_csv`), in MB/s of file, beside
+  ``numpy.savetxt`` writing the same CSV, the writer they replaced.
+- **Scoring.** The time of :func:`mrdamper.studies.tracking.tracking_score`
+  and :func:`mrdamper.studies.tracking.trace_of` against the scoring run's
+  own (:func:`mrdamper.engine.runs.run`), for the sine and the square
+  desired force.
+- **Ride metrics.** A ride's metrics are integrated over the solver's
+  steps (:mod:`mrdamper.studies.runstatistics`): the same ride run with
+  and without that observer, the difference against the plain run.
+- **Sweep points.** A sweep point's figures
+  (:func:`mrdamper.pipelines.characterisation.cycle_figures`) against the
+  point's run.
+
+Each time is the median of ``repeat`` runs, on whatever else the machine
+is doing: figures to read, not to assert.
+"""
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from mrdamper.bench.suite import _median_time
+
+#: The runs measured: the tracking run's length (s), the ride's (s).
+TRACK_DURATION_S = 200.0
+RIDE_DURATION_S = 20.0
+
+
+def write_rates(response, folder, repeat):
+    """MB/s of the plain CSV, the SDI CSV and ``numpy.savetxt`` writing
+    ``response``'s time and outputs into ``folder``."""
+    from mrdamper.files.exports import write_sdi_csv
+    from mrdamper.files.staging import csv_rows
+    columns = ["t", *response.output_labels]
+    rows = np.column_stack([response.time, *response.outputs])
+    plain, sdi, numpy = (Path(folder) / n for n in
+                         ("plain.csv", "sdi.csv", "savetxt.csv"))
+
+    def write_plain():
+        with csv_rows(plain, columns) as write:
+            write(rows)
+
+    def write_savetxt():
+        with open(numpy, "w", encoding="utf-8", newline="") as stream:
+            stream.write(",".join(columns) + "\n")
+            np.savetxt(stream, rows, delimiter=",", fmt="%.10g")
+
+    rates = {}
+    for name, path, write in (
+            ("csv", plain, write_plain),
+            ("sdi_csv", sdi, lambda: write_sdi_csv(sdi, ("run", response))),
+            ("savetxt", numpy, write_savetxt)):
+        seconds = _median_time(write, repeat)[0]
+        size = os.path.getsize(path)
+        rates[name] = {"seconds": seconds, "mb": size / 1e6,
+                       "mb_per_s": size / 1e6 / seconds}
+    rates["csv_equals_savetxt"] = plain.read_bytes() == numpy.read_bytes()
+    return rates
+
+
+def scoring_costs(repeat, duration=TRACK_DURATION_S):
+    """Per desired force (sine, square): the scoring run's time, the
+    score's and the trace's, and their sum as a fraction of the run's;
+    and the sine run, for :func:`write_rates`."""
+    from mrdamper.engine.runs import run
+    from mrdamper.studies.tracking import (scoring_run, trace_of,
+                                           tracking_scenario, tracking_score)
+    costs, sine = {}, None
+    for waveform in ("sine", "square"):
+        scored = scoring_run(tracking_scenario(waveform, duration=duration))
+        run(scoring_run(tracking_scenario(waveform, duration=1.0)))  # warm
+        run_s, _, response = _median_time(lambda: run(scored), repeat)
+        score_s = _median_time(lambda: tracking_score(response, scored),
+                               repeat)[0]
+        trace_s, _, trace = _median_time(lambda: trace_of(response, scored),
+                                         repeat)
+        costs[waveform] = {"run_s": run_s, "score_s": score_s,
+                           "trace_s": trace_s,
+                           "fraction": (score_s + trace_s) / run_s}
+        if waveform == "sine":
+            sine = trace
+    return costs, sine
+
+
+def ride_metric_cost(repeat, duration=RIDE_DURATION_S):
+    """A skyhook ride on road C on the compiled backend, run without and
+    with its metrics' observer (:func:`mrdamper.studies.suspension.
+    ride_statistics`): both times and the observer's share."""
+    from mrdamper.studies.roads import Road
+    from mrdamper.studies.suspension import (Ride, metrics_of,
+                                             ride_statistics, simulate_ride)
+    ride = Ride(Road(kind="random", road_class="C", speed=20.0, seed=0,
+                     duration=duration), controller="skyhook",
+                backend="compiled", name="ride")
+    diagram = ride.diagram()
+
+    def plain():
+        for _ in simulate_ride(ride, rows=50_000, diagram=diagram):
+            pass
+
+    def observed():
+        statistics = ride_statistics(ride, diagram)
+        for _ in simulate_ride(ride, rows=50_000, diagram=diagram,
+                               statistics=statistics):
+            pass
+        return metrics_of(ride, statistics)
+
+    plain(), observed()                                          # warm
+    plain_s = _median_time(plain, repeat)[0]
+    observed_s = _median_time(observed, repeat)[0]
+    return {"duration_s": duration, "plain_s": plain_s,
+            "observed_s": observed_s,
+            "fraction": (observed_s - plain_s) / plain_s}
+
+
+def sweep_point_cost(repeat):
+    """One sweep point (2 A, 2 Hz, 10 mm, compiled): its run's time and
+    its figures' (:func:`mrdamper.pipelines.characterisation.
+    cycle_figures`)."""
+    from mrdamper.engine.runs import run
+    from mrdamper.engine.simulation import signal_values
+    from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD,
+                                                     cycle_figures, grid)
+    point = grid("bw", [2.0], [2.0], [0.01], backend="compiled")[0]
+    scenario = point.scenario()
+    run(scenario)                                                # warm
+    run_s, _, response = _median_time(lambda: run(scenario), repeat)
+    last = slice(-(SAMPLES_PER_PERIOD + 1), None)
+    x, xdot, force = (signal_values(response, s)[last]
+                      for s in ("x", "xdot", "F"))
+    figures_s = _median_time(lambda: cycle_figures(
+        x, xdot, force, scenario.params["omega"], point.amplitude),
+        repeat)[0]
+    return {"run_s": run_s, "figures_s": figures_s,
+            "fraction": figures_s / run_s}
+
+
+def output_case(repeat=3):
+    """Every figure of the module's docstring, as a dict."""
+    scoring, trace = scoring_costs(repeat)
+    with tempfile.TemporaryDirectory(prefix="mrdamper-bench-") as folder:
+        writing = write_rates(trace, folder, repeat)
+    return {"writing": writing, "scoring": scoring,
+            "ride_metrics": ride_metric_cost(repeat),
+            "sweep_point": sweep_point_cost(repeat)}
+
+
+def format_outputs(result):
+    """The figures of :func:`output_case` as text."""
+    w = result["writing"]
+    lines = [f"outputs: track --waveform sine, {TRACK_DURATION_S:g} s "
+             f"({w['csv']['mb']:.1f} MB of CSV)"]
+    for name, label in (("csv", "--csv (%.10g)"),
+                        ("sdi_csv", "--sdi-csv (shortest)"),
+                        ("savetxt", "numpy.savetxt (%.10g)")):
+        lines.append(f"  {label:24s} {w[name]['mb_per_s']:7.1f} MB/s "
+                     f"({w[name]['seconds']:.3f} s)")
+    lines.append("  --csv is numpy.savetxt's text byte for byte: "
+                 + ("yes" if w["csv_equals_savetxt"] else "NO"))
+    for waveform, c in result["scoring"].items():
+        lines.append(f"  score + trace, {waveform:6s}  "
+                     f"{1e3 * (c['score_s'] + c['trace_s']):6.1f} ms for a "
+                     f"{c['run_s']:.3f} s run: {100 * c['fraction']:.1f} %")
+    r = result["ride_metrics"]
+    lines.append(f"  ride metrics (skyhook, road C, {r['duration_s']:g} s): "
+                 f"{r['observed_s']:.3f} s observed, {r['plain_s']:.3f} s "
+                 f"plain: {100 * r['fraction']:.0f} % more")
+    s = result["sweep_point"]
+    lines.append(f"  sweep point figures  {1e3 * s['figures_s']:6.2f} ms for "
+                 f"a {1e3 * s['run_s']:.1f} ms run: "
+                 f"{100 * s['fraction']:.1f} %")
+    return "\n".join(lines)
