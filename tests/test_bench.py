@@ -216,8 +216,15 @@ def test_the_outputs_section_prints_rates_and_fractions():
         "ride_metrics": {"duration_s": 20.0, "plain_s": 0.5,
                          "observed_s": 0.9, "fraction": 0.8},
         "sweep_point": {"run_s": 0.0063, "figures_s": 3.3e-5,
-                        "fraction": 0.0052}}
+                        "fraction": 0.0052},
+        "command_line": {
+            "compiled": {"startup_s": 2.5, "none": 0.002, "csv": 0.0035},
+            "python": {"startup_s": 2.2, "none": 0.025, "csv": 0.028},
+            "integration": {"reference": 0.001, "simulate": 0.0016}}}
     text = format_outputs(result)
+    assert ("compiled no output    2.00 ( 2.00x the reference), --csv    "
+            "3.50 ( 3.50x); start-up (--duration 1) 2.50 s") in text
+    assert "python over compiled, --csv: 8.0x" in text
     assert "--csv (%.10g)               66.8 MB/s (0.500 s)" in text
     assert "numpy.savetxt (%.10g)       19.6 MB/s" in text
     assert "byte for byte: NO" in text

@@ -16,13 +16,26 @@ integration, measured on the runs the commands make.
 - **Sweep points.** A sweep point's figures
   (:func:`mrdamper.pipelines.characterisation.cycle_figures`) against the
   point's run.
+- **The command line.** ``mrdamper track --waveform sine`` in a new
+  process, with and without ``--csv``, on each backend, for a short and a
+  long run (:data:`COMMAND_DURATIONS_S`): the difference over the
+  difference in simulated time is what a simulated second costs through
+  the command line, start-up cancelled; a warm ``--duration 1`` run is the
+  start-up. Beside it the integration alone: the same run's scenario
+  integrated by the hand-written compiled right-hand side of
+  :mod:`mrdamper.bench.reference` in the compiled integrator (its solver,
+  restarts and output times; nothing located), and by the compiled
+  backend's ``simulate``.
 
 Each time is the median of ``repeat`` runs, on whatever else the machine
 is doing: figures to read, not to assert.
 """
 
 import os
+import subprocess
+import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +45,10 @@ from mrdamper.bench.suite import _median_time
 #: The runs measured: the tracking run's length (s), the ride's (s).
 TRACK_DURATION_S = 200.0
 RIDE_DURATION_S = 20.0
+
+#: ``track``'s short and long runs (s) by backend: the Python backend's
+#: long one shorter, as it is several times slower.
+COMMAND_DURATIONS_S = {"compiled": (10.0, 200.0), "python": (10.0, 60.0)}
 
 
 def write_rates(response, folder, repeat):
@@ -143,6 +160,62 @@ def sweep_point_cost(repeat):
             "fraction": figures_s / run_s}
 
 
+def command_seconds(backend, duration, csv=None):
+    """Wall time (s) of ``mrdamper track --waveform sine`` in a new
+    process, writing ``csv`` if given."""
+    command = [sys.executable, "-m", "mrdamper.cli", "track", "--waveform",
+               "sine", "--duration", f"{duration:g}", "--backend", backend]
+    if csv is not None:
+        command += ["--csv", str(csv)]
+    start = time.perf_counter()
+    subprocess.run(command, check=True, capture_output=True)
+    return time.perf_counter() - start
+
+
+def integration_per_second(duration):
+    """Seconds per simulated second of the long compiled ``track`` run's
+    integration alone: by the hand-written compiled reference, and by
+    ``simulate`` on the compiled backend (outputs included)."""
+    from mrdamper.bench.reference import integrate_reference, reference
+    from mrdamper.engine.runs import scenario_diagram
+    from mrdamper.engine.simulation import simulate
+    from mrdamper.studies.tracking import scoring_run, tracking_scenario
+    scenario = scoring_run(tracking_scenario("sine", duration=duration,
+                                             backend="compiled"))
+    diagram = scenario_diagram(scenario)
+    rhs, p = reference("closed_loop", {**diagram.params, **scenario.params},
+                       scenario)
+    integrate_reference(rhs, p, diagram, scenario, diagram.nstates)  # warm
+    simulate(diagram, scenario, backend="compiled")
+    reference_s = _median_time(lambda: integrate_reference(
+        rhs, p, diagram, scenario, diagram.nstates), 3)[0]
+    simulate_s = _median_time(
+        lambda: simulate(diagram, scenario, backend="compiled"), 3)[0]
+    return {"reference": reference_s / scenario.duration,
+            "simulate": simulate_s / scenario.duration}
+
+
+def command_line_costs(repeat):
+    """Per backend and output (``"none"``, ``"csv"``): seconds per
+    simulated second through ``track`` (:func:`command_seconds`), and the
+    warm start-up; the integration alone beside them
+    (:func:`integration_per_second`)."""
+    costs = {}
+    with tempfile.TemporaryDirectory(prefix="mrdamper-bench-") as folder:
+        csv = Path(folder) / "track.csv"
+        for backend, (short, long) in COMMAND_DURATIONS_S.items():
+            command_seconds(backend, 1.0)                    # caches warm
+            costs[backend] = {"startup_s": _median_time(
+                lambda: command_seconds(backend, 1.0), repeat)[0]}
+            for output, path in (("none", None), ("csv", csv)):
+                a, b = (_median_time(lambda d=d: command_seconds(
+                    backend, d, path), repeat)[0] for d in (short, long))
+                costs[backend][output] = (b - a) / (long - short)
+    costs["integration"] = integration_per_second(
+        COMMAND_DURATIONS_S["compiled"][1])
+    return costs
+
+
 def output_case(repeat=3):
     """Every figure of the module's docstring, as a dict."""
     scoring, trace = scoring_costs(repeat)
@@ -150,7 +223,8 @@ def output_case(repeat=3):
         writing = write_rates(trace, folder, repeat)
     return {"writing": writing, "scoring": scoring,
             "ride_metrics": ride_metric_cost(repeat),
-            "sweep_point": sweep_point_cost(repeat)}
+            "sweep_point": sweep_point_cost(repeat),
+            "command_line": command_line_costs(repeat)}
 
 
 def format_outputs(result):
@@ -177,4 +251,19 @@ def format_outputs(result):
     lines.append(f"  sweep point figures  {1e3 * s['figures_s']:6.2f} ms for "
                  f"a {1e3 * s['run_s']:.1f} ms run: "
                  f"{100 * s['fraction']:.1f} %")
+    c = result["command_line"]
+    ref = c["integration"]["reference"]
+    lines.append(f"command line: track --waveform sine, ms per simulated "
+                 f"second (long run minus short, {COMMAND_DURATIONS_S}); "
+                 f"the integration alone: hand-written compiled reference "
+                 f"{1e3 * ref:.2f}, compiled simulate "
+                 f"{1e3 * c['integration']['simulate']:.2f}")
+    for backend in COMMAND_DURATIONS_S:
+        b = c[backend]
+        lines.append(f"  {backend:8s} no output {1e3 * b['none']:7.2f} "
+                     f"({b['none'] / ref:5.2f}x the reference), --csv "
+                     f"{1e3 * b['csv']:7.2f} ({b['csv'] / ref:5.2f}x); "
+                     f"start-up (--duration 1) {b['startup_s']:.2f} s")
+    lines.append(f"  python over compiled, --csv: "
+                 f"{c['python']['csv'] / c['compiled']['csv']:.1f}x")
     return "\n".join(lines)
