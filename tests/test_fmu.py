@@ -342,3 +342,55 @@ def test_a_parameter_set_before_initialisation_is_the_one_run(fmus):
     assert changed[0][0] == pytest.approx(200.0, rel=1e-12)
     assert table[0][0] == pytest.approx(TABLE_3_1["bw"]["c0a"], rel=1e-12)
     assert np.max(np.abs(changed[0] - table[0])) > 10.0
+
+
+# --- a model-exchange FMU: tests/fixtures/viscous_damper ----------------------
+
+VISCOUS = (__import__("pathlib").Path(__file__).parent / "fixtures"
+           / "viscous_damper" / "ViscousDamper.fmu")
+
+
+def viscous_force(t, current=2.0, c0a=105.4, c0b=131.6, eta=100.0):
+    """The fixture's F (N) under x = sin t and a constant current from
+    rest: u = i (1 - exp(-eta t)), F = (c0a + c0b u) cos t."""
+    u = current * (1 - np.exp(-eta * t))
+    return u, (c0a + c0b * u) * np.cos(t)
+
+
+def test_a_model_exchange_fmu_is_integrated_at_the_run_s_tolerance():
+    """The fixture through :func:`run_fmu` (model exchange, CVode at
+    1e-10) against its closed form; its F, declared in kN, read as kN."""
+    from mrdamper.files.fmu import fmu_drive, read_fmu, run_fmu
+    fmu = read_fmu(VISCOUS)
+    assert fmu.interface == "ModelExchange"
+    assert fmu.outputs == {"u": "A", "F": "kN"}
+    times = np.linspace(0.0, 1.0, 1001)
+    drive = fmu_drive(fmu, ["x", "xdot", "i"], ["x", "xdot", "i"], {})
+    found = {s.name: s for s in run_fmu(fmu, times, thesis_inputs(times),
+                                        drive, tolerance=1e-10)}
+    u, F = viscous_force(found["u"].t)
+    assert np.max(np.abs(found["u"].values - u)) < 1e-7
+    assert np.max(np.abs(1e3 * found["F"].values - F)) < 1e-4
+
+
+def test_compare_with_a_model_exchange_fmu(tmp_path):
+    """Our Bouc-Wen run's u is the fixture's (both Eq 2.4 at eta = 100):
+    within tolerance; its F is not, and compare's largest difference is
+    the one computed here from the closed form, the fixture's kN
+    converted to N."""
+    args = ["compare", "--reference", str(VISCOUS), "--current", "2",
+            "--duration", "1"]
+    done = mrdamper(*args, "--signals", "u", "--out", str(tmp_path / "u"),
+                    cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "ModelExchange" in done.stderr
+    done = mrdamper(*args, "--signals", "F", "--out", str(tmp_path / "F"),
+                    cwd=tmp_path)
+    assert done.returncode == 1, done.stdout + done.stderr
+    (found,) = json.loads((tmp_path / "F" / "compare.json").read_text())[
+        "signals"]
+    run = simulate(MODELS["bw"](), Scenario(
+        "bw", inputs={"i": 2.0}, duration=1.0, backend="python"))
+    ours = run.outputs[list(run.output_labels).index("F")]
+    expected = np.max(np.abs(ours - viscous_force(run.time)[1]))
+    assert found["max_abs_difference"] == pytest.approx(expected, rel=1e-4)

@@ -141,7 +141,8 @@ class FmuError(InputError):
 class ModelFmu:
     """An FMU read by :func:`read_fmu`: its real ``inputs`` and
     ``outputs`` (name -> unit, ``""`` for none) and the interface it is
-    run through (``"CoSimulation"`` or ``"ModelExchange"``)."""
+    run through (``"ModelExchange"`` where it has one, else
+    ``"CoSimulation"``)."""
     path: str
     inputs: dict
     outputs: dict
@@ -206,8 +207,11 @@ def read_fmu(path):
                         "fmpy.util.compile_platform_binary")
         raise FmuError(f"{path}: built for another platform: no binary for "
                        f"{fmpy.platform} (it has {carried})")
-    interface = ("CoSimulation" if description.coSimulation is not None
-                 else "ModelExchange" if description.modelExchange is not None
+    # model exchange where there is one: the inputs then follow the run's
+    # between its samples and CVode integrates at the run's tolerance,
+    # without a co-simulation's hold over each step
+    interface = ("ModelExchange" if description.modelExchange is not None
+                 else "CoSimulation" if description.coSimulation is not None
                  else None)
     if interface is None:
         raise FmuError(f"{path}: neither co-simulation nor model exchange")
@@ -271,14 +275,18 @@ def fmu_drive(fmu, names, needed, mapping):
     return drive
 
 
-def run_fmu(fmu, times, signals, drive):
+def run_fmu(fmu, times, signals, drive, tolerance=None):
     """The FMU's outputs (a list of :class:`mrdamper.files.comparison.Signal`
     in the FMU's units) over ``times`` (uniform, from the run), its inputs
     the run's ``signals`` (name -> values at ``times``) as ``drive``
     (:func:`fmu_drive`) says, through FMPy (a co-simulation's inputs held
     over each communication step of the run's output interval; a model
-    exchange FMU integrated by FMPy's CVode, its inputs interpolated
-    linearly)."""
+    exchange FMU integrated by FMPy's CVode at relative ``tolerance``,
+    its inputs interpolated linearly). What FMPy prints (a warning for
+    each input of another type left at its start value) is kept off the
+    command's output."""
+    import contextlib
+    import io
     from fmpy import simulate_fmu
     from mrdamper.files.comparison import Signal
     times = np.asarray(times, dtype=float)
@@ -290,12 +298,14 @@ def run_fmu(fmu, times, signals, drive):
         table[name] = values
     step = float(times[1] - times[0])
     try:
-        result = simulate_fmu(fmu.path, start_time=float(times[0]),
-                              stop_time=float(times[-1]),
-                              output_interval=step, step_size=step,
-                              fmi_type=fmu.interface,
-                              input=table if drive else None,
-                              output=list(fmu.outputs), validate=False)
+        with contextlib.redirect_stdout(io.StringIO()):
+            result = simulate_fmu(fmu.path, start_time=float(times[0]),
+                                  stop_time=float(times[-1]),
+                                  relative_tolerance=tolerance,
+                                  output_interval=step, step_size=step,
+                                  fmi_type=fmu.interface,
+                                  input=table if drive else None,
+                                  output=list(fmu.outputs), validate=False)
     except Exception as err:            # the FMU's own failure
         text = str(err).strip()
         raise FmuError(f"{fmu.path}: the FMU failed under the run's inputs: "

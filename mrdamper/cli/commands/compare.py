@@ -240,7 +240,8 @@ def run_fmu_reference(args, scenario, tolerances):
     every = run_signals(simulate_run(scenario))
     references = run_fmu(fmu, every["x"].t if "x" in every else
                          next(iter(every.values())).t,
-                         {n: s.values for n, s in every.items()}, drive)
+                         {n: s.values for n, s in every.items()}, drive,
+                         tolerance=scenario.solver.rtol)
     signals = {n: every[n] for n in names}
     return report(args, scenario, signals, references, tolerances,
                   to_outputs)
