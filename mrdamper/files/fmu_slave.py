@@ -59,8 +59,14 @@ class MRDamper(Fmi2Slave):
 
     def _damper(self):
         if self.stepper is None:
-            from mrdamper.engine.runs import DAMPERS
-            from mrdamper.engine.stepper import Stepper
+            try:
+                from mrdamper.engine.runs import DAMPERS
+                from mrdamper.engine.stepper import Stepper
+            except ImportError as err:
+                raise ImportError(
+                    f"this FMU runs mrdamper's damper in the host's Python, "
+                    f"which cannot import it ({err}): install mrdamper into "
+                    f"the Python the FMU loads (docs/fmu.md)") from err
             self.stepper = Stepper(DAMPERS[self.model](), self.params)
         return self.stepper
 
