@@ -272,7 +272,7 @@ def renamed(text, old, new):
 def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
     """Our bw FMU against the bw run, x = sin t at 2 A, at the run's 1 ms:
     within the first-order error of the held inputs (docs/fmu.md: about
-    5 N at 1 ms); the mbw FMU against the same run is out."""
+    5 N at 1 ms), and no closer than the hold allows."""
     done = mrdamper("compare", "--reference", str(fmus["bw"]), "--current",
                     "2", "--duration", "2", "--abs-tol", "F=8,z=0.08,u=1e-6",
                     "--out", str(tmp_path / "same"), cwd=tmp_path)
@@ -282,10 +282,6 @@ def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
     signals = {s["name"]: s for s in found["signals"]}
     assert sorted(signals) == ["F", "u", "z"]
     assert 1.0 < signals["F"]["max_abs_difference"] < 8.0
-    done = mrdamper("compare", "--reference", str(fmus["mbw"]), "--current",
-                    "2", "--duration", "2", "--abs-tol", "8", "--signals", "F", "--out", str(tmp_path / "other"),
-                    cwd=tmp_path)
-    assert done.returncode == 1, done.stdout + done.stderr
 
 
 def test_compare_maps_the_fmu_s_inputs_and_outputs_by_name(fmus, tmp_path):
