@@ -209,6 +209,7 @@ def test_the_outputs_section_prints_rates_and_fractions():
     rate = {"seconds": 0.5, "mb": 20.0, "mb_per_s": 40.0}
     result = {
         "writing": {"csv": {**rate, "mb_per_s": 66.84}, "sdi_csv": rate,
+                    "rrd": {**rate, "mb_per_s": 150.0},
                     "savetxt": {**rate, "mb_per_s": 19.6},
                     "csv_equals_savetxt": False},
         "scoring": {"sine": {"run_s": 0.3, "score_s": 0.007,
@@ -228,6 +229,7 @@ def test_the_outputs_section_prints_rates_and_fractions():
     assert "--csv (%.10g)               66.8 MB/s (0.500 s)" in text
     assert "numpy.savetxt (%.10g)       19.6 MB/s" in text
     assert "byte for byte: NO" in text
+    assert "--rrd (Rerun)              150.0 MB/s" in text
     assert "18.0 ms for a 0.300 s run: 6.0 %" in text
     assert "0.900 s observed, 0.500 s plain: 80 % more" in text
     assert "0.03 ms for a 6.3 ms run: 0.5 %" in text

@@ -52,14 +52,22 @@ COMMAND_DURATIONS_S = {"compiled": (10.0, 200.0), "python": (10.0, 60.0)}
 
 
 def write_rates(response, folder, repeat):
-    """MB/s of the plain CSV, the SDI CSV and ``numpy.savetxt`` writing
-    ``response``'s time and outputs into ``folder``."""
+    """MB/s of the plain CSV, the SDI CSV, the Rerun recording (as
+    ``track --rrd`` writes it, :class:`reports.traces.RunStream`) and
+    ``numpy.savetxt`` writing ``response``'s time and outputs into
+    ``folder``."""
+    from reports.traces import RunStream
     from mrdamper.files.exports import write_sdi_csv
     from mrdamper.files.staging import csv_rows
     columns = ["t", *response.output_labels]
     rows = np.column_stack([response.time, *response.outputs])
-    plain, sdi, numpy = (Path(folder) / n for n in
-                         ("plain.csv", "sdi.csv", "savetxt.csv"))
+    plain, sdi, numpy, rrd = (Path(folder) / n for n in
+                              ("plain.csv", "sdi.csv", "savetxt.csv",
+                               "run.rrd"))
+
+    def write_rrd():
+        with RunStream(str(rrd), "run") as stream:
+            stream.log(response)
 
     def write_plain():
         with csv_rows(plain, columns) as write:
@@ -74,6 +82,7 @@ def write_rates(response, folder, repeat):
     for name, path, write in (
             ("csv", plain, write_plain),
             ("sdi_csv", sdi, lambda: write_sdi_csv(sdi, ("run", response))),
+            ("rrd", rrd, write_rrd),
             ("savetxt", numpy, write_savetxt)):
         seconds = _median_time(write, repeat)[0]
         size = os.path.getsize(path)
@@ -234,6 +243,7 @@ def format_outputs(result):
              f"({w['csv']['mb']:.1f} MB of CSV)"]
     for name, label in (("csv", "--csv (%.10g)"),
                         ("sdi_csv", "--sdi-csv (shortest)"),
+                        ("rrd", "--rrd (Rerun)"),
                         ("savetxt", "numpy.savetxt (%.10g)")):
         lines.append(f"  {label:24s} {w[name]['mb_per_s']:7.1f} MB/s "
                      f"({w[name]['seconds']:.3f} s)")
