@@ -227,14 +227,21 @@ def test_the_output_at_t_0_is_the_initial_output(fmus):
     (["--model", "tanh", "--out", "d.fmu"], "invalid choice: 'tanh'"),
     (["--model", "bw", "--out", "missing/d.fmu"], "does not exist"),
     (["--params", "missing.json", "--out", "d.fmu"], "missing.json"),
+    (["--params", "tanh.json", "--out", "d.fmu"],
+     "argument --params: tanh.json: for the tanh model; an FMU is made of "
+     "bw or mbw"),
 ])
 def test_bad_requests_are_one_line_and_write_nothing(tmp_path, args,
                                                      message):
+    if "tanh.json" in args:
+        (tmp_path / "tanh.json").write_text(json.dumps(
+            {"model": "tanh", "params": {"k": 1.0}}))
     done = mrdamper_here("fmu", *args, cwd=tmp_path)
     err = done.stderr
     assert done.returncode == 2
     assert message in err and len(err.strip().splitlines()) == 1, err
-    assert not list(tmp_path.iterdir())
+    assert not list(tmp_path.glob("*.fmu")) and not list(
+        tmp_path.glob("*.zip"))
 
 
 def test_the_fmu_holds_its_slave_and_its_specification(fmus):

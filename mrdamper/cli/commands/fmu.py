@@ -16,8 +16,9 @@ def run(args):
                            f"ending in .fmu")
     model, overrides = model_and_params(args)
     if model not in FMU_MODELS:
-        raise CommandError(f"argument --model: {model!r} is not one of "
-                           f"{', '.join(FMU_MODELS)}")
+        raise CommandError(f"argument --params: {args.params}: for the "
+                           f"{model} model; an FMU is made of "
+                           f"{' or '.join(FMU_MODELS)}")
     from mrdamper.files.paramfiles import command_unit, published
     unit = command_unit(args.params) if args.params else "A"
     known = published(args.params) if args.params else None
