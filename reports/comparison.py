@@ -388,7 +388,7 @@ def write_rrd(path, comparison, title):
     return logged
 
 
-def write_comparison(out_dir, comparison, title=None):
+def write_comparison(out_dir, comparison, title=None, json_only=False):
     """Write the outputs of ``mrdamper compare`` into ``out_dir``, each
     file atomically.
 
@@ -401,6 +401,8 @@ def write_comparison(out_dir, comparison, title=None):
     title : str, optional
         Heading of the page and of the recording's about text; by default
         "<run> against <the reference's file name>".
+    json_only : bool
+        Write ``compare.json`` alone (``compare --json-only``).
 
     Returns
     -------
@@ -413,6 +415,8 @@ def write_comparison(out_dir, comparison, title=None):
                       f"{Path(comparison.reference).name}")
     paths = [out_dir / "compare.json"]
     write_text(paths[0], json.dumps(comparison.as_json(), indent=2) + "\n")
+    if json_only:
+        return paths
     figures = []
     for compared, stem in zip(comparison.signals, file_stems(comparison)):
         svg, png = save_figure(overlay_figure(compared), out_dir / "figures",

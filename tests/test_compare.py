@@ -20,10 +20,31 @@ RUN = ["--model", "bw", "--current", "0@0,3@2", "--duration", "5"]
 
 
 def compare(tmp_path, reference, *options):
+    """``compare`` of the run :data:`RUN` with a fixture, writing only
+    compare.json (what these tests read; the report is
+    ``test_compare_report.py``'s)."""
     out = tmp_path / "out"
     done = mrdamper("compare", "--reference", str(FIXTURES / reference),
-                    *RUN, "--out", str(out), *options)
+                    *RUN, "--out", str(out), "--json-only", *options)
     return done, out
+
+
+def test_json_only_writes_the_same_verdicts_alone(tmp_path):
+    """``--json-only``: compare.json alone, the same bytes as beside the
+    full report, and the folder holds nothing else."""
+    full = tmp_path / "full"
+    done = mrdamper("compare", "--reference", str(FIXTURES / "bw_steps_v7.mat"),
+                    *RUN, "--out", str(full))
+    assert done.returncode == 0, done.stderr
+    assert {p.name for p in full.iterdir()} == {
+        "compare.json", "compare.html", "compare.pdf", "compare.rrd",
+        "figures"}
+    done, out = compare(tmp_path, "bw_steps_v7.mat")
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in out.iterdir()] == ["compare.json"]
+    assert (out / "compare.json").read_bytes() == (
+        full / "compare.json").read_bytes()
+    assert done.stdout.rstrip().endswith(f"wrote {out}/compare.json")
 
 
 @pytest.mark.parametrize("reference, options", [
@@ -134,7 +155,7 @@ def test_a_reference_in_ms_and_kn_is_read_in_s_and_n(tmp_path):
     sdi_in_units(FIXTURES / "bw_steps_sdi.csv", ms, "ms", "kN")
     out = tmp_path / "out"
     done = mrdamper("compare", "--reference", str(ms), *RUN, "--signals",
-                    "F,x", "--out", str(out))
+                    "F,x", "--out", str(out), "--json-only")
     assert done.returncode == 0, done.stdout + done.stderr
     signals = {s["name"]: s for s in
                json.loads((out / "compare.json").read_text())["signals"]}
@@ -147,7 +168,7 @@ def test_a_time_in_ms_with_no_unit_gets_a_warning(tmp_path):
     sdi_in_units(FIXTURES / "bw_steps_sdi.csv", ms, "", "kN")
     out = tmp_path / "out"
     done = mrdamper("compare", "--reference", str(ms), *RUN, "--signals",
-                    "F", "--out", str(out))
+                    "F", "--out", str(out), "--json-only")
     assert "warning" in done.stderr and "runs to 5000 s" in done.stderr
     assert "in ms" in done.stderr
 
@@ -211,7 +232,7 @@ def test_a_scenario_of_reproduce_against_its_own_export(tmp_path):
     assert done.returncode == 0, done.stderr
     out = tmp_path / "out"
     done = mrdamper("compare", "--reference", str(csv), *RUN, "--out",
-                    str(out), "--abs-tol", ",".join(
+                    str(out), "--json-only", "--abs-tol", ",".join(
                         f"{name}=1e-9" for name in ("F", "x", "xdot", "i",
                                                     "u", "z")),
                     "--rel-tol", "1e-9")
@@ -274,7 +295,7 @@ def test_a_workspace_save_with_scalars_and_a_summary(tmp_path):
     scipy.io.savemat(path, {**data, **extra})
     out = tmp_path / "out"
     done = mrdamper("compare", "--reference", str(path), *RUN, "--out",
-                    str(out))
+                    str(out), "--json-only")
     assert done.returncode == 0, done.stdout + done.stderr
     assert f"{path}: used t, " in done.stderr
     ignored = next(line for line in done.stderr.splitlines()
@@ -285,7 +306,8 @@ def test_a_workspace_save_with_scalars_and_a_summary(tmp_path):
                 json.loads((out / "compare.json").read_text())["signals"]}
     assert {"F", "x"} <= compared and set(names) >= compared - {"x_F"}
     done = mrdamper("compare", "--reference", str(path), *RUN, "--variable",
-                    "x_F", "--columns", "t,x,F", "--out", str(out))
+                    "x_F", "--columns", "t,x,F", "--out", str(out),
+                    "--json-only")
     assert done.returncode == 0, done.stdout + done.stderr
     compared = {s["name"] for s in
                 json.loads((out / "compare.json").read_text())["signals"]}

@@ -282,7 +282,8 @@ def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
     5 N at 1 ms), and no closer than the hold allows."""
     done = mrdamper("compare", "--reference", str(fmus["bw"]), "--current",
                     "2", "--duration", "2", "--abs-tol", "F=8,z=0.08,u=1e-6",
-                    "--out", str(tmp_path / "same"), cwd=tmp_path)
+                    "--out", str(tmp_path / "same"), "--json-only",
+                    cwd=tmp_path)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "inputs x <- x, xdot <- xdot, i <- i" in done.stderr
     found = json.loads((tmp_path / "same" / "compare.json").read_text())
@@ -297,7 +298,7 @@ def test_compare_maps_the_fmu_s_inputs_and_outputs_by_name(fmus, tmp_path):
                                        "force"))
     args = ["compare", "--reference", str(fmu), "--current", "2",
             "--duration", "0.5", "--signals", "F", "--abs-tol", "8",
-            "--out", str(tmp_path / "out")]
+            "--out", str(tmp_path / "out"), "--json-only"]
     refused = mrdamper_here(*args, cwd=tmp_path)
     assert refused.returncode == 2
     assert "its input 'speed' is no signal of the run" in refused.stderr
@@ -382,7 +383,7 @@ def test_compare_with_a_model_exchange_fmu(tmp_path):
     the one computed here from the closed form, the fixture's kN
     converted to N."""
     args = ["compare", "--reference", str(VISCOUS), "--current", "2",
-            "--duration", "1"]
+            "--duration", "1", "--json-only"]
     done = mrdamper(*args, "--signals", "u", "--out", str(tmp_path / "u"),
                     cwd=tmp_path)
     assert done.returncode == 0, done.stdout + done.stderr

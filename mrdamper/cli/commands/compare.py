@@ -256,16 +256,18 @@ def report(args, scenario, signals, references, tolerances, mapping):
     from reports.comparison import write_comparison
     # all of the output or none of it: built beside DIR, then moved in
     with staged_directory(args.out, OUTPUTS) as build:
-        write_comparison(build, comparison)
+        write_comparison(build, comparison, json_only=args.json_only)
     out = args.out
+    written = ("compare.json" if args.json_only else
+               "compare.json, compare.html, compare.pdf, compare.rrd, "
+               "figures/")
     for compared in comparison.signals:
         for line in describe(compared.result, scenario.duration):
             print(line)
     print(f"{comparison.status}: {len(comparison.signals)} signal"
           f"{'s' if len(comparison.signals) != 1 else ''} compared "
           f"(rel_tol {tolerances.rel_tol:g}, abs_tol {tolerances.given()}"
-          f", time_tol {tolerances.time_tol:g} s); wrote {out}/compare.json, "
-          f"compare.html, compare.pdf, compare.rrd, figures/",
+          f", time_tol {tolerances.time_tol:g} s); wrote {out}/{written}",
           file=sys.stdout)
     return 0 if comparison.status == "within" else 1
 
@@ -337,6 +339,11 @@ def add(sub):
     parser.add_argument("--out", default="compare-out", metavar="DIR",
                         help="output folder (compare.json, compare.html, "
                              "compare.pdf, compare.rrd, figures/)")
+    parser.add_argument("--json-only", action="store_true",
+                        help="write compare.json alone, without the "
+                             "figures, the page, the PDF and the Rerun "
+                             "recording (for scripts and CI: the verdicts "
+                             "in a fraction of the time)")
     add_model_option(parser)
     add_params_option(parser)
     add_excitation_options(parser)
