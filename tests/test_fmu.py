@@ -398,3 +398,29 @@ def test_compare_with_a_model_exchange_fmu(tmp_path):
     ours = run.outputs[list(run.output_labels).index("F")]
     expected = np.max(np.abs(ours - viscous_force(run.time)[1]))
     assert found["max_abs_difference"] == pytest.approx(expected, rel=1e-4)
+
+
+def test_an_fmu_input_in_other_units_gets_the_run_s_signal_converted(
+        tmp_path):
+    """The fixture with x declared in mm and xdot in mm/s: the run's m and
+    m/s are divided by 1e-3 on the way in; x declared in kN is refused."""
+    from mrdamper.files.fmu import FmuError, fmu_drive, read_fmu
+
+    def declared(text, name, unit):
+        head, rest = text.split(f'name="{name}"', 1)
+        old = rest.split('unit="', 1)[1].split('"', 1)[0]
+        return head + f'name="{name}"' + rest.replace(
+            f'unit="{old}"', f'unit="{unit}"', 1)
+
+    mm = edited_fmu(VISCOUS, tmp_path / "mm.fmu", lambda t: declared(
+        declared(t, "x", "mm"), "xdot", "mm/s"))
+    drive = fmu_drive(read_fmu(mm), ["x", "xdot", "i"], ["x", "xdot", "i"],
+                      {})
+    assert drive == {"x": ("x", 1e-3), "xdot": ("xdot", 1e-3),
+                     "i": ("i", 1.0)}
+    force = edited_fmu(VISCOUS, tmp_path / "kN.fmu",
+                       lambda t: declared(t, "x", "kN"))
+    with pytest.raises(FmuError, match="input 'x'.*unit 'kN' is not a unit "
+                                       "of the run's signal, which is in m"):
+        fmu_drive(read_fmu(force), ["x", "xdot", "i"], ["x", "xdot", "i"],
+                  {})

@@ -8,6 +8,13 @@ parameter, and exits with status 2 before any output is written.
 """
 
 
+def one_line(err):
+    """An exception's message as one line (its whitespace, newlines
+    included, collapsed), or its type's name when it has none: how a
+    library's error is quoted inside the one line bad input gets."""
+    return " ".join(str(err).split()) or type(err).__name__
+
+
 class InputError(ValueError):
     """Bad input: the message says what is wrong and what is allowed."""
 

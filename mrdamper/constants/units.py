@@ -28,6 +28,15 @@ UNITS = {"alpha_a": "N", "alpha_b": "N/A", "c0a": "N s/m", "c0b": "N s/m/A",
             for c in "pq" for i in range(1, 7) for s in "ab"}}
 
 
+def command_units(text, unit):
+    """A unit as simulated (:data:`UNITS`, :data:`SIGNALS`) for a damper
+    commanded in ``unit``: for a driver voltage (V) the command itself
+    (A) is in V and the slopes "/A" are per V."""
+    if unit != "V":
+        return text
+    return "V" if text == "A" else text.replace("/A", "/V")
+
+
 #: Signal -> (what it is, its unit as simulated; "-" for none).
 SIGNALS = {
     "F": ("damper force", "N"),

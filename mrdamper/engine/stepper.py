@@ -66,7 +66,6 @@ class Stepper:
             [c.describe() for c in found.crossings])
         self.time = 0.0
         self.state = np.zeros(system.nstates)
-        self.rhs_calls = 0
 
     def advance(self, inputs, size):
         """Integrate ``size`` seconds from the current time and state with
@@ -85,9 +84,8 @@ class Stepper:
         step = CommunicationStep(f"{self.system.name} at t = {self.time:g} s",
                                  self.time, float(size), self.solver)
         last = None
-        for times, states, calls, _ in pieces(self.bound.rhs, self.state,
-                                               step, (), self.crossings):
-            self.rhs_calls += calls
+        for times, states, _, _ in pieces(self.bound.rhs, self.state, step,
+                                          (), self.crossings):
             if len(times):
                 last = states[:, -1]
         self.time = step.duration

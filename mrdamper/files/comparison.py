@@ -116,27 +116,43 @@ def in_unit(reference, unit):
         A unit :data:`mrdamper.constants.units.UNIT_CONVERSIONS` does not
         know, or one of another quantity.
     """
-    theirs, ours = unit_key(reference.unit), unit_key(unit)
-    if (theirs == "-" or theirs == ours or not str(unit).strip()
-            or ours not in UNIT_CONVERSIONS):
+    factor = unit_factor(reference.unit, unit,
+                         reference.source or reference.name)
+    if factor is None:
         return reference
-    where = reference.source or reference.name
+    return Signal(reference.name, reference.t, reference.values * factor,
+                  unit, f"{reference.source} (converted from {reference.unit})"
+                  if reference.source else reference.source)
+
+
+def unit_factor(theirs, unit, where):
+    """The factor from a signal in ``theirs`` (a file's or an FMU's unit)
+    to the run's ``unit`` of it, or None when there is nothing to convert
+    (no unit given, the same one, a signal whose unit we do not know).
+
+    Raises
+    ------
+    InputError
+        A unit :data:`mrdamper.constants.units.UNIT_CONVERSIONS` does not
+        know, or one of another quantity, named with ``where``.
+    """
+    given, ours = unit_key(theirs), unit_key(unit)
+    if (given == "-" or given == ours or not str(unit).strip()
+            or ours not in UNIT_CONVERSIONS):
+        return None
     same = sorted(k for k, (base, _) in UNIT_CONVERSIONS.items()
                   if base == UNIT_CONVERSIONS[ours][0])
-    if theirs not in UNIT_CONVERSIONS:
+    if given not in UNIT_CONVERSIONS:
         raise InputError(
-            f"{where}: unit {reference.unit!r} is not one compare converts; "
+            f"{where}: unit {theirs!r} is not one compare converts; "
             f"the run's signal is in {unit} (accepted: {', '.join(same)})")
-    base, factor = UNIT_CONVERSIONS[theirs]
+    base, factor = UNIT_CONVERSIONS[given]
     base_ours, factor_ours = UNIT_CONVERSIONS[ours]
     if base != base_ours:
         raise InputError(
-            f"{where}: unit {reference.unit!r} is not a unit of the run's "
+            f"{where}: unit {theirs!r} is not a unit of the run's "
             f"signal, which is in {unit} (accepted: {', '.join(same)})")
-    return Signal(reference.name, reference.t,
-                  reference.values * (factor / factor_ours), unit,
-                  f"{reference.source} (converted from {reference.unit})"
-                  if reference.source else reference.source)
+    return factor / factor_ours
 
 
 def aligned_times(reference_t, our_t):

@@ -25,9 +25,9 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from mrdamper.constants.errors import InputError
-from mrdamper.constants.units import (SIGNALS, UNIT_CONVERSIONS, UNITS,
-                                      base_exponents, unit_key)
+from mrdamper.constants.errors import InputError, one_line
+from mrdamper.constants.units import (SIGNALS, UNITS, base_exponents,
+                                      command_units)
 from mrdamper.files.staging import atomic_path
 
 #: The slave module copied into the FMU.
@@ -49,11 +49,8 @@ def unit_of(name, command_unit="A"):
     """The unit of a damper's parameter or signal ``name`` as simulated,
     a command's unit ``command_unit`` (A, or V for a driver voltage) in
     place of A; None for a dimensionless one."""
-    unit = UNITS[name] if name in UNITS else SIGNALS[name][1]
-    if command_unit != "A":
-        unit = unit.replace("/A", f"/{command_unit}")
-        if name in ("i", "u"):
-            unit = command_unit
+    unit = command_units(UNITS[name] if name in UNITS else SIGNALS[name][1],
+                         command_unit)
     return None if unit == "-" else unit
 
 
@@ -194,10 +191,8 @@ def read_fmu(path):
     try:
         description = read_model_description(path, validate=False)
     except Exception as err:            # lxml's and FMPy's own errors
-        first = str(err).strip().splitlines()[0] if str(err).strip() else \
-            type(err).__name__
         raise FmuError(f"{path}: its modelDescription.xml does not parse: "
-                       f"{first}") from None
+                       f"{one_line(err)}") from None
     found = supported_platforms(path)
     platforms = [p for p in found if p != "c-code"]
     if fmpy.platform not in platforms:
@@ -224,18 +219,6 @@ def read_fmu(path):
     return ModelFmu(path, inputs, outputs, interface)
 
 
-def _to_unit(path, name, unit, ours):
-    """The factor from the run's unit ``ours`` of a signal to the FMU's
-    input ``name``'s ``unit`` (divide the run's values by it)."""
-    if not unit or unit_key(unit) in ("-", unit_key(ours)) or not ours:
-        return 1.0
-    known = UNIT_CONVERSIONS.get(unit_key(unit))
-    if known is None or unit_key(known[0]) != unit_key(ours):
-        raise FmuError(f"{path}: input {name!r} is in {unit!r}, which the "
-                       f"run's signal in {ours} cannot be converted to")
-    return known[1]
-
-
 def fmu_drive(fmu, names, needed, mapping):
     """Which signal of the run drives each FMU input: FMU input -> (our
     name, factor to divide by). By ``mapping`` (our name -> FMU name)
@@ -254,6 +237,7 @@ def fmu_drive(fmu, names, needed, mapping):
         An input the run needs that the FMU does not take, or an FMU input
         no signal of the run supplies.
     """
+    from mrdamper.files.comparison import unit_factor
     by_theirs = {theirs.lower(): ours for ours, theirs in mapping.items()}
     lower = {n.lower(): n for n in names}
     drive = {}
@@ -263,8 +247,12 @@ def fmu_drive(fmu, names, needed, mapping):
             raise FmuError(f"{fmu.path}: its input {theirs!r} is no signal of "
                            f"the run ({', '.join(names)}); name the one that "
                            f"drives it with --map OURS={theirs}")
-        drive[theirs] = (ours, _to_unit(fmu.path, theirs, unit,
-                                        SIGNALS.get(ours, ("", ""))[1]))
+        try:
+            factor = unit_factor(unit, SIGNALS.get(ours, ("", ""))[1],
+                                 f"{fmu.path}: input {theirs!r}")
+        except InputError as err:
+            raise FmuError(str(err)) from None
+        drive[theirs] = (ours, 1.0 if factor is None else factor)
     driven = {ours for ours, _ in drive.values()}
     missing = [n for n in needed if n not in driven]
     if missing:
@@ -307,10 +295,8 @@ def run_fmu(fmu, times, signals, drive, tolerance=None):
                                   input=table if drive else None,
                                   output=list(fmu.outputs), validate=False)
     except Exception as err:            # the FMU's own failure
-        text = str(err).strip()
         raise FmuError(f"{fmu.path}: the FMU failed under the run's inputs: "
-                       f"{text.splitlines()[0] if text else type(err).__name__}"
-                       ) from None
+                       f"{one_line(err)}") from None
     return [Signal(name, np.asarray(result["time"], dtype=float),
                    np.asarray(result[name], dtype=float), unit,
                    f"{fmu.path}:{name}")

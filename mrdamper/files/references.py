@@ -57,7 +57,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mrdamper.files.comparison import Signal
-from mrdamper.constants.errors import InputError
+from mrdamper.constants.errors import InputError, one_line
 from mrdamper.constants.units import TIME_UNITS, unit_key
 
 #: HDF5's signature; MAT v7.3 puts it at byte 512, after MATLAB's header.
@@ -245,7 +245,7 @@ def _read_mat(path, version):
         kind = "v4" if version == 0 else "v5-v7"
         raise ReferenceFileError(
             f"{path}: not a readable MAT {kind} file "
-            f"({_one_line(err)})") from None
+            f"({one_line(err)})") from None
     variables = {}
     for name, value in content.items():
         if name.startswith("__"):
@@ -327,7 +327,7 @@ def _read_mat73(path, head):
         handle = h5py.File(path, "r")
     except OSError as err:
         raise ReferenceFileError(
-            f"{path}: not a readable MAT v7.3 file ({_one_line(err)})") \
+            f"{path}: not a readable MAT v7.3 file ({one_line(err)})") \
             from None
     variables = {}
     with handle:
@@ -343,7 +343,7 @@ def _read_mat73(path, head):
             except Exception as err:
                 raise ReferenceFileError(
                     f"{path}: variable {name!r} is not readable "
-                    f"({_one_line(err)})") from None
+                    f"({one_line(err)})") from None
     if not variables:
         raise ReferenceFileError(
             f"{path}: an HDF5 file but not a MAT file (no variable has a "
@@ -923,5 +923,3 @@ def _cell_number(path, line, name, cell, time=False):
     return value
 
 
-def _one_line(err):
-    return " ".join(str(err).split()) or type(err).__name__

@@ -136,14 +136,16 @@ def span_warnings(path, pairs, duration):
     return lines
 
 
-def run_names(scenario, chosen):
+def run_names(scenario, chosen, names=None):
     """The signals the run of ``scenario`` will have (its diagram's
-    outputs, then its inputs), or ``chosen`` (``--signals``) after
-    checking each is one."""
-    from mrdamper.engine.runs import scenario_diagram
-    diagram = scenario_diagram(scenario)
-    outputs = list(diagram.output_labels)
-    names = outputs + [s for s in diagram.input_labels if s not in outputs]
+    outputs, then its inputs; ``names`` when they are known already), or
+    ``chosen`` (``--signals``) after checking each is one."""
+    if names is None:
+        from mrdamper.engine.runs import scenario_diagram
+        diagram = scenario_diagram(scenario)
+        outputs = list(diagram.output_labels)
+        names = outputs + [s for s in diagram.input_labels
+                           if s not in outputs]
     if not chosen:
         return names
     unknown = [n for n in chosen if n not in names]
@@ -184,10 +186,7 @@ def run(args):
         from dataclasses import replace
         scenario = replace(scenario,
                            samples_per_second=reference_rate(references))
-    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW, check_memory
-    check_memory(args, int(round(scenario.duration
-                                 * scenario.samples_per_second)) + 1,
-                 scenario.duration, RUN_BYTES_PER_ROW["compare"])
+    check_run_memory(args, scenario)
     # every check passed: what reading found, then the run
     for line in reading + span_warnings(args.reference, pairs,
                                         scenario.duration):
@@ -199,6 +198,15 @@ def run(args):
     signals = {n: signals[n] for n in names}
     return report(args, scenario, signals, references, tolerances,
                   dict(args.map or ()))
+
+
+def check_run_memory(args, scenario):
+    """Refuse a run whose output would not fit in memory, before it runs
+    (:func:`mrdamper.cli.commands.common.check_memory`)."""
+    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW, check_memory
+    check_memory(args, int(round(scenario.duration
+                                 * scenario.samples_per_second)) + 1,
+                 scenario.duration, RUN_BYTES_PER_ROW["compare"])
 
 
 def run_fmu_reference(args, scenario, tolerances):
@@ -215,8 +223,8 @@ def run_fmu_reference(args, scenario, tolerances):
             raise CommandError(f"argument {option}: for a MAT or CSV "
                                f"reference, not an FMU")
     fmu = read_fmu(args.reference)
-    names = run_names(scenario, args.signals)
     everything = run_names(scenario, None)
+    names = run_names(scenario, args.signals, everything)
     mapping = dict(args.map or ())
     inputs = {theirs.lower() for theirs in fmu.inputs}
     to_inputs = {o: t for o, t in mapping.items() if t.lower() in inputs}
@@ -228,18 +236,15 @@ def run_fmu_reference(args, scenario, tolerances):
     planned(names, [Signal(n, span, np.zeros(2), u, f"{fmu.path}:{n}")
                     for n, u in fmu.outputs.items()],
             tolerances, to_outputs, span=(0.0, scenario.duration))
-    from mrdamper.cli.commands.common import RUN_BYTES_PER_ROW, check_memory
-    check_memory(args, int(round(scenario.duration
-                                 * scenario.samples_per_second)) + 1,
-                 scenario.duration, RUN_BYTES_PER_ROW["compare"])
+    check_run_memory(args, scenario)
     print_notes(args)
     print(f"{args.reference}: {fmu.interface}, inputs "
           + ", ".join(f"{t} <- {o}" for t, (o, _) in drive.items())
           + f"; outputs {', '.join(fmu.outputs)}", file=sys.stderr)
     from mrdamper.engine.runs import run as simulate_run
-    every = run_signals(simulate_run(scenario))
-    references = run_fmu(fmu, every["x"].t if "x" in every else
-                         next(iter(every.values())).t,
+    response = simulate_run(scenario)
+    every = run_signals(response)
+    references = run_fmu(fmu, response.time,
                          {n: s.values for n, s in every.items()}, drive,
                          tolerance=scenario.solver.rtol)
     signals = {n: every[n] for n in names}

@@ -12,7 +12,7 @@ from mrdamper.studies.identification.model import (FITTED, INVARIANTS, OFFSETS,
                                            regressors_at, rescale)
 from mrdamper.studies.sweep import sweep
 from mrdamper.constants.zoo import PARAMETERS
-from mrdamper.constants.units import UNITS
+from mrdamper.constants.units import UNITS, command_units
 
 
 #: A fitted force offset below this fraction of the force's RMS is no
@@ -190,12 +190,6 @@ class Fit:
                      f"the force's RMS {self.rms_force_N:.4g} N)")
         lines += [f"warning: {w}" for w in self.warnings] or ["warnings: none"]
         return lines
-
-
-def command_units(text, unit):
-    """A unit as printed for a command in ``unit``: the slopes "/A" are
-    per V for a driver voltage."""
-    return text.replace("/A", "/V") if unit == "V" else text
 
 
 def _fmt_std(value):
