@@ -104,3 +104,29 @@ def test_a_long_simulate_stopped_is_one_line_and_no_file(tmp_path, how,
              if not line.startswith("simulate: [")]
     assert len(after) == 1 and word in after[0], after
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stop_numba_turned_into_another_error_still_stops_the_command():
+    """A Ctrl-C that lands while numba unboxes a compiled call's arguments
+    can come out as a TypeError ("_get_jit_address() missing 1 required
+    positional argument", seen once in CI): the stop the handler raised
+    stands for it; without one, the error is an error; a stop in the
+    error's cause chain is that stop."""
+    from mrdamper import cli
+    stop = KeyboardInterrupt()
+    lost = TypeError("_get_jit_address() missing 1 required positional "
+                     "argument: 'sig'")
+    assert cli._stop_behind(lost, [stop]) is stop
+    assert cli._stop_behind(TypeError("a bug"), []) is None
+    chained = SystemError("returned a result with an exception set")
+    chained.__cause__ = term = cli.Terminated()
+    assert cli._stop_behind(chained, [stop]) is term
+
+
+def test_the_interrupt_handler_records_the_stop_it_raises():
+    from mrdamper import cli
+    cli.SIGNALLED.clear()
+    with pytest.raises(KeyboardInterrupt) as raised:
+        cli._interrupt(signal.SIGINT, None)
+    assert cli.SIGNALLED == [raised.value]
+    cli.SIGNALLED.clear()

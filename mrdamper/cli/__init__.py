@@ -59,8 +59,19 @@ class Terminated(BaseException):
     Ctrl-C: its temporary files removed, its worker processes stopped."""
 
 
+#: The stops (a KeyboardInterrupt, a Terminated) the signal handlers of
+#: :func:`main` raised in this process, in order.
+SIGNALLED = []
+
+
 def _terminate(signum, frame):
-    raise Terminated
+    SIGNALLED.append(Terminated())
+    raise SIGNALLED[-1]
+
+
+def _interrupt(signum, frame):
+    SIGNALLED.append(KeyboardInterrupt())
+    raise SIGNALLED[-1]
 
 
 #: The exit status and the line of a stopped command, by what stopped it:
@@ -107,23 +118,29 @@ def _stopped(command, stop):
     return code
 
 
-def _stop_behind(err):
+def _stop_behind(err, signalled=()):
     """The Ctrl-C or SIGTERM behind ``err``, or None: a signal that comes
     while compiled code runs is raised when it returns, as the cause of a
-    ``SystemError`` ("returned a result with an exception set")."""
+    ``SystemError`` ("returned a result with an exception set"); one that
+    comes while numba unboxes a call's arguments can be lost in the
+    ``TypeError`` numba raises then, so the last of ``signalled`` (the
+    stops the handlers raised during the command) stands for it."""
     seen = set()
     while err is not None and id(err) not in seen:
         seen.add(id(err))
         if isinstance(err, (KeyboardInterrupt, Terminated)):
             return err
         err = err.__cause__ or err.__context__
-    return None
+    return signalled[-1] if signalled else None
 
 
 def main(argv=None):
     import signal
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
         signal.signal(signal.SIGTERM, _terminate)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _interrupt)
+    SIGNALLED.clear()
     parser = build_parser()
     args = parser.parse_args(argv)
     #: the command as typed, for outputs that quote how they were made
@@ -152,7 +169,7 @@ def main(argv=None):
     except Exception as err:
         from mrdamper.constants.errors import ViewerError
         from mrdamper.engine.simulation import SimulationError
-        stop = _stop_behind(err)
+        stop = _stop_behind(err, SIGNALLED)
         if stop is not None:
             return _stopped(args.command, stop)
         if not isinstance(err, (SimulationError, ViewerError)):
