@@ -3,16 +3,19 @@ python-control ``NonlinearIOSystem`` with named signals.
 
 Grouped by role, as Simulink's library groups them:
 
-- :mod:`blocks.sources`: signals that depend on time only (the excitation,
+- :mod:`mrdamper.blocks.sources`: signals that depend on time only (the
+  excitation,
   the desired forces, playback of recorded samples).
-- :mod:`blocks.roads`: the road under the quarter car's tyre.
-- :mod:`blocks.dynamics`: blocks with states (current filter, hysteresis,
+- :mod:`mrdamper.blocks.roads`: the road under the quarter car's tyre.
+- :mod:`mrdamper.blocks.dynamics`: blocks with states (current filter,
+  hysteresis,
   internal displacement of the modified model).
-- :mod:`blocks.static_maps`: memoryless maps (parameter scheduling, sums,
+- :mod:`mrdamper.blocks.static_maps`: memoryless maps (parameter scheduling,
+  sums,
   force equations).
-- :mod:`blocks.control`: the force-tracking controller of Eq 3.1.
+- :mod:`mrdamper.blocks.control`: the force-tracking controller of Eq 3.1.
 
-Blocks hold equations and no wiring; :mod:`diagrams` wires them.
+Blocks hold equations and no wiring; :mod:`mrdamper.diagrams` wires them.
 
 The block contract
 ------------------

@@ -1,6 +1,6 @@
 """Control blocks: the force-tracking controller of Eq 3.1 (Fig 3.21)."""
 
-from blocks import Block, Crossing, leaf
+from mrdamper.blocks import Block, Crossing, leaf
 
 
 def eq_3_1(desired, actual, gain_b, gain_g, i_min, i_max):
@@ -53,7 +53,7 @@ def force_tracking_controller(params=None, name="controller"):
     i = B (Fc - G Fd) sign(Fd) otherwise
     """
     block = Block(
-        "blocks.control.force_tracking_controller",
+        "mrdamper.blocks.control.force_tracking_controller",
         ("i = Imax   if B (Fc - G Fd) sign(Fd) > Imax",
          "i = Imin   if B (Fc - G Fd) sign(Fd) < Imin   (3.1)",
          "i = B (Fc - G Fd) sign(Fd)   otherwise"),
@@ -124,7 +124,7 @@ def skyhook(params=None, name="skyhook"):
     Fc = c_sky zs_dot   if zs_dot xdot > 0
     Fc = 0              otherwise
     """
-    block = Block("blocks.control.skyhook",
+    block = Block("mrdamper.blocks.control.skyhook",
                   ("Fc = c_sky zs_dot   if zs_dot xdot > 0",
                    "Fc = 0   otherwise"),
                   output=skyhook_force, params=("c_sky",),
@@ -147,7 +147,7 @@ def groundhook(params=None, name="groundhook"):
     Fc = -c_ground zu_dot   if zu_dot xdot < 0
     Fc = 0                  otherwise
     """
-    block = Block("blocks.control.groundhook",
+    block = Block("mrdamper.blocks.control.groundhook",
                   ("Fc = -c_ground zu_dot   if zu_dot xdot < 0",
                    "Fc = 0   otherwise"),
                   output=groundhook_force, params=("c_ground",),
@@ -170,7 +170,7 @@ def hybrid(params=None, name="hybrid"):
     --------
     Fc = w Fc_skyhook + (1 - w) Fc_groundhook
     """
-    block = Block("blocks.control.hybrid",
+    block = Block("mrdamper.blocks.control.hybrid",
                   ("Fc = w Fc_skyhook + (1 - w) Fc_groundhook",),
                   output=hybrid_force,
                   params=("c_sky", "c_ground", "hybrid_weight"),
@@ -193,7 +193,7 @@ def skyhook_on_off(params=None, name="skyhook_on_off"):
     i = Imax   if zs_dot xdot > 0
     i = Imin   otherwise
     """
-    block = Block("blocks.control.skyhook_on_off",
+    block = Block("mrdamper.blocks.control.skyhook_on_off",
                   ("i = Imax   if zs_dot xdot > 0", "i = Imin   otherwise"),
                   output=on_off_current, params=("i_min", "i_max"),
                   crossings=_zero_crossings("zs_dot", "xdot"))
@@ -210,7 +210,8 @@ def clipped_optimal(params=None, name="clipped_optimal"):
     infinitely often (a located crossing at each switch would never end),
     so the step is taken as the limit of a ramp over a band of force
     error dF: the current rises from Imin to Imax as (Fc - F) sign(F)
-    goes from 0 to dF (:data:`mrdamper.constants.vehicle.CLIPPED_FORCE_BAND_N`).
+    goes from 0 to dF
+    (:data:`mrdamper.constants.vehicle.CLIPPED_FORCE_BAND_N`).
     It is still a current only where (Fc - F) F > 0.
 
     Signals
@@ -229,7 +230,7 @@ def clipped_optimal(params=None, name="clipped_optimal"):
         return (Crossing("F", 0.0), Crossing("force_error", 0.0),
                 Crossing("force_error", band), Crossing("force_error", -band))
 
-    block = Block("blocks.control.clipped_optimal",
+    block = Block("mrdamper.blocks.control.clipped_optimal",
                   ("i = Imin + (Imax - Imin) clip((Fc - F) sign(F) / dF, 0, 1)",),
                   output=clipped_current,
                   params=("i_min", "i_max", "force_band"),
@@ -284,7 +285,7 @@ def clipped_optimal_switch(params=None, name="clipped_optimal"):
     i = Imax   if on,  on = H((Fc - F) F) at each crossing
     i = Imin   otherwise
     """
-    block = Block("blocks.control.clipped_optimal_switch",
+    block = Block("mrdamper.blocks.control.clipped_optimal_switch",
                   ("i = Imax if on else Imin",
                    "on = H((Fc - F) F), set at each crossing of s = (Fc - F) F"),
                   update=clipped_switch_rate, output=clipped_switch_current,

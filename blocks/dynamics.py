@@ -1,6 +1,6 @@
 """Dynamic blocks: the subsystems of Chapter 3 that hold a state."""
 
-from blocks import Block, Crossing, leaf
+from mrdamper.blocks import Block, Crossing, leaf
 
 
 def filter_rate(u, i, eta):
@@ -26,7 +26,7 @@ def current_filter(params=None, name="current_filter"):
     output is the state, so a jump of ``i`` only kinks ``u``; the source
     of the jump declares it.
     """
-    block = Block("blocks.dynamics.current_filter",
+    block = Block("mrdamper.blocks.dynamics.current_filter",
                   ("du/dt = -eta (u - i)   (2.4)",),
                   update=filter_rate, params=("eta",))
     return leaf(block, inputs=["i"], outputs=["u"], states=["u"],
@@ -67,7 +67,7 @@ def hysteresis(velocity="xdot", params=None, name="hysteresis"):
     step across it.
     """
     block = Block(
-        "blocks.dynamics.hysteresis",
+        "mrdamper.blocks.dynamics.hysteresis",
         (f"dz/dt = -gamma |{velocity}| z |z|^(n-1) - beta {velocity} |z|^n"
          f" + A {velocity}   (2.2), (2.6)",),
         update=hysteresis_rate, params=("A", "beta", "gamma", "n"),
@@ -127,7 +127,7 @@ def internal_displacement(params=None, name="internal_displacement"):
     dy/dt = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)   (2.7)
     """
     block = Block(
-        "blocks.dynamics.internal_displacement",
+        "mrdamper.blocks.dynamics.internal_displacement",
         ("dy/dt = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)   (2.7)",),
         update=internal_velocity, output=internal_displacement_outputs,
         params=("k0",))
@@ -178,7 +178,7 @@ def quarter_car(params=None, name="quarter_car"):
     kt (zr - zu) is tracked, and the static load (ms + mu) g is not
     modelled.
     """
-    block = Block("blocks.dynamics.quarter_car",
+    block = Block("mrdamper.blocks.dynamics.quarter_car",
                   ("ms zs'' = -ks (zs - zu) - F",
                    "mu zu'' = ks (zs - zu) + F - kt (zu - zr)"),
                   update=quarter_car_rates, params=("ms", "mu", "ks", "kt"))

@@ -21,7 +21,7 @@ quarter car around it integrates it.
 
 import numpy as np
 
-from blocks import Block, Crossing, leaf
+from mrdamper.blocks import Block, Crossing, leaf
 from mrdamper.models import polynomial
 
 POLYNOMIAL_COEFFICIENTS, POLYNOMIAL_ORDER = (polynomial.COEFFICIENTS,
@@ -51,7 +51,7 @@ def bingham_force(params=None, name="force"):
 
     Discontinuity: F jumps by 2 fc where xdot changes sign.
     """
-    block = Block("blocks.force_maps.bingham_force",
+    block = Block("mrdamper.blocks.force_maps.bingham_force",
                   ("F = (fca + fcb u) sgn(xdot) + (c0a + c0b u) xdot + f0",),
                   output=bingham_sum,
                   params=("fca", "fcb", "c0a", "c0b", "f0"), vectorized=True,
@@ -97,7 +97,7 @@ def biviscous_force(params=None, name="force"):
 
     Discontinuity: F kinks where xdot crosses +-vy.
     """
-    block = Block("blocks.force_maps.biviscous_force",
+    block = Block("mrdamper.blocks.force_maps.biviscous_force",
                   ("F = c_pr clip(xdot, -vy, vy) + c_po (xdot - clip(xdot, "
                    "-vy, vy)) + f0",
                    "c_pr = c_pra + c_prb u, c_po = c_poa + c_pob u, "
@@ -151,7 +151,7 @@ def hysteretic_biviscous_force(params=None, name="force"):
     Discontinuities: F jumps where xddot changes sign (from one branch to
     the other) and kinks where xdot crosses +-vy +- vd.
     """
-    block = Block("blocks.force_maps.hysteretic_biviscous_force",
+    block = Block("mrdamper.blocks.force_maps.hysteretic_biviscous_force",
                   ("F = c_po s vd + c_pr clip(xdot - s vd, -vy, vy) + c_po "
                    "(xdot - s vd - clip(xdot - s vd, -vy, vy)) + f0",
                    "s = sgn(xddot), c_pr = c_pra + c_prb u, c_po = c_poa + "
@@ -208,7 +208,7 @@ def polynomial_force(params=None, name="force"):
     if len(POLYNOMIAL_COEFFICIENTS) != 4 * POLYNOMIAL_ORDER + 3 \
             or POLYNOMIAL_ORDER != 6:
         raise ValueError("polynomial_sum is written for order 6")
-    block = Block("blocks.force_maps.polynomial_force",
+    block = Block("mrdamper.blocks.force_maps.polynomial_force",
                   ("F = f0 + sum_{i=0}^{6} (a_i(u) + sgn(xddot) b_i(u)) "
                    "xdot^i",
                    "a_0 = p0b u, a_i = p_ia + p_ib u, b_i = q_ia + q_ib u"),
@@ -244,7 +244,7 @@ def tanh_force(params=None, name="force"):
 
     Discontinuity: F jumps where x changes sign.
     """
-    block = Block("blocks.force_maps.tanh_force",
+    block = Block("mrdamper.blocks.force_maps.tanh_force",
                   ("F = (ca + cb u) xdot + k x + (alpha_a + alpha_b u) "
                    "tanh(tanh_beta xdot + tanh_delta sgn(x)) + f0",),
                   output=tanh_sum,

@@ -3,7 +3,7 @@ Dahl's friction state, the viscous-plus-Dahl force of Ikhouane and Dyke
 2007 and a LuGre-type force on the same state (their descriptions:
 :mod:`mrdamper.models.dahl`, :mod:`mrdamper.models.lugre`)."""
 
-from blocks import Block, Crossing, leaf
+from mrdamper.blocks import Block, Crossing, leaf
 
 
 def friction_rate(w, xdot, rho):
@@ -38,7 +38,7 @@ def friction_state(params=None, name="friction_state"):
     Discontinuity: dw/dt kinks where xdot changes sign (|xdot|); a solver
     must not step across it.
     """
-    block = Block("blocks.friction.friction_state",
+    block = Block("mrdamper.blocks.friction.friction_state",
                   ("dw/dt = rho (xdot - |xdot| w)",),
                   update=friction_rate, params=("rho",),
                   crossings=lambda p: (Crossing("xdot", 0.0),))
@@ -69,7 +69,7 @@ def dahl_force(params=None, name="force"):
 
     Continuous: w is a state.
     """
-    block = Block("blocks.friction.dahl_force",
+    block = Block("mrdamper.blocks.friction.dahl_force",
                   ("F = (kx_a + kx_b u) xdot + (kw_a + kw_b u) w + f0",),
                   output=dahl_sum,
                   params=("kx_a", "kx_b", "kw_a", "kw_b", "f0"),
@@ -111,7 +111,7 @@ def lugre_force(params=None, name="force"):
     Continuous: z is a state (F jumps with z' where xdot changes sign,
     by 2 sigma_1 |xdot| z, zero at the reversal itself).
     """
-    block = Block("blocks.friction.lugre_force",
+    block = Block("mrdamper.blocks.friction.lugre_force",
                   ("F = (kz_a + kz_b u) w / rho + sigma_1 (xdot - |xdot| w)"
                    " + (c_a + c_b u) xdot + f0",),
                   output=lugre_sum,

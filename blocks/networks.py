@@ -4,14 +4,14 @@ inputs, and the network's forward pass.
 
 The network never sees a force: its inputs are the piston's displacement
 and velocity, and lags of the velocity and of the command, all computed
-from the record's inputs by the diagram (:mod:`diagrams.network`).
+from the record's inputs by the diagram (:mod:`mrdamper.diagrams.network`).
 """
 
 import math
 
 import numpy as np
 
-from blocks import Block, leaf
+from mrdamper.blocks import Block, leaf
 
 #: The network's input signals, in the order its weights take them: the
 #: displacement, the velocity, four lags of the velocity and three of the
@@ -41,7 +41,7 @@ def lag(tau, signal, output, name=None):
     The same equation as the current filter (Eq 2.4) with eta = 1 / tau;
     the network's memory of its inputs.
     """
-    block = Block("blocks.networks.lag",
+    block = Block("mrdamper.blocks.networks.lag",
                   (f"d{output}/dt = ({signal} - {output}) / tau, "
                    f"tau = {tau:g} s",),
                   update=lag_rate, constants=(float(tau),))
@@ -113,7 +113,7 @@ def network(weights, name="network"):
                  np.asarray(w.w2, float), np.asarray(w.b2, float),
                  np.asarray(w.w3, float), float(w.b3),
                  float(w.force_centre), float(w.force_scale))
-    block = Block("blocks.networks.network",
+    block = Block("mrdamper.blocks.networks.network",
                   ("v = (features - centre) / scale",
                    "F = force_centre + force_scale (w3 . tanh(W2 tanh(W1 v "
                    "+ b1) + b2) + b3)"),

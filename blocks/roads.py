@@ -1,11 +1,11 @@
 """Road sources for the quarter car (issue 13): the road's height under
 the tyre and its rate, as functions of time, for a random road (a periodic
 quintic spline through its samples), a haversine bump and a logarithmic
-sine sweep. Sources as :mod:`blocks.sources` describes them."""
+sine sweep. Sources as :mod:`mrdamper.blocks.sources` describes them."""
 
 import numpy as np
 
-from blocks import Block, leaf
+from mrdamper.blocks import Block, leaf
 
 
 class PeriodicQuintic:
@@ -49,7 +49,7 @@ def periodic_quintic_many(t, s):
 def periodic_signal(period, values, signal="zr", name="road"):
     """Outputs ``signal`` s(t), the periodic quintic spline through values[k]
     at k period / M, and ``signal_dot``, its own slope: C4, no time events."""
-    block = Block("blocks.roads.periodic_signal",
+    block = Block("mrdamper.blocks.roads.periodic_signal",
                   (f"{signal}(t) = periodic quintic spline through samples",
                    f"{signal}_dot(t) = d{signal}/dt of that spline"),
                   output=periodic_quintic, array_output=periodic_quintic_many,
@@ -73,7 +73,7 @@ def haversine_bump(params=None, name="road"):
     def time_events(p, duration):
         times = np.array([p["start"], p["start"] + p["length"]]) / p["speed"]
         return times[(times > 0) & (times < duration)]
-    block = Block("blocks.roads.haversine_bump",
+    block = Block("mrdamper.blocks.roads.haversine_bump",
                   ("zr = height/2 (1 - cos(2 pi (speed t - start) / length))",
                    "zr_dot = pi height speed / length sin(...), on the bump"),
                   output=haversine, params=("height", "length", "start",
@@ -96,7 +96,7 @@ def log_chirp(t, amplitude, f_start, f_stop, duration):
 def sine_sweep(params=None, name="road"):
     """A log sine sweep of zr (a shaker rig), outputs ``zr``, ``zr_dot``:
     :func:`log_chirp` of amplitude (m), f_start, f_stop (Hz), duration (s)."""
-    block = Block("blocks.roads.sine_sweep",
+    block = Block("mrdamper.blocks.roads.sine_sweep",
                   ("zr = amplitude sin(phi), phi' = 2 pi f_start "
                    "(f_stop / f_start)^(t / duration)",
                    "zr_dot = amplitude cos(phi) phi'"),

@@ -1,6 +1,7 @@
 """Sources: blocks whose outputs depend on time and parameters only.
 
-Each source declares its discontinuities (see :mod:`blocks`): the times
+Each source declares its discontinuities (see :mod:`mrdamper.blocks`): the
+times
 its outputs jump or kink (``time_events``), and, where it knows them, the
 times an output crosses a level (``crossing_times``), so that a block
 downstream that kinks there (the hysteresis at a velocity reversal) has its
@@ -13,7 +14,7 @@ import hashlib
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from blocks import Block, leaf
+from mrdamper.blocks import Block, leaf
 from mrdamper.constants.thesis import EXCITATION
 
 
@@ -50,7 +51,7 @@ def sine_excitation(params=None, name="excitation"):
     thesis used, so the defaults are X = 1 m, omega = 1 rad/s. The velocity
     changes sign at :func:`velocity_reversals`.
     """
-    block = Block("blocks.sources.sine_excitation",
+    block = Block("mrdamper.blocks.sources.sine_excitation",
                   ("x = X sin(omega t)", "xdot = X omega cos(omega t)"),
                   output=sine_wave, params=("X", "omega"), time=True,
                   vectorized=True, crossing_times=_reversals_of("xdot"))
@@ -82,7 +83,7 @@ def triangle_excitation(params=None, name="excitation"):
     :func:`velocity_reversals`, which are its time events and its
     crossings of zero.
     """
-    block = Block("blocks.sources.triangle_excitation",
+    block = Block("mrdamper.blocks.sources.triangle_excitation",
                   ("x = X (2/pi) arcsin(sin(omega t))",
                    "xdot = X omega (2/pi) sign(cos(omega t))"),
                   output=triangle_wave, params=("X", "omega"), time=True,
@@ -132,7 +133,7 @@ def sum_of_sines_excitation(amplitudes, omegas, phases=None,
     if not len(amplitudes) == len(omegas) == len(phases) >= 1:
         raise ValueError("sum_of_sines_excitation needs as many amplitudes, "
                          "angular frequencies and phases, at least one")
-    block = Block("blocks.sources.sum_of_sines_excitation",
+    block = Block("mrdamper.blocks.sources.sum_of_sines_excitation",
                   ("x = sum_k X_k sin(omega_k t + phi_k)",
                    "xdot = sum_k X_k omega_k cos(omega_k t + phi_k)"),
                   output=sine_sum, array_output=sine_sum_many,
@@ -181,7 +182,7 @@ def steps(starts, values, signal="i", name="steps"):
     def time_events(params, duration):
         return changes[(changes > 0) & (changes < duration)]
 
-    block = Block("blocks.sources.steps",
+    block = Block("mrdamper.blocks.sources.steps",
                   (f"{signal}(t) = values[k] for starts[k] <= t < "
                    f"starts[k + 1]",),
                   output=held_value, array_output=held_values,
@@ -294,7 +295,7 @@ def desired_force(waveform, params=None, name="desired_force"):
         raise ValueError(f"waveform must be one of {sorted(WAVEFORMS)}, "
                          f"got {waveform!r}")
     block = Block(
-        "blocks.sources.desired_force",
+        "mrdamper.blocks.sources.desired_force",
         (f"Fc = Fc_amplitude {waveform}(2 pi t / Fc_period + Fc_phase)",),
         output=DESIRED_FORCES[waveform],
         params=("Fc_amplitude", "Fc_period", "Fc_phase"),
@@ -466,7 +467,7 @@ def sampled_signals(times, values, names, cubic=(), held=(),
     if samples.held:
         equation.append("s(t) = s_k for t_k <= t < t_(k+1) (" + ", ".join(
             names[k] for k in samples.held) + ")")
-    block = Block("blocks.sources.sampled_signals", tuple(equation),
+    block = Block("mrdamper.blocks.sources.sampled_signals", tuple(equation),
                   output=playback if len(names) > 1 else playback_one,
                   array_output=playback_many,
                   constants=(samples,), time=True, vectorized=True,

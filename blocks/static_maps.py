@@ -1,7 +1,7 @@
 """Static maps: memoryless subsystems (scheduling, sums, force equations)."""
 
-from blocks import Block, leaf
-from blocks.dynamics import body_acceleration
+from mrdamper.blocks import Block, leaf
+from mrdamper.blocks.dynamics import body_acceleration
 
 
 def scheduled(u, offset, slope):
@@ -26,7 +26,7 @@ def scheduled_coefficient(coefficient, offset, slope, params=None, name=None):
     --------
     coefficient(u) = offset + slope u                       (2.3), (2.8)
     """
-    block = Block("blocks.static_maps.scheduled_coefficient",
+    block = Block("mrdamper.blocks.static_maps.scheduled_coefficient",
                   (f"{coefficient}(u) = {offset} + {slope} u   (2.3), (2.8)",),
                   output=scheduled, params=(offset, slope), vectorized=True)
     return leaf(block, inputs=["u"], outputs=[coefficient], params=params,
@@ -50,7 +50,7 @@ def relative_velocity(name="relative_velocity"):
     --------
     xdot_rel = xdot - ydot                                  (2.6)
     """
-    block = Block("blocks.static_maps.relative_velocity",
+    block = Block("mrdamper.blocks.static_maps.relative_velocity",
                   ("xdot_rel = xdot - ydot   (2.6)",), output=difference,
                   vectorized=True)
     return leaf(block, inputs=["xdot", "ydot"], outputs=["xdot_rel"],
@@ -75,7 +75,7 @@ def bouc_wen_force(params=None, name="force"):
     --------
     F = alpha z + c0 xdot + k0 (x - x0)                     (2.1)
     """
-    block = Block("blocks.static_maps.bouc_wen_force",
+    block = Block("mrdamper.blocks.static_maps.bouc_wen_force",
                   ("F = alpha z + c0 xdot + k0 (x - x0)   (2.1)",),
                   output=bouc_wen_sum, params=("x0",), vectorized=True)
     return leaf(block, inputs=["alpha", "c0", "k0", "z", "x", "xdot"],
@@ -105,7 +105,7 @@ def spencer_force(params=None, name="force"):
     --------
     F = c1 ydot + k1 (x - x0)                               (2.5)
     """
-    block = Block("blocks.static_maps.spencer_force",
+    block = Block("mrdamper.blocks.static_maps.spencer_force",
                   ("F = c1 ydot + k1 (x - x0)   (2.5)",), output=spencer_sum,
                   params=("k1", "x0"), vectorized=True)
     return leaf(block, inputs=["c1", "ydot", "x"], outputs=["F"],
@@ -131,7 +131,7 @@ def suspension_stroke(name="stroke"):
     --------
     x = zs - zu,  xdot = zs_dot - zu_dot
     """
-    block = Block("blocks.static_maps.suspension_stroke",
+    block = Block("mrdamper.blocks.static_maps.suspension_stroke",
                   ("x = zs - zu", "xdot = zs_dot - zu_dot"), output=stroke,
                   vectorized=True)
     return leaf(block, inputs=["zs", "zu", "zs_dot", "zu_dot"],
@@ -146,7 +146,7 @@ def ride_loads(zs, zu, F, zr, ms, ks, kt):
 def ride_outputs(params=None, name="ride"):
     """What ride comfort and road holding are judged by: the body's
     acceleration and the dynamic tyre load (the quarter car's own
-    equation, :func:`blocks.dynamics.body_acceleration`).
+    equation, :func:`mrdamper.blocks.dynamics.body_acceleration`).
 
     Signals
     -------
@@ -159,7 +159,7 @@ def ride_outputs(params=None, name="ride"):
     --------
     zs_ddot = (-ks (zs - zu) - F) / ms,  tyre_load = kt (zr - zu)
     """
-    block = Block("blocks.static_maps.ride_outputs",
+    block = Block("mrdamper.blocks.static_maps.ride_outputs",
                   ("zs_ddot = (-ks (zs - zu) - F) / ms",
                    "tyre_load = kt (zr - zu)"),
                   output=ride_loads, params=("ms", "ks", "kt"),
@@ -187,7 +187,8 @@ def viscous_damper(params=None, name="viscous_damper"):
     --------
     F = c xdot
     """
-    block = Block("blocks.static_maps.viscous_damper", ("F = c xdot",),
+    block = Block("mrdamper.blocks.static_maps.viscous_damper",
+                  ("F = c xdot",),
                   output=viscous, params=("c",), vectorized=True)
     return leaf(block, inputs=["xdot"], outputs=["F"], params=params,
                 name=name)
@@ -217,7 +218,7 @@ def optimal_force(params=None, name="lqr"):
     --------
     Fc = -(k_travel x + k_body zs_dot + k_tyre (zu - zr) + k_wheel zu_dot)
     """
-    block = Block("blocks.static_maps.optimal_force",
+    block = Block("mrdamper.blocks.static_maps.optimal_force",
                   ("Fc = -(k_travel x + k_body zs_dot + k_tyre (zu - zr)"
                    " + k_wheel zu_dot)",),
                   output=state_feedback,

@@ -12,10 +12,10 @@ Reading the picture from left to right::
 
 import control as ct
 
-from diagrams import merge_params
-from blocks.dynamics import current_filter, hysteresis
-from blocks.sources import sine_excitation
-from blocks.static_maps import bouc_wen_force, scheduled_coefficient
+from mrdamper.diagrams import merge_params
+from mrdamper.blocks.dynamics import current_filter, hysteresis
+from mrdamper.blocks.sources import sine_excitation
+from mrdamper.blocks.static_maps import bouc_wen_force, scheduled_coefficient
 from mrdamper.constants.thesis import BOUC_WEN, EXCITATION
 
 #: Signals a Bouc-Wen diagram exposes, besides the excitation.

@@ -8,7 +8,8 @@ Reading the picture::
                                                       [Sine Wave] -----+
 
 The damper is one subsystem, given by the caller: the Bouc-Wen diagram of
-Fig 3.11 without its source (:func:`diagrams.bouc_wen.bouc_wen_damper`), the
+Fig 3.11 without its source
+(:func:`mrdamper.diagrams.bouc_wen.bouc_wen_damper`), the
 modified model of Fig 3.19, or any diagram with inputs ``i``, ``x``,
 ``xdot`` and output ``F``.
 """
@@ -16,11 +17,13 @@ modified model of Fig 3.19, or any diagram with inputs ``i``, ``x``,
 import numpy as np
 import control as ct
 
-from blocks.control import force_tracking_controller
-from blocks.sources import SIGN_MATCHING_PHASE, desired_force, sine_excitation
-from diagrams import merge_params
+from mrdamper.blocks.control import force_tracking_controller
+from mrdamper.blocks.sources import (SIGN_MATCHING_PHASE, desired_force,
+                                     sine_excitation)
+from mrdamper.diagrams import merge_params
 from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
-                             DESIRED_FORCE_AMPLITUDE_N, EXCITATION, TRACKING)
+                                       DESIRED_FORCE_AMPLITUDE_N, EXCITATION,
+                                       TRACKING)
 
 #: Signals the loop exposes (the ``track`` CSV columns, after ``t``).
 OUTPUTS = ["x", "xdot", "Fc", "F", "i", "u", "z", "force_error"]
@@ -33,7 +36,8 @@ def loop_params(waveform, omega=EXCITATION["omega"], gain_b=None, gain_g=None,
     4.3's gains for the waveform (unless given), a 950 N desired force with
     the excitation's period 2 pi / omega (unless ``period`` is given) and
     the phase that keeps its sign on the velocity's
-    (:data:`blocks.sources.SIGN_MATCHING_PHASE`), currents from 0 A to 5 A.
+    (:data:`mrdamper.blocks.sources.SIGN_MATCHING_PHASE`), currents from 0 A to
+    5 A.
     """
     gains = TRACKING[waveform]
     return {
@@ -56,13 +60,14 @@ def force_tracking_loop(damper, waveform="sine", params=None,
         Inputs ``i``, ``x``, ``xdot``; outputs ``F``, ``u``, ``z`` and
         possibly more (``y`` is exposed when it has one).
     waveform : str
-        The desired force's, a key of :data:`blocks.sources.WAVEFORMS`.
+        The desired force's, a key of
+        :data:`mrdamper.blocks.sources.WAVEFORMS`.
     params : mapping, optional
         Overrides of the damper's parameters, the excitation's ``X`` and
         ``omega``, and :func:`loop_params`' (the defaults).
     excitation : control.NonlinearIOSystem, optional
         The source of ``x`` and ``xdot`` (any excitation or playback of
-        :mod:`blocks.sources`); the Sine Wave by default.
+        :mod:`mrdamper.blocks.sources`); the Sine Wave by default.
 
     Returns
     -------

@@ -13,11 +13,12 @@ Reading the picture::
 
 import control as ct
 
-from blocks.dynamics import current_filter, hysteresis, internal_displacement
-from blocks.sources import sine_excitation
-from blocks.static_maps import (relative_velocity, scheduled_coefficient,
-                                spencer_force)
-from diagrams import merge_params
+from mrdamper.blocks.dynamics import (current_filter, hysteresis,
+                                      internal_displacement)
+from mrdamper.blocks.sources import sine_excitation
+from mrdamper.blocks.static_maps import (relative_velocity,
+                                         scheduled_coefficient, spencer_force)
+from mrdamper.diagrams import merge_params
 from mrdamper.constants.thesis import EXCITATION, MODIFIED_BOUC_WEN
 
 #: Signals a modified Bouc-Wen diagram exposes, besides the excitation.

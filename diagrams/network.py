@@ -15,7 +15,7 @@ inputs.
 
 import control as ct
 
-from blocks.networks import FEATURES, lag, network
+from mrdamper.blocks.networks import FEATURES, lag, network
 
 
 def network_damper(weights, name="network_damper"):

@@ -15,15 +15,15 @@ Reading the picture::
 The damper is one subsystem, given by the caller: the Bouc-Wen damper of
 Fig 3.11 or the modified one of Fig 3.19 without their sources, a damper
 identified from a trace, or the linear viscous damper
-(:func:`blocks.static_maps.viscous_damper`). So are the road
+(:func:`mrdamper.blocks.static_maps.viscous_damper`). So are the road
 (:meth:`mrdamper.studies.roads.Road.source`) and the controller's blocks.
 """
 
 import control as ct
 
-from blocks.dynamics import quarter_car
-from blocks.static_maps import ride_outputs, suspension_stroke
-from diagrams import merge_params
+from mrdamper.blocks.dynamics import quarter_car
+from mrdamper.blocks.static_maps import ride_outputs, suspension_stroke
+from mrdamper.diagrams import merge_params
 from mrdamper.constants.vehicle import QUARTER_CAR
 
 #: The signals every quarter-car diagram exposes (the ``ride`` CSV columns
@@ -58,7 +58,8 @@ def quarter_car_diagram(damper, road, controller=(), params=None,
         passive damper, whose ``i`` is then the diagram's input.
     params : mapping, optional
         Overrides of the vehicle's ``ms``, ``mu``, ``ks``, ``kt``
-        (:data:`mrdamper.constants.vehicle.QUARTER_CAR` by default), the damper's
+        (:data:`mrdamper.constants.vehicle.QUARTER_CAR` by default), the
+        damper's
         and the controller's parameters.
 
     Returns

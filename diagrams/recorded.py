@@ -5,7 +5,8 @@ samples::
 
     [recording: i, x, xdot] --i, x, xdot--> [damper of Fig 3.11 or 3.19] --> F, u, z, ...
 
-Wiring only: the playback is :func:`blocks.sources.sampled_signals`, the
+Wiring only: the playback is :func:`mrdamper.blocks.sources.sampled_signals`,
+the
 damper is the caller's, unchanged.
 """
 
@@ -13,7 +14,7 @@ import control as ct
 
 from mrdamper.constants.choices import CURRENT_HOLDS
 
-from blocks.sources import sampled_signals
+from mrdamper.blocks.sources import sampled_signals
 
 #: The signals a recording must supply, in the damper's input order.
 RECORDED = ["i", "x", "xdot"]
@@ -22,7 +23,7 @@ RECORDED = ["i", "x", "xdot"]
 SMOOTH = ("x", "xdot")
 
 #: A recorded acceleration, played back (by the cubic spline) to the
-#: models that take it (:mod:`diagrams.reviewed`).
+#: models that take it (:mod:`mrdamper.diagrams.reviewed`).
 ACCELERATION = ("xddot",)
 
 #: The default of :data:`mrdamper.constants.choices.CURRENT_HOLDS` (how the
@@ -40,7 +41,7 @@ def recorded_damper(damper, recording, name=None,
     ----------
     damper : control.InterconnectedSystem
         Inputs ``i``, ``x``, ``xdot``, e.g.
-        :func:`diagrams.bouc_wen.bouc_wen_damper`.
+        :func:`mrdamper.diagrams.bouc_wen.bouc_wen_damper`.
     recording : mrdamper.files.recordings.Recording
         Strictly increasing sample times ``t`` (s, the run's time from 0)
         and ``signals`` ``i`` (A), ``x`` (m) and ``xdot`` (m/s), one
@@ -79,7 +80,8 @@ def recorded_damper(damper, recording, name=None,
 
 def driven_damper(damper, *sources, name=None):
     """``damper`` with its inputs supplied by ``sources`` (any excitation,
-    current profile or playback of :mod:`blocks.sources`): the Sine Wave of
+    current profile or playback of :mod:`mrdamper.blocks.sources`): the Sine
+    Wave of
     Figs 3.11 and 3.19 replaced.
 
     Returns

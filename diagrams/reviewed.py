@@ -7,15 +7,16 @@ model: the command through the filter of Eq 2.4 into the force map::
     xdot --> [state block of a friction model] --w----------^
 
 Wiring only: the force maps and states are the blocks each model's
-description names (:mod:`mrdamper.models`: :mod:`blocks.force_maps`,
-:mod:`blocks.friction`), the filter :func:`blocks.dynamics.current_filter`;
+description names (:mod:`mrdamper.models`: :mod:`mrdamper.blocks.force_maps`,
+:mod:`mrdamper.blocks.friction`), the filter
+:func:`mrdamper.blocks.dynamics.current_filter`;
 the defaults are :data:`mrdamper.constants.zoo.DEFAULTS`.
 """
 
 import control as ct
 
-from blocks.dynamics import current_filter
-from diagrams import merge_params
+from mrdamper.blocks.dynamics import current_filter
+from mrdamper.diagrams import merge_params
 from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.models import builder, registry
 

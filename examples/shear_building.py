@@ -21,8 +21,8 @@ import control as ct
 import numpy as np
 
 import mrdamper
-from blocks.control import clipped_optimal
-from diagrams.bouc_wen import bouc_wen_damper
+from mrdamper.blocks.control import clipped_optimal
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper
 from mrdamper.constants.vehicle import CLIPPED_FORCE_BAND_N
 
 #: Ground motion's sample time (s), as earthquake records are sampled.
@@ -102,7 +102,8 @@ def clipped_optimal_structure(building=None, i_max=5.0):
     """The damper commanded by the clipped-optimal law (Dyke, Spencer,
     Sain and Carlson 1996): the LQR's desired force Fc = -K x, a user's
     static ``ct.ss``, and the project's clipped law
-    (:func:`blocks.control.clipped_optimal`) between 0 and ``i_max``, its
+    (:func:`mrdamper.blocks.control.clipped_optimal`) between 0 and ``i_max``,
+    its
     step taken over the quarter car's band of force error (a hard step
     slides on F = Fc and chatters: docs/conventions.md)."""
     building = building or shear_building()

@@ -11,9 +11,10 @@ def traces(response, path=None, *, name="run", units=None, spawn=False,
     ``path`` and/or viewers: ``spawn=True`` starts one, ``connect`` is the
     URL of a running one. ``units`` (signal -> unit string) labels the
     user's signals; the project's own (F, x, xdot, i, u, z, ...) have
-    theirs. Returns what was logged (:class:`reports.traces.Traces`)."""
-    from reports import live
-    from reports.traces import write_response_traces
+    theirs. Returns what was logged
+    (:class:`mrdamper.reports.traces.Traces`)."""
+    from mrdamper.reports import live
+    from mrdamper.reports.traces import write_response_traces
     if path is None and not spawn and connect is None:
         raise ValueError("traces: give a path (a .rrd file), spawn=True or "
                          "connect=URL, or nothing is logged")
@@ -25,10 +26,10 @@ def traces(response, path=None, *, name="run", units=None, spawn=False,
 
 def plot(response, signals=None, *, units=None, path=None):
     """The signals of ``response`` against time, an axes per unit
-    (:func:`reports.figures.response_figure`); saved to ``path`` (its
+    (:func:`mrdamper.reports.figures.response_figure`); saved to ``path`` (its
     suffix the format, written whole or not at all) when given. Returns
     the matplotlib figure."""
-    from reports.figures import response_figure, save_figure_as
+    from mrdamper.reports.figures import response_figure, save_figure_as
     fig = response_figure(response, signals, units)
     if path is not None:
         save_figure_as(fig, path, close=False)

@@ -2,17 +2,18 @@
 interconnect objects that are simulated.
 
 The subsystem figures (3.6-3.10, 3.12-3.18) open each block as Simulink
-blocks, its decomposition of :mod:`reports.simulink_blocks` (tested
+blocks, its decomposition of :mod:`mrdamper.reports.simulink_blocks` (tested
 against the block's kernels); the complete models (3.11, 3.19) and the
 loop (3.21) are drawn at the subsystem level, as Simulink shows them;
-Fig 3.20 is the thesis's flow chart (:mod:`reports.flow_chart`). Every
+Fig 3.20 is the thesis's flow chart (:mod:`mrdamper.reports.flow_chart`). Every
 drawing prints with its text at 8 pt or more on the report's landscape
 page (:func:`print_scale`).
 
 Each figure is one diagram (the complete model, or the force-tracking loop)
 and, for a subsystem figure, the names of its blocks inside that diagram.
 The drawing reads the diagram's connections through
-:func:`mrdamper.engine.interconnects.wires`, so a wire drawn is a wire simulated;
+:func:`mrdamper.engine.interconnects.wires`, so a wire drawn is a wire
+simulated;
 each block's builder, equation and parameters come from the block's own
 description (:class:`blocks.Block`). Graphviz (``dot``) lays the graph out
 as SVG.
@@ -23,17 +24,17 @@ from dataclasses import dataclass
 
 import graphviz
 
-from diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
-from diagrams.force_tracking import force_tracking_loop
-from diagrams.modified_bouc_wen import modified_bouc_wen_model
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
+from mrdamper.diagrams.force_tracking import force_tracking_loop
+from mrdamper.diagrams.modified_bouc_wen import modified_bouc_wen_model
 from mrdamper.engine.interconnects import is_interconnect, subsystems, wires
 from mrdamper.constants.thesis import CHAPTER_3_CAPTIONS
-from reports.drawing_text import (FONT, GREY, INK, PORT_FILL, WRAP,
-                                  WRAP_DETAIL, escaped, wrapped,
-                                  block_equation, block_parameters,
-                                  builder_of, reaches)
-from reports.subsystem_drawings import draw_subsystems
-from reports.flow_chart import draw_flow_chart
+from mrdamper.reports.drawing_text import (FONT, GREY, INK, PORT_FILL, WRAP,
+                                           WRAP_DETAIL, escaped, wrapped,
+                                           block_equation, block_parameters,
+                                           builder_of, reaches)
+from mrdamper.reports.subsystem_drawings import draw_subsystems
+from mrdamper.reports.flow_chart import draw_flow_chart
 
 @dataclass(frozen=True)
 class DiagramFigure:
@@ -51,12 +52,13 @@ class DiagramFigure:
         return CHAPTER_3_CAPTIONS[self.number]
 
 
-BW = "diagrams.bouc_wen.bouc_wen_model"
+BW = "mrdamper.diagrams.bouc_wen.bouc_wen_model"
 #: Fig 3.20 is the thesis's flow chart, no diagram: its steps are data
-#: (:data:`reports.flow_chart.STEPS`), each naming the code that does it.
-FLOW_CHART = "reports.flow_chart.draw_flow_chart"
-MBW = "diagrams.modified_bouc_wen.modified_bouc_wen_model"
-LOOP = "diagrams.force_tracking.force_tracking_loop"
+#: (:data:`mrdamper.reports.flow_chart.STEPS`), each naming the code that does
+#: it.
+FLOW_CHART = "mrdamper.reports.flow_chart.draw_flow_chart"
+MBW = "mrdamper.diagrams.modified_bouc_wen.modified_bouc_wen_model"
+LOOP = "mrdamper.diagrams.force_tracking.force_tracking_loop"
 
 #: Each figure's diagram, as it is simulated: builder name -> diagram.
 DIAGRAMS = {
@@ -285,8 +287,10 @@ def figure_svg(figure):
     of what builds the drawn part.
 
     A subsystem figure is drawn as Simulink blocks
-    (:func:`reports.subsystem_drawings.draw_subsystems`); Fig 3.20 is the flow chart
-    (:func:`reports.flow_chart.draw_flow_chart`). A complete diagram with
+    (:func:`mrdamper.reports.subsystem_drawings.draw_subsystems`); Fig 3.20 is
+    the flow chart
+    (:func:`mrdamper.reports.flow_chart.draw_flow_chart`). A complete diagram
+    with
     loops is laid out once with each loop wire in turn drawn as the
     feedback wire, and the narrowest drawing is kept, so that it prints at
     the largest scale on a landscape page."""

@@ -14,7 +14,7 @@ when complete (:mod:`mrdamper.files.staging`):
   the run;
 - ``compare.html`` (one self-contained file, figures inline SVG) and
   ``compare.pdf`` (WeasyPrint), from ``templates/compare.html.j2``, built
-  as the reproduction report is (:mod:`reports.report`): the verdict
+  as the reproduction report is (:mod:`mrdamper.reports.report`): the verdict
   table, the tolerances and rules, the reference and the run, every
   figure;
 - ``compare.rrd``: both runs as Rerun series, ``/reference/<signal>`` and
@@ -34,9 +34,9 @@ import rerun.blueprint as rrb
 from mrdamper.files import comparison as sdi
 from mrdamper.files.staging import atomic_path, write_text
 from mrdamper.constants.units import SIGNALS
-from reports.figures import ABSCISSAE, LEGEND, plt, save_figure
-from reports.report import environment, inline_svg, write_pdf
-from reports.traces import PALETTE, TIMELINE
+from mrdamper.reports.figures import ABSCISSAE, LEGEND, plt, save_figure
+from mrdamper.reports.report import environment, inline_svg, write_pdf
+from mrdamper.reports.traces import PALETTE, TIMELINE
 
 #: Colours of the reference and the reproduction (matplotlib's C1 and C0,
 #: the same in the figures and in the Rerun views), of the band and of the
@@ -71,7 +71,8 @@ def _hex(rgb):
 
 
 def signal_unit(compared):
-    """The unit of a compared signal: :data:`mrdamper.constants.units.SIGNALS`' for
+    """The unit of a compared signal: :data:`mrdamper.constants.units.SIGNALS`'
+    for
     our signals, else the signal's own (``"-"`` for none)."""
     name = compared.result.name
     if name in SIGNALS:

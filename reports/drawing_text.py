@@ -3,7 +3,7 @@ builder, equation and parameters from its description
 (:class:`blocks.Block`), and equation lines escaped and wrapped for
 Graphviz's HTML-like labels."""
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 
 FONT = "DejaVu Sans"
 

@@ -19,9 +19,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mrdamper.files.staging import atomic_path  # noqa: E402
-from reports.styles import mpl_colour, panels_of, variant_style  # noqa: E402
-from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,  # noqa: E402
-                             FIGURE_CAPTIONS, TABLE_4_1_PEAK_N, TRACKING)
+from mrdamper.reports.styles import mpl_colour, panels_of, variant_style
+from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
+                                       FIGURE_CAPTIONS, TABLE_4_1_PEAK_N,
+                                       TRACKING)
 
 plt.rcParams.update({
     "svg.fonttype": "none",          # text stays text in the SVG
@@ -209,7 +210,8 @@ def tracking_figure(number, response):
     return fig
 
 
-# -- the quarter car (mrdamper.studies.ridestudy) -----------------------------------
+# -- the quarter car (mrdamper.studies.ridestudy)
+# -----------------------------------
 
 #: The bump figure's panels: (signal, axis label, scale from SI).
 BUMP_PANELS = (
@@ -234,7 +236,8 @@ CLOSED_FORM_GID = "closed-form-linear"
 
 def _study_runs(entry, road):
     """The study's runs on ``road``, each with its line's style: its
-    variant's colour and line style (:func:`reports.styles.variant_style`,
+    variant's colour and line style
+    (:func:`mrdamper.reports.styles.variant_style`,
     by the variant's place in the study, as in the Rerun traces)."""
     from mrdamper.studies.ridestudy import VARIANTS
     order = list(VARIANTS)
@@ -249,7 +252,8 @@ def _study_runs(entry, road):
 
 def _study_panels(entry, road):
     """The runs on ``road`` in panels of at most
-    :data:`reports.styles.CURVES_PER_PANEL`: the passive dampers, then the
+    :data:`mrdamper.reports.styles.CURVES_PER_PANEL`: the passive dampers, then
+    the
     controlled ones. [(title, [(run, style)])]."""
     from mrdamper.studies.ridestudy import VARIANTS
     runs = {run["variant"]: (run, style)
@@ -322,7 +326,8 @@ def quarter_car_bump_figure(entry, responses):
 
 def quarter_car_road_figure(entry, responses):
     """Road C: the body acceleration of a few variants
-    (:data:`mrdamper.studies.ridestudy.ROAD_FIGURE_VARIANTS`) over a window of a
+    (:data:`mrdamper.studies.ridestudy.ROAD_FIGURE_VARIANTS`) over a window of
+    a
     few seconds (:func:`road_window`), one axes each on one scale, each
     labelled with the run's RMS and Wk-weighted RMS."""
     from mrdamper.studies.ridestudy import ROAD_FIGURE_VARIANTS
@@ -410,12 +415,13 @@ QUARTER_CAR_FIGURES = {
 def response_figure(response, signals=None, units=None):
     """The signals of any ``control.TimeResponseData`` against time, an
     axes per unit (``units``: signal -> unit, as
-    :func:`reports.signals.response_signals` reads them), at most
-    :data:`reports.styles.CURVES_PER_PANEL` curves an axes, each its own
+    :func:`mrdamper.reports.signals.response_signals` reads them), at most
+    :data:`mrdamper.reports.styles.CURVES_PER_PANEL` curves an axes, each its
+    own
     colour and line style; ``signals`` the names to draw (default: every
     output, input and state)."""
     from mrdamper.engine.simulation import signal_values
-    from reports.signals import response_signals
+    from mrdamper.reports.signals import response_signals
     table = response_signals(response, units)
     names = list(table) if signals is None else list(signals)
     missing = [n for n in names if n not in table]

@@ -1,12 +1,14 @@
 """The reproduction report: ``report.html`` (one self-contained file) and
 ``report.pdf``, both from the Jinja2 template ``templates/report.html.j2``.
 
-Everything shown comes from ``results.json`` (as :func:`mrdamper.pipelines.reproduce.
+Everything shown comes from ``results.json`` (as
+:func:`mrdamper.pipelines.reproduce.
 reproduce` computes it), the figures it wrote, Table 3.1 in
 :mod:`mrdamper.constants.thesis`, the misprints in
-:mod:`mrdamper.studies.errata` (which docs/errata.md repeats), and drawings of the
+:mod:`mrdamper.studies.errata` (which docs/errata.md repeats), and drawings of
+the
 Chapter 3 diagrams generated from the interconnect objects
-(:mod:`reports.block_diagrams`), and Section 4.3's settings from
+(:mod:`mrdamper.reports.block_diagrams`), and Section 4.3's settings from
 :mod:`mrdamper.studies.tracking`. Figures are inline SVG, so their text is
 text in the HTML page and vectors in the PDF (WeasyPrint).
 """
@@ -23,10 +25,11 @@ import numpy as np
 
 from mrdamper.studies import errata
 from mrdamper.files.staging import atomic_path
-from mrdamper.constants.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS, FIGURE_CAPTIONS,
-                             MODIFIED_BOUC_WEN, TABLE_3_1_PRINTED_UNITS)
+from mrdamper.constants.thesis import (BOUC_WEN, CHAPTER_3_CAPTIONS,
+                                       FIGURE_CAPTIONS, MODIFIED_BOUC_WEN,
+                                       TABLE_3_1_PRINTED_UNITS)
 from mrdamper.constants.units import UNITS
-from reports import block_diagrams
+from mrdamper.reports import block_diagrams
 
 TEMPLATES = Path(__file__).with_name("templates")
 
@@ -227,7 +230,7 @@ def natural_frequencies(vehicle):
 def quarter_car_context(out_dir, results):
     """What the section "The damper in a quarter car" shows, from
     ``results["quarter_car"]`` and its figures; None without the study."""
-    from reports.figures import road_window
+    from mrdamper.reports.figures import road_window
     entry = results.get("quarter_car")
     if entry is None:
         return None
@@ -245,7 +248,7 @@ def quarter_car_context(out_dir, results):
             "caption": QUARTER_CAR_CAPTIONS.get(key, "").format(
                 start=start, end=end),
             "svg": inline_svg(text, fid)})
-    from blocks import block_of
+    from mrdamper.blocks import block_of
     from mrdamper.studies.ridestudy import VARIANTS
     from mrdamper.studies.suspension import controller_blocks
     controllers = []
@@ -253,7 +256,7 @@ def quarter_car_context(out_dir, results):
     for variant, params in entry["controller_params"].items():
         run = on_c[variant]
         if run["damper"] == "linear":
-            from blocks.static_maps import viscous_damper
+            from mrdamper.blocks.static_maps import viscous_damper
             equations = list(block_of(viscous_damper()).equation)
         elif run["controller"] == "passive":
             equations = [f"i = {VARIANTS[variant][2]:g} "

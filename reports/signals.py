@@ -1,6 +1,8 @@
 """The signals of any ``control.TimeResponseData``, with their
-descriptions and units, as the figures (:mod:`reports.figures`) and the
-Rerun traces (:mod:`reports.traces`) of a user's own diagram name them."""
+descriptions and units, as the figures (:mod:`mrdamper.reports.figures`) and
+the
+Rerun traces (:mod:`mrdamper.reports.traces`) of a user's own diagram
+name them."""
 
 from mrdamper.constants.units import SIGNALS
 

@@ -9,7 +9,7 @@ block's output for given inputs, states and parameters, and the inputs of
 the integrators, the state derivatives), so the decomposition can be
 checked against the block's own kernels (``tests/test_simulink_blocks.py``
 does, at random inputs, states and parameters): what
-:mod:`reports.block_diagrams` draws for Figs 3.6-3.10 and 3.12-3.18 is
+:mod:`mrdamper.reports.block_diagrams` draws for Figs 3.6-3.10 and 3.12-3.18 is
 that checked data, not a second copy of the equations.
 """
 
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 from mrdamper.studies.errata import MISPRINTS
 
 #: The Simulink library block each kind stands for, and what it computes.
@@ -261,7 +261,8 @@ def internal_displacement(system):
 
 
 def _printed_eq_2_5():
-    """The errata's entry on Eq 2.5 (:data:`mrdamper.studies.errata.MISPRINTS`)."""
+    """The errata's entry on Eq 2.5
+    (:data:`mrdamper.studies.errata.MISPRINTS`)."""
     return next(m for m in MISPRINTS if m.startswith("Eq 2.5 prints"))
 
 
@@ -312,14 +313,15 @@ def force_tracking_controller(system):
 #: Builder of a leaf block -> its decomposition (a function of the built
 #: system, whose signal and parameter names it takes).
 DECOMPOSITIONS = {
-    "blocks.dynamics.current_filter": current_filter,
-    "blocks.static_maps.scheduled_coefficient": scheduled_coefficient,
-    "blocks.dynamics.hysteresis": hysteresis,
-    "blocks.static_maps.relative_velocity": relative_velocity,
-    "blocks.dynamics.internal_displacement": internal_displacement,
-    "blocks.static_maps.spencer_force": spencer_force,
-    "blocks.static_maps.bouc_wen_force": bouc_wen_force,
-    "blocks.control.force_tracking_controller": force_tracking_controller,
+    "mrdamper.blocks.dynamics.current_filter": current_filter,
+    "mrdamper.blocks.static_maps.scheduled_coefficient": scheduled_coefficient,
+    "mrdamper.blocks.dynamics.hysteresis": hysteresis,
+    "mrdamper.blocks.static_maps.relative_velocity": relative_velocity,
+    "mrdamper.blocks.dynamics.internal_displacement": internal_displacement,
+    "mrdamper.blocks.static_maps.spencer_force": spencer_force,
+    "mrdamper.blocks.static_maps.bouc_wen_force": bouc_wen_force,
+    "mrdamper.blocks.control.force_tracking_controller":
+        force_tracking_controller,
 }
 
 

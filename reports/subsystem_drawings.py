@@ -3,17 +3,19 @@ Simulink draws a subsystem opened: Gain triangles, Sums with their signs,
 Products, Abs, Math Function pow, Integrators 1/s with their initial
 conditions, Constants, and In and Out ports named by their signals and by
 the blocks the diagram wires them to. What is drawn is each block's
-decomposition of :mod:`reports.simulink_blocks`, the data its test checks
+decomposition of :mod:`mrdamper.reports.simulink_blocks`, the data its test
+checks
 against the block's kernels.
 """
 
 import graphviz
 
 from mrdamper.engine.interconnects import subsystems, wires
-from reports.drawing_text import (FONT, GREY, INK, WRAP_DETAIL, escaped,
-                                    wrapped, block_equation,
-                                    block_parameters, builder_of, reaches)
-from reports.simulink_blocks import decomposition
+from mrdamper.reports.drawing_text import (FONT, GREY, INK, WRAP_DETAIL,
+                                           escaped, wrapped, block_equation,
+                                           block_parameters, builder_of,
+                                           reaches)
+from mrdamper.reports.simulink_blocks import decomposition
 
 #: Font sizes (pt) the drawings set: a block's text, the small text (port
 #: numbers, signs, where a signal comes from and goes to), an equation.
@@ -126,7 +128,8 @@ def _node_id(block, element):
 def draw_subsystems(diagram, focus):
     """A graphviz ``Digraph`` of the blocks ``focus`` of ``diagram`` opened
     as Simulink subsystems: each block's Simulink-level decomposition
-    (:mod:`reports.simulink_blocks`) in a frame titled with the block's
+    (:mod:`mrdamper.reports.simulink_blocks`) in a frame titled with the
+    block's
     equation, its In and Out ports named by their signals and by the
     blocks the diagram wires them to. A wire between two of the ``focus``
     blocks runs from one's Out port to the other's In port.

@@ -10,7 +10,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from mrdamper.files.staging import atomic_path
-from reports.figures import plt, save_figure
+from mrdamper.reports.figures import plt, save_figure
 
 #: The maps drawn: column -> its label.
 MAPS = {"peak_force_N": "peak force (N)",

@@ -19,7 +19,7 @@ figures are 2D spatial views. Those draw the y axis downwards and with equal
 scales; each ``F_vs_...`` entity therefore carries a transform that flips
 the force axis up and scales it so that the loop fills a landscape view.
 The logged points stay in SI units. The writers also stream to Rerun
-viewers (``urls``, :mod:`reports.live`), with the file or without it.
+viewers (``urls``, :mod:`mrdamper.reports.live`), with the file or without it.
 
 This module is long: it is the one writer of the project's Rerun
 recordings, whole or streamed, and their entity layout, views and
@@ -35,9 +35,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from mrdamper.files.staging import atomic_path
-from reports import live
-from reports.signals import response_signals
-from reports.styles import PALETTE, variant_style
+from mrdamper.reports import live
+from mrdamper.reports.signals import response_signals
+from mrdamper.reports.styles import PALETTE, variant_style
 from mrdamper.engine.simulation import signal_values
 from mrdamper.constants.units import SIGNALS as SIGNAL_UNITS
 
@@ -516,7 +516,7 @@ def write_traces(path, runs, views, title="mrdamper traces", urls=()):
         Heading of the about text.
     urls : sequence of str
         Rerun viewers to stream the same recording to
-        (:func:`reports.live.recording`).
+        (:func:`mrdamper.reports.live.recording`).
 
     Returns
     -------
@@ -634,7 +634,7 @@ def write_response_traces(path, response, name="run", units=None,
     names, in the units ``units`` gives them (signal -> unit; the
     project's where it names one of its own), with the views of
     :func:`response_views`; ``urls`` viewers get the same
-    (:func:`reports.live.recording`)."""
+    (:func:`mrdamper.reports.live.recording`)."""
     run = Run(name, name, response, PALETTE[0],
               signals=response_signals(response, units))
     return write_traces(path, [run], response_views(run), title, urls)
@@ -663,7 +663,7 @@ def thesis_views(responses):
     against time) when the force-tracking runs are there."""
     from mrdamper.studies import scenarios
     from mrdamper.constants.thesis import FIGURE_CAPTIONS, TRACKING
-    from reports.figures import DAMPER_FIGURES
+    from mrdamper.reports.figures import DAMPER_FIGURES
 
     groups = {
         "bw_vs_mbw": [(s, label) for s, label in

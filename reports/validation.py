@@ -5,16 +5,16 @@ A figure has one row per window: measured and model force against time,
 then against velocity and against displacement (the F-v and F-x loops);
 the Rerun recording logs the same per window, the record's signals at
 ``/<window>/measured/<signal>``, the model's at ``/<window>/model/<signal>``
-(:mod:`reports.traces`' layout and views).
+(:mod:`mrdamper.reports.traces`' layout and views).
 """
 
 import textwrap
 from pathlib import Path
 from types import SimpleNamespace
 
-from reports.figures import ABSCISSAE, LEGEND, plt, save_figure_as
-from reports.styles import mpl_colour
-from reports.traces import PALETTE, Run, View, write_traces
+from mrdamper.reports.figures import ABSCISSAE, LEGEND, plt, save_figure_as
+from mrdamper.reports.styles import mpl_colour
+from mrdamper.reports.traces import PALETTE, Run, View, write_traces
 
 #: Colours: the measurement black-ish, the model as the first run colour.
 MEASURED_COLOUR = (60, 60, 60)
@@ -107,14 +107,16 @@ def write_figure(path, validations, title):
 
 
 def _response(t, **signals):
-    """A response-like object of :mod:`reports.traces` (``time``, outputs
+    """A response-like object of :mod:`mrdamper.reports.traces` (``time``,
+    outputs
     by label)."""
     return SimpleNamespace(time=t, output_labels=list(signals),
                            outputs=signals, input_labels=[], inputs={})
 
 
 def trace_runs(validations):
-    """Two :class:`reports.traces.Run` per window, measured and model."""
+    """Two :class:`mrdamper.reports.traces.Run` per window, measured and
+    model."""
     runs = []
     for v in validations:
         t, measured, model, xdot, x = scored(v)
@@ -158,7 +160,7 @@ def write_measured_figures(out_dir, results, overlays):
     models (``results["best"]``), and of the published anchor, each an
     SVG and PNG in ``out_dir/figures``; entries for
     ``results["figures"]``: file, caption."""
-    from reports.figures import save_figure
+    from mrdamper.reports.figures import save_figure
     entries = []
     shown = [("anchor", r["model"]) for r in results["rows"]
              if r["kind"] == "anchor" and r["model"] in overlays]

@@ -128,7 +128,7 @@ def test_plot_draws_every_signal_an_axes_per_unit(building, tmp_path):
 
 def test_import_mrdamper_loads_the_api_only_when_used():
     code = ("import sys, mrdamper; "
-            "print(sorted(m for m in ('reports', 'rerun', 'matplotlib', "
+            "print(sorted(m for m in ('mrdamper.reports', 'rerun', 'matplotlib', "
             "'mrdamper.api') if m in sys.modules)); "
             "mrdamper.plot; print('mrdamper.api' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True,

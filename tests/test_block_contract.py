@@ -9,25 +9,26 @@ import inspect
 import numpy as np
 import pytest
 
-from blocks import Block, block_of
-from blocks.control import (clipped_optimal, clipped_optimal_switch,
-                            force_tracking_controller,
-                            groundhook, hybrid, skyhook, skyhook_on_off)
-from blocks.dynamics import (current_filter, hysteresis,
-                             internal_displacement, quarter_car)
-from blocks.friction import dahl_force, friction_state, lugre_force
-from blocks.networks import FEATURES, lag, network
-from blocks.roads import haversine_bump, periodic_signal, sine_sweep
-from blocks.sources import (desired_force, sampled_signals, sine_excitation,
-                            steps, sum_of_sines_excitation,
-                            triangle_excitation)
-from blocks.static_maps import (bouc_wen_force, optimal_force,
-                                ride_outputs, suspension_stroke,
-                                viscous_damper, relative_velocity,
-                                scheduled_coefficient, spencer_force)
-from blocks.force_maps import (bingham_force, biviscous_force,
-                               hysteretic_biviscous_force, polynomial_force,
-                               tanh_force)
+from mrdamper.blocks import Block, block_of
+from mrdamper.blocks.control import (clipped_optimal, clipped_optimal_switch,
+                                     force_tracking_controller, groundhook,
+                                     hybrid, skyhook, skyhook_on_off)
+from mrdamper.blocks.dynamics import (current_filter, hysteresis,
+                                      internal_displacement, quarter_car)
+from mrdamper.blocks.friction import dahl_force, friction_state, lugre_force
+from mrdamper.blocks.networks import FEATURES, lag, network
+from mrdamper.blocks.roads import haversine_bump, periodic_signal, sine_sweep
+from mrdamper.blocks.sources import (desired_force, sampled_signals,
+                                     sine_excitation, steps,
+                                     sum_of_sines_excitation,
+                                     triangle_excitation)
+from mrdamper.blocks.static_maps import (bouc_wen_force, optimal_force,
+                                         ride_outputs, suspension_stroke,
+                                         viscous_damper, relative_velocity,
+                                         scheduled_coefficient, spencer_force)
+from mrdamper.blocks.force_maps import (bingham_force, biviscous_force,
+                                        hysteretic_biviscous_force,
+                                        polynomial_force, tanh_force)
 from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN
 from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.constants.vehicle import QUARTER_CAR
@@ -149,15 +150,16 @@ CASES = [
 
 
 def builders():
-    """Every block builder of the :mod:`blocks` package, found in its
-    source: the module-level functions that call :func:`blocks.leaf`
+    """Every block builder of the :mod:`mrdamper.blocks` package, found in its
+    source: the module-level functions that call :func:`mrdamper.blocks.leaf`
     themselves, by dotted name."""
     import ast
     from pathlib import Path
-    import blocks
+    import mrdamper.blocks
     found = set()
-    for path in sorted(Path(blocks.__file__).parent.glob("*.py")):
-        module = "blocks" if path.stem == "__init__" else f"blocks.{path.stem}"
+    for path in sorted(Path(mrdamper.blocks.__file__).parent.glob("*.py")):
+        module = ("mrdamper.blocks" if path.stem == "__init__"
+                  else f"mrdamper.blocks.{path.stem}")
         for node in ast.parse(path.read_text(encoding="utf-8")).body:
             if isinstance(node, ast.FunctionDef) and any(
                     isinstance(n, ast.Call) and getattr(n.func, "id", None)

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 import control as ct
 
-from blocks.dynamics import (current_filter, hysteresis, hysteresis_bound,
-                             internal_displacement)
-from blocks.sources import sine_excitation, velocity_reversals
-from blocks.static_maps import (bouc_wen_force, relative_velocity,
-                                scheduled_coefficient, spencer_force)
+from mrdamper.blocks.dynamics import (current_filter, hysteresis,
+                                      hysteresis_bound, internal_displacement)
+from mrdamper.blocks.sources import sine_excitation, velocity_reversals
+from mrdamper.blocks.static_maps import (bouc_wen_force, relative_velocity,
+                                         scheduled_coefficient, spencer_force)
 from mrdamper.engine.runs import MODELS
 from mrdamper.engine.simulation import Scenario, simulate
 from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN

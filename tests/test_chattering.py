@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import control as ct
 
-from blocks import Block, Crossing, leaf
+from mrdamper.blocks import Block, Crossing, leaf
 from mrdamper.engine.restarts import (CHATTER_RULES, Chattering, Switching,
                                       Watched)
 from mrdamper.engine.simulation import Scenario, simulate

@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from blocks.dynamics import hysteresis_bound
+from mrdamper.blocks.dynamics import hysteresis_bound
 from flat_models import BW, flat_force
 from cli_runner import main_exit, mrdamper
 

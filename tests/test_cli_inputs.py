@@ -306,8 +306,8 @@ def test_python_api_example_runs(tmp_path):
 def test_recorded_diagram_simulates_with_the_defaults():
     """``simulate(recorded_damper(...), Scenario(name))``: no inputs left to
     give."""
-    from diagrams.bouc_wen import bouc_wen_damper
-    from diagrams.recorded import recorded_damper
+    from mrdamper.diagrams.bouc_wen import bouc_wen_damper
+    from mrdamper.diagrams.recorded import recorded_damper
     from mrdamper.files.recordings import Recording
     from mrdamper.engine.simulation import Scenario, simulate
     t = np.linspace(0, 2, 2001)
@@ -384,7 +384,7 @@ def test_params_file_used_outside_its_fitted_currents_warns(tmp_path):
     Table 3.1's (the peak alpha(2) z_max + c0(2) at 1 m/s), with a
     warning."""
     import json
-    from blocks.dynamics import hysteresis_bound
+    from mrdamper.blocks.dynamics import hysteresis_bound
     from flat_models import BW
     path = tmp_path / "fit.json"
     path.write_text(json.dumps({"model": "bw", "params": {

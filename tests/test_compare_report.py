@@ -1,4 +1,4 @@
-"""The outputs of ``mrdamper compare`` (:func:`reports.comparison.
+"""The outputs of ``mrdamper compare`` (:func:`mrdamper.reports.comparison.
 write_comparison`), checked as a reader uses them: compare.json against
 the comparison worked out here with numpy, the figures as drawn, the HTML
 page in headless Chromium, the PDF with poppler's tools, the recording
@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from mrdamper.files.comparison import Signal, Tolerances, compare
-from reports import comparison as report
+from mrdamper.reports import comparison as report
 from test_report import (LEAST_MARGIN_PT, PAGE, WORD,
                          _legends_clear_of_axes, probed, tool)
 from test_traces import read_rrd

@@ -12,9 +12,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from blocks import Block, leaf
-from diagrams.force_tracking import force_tracking_loop
-from diagrams.recorded import driven_damper
+from mrdamper.blocks import Block, leaf
+from mrdamper.diagrams.force_tracking import force_tracking_loop
+from mrdamper.diagrams.recorded import driven_damper
 from mrdamper.engine import backends
 from mrdamper.studies import scenarios
 from mrdamper.engine.codegen import native_system
@@ -23,8 +23,8 @@ from mrdamper.engine.fastpath import flatten
 from mrdamper.files.inputs import Current, Excitation
 from mrdamper.files.recordings import Recording
 from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, scenario_diagram
-from mrdamper.engine.simulation import (Scenario, SimulationError, Solver, bind,
-                                 input_vector, simulate)
+from mrdamper.engine.simulation import (Scenario, SimulationError, Solver,
+                                        bind, input_vector, simulate)
 
 #: How closely the two backends must agree: N on the force, the state's
 #: own unit on every state (the issue's 1e-6 N).

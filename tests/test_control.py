@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from blocks.control import force_tracking_controller, switching_surfaces
-from blocks import Crossing
+from mrdamper.blocks.control import (force_tracking_controller,
+                                     switching_surfaces)
+from mrdamper.blocks import Crossing
 
 finite = st.floats(-1e6, 1e6, allow_nan=False)
 gain = st.floats(-1e3, 1e3, allow_nan=False)

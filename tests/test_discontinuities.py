@@ -6,10 +6,10 @@ equations whose reversals the flat solver finds by its own events."""
 import numpy as np
 import pytest
 
-from blocks.sources import (steps, sum_of_sines_excitation,
-                            triangle_excitation, velocity_reversals)
-from diagrams.bouc_wen import bouc_wen_damper
-from diagrams.recorded import driven_damper
+from mrdamper.blocks.sources import (steps, sum_of_sines_excitation,
+                                     triangle_excitation, velocity_reversals)
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper
+from mrdamper.diagrams.recorded import driven_damper
 from mrdamper.engine.runs import MODELS
 from mrdamper.engine.simulation import Scenario, discontinuities, simulate
 from flat_models import flat_force_located

@@ -19,7 +19,7 @@ import pytest
 from documented import first_table
 from mrdamper.studies import errata
 from mrdamper.cli import build_parser
-from reports.report import errata_context
+from mrdamper.reports.report import errata_context
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -113,14 +113,16 @@ def test_report_errata_context_without_a_readme(tmp_path):
     """The packages copied without README.md or docs/ beside them (as
     installed) give the report the same errata as the checkout does:
     the misprints of :mod:`mrdamper.studies.errata`."""
-    for package in ("blocks", "diagrams", "mrdamper", "reports"):
-        shutil.copytree(ROOT / package, tmp_path / package,
+    shutil.copytree(ROOT / "mrdamper", tmp_path / "mrdamper",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    for package in ("blocks", "diagrams", "reports"):
+        shutil.copytree(ROOT / package, tmp_path / "mrdamper" / package,
                         ignore=shutil.ignore_patterns("__pycache__"))
     assert not (tmp_path / "README.md").exists()
     assert not (tmp_path / "docs").exists()
     code = (
         "import json, sys; sys.path.insert(0, sys.argv[1]); "
-        "import reports.report as r; "
+        "import mrdamper.reports.report as r; "
         "print(json.dumps([r.__file__, r.errata_context()]))")
     done = subprocess.run([sys.executable, "-c", code, str(tmp_path)],
                           cwd=tmp_path, capture_output=True, text=True,

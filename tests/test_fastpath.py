@@ -1,4 +1,5 @@
-"""The compiled diagrams of mrdamper.engine.fastpath against python-control's own
+"""The compiled diagrams of mrdamper.engine.fastpath against python-control's
+own
 interconnect: same outputs, same states, same parameters, loops refused."""
 
 import pickle
@@ -8,8 +9,8 @@ import control as ct
 import numpy as np
 import pytest
 
-from blocks.sources import sine_excitation
-from diagrams.force_tracking import force_tracking_loop
+from mrdamper.blocks.sources import sine_excitation
+from mrdamper.diagrams.force_tracking import force_tracking_loop
 from mrdamper.engine.runs import DAMPERS, MODELS, diagram_for, run
 from mrdamper.studies import scenarios
 from mrdamper.engine.fastpath import AlgebraicLoopError, flatten
@@ -104,7 +105,7 @@ def test_loop_around_the_modified_model_agrees(waveform):
 def test_damper_driven_by_a_recording_agrees_with_the_interconnect(model):
     """The identification's diagram: the damper fed recorded i, x, xdot
     (the playback block vectorises its output over many times)."""
-    from diagrams.recorded import recorded_damper
+    from mrdamper.diagrams.recorded import recorded_damper
     from mrdamper.files.recordings import Recording
     times = np.linspace(0.0, 2.0, 401)
     signals = {"x": 0.5 * np.sin(3 * times), "xdot": 1.5 * np.cos(3 * times),
@@ -388,7 +389,7 @@ def test_sweeps_over_processes_use_the_fast_path():
 
 
 def test_a_single_block_compiles_too():
-    from blocks.dynamics import hysteresis
+    from mrdamper.blocks.dynamics import hysteresis
     from mrdamper.constants.thesis import BOUC_WEN
     block = hysteresis(params=dict(BOUC_WEN))
     bound = flatten(block).bind({"A": 1000.0})

@@ -11,10 +11,10 @@ import pytest
 
 from mrdamper.studies.ridestudy import VARIANTS, run_name
 from mrdamper.constants.vehicle import QUARTER_CAR
-from reports.figures import (BUMP_PANELS, CLOSED_FORM_GID,
-                             quarter_car_bump_figure,
-                             quarter_car_transmissibility_figure)
-from reports.styles import CURVES_PER_PANEL, panels_of
+from mrdamper.reports.figures import (BUMP_PANELS, CLOSED_FORM_GID,
+                                      quarter_car_bump_figure,
+                                      quarter_car_transmissibility_figure)
+from mrdamper.reports.styles import CURVES_PER_PANEL, panels_of
 
 
 def synthetic_study():
@@ -87,8 +87,8 @@ def test_panels_split_groups_in_equal_chunks():
 
 
 def test_the_viewer_colours_the_variants_as_the_figures_do():
-    from reports.styles import mpl_colour, variant_style
-    from reports.traces import quarter_car_views
+    from mrdamper.reports.styles import mpl_colour, variant_style
+    from mrdamper.reports.traces import quarter_car_views
     entry, responses = synthetic_study()
     bump = {name: r for name, r in responses.items()}
     runs, _ = quarter_car_views(bump)

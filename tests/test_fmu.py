@@ -17,10 +17,10 @@ from fmpy.validation import validate_fmu
 
 from cli_runner import mrdamper, mrdamper_here
 
-from blocks.sources import sampled_signals, steps
-from diagrams.bouc_wen import bouc_wen_damper
-from diagrams.modified_bouc_wen import modified_bouc_wen_damper
-from diagrams.recorded import driven_damper
+from mrdamper.blocks.sources import sampled_signals, steps
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper
+from mrdamper.diagrams.modified_bouc_wen import modified_bouc_wen_damper
+from mrdamper.diagrams.recorded import driven_damper
 from mrdamper.constants import spencer1997
 from mrdamper.constants.thesis import TABLE_3_1
 from mrdamper.engine.runs import MODELS

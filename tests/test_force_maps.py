@@ -1,18 +1,19 @@
 """The force maps of the models the thesis's Chapter 2 review names
-(:mod:`blocks.force_maps`), each against its paper's equation written
+(:mod:`mrdamper.blocks.force_maps`), each against its paper's equation written
 here in numpy as the paper states it (piecewise where the paper is), at
 many points, on the one-time path, the many-times path and compiled by
-numba; and their diagrams (:mod:`diagrams.reviewed`) against the filter
+numba; and their diagrams (:mod:`mrdamper.diagrams.reviewed`) against the
+filter
 of Eq 2.4 solved in closed form."""
 
 import numpy as np
 import pytest
 
-from blocks import block_of
-from blocks.force_maps import (bingham_force, biviscous_force,
-                               hysteretic_biviscous_force, polynomial_force,
-                               tanh_force)
-from diagrams.reviewed import FORCE_MAPS, reviewed_damper
+from mrdamper.blocks import block_of
+from mrdamper.blocks.force_maps import (bingham_force, biviscous_force,
+                                        hysteretic_biviscous_force,
+                                        polynomial_force, tanh_force)
+from mrdamper.diagrams.reviewed import FORCE_MAPS, reviewed_damper
 from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.models.polynomial import COEFFICIENTS as POLYNOMIAL_COEFFICIENTS
 from mrdamper.engine.codegen import kernel

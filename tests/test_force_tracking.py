@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from blocks.sources import desired_force, desired_force_edges
-from diagrams.force_tracking import force_tracking_loop
+from mrdamper.blocks.sources import desired_force, desired_force_edges
+from mrdamper.diagrams.force_tracking import force_tracking_loop
 from mrdamper.constants.thesis import TRACKING
 from mrdamper.engine.runs import DAMPERS, diagram_for, run as run_tracking
 from mrdamper.engine.simulation import discontinuities
@@ -110,7 +110,7 @@ def test_score_window_and_errors():
 @pytest.mark.parametrize("waveform", ["square", "sawtooth"])
 def test_waveforms_are_scipy_signals(waveform):
     from scipy import signal
-    from blocks.sources import WAVEFORMS
+    from mrdamper.blocks.sources import WAVEFORMS
     theta = np.linspace(-20, 20, 4001)
     theta = theta[np.abs(np.mod(theta + 1e-9, np.pi)) > 1e-6]
     ours = np.array([WAVEFORMS[waveform](th) for th in theta])

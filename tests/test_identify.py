@@ -7,8 +7,9 @@ trip through ``mrdamper simulate --params``."""
 import numpy as np
 import pytest
 
-from blocks.sources import sampled_reversals, sampled_signals, sampled_steps
-from diagrams.recorded import recorded_damper
+from mrdamper.blocks.sources import (sampled_reversals, sampled_signals,
+                                     sampled_steps)
+from mrdamper.diagrams.recorded import recorded_damper
 from flat_models import flat_force
 from mrdamper.files.recordings import Recording
 from mrdamper.engine.runs import DAMPERS

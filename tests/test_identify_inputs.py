@@ -5,22 +5,23 @@ currents outside the damper's rating refused.
 
 Every trace is made independently of the playback it tests: by the flat
 equations of ``flat_models`` (through ``test_identify.make_trace``) or by the
-project's damper driven by a step source (``blocks.sources.steps``), never by
-``diagrams.recorded``."""
+project's damper driven by a step source (``mrdamper.blocks.sources.steps``),
+never by
+``mrdamper.diagrams.recorded``."""
 
 import json
 
 import numpy as np
 import pytest
 
-from blocks.sources import (sampled_signals, sampled_steps, steps,
-                            sum_of_sines_excitation)
-from diagrams.recorded import driven_damper
+from mrdamper.blocks.sources import (sampled_signals, sampled_steps, steps,
+                                     sum_of_sines_excitation)
+from mrdamper.diagrams.recorded import driven_damper
 from mrdamper.constants.choices import CURRENT_HOLDS
 from mrdamper.cli import main
 from mrdamper.cli.commands import identify as identify_command
 from mrdamper.studies.identification import (Trace, TraceError, identify,
-                                     read_trace, simulated_trace)
+                                             read_trace, simulated_trace)
 from mrdamper.studies.identification.fit import _undetermined
 from mrdamper.studies.identification.search import INITIAL_STATES
 from mrdamper.files.paramfiles import read_params, warn_outside_fit

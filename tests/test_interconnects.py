@@ -9,8 +9,8 @@ import control as ct
 import numpy as np
 import pytest
 
-from diagrams.force_tracking import force_tracking_loop
-from diagrams.recorded import recorded_damper
+from mrdamper.diagrams.force_tracking import force_tracking_loop
+from mrdamper.diagrams.recorded import recorded_damper
 from mrdamper.engine import interconnects
 from mrdamper.engine.interconnects import LayoutError, layout, resolve_params
 from mrdamper.files.recordings import Recording

@@ -1,4 +1,5 @@
-"""The neural-network damper (blocks.networks, diagrams.network,
+"""The neural-network damper (mrdamper.blocks.networks,
+mrdamper.diagrams.network,
 mrdamper.studies.networks): its forward pass against scikit-learn's own
 prediction, its lags against the first-order step response, and a network
 trained on a simulated record that never reads the force it predicts."""
@@ -9,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from blocks.networks import FEATURES, network
+from mrdamper.blocks.networks import FEATURES, network
 from mrdamper.studies import networks
 
 

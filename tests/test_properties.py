@@ -3,7 +3,7 @@
 import numpy as np
 from hypothesis import HealthCheck, example, given, settings, strategies as st
 
-from blocks.dynamics import hysteresis_bound
+from mrdamper.blocks.dynamics import hysteresis_bound
 from mrdamper.engine.runs import MODELS
 from mrdamper.engine.simulation import Scenario, simulate
 from mrdamper.constants.thesis import BOUC_WEN, MODIFIED_BOUC_WEN

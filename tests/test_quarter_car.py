@@ -9,15 +9,17 @@ import pytest
 import control as ct
 from scipy import integrate
 
-from blocks.control import (clipped_current, groundhook_force, hybrid_force,
-                            on_off_current, skyhook_force)
-from blocks.static_maps import viscous_damper
-from diagrams.quarter_car import quarter_car_subsystems
+from mrdamper.blocks.control import (clipped_current, groundhook_force,
+                                     hybrid_force, on_off_current,
+                                     skyhook_force)
+from mrdamper.blocks.static_maps import viscous_damper
+from mrdamper.diagrams.quarter_car import quarter_car_subsystems
 from mrdamper.studies.roads import Road
 from mrdamper.engine.simulation import Solver, signal_values
-from mrdamper.studies.suspension import Ride, linear_quarter_car, lqr_gains, run_ride
+from mrdamper.studies.suspension import (Ride, linear_quarter_car, lqr_gains,
+                                         run_ride)
 from mrdamper.constants.vehicle import (CONTROLLERS, LQR_LIMITS,
-                              PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
+                                        PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
 
 MS, MU, KS, KT = (QUARTER_CAR[k] for k in ("ms", "mu", "ks", "kt"))
 C = PASSIVE_DAMPING_N_S_PER_M
@@ -209,7 +211,7 @@ def _dense_reference(response, duration):
     numpy and SciPy: Simpson's rule over the samples for each RMS (the Wk
     filter by ``control.forced_response`` on them), the largest sample of
     |x| refined by the parabola through it and its two neighbours."""
-    from blocks.weighting import wk_weighting
+    from mrdamper.blocks.weighting import wk_weighting
     t = response.time
     v = {s: signal_values(response, s) for s in ("zs_ddot", "x",
                                                  "tyre_load")}

@@ -26,8 +26,9 @@ from mrdamper.studies import scenarios
 from mrdamper.files.staging import staged_directory
 from mrdamper.pipelines.reproduce import OUTPUTS
 from mrdamper.engine.simulation import SimulationError
-from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, CHAPTER_3_CAPTIONS,
-                             MODIFIED_BOUC_WEN, TABLE_4_1_PEAK_N, TRACKING)
+from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN,
+                                       CHAPTER_3_CAPTIONS, MODIFIED_BOUC_WEN,
+                                       TABLE_4_1_PEAK_N, TRACKING)
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu",
                   "--disable-quic", "--no-first-run",
@@ -343,7 +344,7 @@ def test_table_4_1_peaks_are_marked_where_the_curves_peak():
     largest force; legends clear of the plot."""
     import matplotlib.pyplot as plt
     from mrdamper.engine.runs import run
-    from reports.figures import PEAK_GID, force_figure
+    from mrdamper.reports.figures import PEAK_GID, force_figure
     responses = {current: run(s) for current, s in scenarios.TABLE_4_1.items()}
     curves = [(f"{current} A", r) for current, r in responses.items()]
     for number, abscissa in (("4.4", "x"), ("4.5", "xdot"), ("4.6", "t")):
@@ -367,7 +368,8 @@ def test_tracking_figures_mark_section_4_3_and_show_the_current(
     desired and actual peaks, and an axes with the commanded current i of
     the run; legends clear of the plots."""
     import matplotlib.pyplot as plt
-    from reports.figures import ACTUAL_GID, DESIRED_GID, tracking_figure
+    from mrdamper.reports.figures import (ACTUAL_GID, DESIRED_GID,
+                                          tracking_figure)
     for waveform, thesis in TRACKING.items():
         response = tracking_runs[waveform]
         fig = tracking_figure(thesis["figure"], response)
@@ -396,9 +398,9 @@ def test_figure_captions_name_the_thesis_figure_and_the_builder(page):
         text = " ".join(figures[fid]["caption"].split())
         assert text.startswith(f"Figure {number} {caption}")
         assert "built by" in text
-    assert "blocks.dynamics.current_filter" in figures["fig3-6"]["caption"]
-    assert "diagrams.bouc_wen.bouc_wen_model" in figures["fig3-11"]["caption"]
-    assert "diagrams.modified_bouc_wen.modified_bouc_wen_model" in \
+    assert "mrdamper.blocks.dynamics.current_filter" in figures["fig3-6"]["caption"]
+    assert "mrdamper.diagrams.bouc_wen.bouc_wen_model" in figures["fig3-11"]["caption"]
+    assert "mrdamper.diagrams.modified_bouc_wen.modified_bouc_wen_model" in \
         figures["fig3-19"]["caption"]
 
 
@@ -504,7 +506,8 @@ def test_pdf_pages_render(built, tmp_path):
 def test_pdf_figures_are_vectors(built):
     """Every figure is a vector drawing, but for the data lines of the
     measured overlays (50,000 samples a line, drawn as images inside
-    vector axes, legends and labels: reports.validation): the pages with
+    vector axes, legends and labels: mrdamper.reports.validation): the pages
+    with
     an image are those overlays' pages, their legend's words in the
     page's text, no more pages than there are overlays."""
     pdf = str(built["out"] / "report.pdf")
@@ -629,7 +632,7 @@ def _svg_layout(svg):
 def _simulink_figures():
     """The Chapter 3 figures that are Simulink drawings (all but the flow
     chart of Fig 3.20)."""
-    from reports.block_diagrams import FIGURES, FLOW_CHART
+    from mrdamper.reports.block_diagrams import FIGURES, FLOW_CHART
     return [f for f in FIGURES if f.diagram != FLOW_CHART]
 
 
@@ -639,7 +642,7 @@ def test_chapter_3_drawings_read_left_to_right_port_to_port():
     arrow first, on its target's left edge; the In ports stand leftmost
     and the Out ports rightmost (in a complete diagram, the blocks no wire
     enters stand leftmost too)."""
-    from reports.block_diagrams import INPORT, OUTPORT, figure_svg
+    from mrdamper.reports.block_diagrams import INPORT, OUTPORT, figure_svg
     for figure in _simulink_figures():
         svg, _ = figure_svg(figure)
         nodes, edges = _svg_layout(svg)
@@ -677,9 +680,9 @@ def test_chapter_3_wires_name_their_ports_and_signals():
     ``in<k>``, and each Integrator's state names the first wire out of it.
     No wire is labelled with an ``xlabel``, which dot may set over a
     port's text."""
-    from reports.block_diagrams import DIAGRAMS, draw
-    from reports.subsystem_drawings import draw_subsystems
-    from reports.simulink_blocks import decomposition
+    from mrdamper.reports.block_diagrams import DIAGRAMS, draw
+    from mrdamper.reports.subsystem_drawings import draw_subsystems
+    from mrdamper.reports.simulink_blocks import decomposition
     from mrdamper.engine.interconnects import subsystems
     edge = re.compile(r"^\s*(\S+) -> (\S+)(?: \[(.*)\])?$")
     for figure in _simulink_figures():
@@ -747,9 +750,9 @@ def test_chapter_3_text_does_not_overlap_and_prints_at_8_pt():
     a port's name, a sign on a block's name), and every text printed at
     the drawing's scale on the landscape page is 8 pt or more, the drawing
     no taller than the page's text block."""
-    from reports.block_diagrams import (FIGURES, LEAST_PRINTED_PT,
-                                        PAGE_HEIGHT_PT, figure_svg,
-                                        print_scale, svg_height_pt)
+    from mrdamper.reports.block_diagrams import (FIGURES, LEAST_PRINTED_PT,
+                                                 PAGE_HEIGHT_PT, figure_svg,
+                                                 print_scale, svg_height_pt)
     for figure in FIGURES:
         svg, _ = figure_svg(figure)
         boxes = _text_boxes(svg)
@@ -772,9 +775,9 @@ def test_chapter_3_subsystems_draw_their_decompositions():
     (a node each, the In and Out ports between two drawn blocks joined),
     each Gain by its value; Fig 3.18 flags that it is not the printed
     Eq 2.5, naming the printed form and the erratum."""
-    from reports.block_diagrams import DIAGRAMS, figure_svg
-    from reports.subsystem_drawings import draw_subsystems
-    from reports.simulink_blocks import decomposition
+    from mrdamper.reports.block_diagrams import DIAGRAMS, figure_svg
+    from mrdamper.reports.subsystem_drawings import draw_subsystems
+    from mrdamper.reports.simulink_blocks import decomposition
     from mrdamper.engine.interconnects import subsystems
     for figure in _simulink_figures():
         if not figure.blocks:
@@ -802,7 +805,7 @@ def test_fig_3_20_is_the_flow_chart_with_its_code():
     desired force, the Bouc-Wen damper, Eq 3.1's steps and the tuning loop
     back to the gains, each step naming code that exists."""
     import importlib
-    from reports.flow_chart import ARROWS, STEPS
+    from mrdamper.reports.flow_chart import ARROWS, STEPS
     ids = [s.id for s in STEPS]
     assert ids[0] == "start" and ids[-1] == "end"
     assert ("tune", "gains", "") in ARROWS
@@ -833,7 +836,8 @@ def test_chapter_3_pages_print_at_8_pt_or_more(pdf_pages):
     the page footer's 8 pt; the block equations of the complete diagrams
     (Figs 3.11 and 3.19) are among them."""
     from mrdamper.engine.interconnects import subsystems
-    from reports.block_diagrams import DIAGRAMS, FIGURES, block_equation
+    from mrdamper.reports.block_diagrams import (DIAGRAMS, FIGURES,
+                                                 block_equation)
     pages = {}
     for number in [f.number for f in FIGURES]:
         for k, (width, height, words) in enumerate(pdf_pages):

@@ -19,9 +19,9 @@ from rerun.chunk import RrdReader
 
 from conftest import RIDE_DURATION_S
 from mrdamper.studies.ridestudy import (MEASURED, ROADS, VARIANTS, run_name,
-                                       sweep_duration)
+                                        sweep_duration)
 from mrdamper.constants.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
-                              QUARTER_CAR)
+                                        QUARTER_CAR)
 
 METRICS = ("body_acceleration_rms", "body_acceleration_wk_rms",
            "suspension_travel_rms", "suspension_travel_max", "tyre_load_rms")
@@ -92,7 +92,7 @@ def test_the_study_is_in_the_traces_and_not_in_the_matlab_folder(study):
         "quarter_car.transmissibility"))
     for key, figure in results["figures"].items():
         if key.startswith("quarter_car."):
-            assert figure["built_by"].startswith("reports.figures.")
+            assert figure["built_by"].startswith("mrdamper.reports.figures.")
             assert all((out / f).stat().st_size > 5000
                        for f in figure["files"])
 
@@ -303,7 +303,7 @@ def test_linear_transmissibility_is_the_closed_form(study):
     stiff = np.asarray(runs["passive 5 A"]["transmissibility"]["magnitude"])
     assert np.max(np.abs(stiff[band] / expected - 1)) > 0.2
     # and the figure's dashed line is the same closed form
-    from reports.figures import linear_transmissibility
+    from mrdamper.reports.figures import linear_transmissibility
     np.testing.assert_allclose(
         linear_transmissibility(f, entry["vehicle"], c), closed_form(f, c),
         rtol=1e-9)

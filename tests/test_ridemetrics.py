@@ -1,5 +1,6 @@
-"""The ISO 2631-1 Wk weighting (``blocks.weighting``) against the
-standard's table, the ride metrics of samples (``mrdamper.studies.ridemetrics``)
+"""The ISO 2631-1 Wk weighting (``mrdamper.blocks.weighting``) against the
+standard's table, the ride metrics of samples
+(``mrdamper.studies.ridemetrics``)
 against closed forms: sines, an AR(1) process, a second-order system; and
 the metrics integrated over a run's steps
 (``mrdamper.studies.runstatistics``) against closed forms and a dense
@@ -12,11 +13,12 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from blocks.weighting import wk_weighting
-from mrdamper.constants.iso2631 import WK_TABLE, WK_TABLE_FIRST_BAND, WK_TABLE_SCALE
+from mrdamper.blocks.weighting import wk_weighting
+from mrdamper.constants.iso2631 import (WK_TABLE, WK_TABLE_FIRST_BAND,
+                                        WK_TABLE_SCALE)
 from mrdamper.studies.ridemetrics import (WK_SETTLING_S, ride_metrics, rms,
-                                  rms_standard_error, transmissibility,
-                                  weighted_rms)
+                                          rms_standard_error, transmissibility,
+                                          weighted_rms)
 from mrdamper.studies.roads import Road
 
 H = wk_weighting()

@@ -1,5 +1,6 @@
 """The road inputs (``mrdamper.studies.roads``) and the ISO 8608 numbers
-(``mrdamper.constants.iso8608``), against independent computations: quadrature of
+(``mrdamper.constants.iso8608``), against independent computations: quadrature
+of
 the PSD, Welch spectra of the generated profile, the direct sum of its
 harmonics, numerical derivatives, zero crossings."""
 
@@ -11,11 +12,11 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 from mrdamper.constants.errors import InputError
-from mrdamper.constants.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW, band_rms,
-                              displacement_psd, road_velocity_psd,
-                              temporal_psd)
+from mrdamper.constants.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW,
+                                        band_rms, displacement_psd,
+                                        road_velocity_psd, temporal_psd)
 from mrdamper.studies.roads import Road
 
 

@@ -7,8 +7,9 @@ import pytest
 
 from mrdamper.engine.runs import MODELS
 from mrdamper.studies import scenarios
-from mrdamper.engine.simulation import (DEFAULT_SOLVER, Scenario, SimulationError,
-                                 Solver, discontinuities, simulate)
+from mrdamper.engine.simulation import (DEFAULT_SOLVER, Scenario,
+                                        SimulationError, Solver,
+                                        discontinuities, simulate)
 from mrdamper.constants.validation import ParameterError
 from flat_models import flat_force
 
@@ -81,7 +82,7 @@ def test_a_parameter_out_of_range_is_refused_before_running():
 
 
 def test_diagrams_refuse_parameters_out_of_range():
-    from diagrams.force_tracking import force_tracking_loop
+    from mrdamper.diagrams.force_tracking import force_tracking_loop
     from mrdamper.engine.runs import DAMPERS
     with pytest.raises(ParameterError, match="beta \\+ gamma"):
         MODELS["mbw"](params={"beta": -200.0})

@@ -1,5 +1,5 @@
 """The Simulink-level decompositions the Chapter 3 drawings show
-(:mod:`reports.simulink_blocks`), checked against the blocks' own
+(:mod:`mrdamper.reports.simulink_blocks`), checked against the blocks' own
 equations: the decomposed block graph, evaluated by the module's
 interpreter at random inputs, states and parameters, gives the outputs and
 state derivatives of the block's ``outfcn`` and ``updfcn``; and a
@@ -10,11 +10,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 from mrdamper.engine.interconnects import subsystems
-from reports.block_diagrams import DIAGRAMS, FIGURES
-from reports.simulink_blocks import (DECOMPOSITIONS, Decomposition, Element,
-                                     decomposition, evaluate, mismatch)
+from mrdamper.reports.block_diagrams import DIAGRAMS, FIGURES
+from mrdamper.reports.simulink_blocks import (DECOMPOSITIONS, Decomposition,
+                                              Element, decomposition, evaluate,
+                                              mismatch)
 
 POINTS = 40
 

@@ -12,6 +12,9 @@ from mrdamper.engine.fastpath import _cycles
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("blocks", "diagrams", "mrdamper", "reports")
+#: The folders of the checkout that install inside the mrdamper namespace
+#: (pyproject.toml's package-dir).
+NAMESPACED = ("blocks", "diagrams", "reports")
 LONG = 600
 
 
@@ -23,6 +26,8 @@ def modules():
             parts = path.relative_to(ROOT).with_suffix("").parts
             if parts[-1] == "__init__":
                 parts = parts[:-1]
+            if package in NAMESPACED:
+                parts = ("mrdamper",) + parts
             found[".".join(parts)] = path
     return found
 
@@ -52,16 +57,17 @@ def imports(path, known):
 
 
 #: The layers, bottom first: a module may import modules of its own layer
-#: and of the layers below it, never above. So ``blocks`` and ``diagrams``
+#: and of the layers below it, never above. So ``mrdamper.blocks`` and
+#: ``mrdamper.diagrams``
 #: import nothing of ``mrdamper`` but the constants and the models'
 #: descriptions (data, at the bottom: the constants read them), the
 #: simulation engine
 #: never imports the studies, the reports or the command line, nothing
 #: but the command line imports the command line, and the benchmarks are
 #: imported by nothing but their command.
-LAYERS = ("mrdamper.models", "mrdamper.constants", "blocks", "diagrams",
-          "mrdamper.engine",
-          "mrdamper.files", "mrdamper.studies", "reports",
+LAYERS = ("mrdamper.models", "mrdamper.constants", "mrdamper.blocks",
+          "mrdamper.diagrams", "mrdamper.engine",
+          "mrdamper.files", "mrdamper.studies", "mrdamper.reports",
           "mrdamper.pipelines", "mrdamper.api", "mrdamper.bench",
           "mrdamper.cli")
 
@@ -93,10 +99,10 @@ def test_every_import_goes_down_the_layers():
 
 
 def test_the_layer_check_sees_an_upward_import():
-    assert upward_imports({"blocks.sources": {"mrdamper.engine.simulation"},
-                           "mrdamper.cli": {"blocks.sources"},
+    assert upward_imports({"mrdamper.blocks.sources": {"mrdamper.engine.simulation"},
+                           "mrdamper.cli": {"mrdamper.blocks.sources"},
                            "mrdamper.studies.sweep": {"mrdamper.cli.options"}}
-                          ) == [("blocks.sources", "mrdamper.engine.simulation"),
+                          ) == [("mrdamper.blocks.sources", "mrdamper.engine.simulation"),
                                 ("mrdamper.studies.sweep", "mrdamper.cli.options")]
 
 

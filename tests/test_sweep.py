@@ -15,7 +15,8 @@ import pytest
 
 from cli_runner import Lines, mrdamper, mrdamper_here
 from flat_models import flat_force
-from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD, Point, measure)
+from mrdamper.pipelines.characterisation import (SAMPLES_PER_PERIOD, Point,
+                                                 measure)
 
 FIGURE_KEYS = ("peak_force_N", "min_force_N", "energy_per_cycle_J",
                "equivalent_damping_N_s_per_m", "force_at_peak_velocity_N")
@@ -219,7 +220,7 @@ def test_tune_on_a_dask_cluster_gives_the_local_result(tmp_path):
 
 def test_tick_labels_are_the_grid_values_as_short_as_keeps_them_true():
     from mrdamper.cli.options import grid_list
-    from reports.sweep import tick_labels
+    from mrdamper.reports.sweep import tick_labels
     parse = grid_list(0.0)
     assert tick_labels(parse("0.5:10:8")) == [
         "0.5", "1.86", "3.21", "4.57", "5.93", "7.29", "8.64", "10"]

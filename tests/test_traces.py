@@ -11,7 +11,7 @@ from rerun.chunk import RrdReader
 
 from mrdamper.engine.runs import MODELS
 from mrdamper.engine.simulation import Scenario, simulate
-from reports import traces
+from mrdamper.reports import traces
 
 
 def read_rrd(path):
@@ -271,7 +271,7 @@ def test_a_time_series_view_holds_its_data_and_two_labelled_lines(low,
     where at most 7 of them span the view: the range holds all of the
     data and at least two such lines, and spans at most 7 steps (or, when
     widened to reach a second line, 2 and the margins)."""
-    from reports.traces import MAX_LABELLED_STEPS, y_axis
+    from mrdamper.reports.traces import MAX_LABELLED_STEPS, y_axis
     axis = y_axis([(_Bounds(low, high), "x")])
     bottom, top = axis.range.as_arrow_array().to_pylist()[0]
     assert bottom <= low and top >= high
@@ -285,7 +285,7 @@ def test_every_time_series_view_of_a_ride_has_its_range(tmp_path):
     """simulate's and ride's blueprints: each time-series view carries a y
     range; simulate's first tab has the current beside the force."""
     import rerun.blueprint as rrb
-    from reports.traces import Run, blueprint, ride_views, run_views
+    from mrdamper.reports.traces import Run, blueprint, ride_views, run_views
 
     runs = [Run("ride", "ride", None, extent={s: 1.0 for s in (
         "zr", "zs", "zu", "zs_ddot", "x", "tyre_load", "Fc", "F", "i", "u",

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from blocks.sources import DESIRED_FORCES
+from mrdamper.blocks.sources import DESIRED_FORCES
 from mrdamper.studies.scenarios import TRACKING_RUNS
 from mrdamper.studies.tracking import SETTING_SOURCES, tracking_settings
 

@@ -379,7 +379,7 @@ def printed(value):
     plain, other numbers to 6 significant figures); other values as they
     are."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
-        from reports.report import environment
+        from mrdamper.reports.report import environment
         return environment().filters["num"](value)
     return value
 

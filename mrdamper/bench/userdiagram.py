@@ -15,7 +15,7 @@ import time
 import numpy as np
 import control as ct
 
-from diagrams.bouc_wen import bouc_wen_damper
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper
 
 #: The record: its length (s), its sample interval (s), the seed.
 DURATION_S, SAMPLE_S, SEED = 20.0, 0.005, 1940

@@ -8,7 +8,8 @@ and light to import (``--help`` imports no numerical library)."""
 #: (``"cubic"``: a command measured as an analog signal, as the records of
 #: :mod:`mrdamper.constants.records` carry it, sampled at 3 kHz with its
 #: switches' ringing; no restart at its samples, where a held command
-#: makes one at each of its jumps) (:func:`diagrams.recorded.driven_damper`).
+#: makes one at each of its jumps)
+#: (:func:`mrdamper.diagrams.recorded.driven_damper`).
 CURRENT_HOLDS = ("zoh", "linear", "cubic")
 
 #: How the velocity of a recorded motion that gives x only is derived

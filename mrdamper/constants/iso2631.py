@@ -5,7 +5,8 @@ human exposure to whole-body vibration - Part 1: General requirements*,
 Annex A (normative: the frequency weightings as transfer functions and
 their parameters) and Table 3 (the principal frequency weightings in
 one-third octaves). ISO 8041-1:2017 defines the same Wk. Nothing here is
-computed: these are the printed values; :func:`blocks.weighting.wk_weighting`
+computed: these are the printed values;
+:func:`mrdamper.blocks.weighting.wk_weighting`
 builds the filter from them and ``tests/test_ridemetrics.py`` checks it
 against :data:`WK_TABLE`.
 

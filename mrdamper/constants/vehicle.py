@@ -9,7 +9,8 @@ The ISO road and weighting values are in :mod:`mrdamper.constants.iso8608` and
 
 from types import MappingProxyType
 
-#: The controllers ``mrdamper ride`` offers (:mod:`mrdamper.studies.suspension`).
+#: The controllers ``mrdamper ride`` offers
+#: (:mod:`mrdamper.studies.suspension`).
 CONTROLLERS = ("passive", "skyhook", "skyhook-on-off", "groundhook",
                "hybrid", "clipped-optimal")
 #: The dampers: the thesis's two models, and the linear viscous one.
@@ -78,10 +79,11 @@ LQR_LIMITS = MappingProxyType({
 
 #: The band of force error over which the clipped-optimal law's step from
 #: Imin to Imax is spread (N), the project's choice: 1 % of the damper's
-#: force range at 5 A (:func:`blocks.control.clipped_optimal`).
+#: force range at 5 A (:func:`mrdamper.blocks.control.clipped_optimal`).
 CLIPPED_FORCE_BAND_N = 10.0
 
-# -- roads (the ISO 8608 numbers are in mrdamper.constants.iso8608) --------------------
+# -- roads (the ISO 8608 numbers are in mrdamper.constants.iso8608)
+# --------------------
 
 #: Project choice: the speed (m/s, 72 km/h) of ``mrdamper ride``'s default
 #: road, issue #13's "road C at 20 m/s".

@@ -1,15 +1,17 @@
 """The compiled backend's code: a diagram's right-hand side generated from
 its blocks and wiring, compiled by numba, cached on disk.
 
-:func:`native_system` takes the same :class:`mrdamper.engine.fastpath.FlatSystem`
+:func:`native_system` takes the same
+:class:`mrdamper.engine.fastpath.FlatSystem`
 the Python path integrates (the wiring flattened, the blocks in dependency
 order) and writes one Python module of straight-line code: ``rhs(t, x, p,
-dx)`` calls each block's own kernel (:mod:`blocks`: the equation, written
+dx)`` calls each block's own kernel (:mod:`mrdamper.blocks`: the equation,
+written
 once) with plain numbers, in the order the Python path calls it, and
 ``probe(t, x, p, g)`` gives the signals whose crossings are located. No
 equation is written here: a kernel is compiled as it stands, the module-level
 block functions it calls compiled with it (:func:`kernel`). A leaf that is
-not a block of :mod:`blocks` (the user's ``StateSpace`` or
+not a block of :mod:`mrdamper.blocks` (the user's ``StateSpace`` or
 ``NonlinearIOSystem``) is printed by :mod:`mrdamper.engine.userleaves`:
 from its matrices, as its own functions compiled by numba, or called in
 Python inside the compiled code (numba's ``objmode``).
@@ -27,8 +29,9 @@ module rather than a stale cache. The cache lives in
 A block's constants are packed by their kind: a number as one entry; an
 array as a run of entries, reshaped to its shape; a list or tuple of
 numbers as an array, of arrays as a tuple of arrays; an object (a recorded
-:class:`blocks.sources.Samples`, a road's
-:class:`blocks.roads.PeriodicQuintic`) as a named tuple of the attributes
+:class:`mrdamper.blocks.sources.Samples`, a road's
+:class:`mrdamper.blocks.roads.PeriodicQuintic`) as a named tuple of the
+attributes
 its kernel reads, each packed the same way. A constant of another kind (a
 function) cannot be compiled: :class:`NotCompilable` names the block.
 """
@@ -45,7 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 from mrdamper.engine import userleaves
 
 #: Environment variable naming the cache directory's parent.
@@ -54,7 +57,7 @@ CACHE_VARIABLE = "MRDAMPER_CACHE"
 
 class NotCompilable(ValueError):
     """A diagram the compiled backend cannot take (a leaf that is not a
-    :mod:`blocks` block, a constant it cannot pack)."""
+    :mod:`mrdamper.blocks` block, a constant it cannot pack)."""
 
 
 def cache_directory():
@@ -314,7 +317,7 @@ def _combination(combo, n_in, n_x, u_offset):
 
 def _plans(compiled, params):
     """The :class:`mrdamper.engine.userleaves.Plan` of each leaf that is
-    not a block of :mod:`blocks`, by leaf index."""
+    not a block of :mod:`mrdamper.blocks`, by leaf index."""
     return {k: userleaves.plan(leaf.system, leaf.path, params[k],
                                compiled._evaluated(leaf))
             for k, leaf in enumerate(compiled.leaves)

@@ -1,5 +1,5 @@
 """Where a diagram's right-hand side jumps or kinks, gathered from the
-blocks that declare it (see :mod:`blocks`).
+blocks that declare it (see :mod:`mrdamper.blocks`).
 
 A block declares crossings of its own signals (the hysteresis: its velocity
 input through 0; Eq 3.1: the force through 0 and the force error through
@@ -9,7 +9,8 @@ source's output and that source knows when the output crosses the level
 (the sine's velocity reversals, a recorded velocity's zeros), the times are
 known in advance and join the time events; otherwise (the force, a
 relative velocity, a velocity that depends on the state) the crossing is
-located during the integration (:class:`mrdamper.engine.simulation.ZeroCrossings`).
+located during the integration
+(:class:`mrdamper.engine.simulation.ZeroCrossings`).
 A signal wired from the diagram's inputs only is constant during a run and
 never crosses.
 """
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 
 #: Times closer than this (s) are one restart.
 TIME_TOLERANCE_S = 1e-9

@@ -11,7 +11,8 @@ fixed-point iteration: every call of its right-hand side evaluates every
 block's output function up to ``len(syslist) + 1`` times (about twenty
 times for the diagrams of Figs 3.11, 3.19 and 3.21). :func:`flatten`
 reads the interconnect's connection data once, nested interconnects
-included, through :func:`mrdamper.engine.interconnects.layout` (the one reader of
+included, through :func:`mrdamper.engine.interconnects.layout` (the one reader
+of
 python-control's internals), and returns a :class:`FlatSystem`, which
 evaluates each leaf block's output function at most once per call, in
 dependency order, by calling the block's own ``outfcn`` and ``updfcn``: no
@@ -31,7 +32,7 @@ dependency order) is decided per output and input (:func:`feedthrough`):
   3.21);
 - a linear ``StateSpace`` leaf (a ``TransferFunction`` is one inside an
   interconnect) feeds input j through to output i where D[i, j] != 0;
-- a block of :mod:`blocks` with an output kernel feeds every input
+- a block of :mod:`mrdamper.blocks` with an output kernel feeds every input
   through to every output;
 - any other leaf (the user's ``NonlinearIOSystem``) feeds input j through
   to output i where its ``outfcn`` changed output i when input j alone was
@@ -61,7 +62,8 @@ coupled across modules.
 
 A compiled system holds the blocks' functions, which are closures, so it
 cannot be pickled; to run simulations in worker processes
-(:mod:`mrdamper.studies.sweep`), pass what builds the diagram (a model key and a
+(:mod:`mrdamper.studies.sweep`), pass what builds the diagram (a model key and
+a
 scenario) and compile in the worker.
 """
 
@@ -71,7 +73,7 @@ from dataclasses import dataclass
 import numpy as np
 import control as ct
 
-from blocks import block_of
+from mrdamper.blocks import block_of
 from mrdamper.engine import interconnects
 
 

@@ -1,7 +1,8 @@
 """python-control's internals, read in one place.
 
 The compiled path (:mod:`mrdamper.engine.fastpath`), the gathering of
-discontinuities and the report's drawings (:mod:`reports.block_diagrams`)
+discontinuities and the report's drawings
+(:mod:`mrdamper.reports.block_diagrams`)
 need to know how an ``InterconnectedSystem`` is wired, which python-control
 keeps in attributes it does not document as public: ``syslist``,
 ``syslist_index``, ``input_offset``, ``state_offset``, ``connect_map``,

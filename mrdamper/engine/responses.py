@@ -8,7 +8,7 @@ a ``NonlinearIOSystem``, or an interconnect of them with the project's
 blocks and diagrams (a building with the Bouc-Wen damper of Fig 3.11
 between its ground and first floor). The inputs ``U`` over ``T`` drive it
 through a playback of their samples
-(:func:`blocks.sources.sampled_signals`, joined linearly as
+(:func:`mrdamper.blocks.sources.sampled_signals`, joined linearly as
 python-control joins them, or held), wired to the system's inputs in one
 more interconnect; the run restarts at every sample where the input's
 slope (linear) or value (held) changes, and at every discontinuity the
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import control as ct
 
-from blocks.sources import sampled_signals
+from mrdamper.blocks.sources import sampled_signals
 from mrdamper.engine import interconnects
 from mrdamper.engine.fastpath import AlgebraicLoopError, LeafError, flatten
 from mrdamper.engine.simulation import (CHUNK_ROWS, DEFAULT_SOLVER, Scenario,

@@ -1,15 +1,15 @@
 """From a scenario to its diagram, and a run: the dispatch by the model and
 waveform keys the command line and the scenarios name. The diagrams
-themselves take their subsystems (:mod:`diagrams`); only here are keys
+themselves take their subsystems (:mod:`mrdamper.diagrams`); only here are keys
 turned into builders."""
 
-from blocks.sources import sine_excitation
-from diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
-from diagrams.force_tracking import force_tracking_loop
-from diagrams.modified_bouc_wen import (modified_bouc_wen_damper,
-                                        modified_bouc_wen_model)
-from diagrams.recorded import driven_damper
-from diagrams.reviewed import FORCE_MAPS, damper_builder
+from mrdamper.blocks.sources import sine_excitation
+from mrdamper.diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
+from mrdamper.diagrams.force_tracking import force_tracking_loop
+from mrdamper.diagrams.modified_bouc_wen import (modified_bouc_wen_damper,
+                                                 modified_bouc_wen_model)
+from mrdamper.diagrams.recorded import driven_damper
+from mrdamper.diagrams.reviewed import FORCE_MAPS, damper_builder
 from mrdamper.constants.errors import InputError
 from mrdamper.engine.simulation import prepare, simulate
 
@@ -18,7 +18,7 @@ MODELS = {"bw": bouc_wen_model, "mbw": modified_bouc_wen_model}
 
 #: Model key -> builder of the damper alone (inputs i, x, xdot; and xddot
 #: for the models that switch on the acceleration's sign): the two of the
-#: thesis and those its Chapter 2 reviews (:mod:`diagrams.reviewed`).
+#: thesis and those its Chapter 2 reviews (:mod:`mrdamper.diagrams.reviewed`).
 DAMPERS = {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper,
            **{model: damper_builder(model) for model in FORCE_MAPS}}
 
@@ -28,7 +28,8 @@ def diagram_for(model, waveform=None, excitation=None, current=None):
     force-tracking loop of Fig 3.21 around it when ``waveform`` is given.
 
     ``excitation`` (a :class:`mrdamper.files.inputs.Excitation`) replaces the
-    Sine Wave; ``current`` (a :class:`mrdamper.files.inputs.Current`) drives the
+    Sine Wave; ``current`` (a :class:`mrdamper.files.inputs.Current`) drives
+    the
     open-loop damper's current input.
     """
     if waveform is not None:

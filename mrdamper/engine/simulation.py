@@ -15,11 +15,11 @@ is the Python backend's.
 Solver. The default (:data:`DEFAULT_SOLVER`) is LSODA with rtol = atol =
 1e-10 and max_step = 0.01 s. Every run is integrated segment by segment,
 restarted wherever a block of the diagram declares that its output or
-state derivative jumps or kinks (:mod:`blocks`, gathered by
+state derivative jumps or kinks (:mod:`mrdamper.blocks`, gathered by
 :func:`mrdamper.engine.discontinuities.gather`): at each velocity reversal the
 hysteresis sees, at each edge of a source, and at each located crossing,
 so no solver step crosses one. The controller of Eq 3.1 declares where
-the current switches (:func:`blocks.control.switching_surfaces`: F
+the current switches (:func:`mrdamper.blocks.control.switching_surfaces`: F
 through 0, and the force error Fc - G F through 0 and +-Imin/B,
 +-Imax/B), and :func:`simulate` locates each crossing (``solve_ivp``
 events) and restarts there, with the default solver, as Simulink's
@@ -259,7 +259,7 @@ def simulate(system, scenario, initial_state=None, fast=True, backend=None,
     Parameters
     ----------
     system : control.NonlinearIOSystem
-        A diagram (or block) with named inputs, as in :mod:`diagrams`.
+        A diagram (or block) with named inputs, as in :mod:`mrdamper.diagrams`.
     scenario : Scenario
     initial_state : array_like, optional
         Defaults to all zeros (the damper at rest, z = 0, u = 0).

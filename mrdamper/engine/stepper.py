@@ -40,7 +40,7 @@ class CommunicationStep:
 
 class Stepper:
     """``system`` (inputs held between steps, e.g. the damper of
-    :func:`diagrams.bouc_wen.bouc_wen_damper`) from rest, stepped by
+    :func:`mrdamper.diagrams.bouc_wen.bouc_wen_damper`) from rest, stepped by
     :meth:`advance`; :meth:`outputs` are its outputs at the current state
     under the inputs given.
 

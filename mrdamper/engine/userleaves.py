@@ -1,6 +1,6 @@
 """The user's own leaves on the compiled backend: what
 :mod:`mrdamper.engine.codegen` needs of a leaf that is not a block of
-:mod:`blocks`.
+:mod:`mrdamper.blocks`.
 
 - A ``StateSpace`` leaf (a ``TransferFunction`` becomes one inside an
   interconnect, and :func:`mrdamper.engine.responses.simulate` realises

@@ -2,7 +2,7 @@
 carries: the excitation (the thesis's sine, a sum of sines, a triangle, a
 recorded motion) and a commanded current that changes in time (steps, a
 recorded profile). :func:`mrdamper.engine.runs.diagram_for` turns them into the
-source blocks of :mod:`blocks.sources` that replace the Sine Wave of
+source blocks of :mod:`mrdamper.blocks.sources` that replace the Sine Wave of
 Figs 3.11 and 3.19 or drive the current input; being data, they travel to
 worker processes with the scenario.
 
@@ -19,8 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from blocks.sources import (sampled_signals, sine_excitation, steps,
-                            sum_of_sines_excitation, triangle_excitation)
+from mrdamper.blocks.sources import (sampled_signals, sine_excitation, steps,
+                                     sum_of_sines_excitation,
+                                     triangle_excitation)
 from mrdamper.constants.errors import InputError
 from mrdamper.constants.choices import CURRENT_HOLDS
 from mrdamper.files.measured import is_published_record

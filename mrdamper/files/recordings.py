@@ -1,7 +1,9 @@
 """Recorded traces: the one reader of sampled signals from a CSV file.
 
-Identification (:func:`mrdamper.studies.identification.read_trace`), the playback
-blocks (:func:`blocks.sources.sampled_signals`, fed a :class:`Recording`'s
+Identification (:func:`mrdamper.studies.identification.read_trace`), the
+playback
+blocks (:func:`mrdamper.blocks.sources.sampled_signals`, fed a
+:class:`Recording`'s
 arrays) and any comparison with another tool's run read their samples
 through :func:`read_csv`:
 
@@ -20,7 +22,8 @@ through :func:`read_csv`:
   resampled: the samples keep their recorded times).
 
 Every error is a :class:`RecordingError` (an
-:class:`mrdamper.constants.errors.InputError`): one line naming the file and the row
+:class:`mrdamper.constants.errors.InputError`): one line naming the file and
+the row
 (data rows counted from 1, with the file's line number) or the column.
 """
 

@@ -1,7 +1,7 @@
 """The damper models beside the thesis's two, one module each: a
 :class:`mrdamper.models.description.DamperModel` named ``MODEL``. Every
 part of the project that names such a model asks :func:`registry`; a new
-model is a new module here (and its block in :mod:`blocks`)."""
+model is a new module here (and its block in :mod:`mrdamper.blocks`)."""
 
 import functools
 import importlib

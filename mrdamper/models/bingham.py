@@ -8,7 +8,7 @@ MODEL = DamperModel(
     source=("W. Stanway, J. L. Sproston and N. G. Stevens, \"Non-linear "
             "modelling of an electro-rheological vibration damper\", "
             "Journal of Electrostatics 20, 167-184, 1987"),
-    block="blocks.force_maps:bingham_force",
+    block="mrdamper.blocks.force_maps:bingham_force",
     motion=("xdot",),
     # round values of the size of Spencer et al. 1997's prototype (about
     # 1.5 kN at 2.25 V and 0.2 m/s), not the paper's, which fits another

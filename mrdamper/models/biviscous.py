@@ -13,7 +13,7 @@ MODEL = DamperModel(
             "\"Applications of electro-rheological fluids in vibration "
             "control: a survey\", Smart Materials and Structures 5, "
             "464-482, 1996 (the nonlinear bi-viscous model)"),
-    block="blocks.force_maps:biviscous_force",
+    block="mrdamper.blocks.force_maps:biviscous_force",
     motion=("xdot",),
     defaults=frozen({"c_pra": 2.0e4, "c_prb": 3.0e4,  # pre-yield, N s/m
                      "c_poa": 2000.0, "c_pob": 500.0,  # post-yield, N s/m

@@ -15,7 +15,7 @@ MODEL = DamperModel(
             "paper's text nor a review quoting its equations was at hand "
             "to check it against), and an offset f0 of the project's, as "
             "every model here has"),
-    block="blocks.friction:dahl_force",
+    block="mrdamper.blocks.friction:dahl_force",
     motion=("xdot",),
     defaults=frozen({"kx_a": 2000.0, "kx_b": 500.0,  # viscous, N s/m
                      "kw_a": 100.0, "kw_b": 300.0,   # friction force, N
@@ -28,6 +28,6 @@ MODEL = DamperModel(
                    "rho": ("above", 0.0)}),
     linear=("kx_a", "kx_b", "kw_a", "kw_b", "f0"),
     searched=frozen({"log10_rho": FRICTION_RATE}),
-    states=("blocks.friction:friction_state",),
+    states=("mrdamper.blocks.friction:friction_state",),
     initial=frozen({"w0": FRICTION_STATE}),
     fit_rank=7)

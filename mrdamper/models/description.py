@@ -9,7 +9,8 @@ from types import MappingProxyType
 
 #: The search box of a friction state's rate rho, and of the state w at
 #: the first sample (w' = rho (xdot - |xdot| w),
-#: :func:`blocks.friction.friction_state`, which the friction models share).
+#: :func:`mrdamper.blocks.friction.friction_state`, which the friction models
+#: share).
 FRICTION_RATE = (0.0, 5.0, "the friction state's rate rho from 1 to 1e5 "
                            "1/m")
 FRICTION_STATE = (-1.0, 1.0, "the friction state w, at most 1 in size "
@@ -24,7 +25,8 @@ def frozen(mapping):
 @dataclass(frozen=True)
 class DamperModel:
     """A damper model: its force block wired behind the command filter of
-    Eq 2.4 (:func:`diagrams.reviewed.reviewed_damper`), its parameters and
+    Eq 2.4 (:func:`mrdamper.diagrams.reviewed.reviewed_damper`), its parameters
+    and
     how it is fitted.
 
     Attributes

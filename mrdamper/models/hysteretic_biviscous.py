@@ -11,7 +11,7 @@ MODEL = DamperModel(
             "hysteresis modeling of electrorheological and "
             "magnetorheological dampers\", Journal of Intelligent Material "
             "Systems and Structures 9, 642-649, 1998"),
-    block="blocks.force_maps:hysteretic_biviscous_force",
+    block="mrdamper.blocks.force_maps:hysteretic_biviscous_force",
     motion=("xdot", "xddot"),
     defaults=frozen({"c_pra": 2.0e4, "c_prb": 3.0e4, "c_poa": 2000.0,
                      "c_pob": 500.0,

@@ -16,7 +16,7 @@ MODEL = DamperModel(
             "varies with the command; here it does not), written with "
             "rho = sigma_0 a_0, kz_a, kz_b = sigma_a, sigma_0, c_a, c_b = "
             "sigma_2, sigma_b and an offset f0"),
-    block="blocks.friction:lugre_force",
+    block="mrdamper.blocks.friction:lugre_force",
     motion=("xdot",),
     defaults=frozen({"kz_a": 3.0e4, "kz_b": 9.0e4,   # N/m, per command
                      "sigma_1": 100.0,               # N s/m
@@ -30,6 +30,6 @@ MODEL = DamperModel(
                    "rho": ("above", 0.0)}),
     linear=("kz_a", "kz_b", "sigma_1", "c_a", "c_b", "f0"),
     searched=frozen({"log10_rho": FRICTION_RATE}),
-    states=("blocks.friction:friction_state",),
+    states=("mrdamper.blocks.friction:friction_state",),
     initial=frozen({"w0": FRICTION_STATE}),
     fit_rank=8)

@@ -21,7 +21,7 @@ MODEL = DamperModel(
             "for the field-dependent damping force of a magnetorheological "
             "damper\", Journal of Sound and Vibration 245(2), 375-383, "
             "2001"),
-    block="blocks.force_maps:polynomial_force",
+    block="mrdamper.blocks.force_maps:polynomial_force",
     motion=("xdot", "xddot"),
     defaults=frozen({**{name: 0.0 for name in COEFFICIENTS},
                      "p1a": 2000.0, "p1b": 500.0, "q0a": 100.0,

@@ -12,7 +12,7 @@ MODEL = DamperModel(
             "novel hysteretic model for magnetorheological fluid dampers "
             "and parameter identification using particle swarm "
             "optimization\", Sensors and Actuators A 132, 441-451, 2006"),
-    block="blocks.force_maps:tanh_force",
+    block="mrdamper.blocks.force_maps:tanh_force",
     motion=("x", "xdot"),
     defaults=frozen({"ca": 2000.0, "cb": 500.0,           # N s/m
                      "k": 500.0,                          # N/m

@@ -229,7 +229,7 @@ def write_outputs(out_dir, points, results, title):
     rows = [row for row, _ in results]
     write_text(out_dir / "sweep.csv", csv_text(rows))
     write_parquet(out_dir / "sweep.parquet", rows)
-    from reports.sweep import write_sweep_figures, write_sweep_traces
+    from mrdamper.reports.sweep import write_sweep_figures, write_sweep_traces
     write_sweep_figures(out_dir / "figures", rows,
                         [cycle for _, cycle in results])
     write_sweep_traces(out_dir / "sweep.rrd", points, results, title)

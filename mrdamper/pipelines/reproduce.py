@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from blocks.dynamics import saturated_peak
+from mrdamper.blocks.dynamics import saturated_peak
 from mrdamper.studies import scenarios
 from mrdamper.files.exports import write_matlab_folder
 from mrdamper.files.staging import staged_directory, write_text
@@ -21,19 +21,21 @@ from mrdamper.studies.measured import submit as submit_measured
 from mrdamper.studies.numbers import rounded
 from mrdamper.studies.progress import Progress
 from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
-                                       quarter_car_study)
+                                        quarter_car_study)
 from mrdamper.engine.runs import prepare_run, run
 from mrdamper.engine.simulation import DEFAULT_SOLVER
 from mrdamper.studies.sweep import default_workers, process_pool, sweep
 from mrdamper.constants.thesis import (APPENDIX_TRIALS, BOUC_WEN, EXCITATION,
-                             FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N,
-                             TRACKING)
-from mrdamper.studies.tracking import (TUNING_BOUNDS, score_scenario, scoring_run,
-                               trace_of, tracking_score, tune_quietly)
+                                       FIG_4_1_FORCE_RANGE_N, TABLE_4_1_PEAK_N,
+                                       TRACKING)
+from mrdamper.studies.tracking import (TUNING_BOUNDS, score_scenario,
+                                       scoring_run, trace_of, tracking_score,
+                                       tune_quietly)
 from mrdamper.constants.vehicle import DURATIONS_S
-from reports.validation import write_measured_figures
-from reports.figures import (DAMPER_FIGURES, QUARTER_CAR_FIGURES,
-                             force_figure, save_figure, tracking_figure)
+from mrdamper.reports.validation import write_measured_figures
+from mrdamper.reports.figures import (DAMPER_FIGURES, QUARTER_CAR_FIGURES,
+                                      force_figure, save_figure,
+                                      tracking_figure)
 
 #: Deviation (relative) below which a thesis number counts as reproduced:
 #: the thesis prints four significant figures.
@@ -231,7 +233,7 @@ def submit_study(executor, ride_duration, stream, backend=None,
 
 
 def quarter_car_figures(out_dir, entry, responses):
-    """The quarter-car study's figures (:data:`reports.figures.
+    """The quarter-car study's figures (:data:`mrdamper.reports.figures.
     QUARTER_CAR_FIGURES`), saved in ``out_dir/figures``; their entries of
     ``results["figures"]``."""
     figures = {}
@@ -360,15 +362,16 @@ def damper_figures(out_dir, responses, tracking_responses):
         paths = save_figure(force_figure(number, curves[which], abscissa),
                             out_dir / "figures", stem)
         figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
-                           "built_by": "reports.figures.force_figure"}
+                           "built_by": "mrdamper.reports.figures.force_figure"}
     for waveform, scenario in scenarios.TRACKING_RUNS.items():
         number = TRACKING[waveform]["figure"]
         stem = "fig" + number.replace(".", "_")
         paths = save_figure(
             tracking_figure(number, tracking_responses[scenario.name]),
             out_dir / "figures", stem)
-        figures[number] = {"files": [str(p.relative_to(out_dir)) for p in paths],
-                           "built_by": "reports.figures.tracking_figure"}
+        figures[number] = {
+            "files": [str(p.relative_to(out_dir)) for p in paths],
+            "built_by": "mrdamper.reports.figures.tracking_figure"}
     return figures
 
 
@@ -493,7 +496,8 @@ def reference_files(folder):
     """The reference files of ``reproduce --reference``, by scenario:
     each file of ``folder`` named after a scenario, ``/`` written ``__``
     (``table_4_1__current_2A.mat``, ``tracking__sine.csv``), read at once
-    (:func:`mrdamper.files.references.read_reference`), so a bad file is refused
+    (:func:`mrdamper.files.references.read_reference`), so a bad file is
+    refused
     before anything runs. Returns (scenario name -> (file name, signals),
     the names of the files that name no scenario)."""
     from mrdamper.files.references import read_reference
@@ -516,7 +520,7 @@ def against_simulink(out_dir, references, unmatched, responses, stream):
     write ``out_dir/against_simulink/<file stem>/`` as ``mrdamper
     compare`` does, and return the results' entry."""
     from mrdamper.files.comparison import compare, run_signals
-    from reports.comparison import write_comparison
+    from mrdamper.reports.comparison import write_comparison
     entries = []
     for name, (file_name, signals) in references.items():
         if name not in responses:
@@ -539,7 +543,8 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
               ride_duration=DURATIONS_S["random"], backend=None,
               measured_models=MEASURED_MODELS):
     """Run every scenario and the quarter-car study
-    (:mod:`mrdamper.studies.ridestudy`, its random road ``ride_duration`` s long)
+    (:mod:`mrdamper.studies.ridestudy`, its random road ``ride_duration`` s
+    long)
     and write ``results.json``, ``figures/``, ``traces.rrd`` (Rerun, the
     study's runs included), ``matlab/`` (``runs.mat``, one Simulink
     Structure With Time per scenario, and an SDI CSV file per scenario:
@@ -555,8 +560,8 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     (:func:`mrdamper.files.staging.staged_directory`): if a scenario or a stage
     fails, ``out_dir`` is left as it was and the error propagates.
     """
-    from reports.report import write_report
-    from reports.traces import write_reproduction_traces
+    from mrdamper.reports.report import write_report
+    from mrdamper.reports.traces import write_reproduction_traces
 
     out_dir = Path(out_dir)
     references, unmatched = ({}, []) if reference is None \

@@ -1,4 +1,5 @@
-"""The thesis's misprints, as data the report shows (:mod:`reports.report`),
+"""The thesis's misprints, as data the report shows
+(:mod:`mrdamper.reports.report`),
 so an installed package holds them without the docs beside it.
 
 :data:`MISPRINTS` repeats the bullets of "Known misprints" in

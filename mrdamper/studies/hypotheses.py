@@ -14,7 +14,7 @@ from typing import Mapping
 
 import numpy as np
 
-from blocks.dynamics import saturated_peak
+from mrdamper.blocks.dynamics import saturated_peak
 from mrdamper.constants.thesis import (BOUC_WEN, DESIRED_FORCE_AMPLITUDE_N,
                                        DISPLACEMENT_RANGE_M, DURATION_S,
                                        EXCITATION, TRACKING)
@@ -92,7 +92,8 @@ class Setup:
     excitation's ``X`` (m) and ``omega`` (rad/s); ``loop``: the desired
     force's ``amplitude`` (N), ``period`` (s), ``phase`` (rad) and Eq 3.1's
     ``i_min``, ``i_max`` (A) (by default
-    :func:`diagrams.force_tracking.loop_params`'); ``duration``: the stop
+    :func:`mrdamper.diagrams.force_tracking.loop_params`'); ``duration``: the
+    stop
     time (s); ``solver`` (None: the scenario's); ``backend``;
     ``u_start``: the filter starts at the commanded current (Table 4.1: I;
     the loop: Imax) rather than at 0; ``reading``: how a peak is read."""

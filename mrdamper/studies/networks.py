@@ -2,7 +2,8 @@
 non-parametric model the thesis recommends (Section 5.2), fitted and run
 through the same diagram as every other model.
 
-The network (:func:`blocks.networks.network`, in :func:`diagrams.network.
+The network (:func:`mrdamper.blocks.networks.network`, in
+:func:`mrdamper.diagrams.network.
 network_damper`) maps the displacement, the velocity and first-order lags
 of the velocity and of the command (:data:`VELOCITY_LAGS_S`,
 :data:`COMMAND_LAGS_S`) to the force: a feed-forward network in the manner
@@ -54,7 +55,7 @@ LAG_SOLVER = Solver()
 @dataclass(frozen=True)
 class Network:
     """A trained network damper: the lags' time constants and the weights
-    (:func:`blocks.networks.network`)."""
+    (:func:`mrdamper.blocks.networks.network`)."""
     velocity_lags_s: tuple
     command_lags_s: tuple
     centre: tuple
@@ -75,8 +76,8 @@ class Network:
 
     def diagram(self):
         """The network damper of these weights
-        (:func:`diagrams.network.network_damper`)."""
-        from diagrams.network import network_damper
+        (:func:`mrdamper.diagrams.network.network_damper`)."""
+        from mrdamper.diagrams.network import network_damper
         return network_damper(self)
 
     def as_json(self):
@@ -97,7 +98,7 @@ def _tuple(value):
 def untrained(velocity_lags_s=VELOCITY_LAGS_S, command_lags_s=COMMAND_LAGS_S,
               hidden=(1, 1)):
     """A network of zero weights: the diagram to compute the lags with."""
-    from blocks.networks import FEATURES
+    from mrdamper.blocks.networks import FEATURES
     n = len(FEATURES)
     return Network(tuple(velocity_lags_s), tuple(command_lags_s),
                    (0.0,) * n, (1.0,) * n, np.zeros((hidden[0], n)),
@@ -119,7 +120,7 @@ def features(record, backend=None, velocity_lags_s=VELOCITY_LAGS_S,
              command_lags_s=COMMAND_LAGS_S):
     """The network's inputs at every sample of ``record``: (samples,
     features), computed by the diagram."""
-    from blocks.networks import FEATURES
+    from mrdamper.blocks.networks import FEATURES
     response = run(untrained(velocity_lags_s, command_lags_s), record,
                    backend)
     found = {"x": record.x, "xdot": record.xdot}

@@ -25,7 +25,7 @@ import numpy as np
 import control as ct
 from scipy import signal
 
-from blocks.weighting import wk_weighting
+from mrdamper.blocks.weighting import wk_weighting
 
 #: The Wk filter's slowest decay rate (1/s): its slowest poles, the high
 #: pass at f1 = 0.4 Hz, Q1 = 1/sqrt(2), decay as e^(-2 pi f1 t / (2 Q1)).
@@ -59,7 +59,8 @@ def _uniform_step(t):
 def weighted_rms(t, acceleration, discard=0.0):
     """The ISO 2631-1 Wk-weighted RMS of an acceleration (m/s^2).
 
-    The acceleration is filtered by :func:`blocks.weighting.wk_weighting`
+    The acceleration is filtered by
+    :func:`mrdamper.blocks.weighting.wk_weighting`
     with ``control.forced_response``, from a filter at rest at ``t[0]``,
     and the RMS taken over ``t >= t[0] + discard``.
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from mrdamper.constants.units import COMMAND_RANGES
 from mrdamper.constants.vehicle import (DURATIONS_S, PASSIVE_DAMPING_N_S_PER_M,
-                              SPEED_M_PER_S)
+                                        SPEED_M_PER_S)
 
 #: The linear damper's label.
 LINEAR = f"linear {PASSIVE_DAMPING_N_S_PER_M:g} N s/m"
@@ -82,7 +82,8 @@ SHORTEST_SWEEP_S = 10.0
 def sweep_duration(duration):
     """The sweep's duration (s) in a study whose random road runs for
     ``duration`` s: min(60, max(10, duration)), the sweep's own 60 s
-    (:data:`mrdamper.constants.vehicle.DURATIONS_S`) for the default 100 s study, and
+    (:data:`mrdamper.constants.vehicle.DURATIONS_S`) for the default 100 s
+    study, and
     no longer than the random road in a short one (a test's), down to
     10 s. The linear car's H1 transmissibility from a sweep from rest does
     not depend on the sweep's rate (it is the ratio of the record's Fourier
@@ -162,8 +163,9 @@ def damper_force_range(velocities=FORCE_RANGE_VELOCITIES):
     """The Bouc-Wen damper's force on its saturated branch at 0 A and 5 A
     (N), alpha(I) z_max + c0(I) v (Eqs 2.1-2.3), at each of
     ``velocities`` (m/s), with Table 3.1's column."""
-    from blocks.dynamics import saturated_peak
-    from mrdamper.constants.thesis import BOUC_WEN, CURRENT_MAX_A, CURRENT_MIN_A
+    from mrdamper.blocks.dynamics import saturated_peak
+    from mrdamper.constants.thesis import (BOUC_WEN, CURRENT_MAX_A,
+                                           CURRENT_MIN_A)
     return {f"{v:g} m/s": {
         f"{i:g} A": float(saturated_peak(BOUC_WEN, i, v))
         for i in (CURRENT_MIN_A, CURRENT_MAX_A)} for v in velocities}
@@ -175,8 +177,9 @@ def damper_entry():
     (:func:`damper_force_range`) beside the linear car damper's c v, and
     its two parts at 0 A and 5 A, the yield force alpha(I) z_max (N) and
     the viscous c0(I) (N s/m)."""
-    from blocks.dynamics import hysteresis_bound
-    from mrdamper.constants.thesis import BOUC_WEN, CURRENT_MAX_A, CURRENT_MIN_A
+    from mrdamper.blocks.dynamics import hysteresis_bound
+    from mrdamper.constants.thesis import (BOUC_WEN, CURRENT_MAX_A,
+                                           CURRENT_MIN_A)
     p = BOUC_WEN
     currents = (CURRENT_MIN_A, CURRENT_MAX_A)
     return {

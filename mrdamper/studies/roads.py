@@ -14,7 +14,8 @@ an ISO 8608 profile): at constant speed v, over a period T_p,
 
 with A_k = sqrt(2 P_k), P_k the integral of the class's Gd(n) over the
 k-th bin [n_k - dn/2, n_k + dn/2] clipped to the band [n_low, n_high]
-(:data:`mrdamper.constants.iso8608.N_LOW`, :data:`~mrdamper.constants.iso8608.N_HIGH`), and
+(:data:`mrdamper.constants.iso8608.N_LOW`,
+:data:`~mrdamper.constants.iso8608.N_HIGH`), and
 phases phi_k uniform on [0, 2 pi) from ``numpy.random.default_rng(seed)``.
 So the variance, sum_k A_k^2 / 2, is exactly
 :func:`mrdamper.constants.iso8608.band_rms` squared, and the profile has period
@@ -30,7 +31,8 @@ Playback: the sum is evaluated once on a uniform grid of
 :data:`SAMPLES_PER_PERIOD` samples per period of the fastest harmonic (an
 inverse real FFT, as the frequencies are multiples of 1 / T_p) and played
 back by the periodic quintic spline through the grid
-(:func:`blocks.roads.periodic_signal`); ``zr_dot`` is that spline's own
+(:func:`mrdamper.blocks.roads.periodic_signal`); ``zr_dot`` is that spline's
+own
 derivative, so that the work the road does is exactly the integral of the
 tyre force times the zr_dot it plays. Measured on this machine (class C,
 20 m/s, 100 s: 5639 harmonics, a grid of 115 200 samples):
@@ -55,15 +57,16 @@ from functools import lru_cache
 import numpy as np
 from scipy import fft
 
-from blocks.roads import (PeriodicQuintic, haversine, haversine_bump,
-                          log_chirp, periodic_quintic_many, periodic_signal,
-                          sine_sweep)
+from mrdamper.blocks.roads import (PeriodicQuintic, haversine, haversine_bump,
+                                   log_chirp, periodic_quintic_many,
+                                   periodic_signal, sine_sweep)
 from mrdamper.constants.errors import InputError
-from mrdamper.constants.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW, WAVINESS,
-                              band_rms)
-from mrdamper.constants.vehicle import (BUMP_HEIGHT_M, BUMP_LENGTH_M, BUMP_START_M,
-                              DURATIONS_S, SPEED_M_PER_S, SWEEP_AMPLITUDE_M,
-                              SWEEP_F_START_HZ, SWEEP_F_STOP_HZ)
+from mrdamper.constants.iso8608 import (CLASSES, GD_N0, N0, N_HIGH, N_LOW,
+                                        WAVINESS, band_rms)
+from mrdamper.constants.vehicle import (BUMP_HEIGHT_M, BUMP_LENGTH_M,
+                                        BUMP_START_M, DURATIONS_S,
+                                        SPEED_M_PER_S, SWEEP_AMPLITUDE_M,
+                                        SWEEP_F_START_HZ, SWEEP_F_STOP_HZ)
 
 #: The kinds of road.
 KINDS = ("random", "bump", "sweep")
@@ -115,7 +118,8 @@ class Road:
         0 < f_start < f_stop) it sweeps between in ``duration``.
     n_low, n_high : float
         ``"random"``: the spatial-frequency band (cycles/m), ISO 8608's
-        :data:`~mrdamper.constants.iso8608.N_LOW` to :data:`~mrdamper.constants.iso8608.N_HIGH`.
+        :data:`~mrdamper.constants.iso8608.N_LOW` to
+        :data:`~mrdamper.constants.iso8608.N_HIGH`.
     """
     kind: str = "random"
     road_class: str = "C"
@@ -216,12 +220,14 @@ class Road:
     def source(self, name="road"):
         """The source block: outputs ``zr`` (m) and ``zr_dot`` (m/s).
 
-        ``"random"``: :func:`blocks.roads.periodic_signal`, the periodic
+        ``"random"``: :func:`mrdamper.blocks.roads.periodic_signal`, the
+        periodic
         quintic spline through the harmonic sum and its own derivative (no
-        time events); ``"bump"``: :func:`blocks.roads.haversine_bump`,
+        time events); ``"bump"``: :func:`mrdamper.blocks.roads.haversine_bump`,
         zr = height/2 (1 - cos(2 pi (speed t - start) / length)) on the
         bump, whose two ends are its time events; ``"sweep"``:
-        :func:`blocks.roads.sine_sweep`, zr = amplitude sin(phi(t)) with
+        :func:`mrdamper.blocks.roads.sine_sweep`, zr = amplitude sin(phi(t))
+        with
         phi' = 2 pi f_start (f_stop / f_start)^(t / duration).
         """
         if self.kind == "bump":

@@ -510,7 +510,8 @@ class RunStatistics:
     both, located inside their steps; for ``weighted``, the same integral
     of its square weighted by ``filter`` (a python-control transfer
     function, by default ISO 2631-1's Wk,
-    :func:`blocks.weighting.wk_weighting`), run from rest at t = 0; for
+    :func:`mrdamper.blocks.weighting.wk_weighting`), run from rest at t = 0;
+    for
     ``below`` = (signal, level), the time the signal spends below the
     level. ``begin`` records the backend and the solver that integrated
     the run and where the signals are among the outputs.
@@ -534,7 +535,7 @@ class RunStatistics:
         self.weighted, self.below = weighted, below
         self._whole = self.window_start <= 0.0
         if weighted and filter is None:
-            from blocks.weighting import wk_weighting
+            from mrdamper.blocks.weighting import wk_weighting
             filter = wk_weighting()
         self.modes = modes(filter) if weighted else (np.zeros(0),) * 3
         self.backend = self.solver = None

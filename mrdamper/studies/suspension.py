@@ -7,7 +7,7 @@ the damper's current (:func:`controller_blocks`):
 
 - ``passive``: a constant current (the diagram's input ``i``);
 - ``skyhook``, ``groundhook``, ``hybrid``: a desired force
-  (:mod:`blocks.control`), tracked by the Eq 3.1 loop of Fig 3.21;
+  (:mod:`mrdamper.blocks.control`), tracked by the Eq 3.1 loop of Fig 3.21;
 - ``skyhook-on-off``: Imax or Imin from the skyhook condition, directly;
 - ``clipped-optimal``: the LQR's desired force and the measured one give
   Imax or Imin directly (Dyke et al. 1996).
@@ -19,11 +19,12 @@ from typing import Mapping
 
 import numpy as np
 
-from blocks.control import (clipped_optimal, clipped_optimal_switch,
-                            force_tracking_controller, groundhook, hybrid,
-                            skyhook, skyhook_on_off)
-from blocks.static_maps import optimal_force, viscous_damper
-from diagrams.quarter_car import quarter_car_diagram, quarter_car_subsystems
+from mrdamper.blocks.control import (clipped_optimal, clipped_optimal_switch,
+                                     force_tracking_controller, groundhook,
+                                     hybrid, skyhook, skyhook_on_off)
+from mrdamper.blocks.static_maps import optimal_force, viscous_damper
+from mrdamper.diagrams.quarter_car import (quarter_car_diagram,
+                                           quarter_car_subsystems)
 from mrdamper.constants.errors import InputError
 from mrdamper.constants.validation import check_command
 from mrdamper.engine.simulation import (DEFAULT_SOLVER, Scenario, Solver,
@@ -31,8 +32,10 @@ from mrdamper.engine.simulation import (DEFAULT_SOLVER, Scenario, Solver,
 from mrdamper.constants.thesis import CURRENT_MIN_A
 from mrdamper.constants.units import COMMAND_RANGES
 from mrdamper.constants.vehicle import (CLIPPED_FORCE_BAND_N, CONTROLLER_GAINS,
-                              CONTROLLERS, DAMPER_KINDS, VEHICLE_UNITS, INNER_LOOP_GAINS, LQR_LIMITS,
-                              PASSIVE_DAMPING_N_S_PER_M, QUARTER_CAR)
+                                        CONTROLLERS, DAMPER_KINDS,
+                                        VEHICLE_UNITS, INNER_LOOP_GAINS,
+                                        LQR_LIMITS, PASSIVE_DAMPING_N_S_PER_M,
+                                        QUARTER_CAR)
 
 #: The parameter of each damper model that carries its force at rest,
 #: which a ride sets to 0: the thesis's two's x0, the others' f0.
@@ -58,7 +61,7 @@ def controller_blocks(controller, force_band=None):
     """The blocks that make the current under ``controller`` (none for
     ``passive``); clipped-optimal with a ``force_band`` of 0 is Dyke's
     step itself, its switch latched
-    (:func:`blocks.control.clipped_optimal_switch`)."""
+    (:func:`mrdamper.blocks.control.clipped_optimal_switch`)."""
     if controller == "passive":
         return []
     if controller in FORCE_LAWS:
@@ -116,7 +119,8 @@ def lqr_gains(vehicle=QUARTER_CAR, limits=LQR_LIMITS):
 
     The cost is the integral of sum_k (y_k / limit_k)^2 + (F / limit_F)^2
     over the outputs y = (zs_ddot, x, tyre_load) (Bryson's rule;
-    :data:`mrdamper.constants.vehicle.LQR_LIMITS`); the body acceleration depends on
+    :data:`mrdamper.constants.vehicle.LQR_LIMITS`); the body acceleration
+    depends on
     F directly, hence the cross weight N.
 
     Returns
@@ -560,7 +564,8 @@ def metrics_from(ride, t, body_acceleration, travel, tyre_load):
 
 def validity_warnings(ride, statistics):
     """Where the run left what the model holds for: the stroke beyond the
-    damper's +-:data:`mrdamper.constants.thesis.STROKE_M`, and the tyre lifting off
+    damper's +-:data:`mrdamper.constants.thesis.STROKE_M`, and the tyre lifting
+    off
     the road (the dynamic tyre load below minus the static load
     (ms + mu) g; the model keeps the tyre on the road), from the run's
     :func:`ride_statistics` over the whole run. One line each, none when

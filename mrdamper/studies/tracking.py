@@ -8,7 +8,7 @@ import numpy as np
 from scipy import optimize
 from scipy.stats import qmc
 
-from diagrams.force_tracking import loop_params
+from mrdamper.diagrams.force_tracking import loop_params
 from mrdamper.engine.runs import run
 from mrdamper.engine.simulation import Scenario, Solver
 from mrdamper.studies.sweep import sweep
@@ -43,7 +43,8 @@ def tracking_scenario(waveform, gain_b=None, gain_g=None, model="bw",
     parameters overridden by ``damper_params``.
 
     The desired force and controller parameters are
-    :func:`diagrams.force_tracking.loop_params`' (Section 4.3's gains for
+    :func:`mrdamper.diagrams.force_tracking.loop_params`' (Section 4.3's gains
+    for
     the waveform unless given, the excitation's period unless ``period`` is
     given, the sign-matching phase; ``loop`` may give ``amplitude``,
     ``period``, ``i_min`` and ``i_max``). Where the desired force jumps and
@@ -87,7 +88,8 @@ SETTING_SOURCES = {
 def tracking_settings():
     """The settings Section 4.3's runs use (:data:`mrdamper.studies.
     scenarios.TRACKING_RUNS`, built by :func:`tracking_scenario` from
-    :func:`diagrams.force_tracking.loop_params`), one row per waveform: the
+    :func:`mrdamper.diagrams.force_tracking.loop_params`), one row per
+    waveform: the
     desired force's amplitude (N), period (s) and phase (rad, and in units
     of pi), Eq 3.1's limits (A) and gains, the stop time (s), and
     ``one_number_for_two``: the thesis prints one number for both the
@@ -135,7 +137,8 @@ class ScoreWindow:
 
 
 def check_scorable(scenario):
-    """Raise :class:`mrdamper.constants.validation.ParameterError` for a tracking
+    """Raise :class:`mrdamper.constants.validation.ParameterError` for a
+    tracking
     scenario whose score cannot be computed: a duration or a desired-force
     period that is not a finite number > 0, or a period so long that the
     run extended to two of them would hold more than

@@ -113,7 +113,8 @@ def add_excitation_options(parser):
 
 
 def excitation_of(args, hint=""):
-    """The :class:`mrdamper.files.inputs.Excitation` of the options, or None for
+    """The :class:`mrdamper.files.inputs.Excitation` of the options, or None
+    for
     the thesis's x = sin(t) m; checked against the stroke (``hint`` is
     added to that message)."""
     from mrdamper.files.inputs import Excitation, check_stroke, read_motion
@@ -310,7 +311,7 @@ def add_output_options(parser, columns):
 def viewer_url(text):
     """``--connect URL``: the form of a Rerun viewer's address."""
     import argparse
-    from reports.live import check_url
+    from mrdamper.reports.live import check_url
     try:
         return check_url(text)
     except ValueError as err:
@@ -321,7 +322,7 @@ def add_viewer_options(parser):
     """``--spawn`` and ``--connect``: the run streamed to a Rerun viewer as
     it is computed, with the traces of ``--rrd`` and their blueprint."""
     from mrdamper.cli.options import integer
-    from reports.live import DEFAULT_PORT, DEFAULT_URL
+    from mrdamper.reports.live import DEFAULT_PORT, DEFAULT_URL
     parser.add_argument(
         "--spawn", nargs="?", const=DEFAULT_PORT, default=None,
         type=integer(1, "a port number in [1, 65535]", 65535),
@@ -343,7 +344,7 @@ def viewers_of(args):
     reachable (a spawned one started) or :class:`CommandError`: call it
     when the inputs are checked, before the run."""
     from mrdamper.constants.errors import ViewerError
-    from reports import live
+    from mrdamper.reports import live
     urls = []
     if getattr(args, "connect", None) or getattr(args, "spawn", None):
         live.quiet_connection_log()
@@ -368,7 +369,7 @@ def print_viewers(urls, lost, report):
     if not urls:
         return
     if lost is not None:
-        from reports.live import lost_viewer
+        from mrdamper.reports.live import lost_viewer
         raise lost_viewer(urls, lost)
     print(f"streamed the run to the Rerun viewer at "
           f"{', '.join(urls)}", file=report)

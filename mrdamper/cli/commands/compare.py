@@ -10,9 +10,9 @@ import argparse
 import sys
 
 from mrdamper.cli.commands.common import (add_duration_option,
-                                      add_excitation_options,
-                                      add_model_option, add_params_option,
-                                      check_output, print_notes)
+                                          add_excitation_options,
+                                          add_model_option, add_params_option,
+                                          check_output, print_notes)
 from mrdamper.cli.commands.simulate import add_current_options
 from mrdamper.cli.commands.track import add_controller_options
 from mrdamper.constants.errors import CommandError
@@ -258,7 +258,7 @@ def report(args, scenario, signals, references, tolerances, mapping):
     comparison = compare(signals, references, tolerances, mapping,
                          reference=str(args.reference), run=scenario.name)
     from mrdamper.files.staging import staged_directory
-    from reports.comparison import write_comparison
+    from mrdamper.reports.comparison import write_comparison
     # all of the output or none of it: built beside DIR, then moved in
     with staged_directory(args.out, OUTPUTS) as build:
         write_comparison(build, comparison, json_only=args.json_only)

@@ -161,7 +161,7 @@ def run(args):
     for line in fit.summary():
         print(line)
     if args.figure:
-        from reports.validation import write_figure
+        from mrdamper.reports.validation import write_figure
         from mrdamper.studies.validation import fitted
         write_figure(args.figure, fitted(fit, trace),
                      f"{args.model} fitted to {trace.source}")

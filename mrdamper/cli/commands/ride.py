@@ -25,13 +25,14 @@ import json
 import sys
 
 from mrdamper.cli.commands.common import (add_params_option,
-                                      add_viewer_options, check_output,
-                                      check_outputs, check_size,
-                                      model_and_params, print_viewers,
-                                      run_progress, viewers_of)
+                                          add_viewer_options, check_output,
+                                          check_outputs, check_size,
+                                          model_and_params, print_viewers,
+                                          run_progress, viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.cli.options import POSITIVE, integer, number, rated_current
-from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A, RATED_CURRENT_A
+from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
+                                       RATED_CURRENT_A)
 
 #: ``--road`` choices: the ISO 8608 classes, one bump, a sine sweep.
 ROADS = ("A", "B", "C", "D", "E", "F", "G", "H", "bump", "sweep")
@@ -92,7 +93,8 @@ def gains_of(args, unit="A"):
 
 
 def ride_of(args):
-    """The :class:`mrdamper.studies.suspension.Ride` the options describe, every
+    """The :class:`mrdamper.studies.suspension.Ride` the options describe,
+    every
     input checked."""
     from mrdamper.studies.suspension import Ride
     vehicle = read_vehicle(args.vehicle) if args.vehicle else {}
@@ -199,7 +201,8 @@ def run(args):
         if args.csv:
             write_csv = stack.enter_context(csv_rows(args.csv, columns))
         if args.rrd or urls:
-            from reports.traces import RIDE_COLOURS, RunStream, ride_views
+            from mrdamper.reports.traces import (RIDE_COLOURS, RunStream,
+                                                 ride_views)
             stream = stack.enter_context(RunStream(
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
                 views=ride_views, colours=RIDE_COLOURS, urls=urls))

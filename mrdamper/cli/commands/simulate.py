@@ -3,16 +3,16 @@
 import sys
 
 from mrdamper.cli.commands.common import (add_backend_option,
-                                      add_duration_option, add_hold_option,
-                                      run_progress, add_excitation_options,
-                                      check_motion_covers,
-                                      check_profile_covers,
-                                      add_model_option, add_output_options,
-                                      add_params_option, add_rate_option,
-                                      check_outputs, check_size, print_notes,
-                                      excitation_of, model_and_params,
-                                      print_exports, print_viewers,
-                                      read_file, viewers_of)
+                                          add_duration_option, add_hold_option,
+                                          run_progress, add_excitation_options,
+                                          check_motion_covers,
+                                          check_profile_covers,
+                                          add_model_option, add_output_options,
+                                          add_params_option, add_rate_option,
+                                          check_outputs, check_size,
+                                          print_notes, excitation_of,
+                                          model_and_params, print_exports,
+                                          print_viewers, read_file, viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.cli.options import current_setting
 from mrdamper.constants.thesis import DURATION_S, RATED_CURRENT_A
@@ -166,7 +166,7 @@ class _outputs:
             write_csv = self.stack.enter_context(
                 csv_rows(self.args.csv, self.columns))
         if self.args.rrd or self.urls:
-            from reports.traces import RunStream
+            from mrdamper.reports.traces import RunStream
             self.stream = self.stack.enter_context(RunStream(
                 self.args.rrd, self.scenario.name,
                 title=f"mrdamper simulate --model {self.scenario.model}",

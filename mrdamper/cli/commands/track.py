@@ -5,23 +5,23 @@ import json
 import sys
 
 from mrdamper.cli.commands.common import (add_backend_option,
-                                      add_duration_option,
-                                      add_excitation_options,
-                                      add_model_option, add_output_options,
-                                      add_params_option, add_rate_option,
-                                      check_motion_covers, check_output,
-                                      check_outputs, check_size, print_notes,
-                                      excitation_of, model_and_params,
-                                      print_exports, print_viewers,
-                                      viewers_of)
+                                          add_duration_option,
+                                          add_excitation_options,
+                                          add_model_option, add_output_options,
+                                          add_params_option, add_rate_option,
+                                          check_motion_covers, check_output,
+                                          check_outputs, check_size,
+                                          print_notes, excitation_of,
+                                          model_and_params, print_exports,
+                                          print_viewers, viewers_of)
 from mrdamper.constants.errors import CommandError
 from mrdamper.studies.tuning import GLOBAL_POINTS, LOCAL_EVALUATIONS
 from mrdamper.files.staging import write_text
 from mrdamper.cli.options import (FINITE, POSITIVE, SEED, integer,
                                   rated_current)
 from mrdamper.constants.thesis import (CURRENT_MAX_A, CURRENT_MIN_A,
-                             DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
-                             RATED_CURRENT_A, TRACKING)
+                                       DESIRED_FORCE_AMPLITUDE_N, DURATION_S,
+                                       RATED_CURRENT_A, TRACKING)
 
 #: The most runs a stage of ``tune`` takes: a Latin hypercube of 10^6
 #: points over the two gains is 0.1 % of each range apart, and at the
@@ -81,7 +81,8 @@ def add_controller_options(parser, with_gains, required):
 
 
 def loop_options(args):
-    """The keyword arguments of :func:`mrdamper.studies.tracking.tracking_scenario`
+    """The keyword arguments of
+    :func:`mrdamper.studies.tracking.tracking_scenario`
     the options give (the excitation and parameter file included)."""
     model, params = model_and_params(args)
     from mrdamper.files.paramfiles import refuse_varied_command
@@ -173,7 +174,7 @@ def run_track(args):
     if args.rrd or urls:
         # the traces logged (and streamed to the viewers) as the run
         # proceeds; the score and the other files from the whole run
-        from reports.traces import RunStream
+        from mrdamper.reports.traces import RunStream
         with RunStream(args.rrd, scenario.name, urls=urls,
                        title=f"mrdamper track --waveform {args.waveform}") \
                 as stream:

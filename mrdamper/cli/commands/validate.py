@@ -113,11 +113,11 @@ def run(args):
               f"{mean['mean_error_N']:>13.1f}")
     title = f"{model} ({origin}) against {named}"
     if args.figure:
-        from reports.validation import write_figure
+        from mrdamper.reports.validation import write_figure
         write_figure(args.figure, found, title)
         print(f"wrote {args.figure}")
     if args.rrd or urls:
-        from reports.validation import write_validation_traces
+        from mrdamper.reports.validation import write_validation_traces
         traces = write_validation_traces(args.rrd, found, title, urls)
         if args.rrd:
             print(f"wrote {args.rrd}")

@@ -4,7 +4,8 @@ recorded trace of displacement, current and force (Section 3.5).
 The thesis takes its parameters from an identification done elsewhere
 (Talatahari et al. 2012). Here a trace ``t, x, i, F`` (and ``xdot``, else
 derived from ``x``) drives the project's own damper diagram
-(:func:`diagrams.recorded.recorded_damper`: the damper of Fig 3.11 or 3.19
+(:func:`mrdamper.diagrams.recorded.recorded_damper`: the damper of Fig 3.11 or
+3.19
 fed by a playback of the samples: the motion by a cubic spline, the
 commanded current held from each sample to the next unless told to join
 it linearly), and the parameters are those that make the simulated force
@@ -76,10 +77,12 @@ Modules
 """
 
 from mrdamper.studies.identification.fit import Fit
-from mrdamper.studies.identification.model import FITTED, INVARIANTS, invariants, rescale
+from mrdamper.studies.identification.model import (FITTED, INVARIANTS,
+                                                   invariants, rescale)
 from mrdamper.studies.identification.search import identify
-from mrdamper.studies.identification.trace import (FIT_SOLVER, Trace, TraceError,
-                                           read_trace, simulated_trace)
+from mrdamper.studies.identification.trace import (FIT_SOLVER, Trace,
+                                                   TraceError, read_trace,
+                                                   simulated_trace)
 
 __all__ = ["FIT_SOLVER", "FITTED", "Fit", "INVARIANTS", "Trace", "TraceError",
            "identify", "invariants", "read_trace", "rescale",

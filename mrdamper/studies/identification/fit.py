@@ -6,12 +6,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from mrdamper.studies.identification.model import (BOX, FITTED, INITIAL,
-                                           INVARIANTS, OFFSETS,
-                                           recorded_diagram,
-                                           REVIEWED,
-                                           UNDETERMINED_RELATIVE_STD,
-                                           at_current, invariants,
-                                           regressors_at, rescale)
+                                                   INVARIANTS, OFFSETS,
+                                                   recorded_diagram, REVIEWED,
+                                                   UNDETERMINED_RELATIVE_STD,
+                                                   at_current, invariants,
+                                                   regressors_at, rescale)
 from mrdamper.engine.simulation import DEFAULT_SOLVER, simulate
 from mrdamper.studies.sweep import sweep
 from mrdamper.constants.zoo import PARAMETERS
@@ -55,7 +54,7 @@ class Fit:
         fit covers.
     current_hold : str
         How the current was played back between samples
-        (:data:`diagrams.recorded.CURRENT_HOLDS`).
+        (:data:`mrdamper.diagrams.recorded.CURRENT_HOLDS`).
     initial_state, initial_state_std : dict
         The state at the first sample when it was estimated (``u0`` in A,
         ``z0`` at the reported scale, ``z0/z_max``, and for the modified

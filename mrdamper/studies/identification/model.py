@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import optimize
 
-from blocks.dynamics import hysteresis_bound
+from mrdamper.blocks.dynamics import hysteresis_bound
 from mrdamper.engine.fastpath import flatten
 from mrdamper.studies.identification.trace import FIT_SOLVER, Trace
 from mrdamper.engine.simulation import SimulationError, Solver, bind, simulate
@@ -81,7 +81,8 @@ BOX = {
     "n": (1.0, 4.0, "n from 1 to 4"),
     # The Bouc-Wen model's spring rest position (Eq 2.1): the force offset
     # k0 (u) x0 depends on the command, so x0 is searched; every start
-    # has it at 0 (:func:`mrdamper.studies.identification.search.sobol_points`).
+    # has it at 0
+    # (:func:`mrdamper.studies.identification.search.sobol_points`).
     "x0": (-1.0, 1.0, "spring rest position x0 from -1 to 1 m"),
     # Modified model: coefficients relative to c1a (alpha at z_max = 1).
     "log10_alpha_a/c1a": (-6.0, 1.0, "alpha_a z_max / c1a, m/s"),

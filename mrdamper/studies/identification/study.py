@@ -9,7 +9,8 @@ from functools import partial
 import numpy as np
 
 from mrdamper.studies.identification.excitation import rich_excitation
-from mrdamper.studies.identification.model import FITTED, INVARIANTS, invariants
+from mrdamper.studies.identification.model import (FITTED, INVARIANTS,
+                                                   invariants)
 from mrdamper.studies.identification.search import identify
 from mrdamper.studies.identification.trace import simulated_trace
 from mrdamper.studies.numbers import rounded
@@ -172,7 +173,8 @@ def identification_results(stream=None, workers=None, executor=None,
                    "and scipy.optimize.least_squares over the hysteresis "
                    "rate, beta/gamma and eta; the force simulated through "
                    "the damper diagram driven by the recorded x, xdot, i "
-                   "(diagrams.recorded); confidence from the Jacobian"),
+                   "(mrdamper.diagrams.recorded); confidence from the "
+                   "Jacobian"),
         "excitation": {"duration_s": ex["duration"], "rate_hz": ex["rate"],
                        "amplitudes_m": list(ex["amplitudes_m"]),
                        "frequencies_hz": list(ex["frequencies_hz"]),

@@ -4,10 +4,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from diagrams.recorded import (CURRENT_HOLDS, DEFAULT_CURRENT_HOLD,
-                               recorded_damper)
+from mrdamper.diagrams.recorded import (CURRENT_HOLDS, DEFAULT_CURRENT_HOLD,
+                                        recorded_damper)
 from mrdamper.files.recordings import (Recording, RecordingError, check_times,
-                                 read_csv)
+                                       read_csv)
 from mrdamper.engine.runs import DAMPERS
 from mrdamper.engine.simulation import Scenario, Solver, simulate
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
@@ -74,7 +74,8 @@ class Trace:
         Where it came from, for messages.
     current_hold : str
         How the current is played back between samples
-        (:data:`diagrams.recorded.CURRENT_HOLDS`): held (``"zoh"``, the
+        (:data:`mrdamper.diagrams.recorded.CURRENT_HOLDS`): held (``"zoh"``,
+        the
         default) or joined linearly.
     valid : ndarray of bool, optional
         The samples a fit may use (a measured record's saturated force and
@@ -180,7 +181,7 @@ class Trace:
         """The recorded inputs of the damper, by signal name; the
         acceleration ``xddot`` is the velocity's derivative
         (``numpy.gradient``, second order), for the models that switch on
-        its sign (:mod:`diagrams.reviewed`)."""
+        its sign (:mod:`mrdamper.diagrams.reviewed`)."""
         return {"i": self.i, "x": self.x, "xdot": self.xdot,
                 "xddot": np.gradient(self.xdot, self.t, edge_order=2)}
 
