@@ -12,7 +12,8 @@ Reading the picture from left to right::
 
 import control as ct
 
-from mrdamper.diagrams import merge_params
+from mrdamper.diagrams import (DEFAULT_OUTPUTS, damper_outputs, merge_params,
+                               unread_outputs)
 from mrdamper.blocks.dynamics import current_filter, hysteresis
 from mrdamper.blocks.sources import sine_excitation
 from mrdamper.blocks.static_maps import bouc_wen_force, scheduled_coefficient
@@ -34,20 +35,25 @@ def bouc_wen_subsystems():
     ]
 
 
-def bouc_wen_damper(params=None, name="bouc_wen_damper"):
+def bouc_wen_damper(params=None, name="bouc_wen_damper",
+                    outputs=DEFAULT_OUTPUTS):
     """The Bouc-Wen damper of Fig 3.11 without its source, for use as a
-    subsystem (the force-tracking loop of Fig 3.21).
+    subsystem (the force-tracking loop of Fig 3.21, a user's structure).
 
-    Inputs ``i`` (A), ``x`` (m), ``xdot`` (m/s); outputs ``F``, ``u``, ``z``,
-    ``alpha``, ``c0``, ``k0``. ``params`` overrides Table 3.1's Bouc-Wen
-    column.
+    Inputs ``i`` (A), ``x`` (m), ``xdot`` (m/s); output ``F`` (N), or the
+    signals ``outputs`` names of :data:`OUTPUTS` (``F``, ``u``, ``z``,
+    ``alpha``, ``c0``, ``k0``; ``"all"`` for every one). ``params``
+    overrides Table 3.1's Bouc-Wen column.
     ``F`` resists the stroke: positive resisting extension (``x`` the
     extension, ``xdot`` its rate), so the end the piston leaves gets -F
     (docs/conventions.md, "Sign of F").
     """
+    outputs = damper_outputs(outputs, OUTPUTS, "Bouc-Wen damper")
+    subsystems = bouc_wen_subsystems()
     return ct.interconnect(
-        bouc_wen_subsystems(), inplist=["i", "x", "xdot"],
-        inputs=["i", "x", "xdot"], outlist=OUTPUTS, outputs=OUTPUTS,
+        subsystems, inplist=["i", "x", "xdot"],
+        inputs=["i", "x", "xdot"], outlist=outputs, outputs=outputs,
+        ignore_outputs=unread_outputs(subsystems, OUTPUTS, outputs),
         params=merge_params(params, BOUC_WEN), name=name)
 
 

@@ -76,8 +76,10 @@ def force_tracking_loop(damper, waveform="sine", params=None,
         ``z`` (the Bouc-Wen models'), ``force_error`` (Fc - G F) and ``y``
         for the modified model.
     """
-    # z and y where the damper has them (a force map has neither)
-    outputs = [s for s in OUTPUTS if s != "z" or "z" in damper.output_labels]
+    # u, z and y where the damper gives them (a force map has no z or y;
+    # a damper built with its default outputs gives F alone)
+    outputs = [s for s in OUTPUTS
+               if s not in ("u", "z") or s in damper.output_labels]
     outputs += ["y"] if "y" in damper.output_labels else []
     unused = [f"{damper.name}.{s}" for s in damper.output_labels
               if s not in outputs]

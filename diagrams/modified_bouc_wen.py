@@ -18,7 +18,8 @@ from mrdamper.blocks.dynamics import (current_filter, hysteresis,
 from mrdamper.blocks.sources import sine_excitation
 from mrdamper.blocks.static_maps import (relative_velocity,
                                          scheduled_coefficient, spencer_force)
-from mrdamper.diagrams import merge_params
+from mrdamper.diagrams import (DEFAULT_OUTPUTS, damper_outputs, merge_params,
+                               unread_outputs)
 from mrdamper.constants.thesis import EXCITATION, MODIFIED_BOUC_WEN
 
 #: Signals a modified Bouc-Wen diagram exposes, besides the excitation.
@@ -39,19 +40,24 @@ def modified_bouc_wen_subsystems():
     ]
 
 
-def modified_bouc_wen_damper(params=None, name="modified_bouc_wen_damper"):
+def modified_bouc_wen_damper(params=None, name="modified_bouc_wen_damper",
+                             outputs=DEFAULT_OUTPUTS):
     """The modified Bouc-Wen damper of Fig 3.19 without its source.
 
-    Inputs ``i`` (A), ``x`` (m), ``xdot`` (m/s); outputs ``F``, ``u``,
-    ``z``, ``y``, ``ydot``, ``alpha``, ``c0``, ``c1``. ``params`` overrides
-    Table 3.1's modified Bouc-Wen column.
+    Inputs ``i`` (A), ``x`` (m), ``xdot`` (m/s); output ``F`` (N), or the
+    signals ``outputs`` names of :data:`OUTPUTS` (``F``, ``u``, ``z``,
+    ``y``, ``ydot``, ``alpha``, ``c0``, ``c1``; ``"all"`` for every one).
+    ``params`` overrides Table 3.1's modified Bouc-Wen column.
     ``F`` resists the stroke: positive resisting extension (``x`` the
     extension, ``xdot`` its rate), so the end the piston leaves gets -F
     (docs/conventions.md, "Sign of F").
     """
+    outputs = damper_outputs(outputs, OUTPUTS, "modified Bouc-Wen damper")
+    subsystems = modified_bouc_wen_subsystems()
     return ct.interconnect(
-        modified_bouc_wen_subsystems(), inplist=["i", "x", "xdot"],
-        inputs=["i", "x", "xdot"], outlist=OUTPUTS, outputs=OUTPUTS,
+        subsystems, inplist=["i", "x", "xdot"],
+        inputs=["i", "x", "xdot"], outlist=outputs, outputs=outputs,
+        ignore_outputs=unread_outputs(subsystems, OUTPUTS, outputs),
         params=merge_params(params, MODIFIED_BOUC_WEN), name=name)
 
 

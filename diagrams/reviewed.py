@@ -16,7 +16,8 @@ the defaults are :data:`mrdamper.constants.zoo.DEFAULTS`.
 import control as ct
 
 from mrdamper.blocks.dynamics import current_filter
-from mrdamper.diagrams import merge_params
+from mrdamper.diagrams import (DEFAULT_OUTPUTS, damper_outputs, merge_params,
+                               unread_outputs)
 from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.models import builder, registry
 
@@ -28,14 +29,19 @@ FORCE_MAPS = {key: (builder(model.block), model.motion,
               for key, model in registry().items()}
 
 
-def reviewed_damper(model, params=None, name=None):
+#: The signals a reviewed model's damper can give.
+OUTPUTS = ["F", "u"]
+
+
+def reviewed_damper(model, params=None, name=None, outputs=DEFAULT_OUTPUTS):
     """The damper ``model`` (a key of :data:`FORCE_MAPS`) without its
     source.
 
     Inputs ``i`` (the command, the thesis's v: a current or a driver
     voltage) and the motion the force map takes (:data:`FORCE_MAPS`: of
-    ``x`` (m), ``xdot`` (m/s) and ``xddot`` (m/s^2)); outputs ``F`` (N) and
-    ``u`` (the filtered command). ``params`` overrides the model's
+    ``x`` (m), ``xdot`` (m/s) and ``xddot`` (m/s^2)); output ``F`` (N), or
+    the signals ``outputs`` names of ``F`` and ``u`` (the filtered
+    command; ``"all"`` for both). ``params`` overrides the model's
     defaults.
     ``F`` resists the stroke: positive resisting extension (``x`` the
     extension, ``xdot`` its rate), so the end the piston leaves gets -F
@@ -43,10 +49,13 @@ def reviewed_damper(model, params=None, name=None):
     """
     builder, motion, states = FORCE_MAPS[model]
     inputs = ["i", *motion]
+    outputs = damper_outputs(outputs, OUTPUTS, f"{model} damper")
+    subsystems = [current_filter(), *(state() for state in states),
+                  builder()]
     return ct.interconnect(
-        [current_filter(), *(state() for state in states), builder()],
-        inplist=inputs, inputs=inputs,
-        outlist=["F", "u"], outputs=["F", "u"],
+        subsystems, inplist=inputs, inputs=inputs,
+        outlist=outputs, outputs=outputs,
+        ignore_outputs=unread_outputs(subsystems, OUTPUTS, outputs),
         params=merge_params(params, DEFAULTS[model]),
         name=name or f"{model}_damper")
 
@@ -54,7 +63,7 @@ def reviewed_damper(model, params=None, name=None):
 def damper_builder(model):
     """``params -> reviewed_damper(model, params)``, the form
     :data:`mrdamper.engine.runs.DAMPERS` holds."""
-    def build(params=None, name=None):
-        return reviewed_damper(model, params, name)
+    def build(params=None, name=None, outputs=DEFAULT_OUTPUTS):
+        return reviewed_damper(model, params, name, outputs)
     build.__name__ = f"{model}_damper"
     return build

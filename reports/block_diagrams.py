@@ -64,7 +64,8 @@ LOOP = "mrdamper.diagrams.force_tracking.force_tracking_loop"
 DIAGRAMS = {
     BW: bouc_wen_model,
     MBW: modified_bouc_wen_model,
-    LOOP: lambda: force_tracking_loop(bouc_wen_damper(), "sine"),
+    LOOP: lambda: force_tracking_loop(bouc_wen_damper(outputs="all"),
+                                      "sine"),
 }
 
 #: Figures 3.6-3.21 (the subsystem-to-figure map of the diagrams' comments).

@@ -294,7 +294,8 @@ def test_python_api_example_runs(tmp_path):
     from pathlib import Path
     page = (Path(__file__).resolve().parents[1] / "docs" / "python-api.md"
             ).read_text(encoding="utf-8")
-    code = re.search(r"```python\n(.*?)```", page, flags=re.S).group(1)
+    section = page[page.index("## The thesis's diagrams with inputs"):]
+    code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
     t = np.arange(0, 3.0005, 1e-3)
     write_trace(tmp_path / "motion.csv", "t,x", [t, 0.1 * np.sin(2 * t)])
     write_trace(tmp_path / "current.csv", "t,i", [[0, 1, 2], [0, 1, 3]])

@@ -90,7 +90,7 @@ def held_reference(model, times, inputs):
     source = sampled_signals(times, [inputs[n] for n in names], names,
                              held=names)
     response = simulate(
-        driven_damper(DAMPERS[model](), source),
+        driven_damper(DAMPERS[model](outputs="all"), source),
         Scenario("held", duration=float(times[-1]),
                  samples_per_second=1.0 / (times[1] - times[0]),
                  edges=tuple(times[1:-1]), backend="python"))

@@ -194,7 +194,7 @@ def test_diagram_filters_the_command_as_eq_2_4(model):
     constant motion: u = 1 - exp(-eta t), and the force is the map's at
     that u (every model's own equation, independent here)."""
     p = random_params(model)
-    damper = reviewed_damper(model, p)
+    damper = reviewed_damper(model, p, outputs="all")
     motion = {"x": 0.01, "xdot": 0.05, "xddot": 1.0}
     inputs = {"i": 1.0, **{k: v for k, v in motion.items()
                            if k in damper.input_labels}}

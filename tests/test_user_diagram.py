@@ -228,6 +228,25 @@ def test_import_mrdamper_stays_light():
     assert out == ["False", "mrdamper.engine.responses"]
 
 
+def test_the_documented_damper_outputs_are_what_the_page_says(tmp_path):
+    """docs/python-api.md's first example, pasted with each commented
+    ``output_labels`` line printed: F alone, then the named signals, then
+    every one."""
+    import re
+    from pathlib import Path
+    page = (Path(__file__).resolve().parents[1] / "docs" / "python-api.md"
+            ).read_text(encoding="utf-8")
+    section = page[page.index("## The dampers as blocks"):]
+    code = re.search(r"```python\n(.*?)```", section, flags=re.S).group(1)
+    printed = re.sub(r"^(\S.*output_labels)(\s+#.*)$", r"print(\1)\2", code,
+                     flags=re.M)
+    done = subprocess.run([sys.executable, "-c", printed], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[:3] == [
+        "['F']", "['F', 'z']", "['F', 'u', 'z', 'alpha', 'c0', 'k0']"]
+
+
 def test_the_documented_example_runs(tmp_path):
     """docs/python-api.md's example of a user's diagram, as pasted."""
     import re

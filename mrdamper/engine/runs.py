@@ -3,6 +3,8 @@ waveform keys the command line and the scenarios name. The diagrams
 themselves take their subsystems (:mod:`mrdamper.diagrams`); only here are keys
 turned into builders."""
 
+from functools import partial
+
 from mrdamper.blocks.sources import sine_excitation
 from mrdamper.diagrams.bouc_wen import bouc_wen_damper, bouc_wen_model
 from mrdamper.diagrams.force_tracking import force_tracking_loop
@@ -18,9 +20,12 @@ MODELS = {"bw": bouc_wen_model, "mbw": modified_bouc_wen_model}
 
 #: Model key -> builder of the damper alone (inputs i, x, xdot; and xddot
 #: for the models that switch on the acceleration's sign): the two of the
-#: thesis and those its Chapter 2 reviews (:mod:`mrdamper.diagrams.reviewed`).
-DAMPERS = {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper,
-           **{model: damper_builder(model) for model in FORCE_MAPS}}
+#: thesis and those its Chapter 2 reviews (:mod:`mrdamper.diagrams.reviewed`),
+#: each giving every signal it has (the CLI's columns, the figures and the
+#: traces show them), where a user's default is F alone.
+DAMPERS = {model: partial(builder, outputs="all") for model, builder in
+           {"bw": bouc_wen_damper, "mbw": modified_bouc_wen_damper,
+            **{model: damper_builder(model) for model in FORCE_MAPS}}.items()}
 
 
 def diagram_for(model, waveform=None, excitation=None, current=None):

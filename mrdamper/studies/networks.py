@@ -78,7 +78,7 @@ class Network:
         """The network damper of these weights
         (:func:`mrdamper.diagrams.network.network_damper`)."""
         from mrdamper.diagrams.network import network_damper
-        return network_damper(self)
+        return network_damper(self, outputs="all")
 
     def as_json(self):
         return {k: np.asarray(v).tolist() for k, v in asdict(self).items()}
