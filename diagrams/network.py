@@ -24,8 +24,9 @@ def network_damper(weights, name="network_damper", outputs=DEFAULT_OUTPUTS):
     :class:`mrdamper.studies.networks.Network`, whose ``velocity_lags_s``
     and ``command_lags_s`` are the lags' time constants); output ``F``,
     or the signals ``outputs`` names of ``F`` and the lags (``"all"``).
-    ``F`` resists the stroke as the measured force did: positive resisting
-    extension (docs/conventions.md, "Sign of F")."""
+    ``F`` has the other dampers' sign, positive resisting extension, as
+    the records it is trained on are read (docs/conventions.md, "Sign of
+    F")."""
     lags = [lag(tau, "xdot", f"xdot_lag{k}") for k, tau in
             enumerate(weights.velocity_lags_s, start=1)]
     lags += [lag(tau, "i", f"i_lag{k}") for k, tau in
