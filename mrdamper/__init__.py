@@ -4,7 +4,8 @@ Bouc-Wen MR Damper Model" as python-control block diagrams.
 ``mrdamper.simulate(sys, T, U, X0, params, ...)`` simulates any
 python-control system as ``control.input_output_response`` does, on the
 engine (:func:`mrdamper.engine.responses.simulate`); ``mrdamper.traces``
-and ``mrdamper.plot`` log and draw any response (:mod:`mrdamper.api`).
+and ``mrdamper.plot`` log and draw any response, ``mrdamper.fmu`` writes
+a diagram as a native FMU (:mod:`mrdamper.api`).
 Each is imported when first used, so ``import mrdamper`` stays light.
 """
 
@@ -12,10 +13,11 @@ __version__ = "0.1.0"
 
 #: The names ``import mrdamper`` offers and the module each comes from,
 #: imported on first use, so that ``import mrdamper`` stays light:
-#: ``simulate`` (:mod:`mrdamper.engine.responses`), ``traces`` and ``plot``
-#: (:mod:`mrdamper.api`).
+#: ``simulate`` (:mod:`mrdamper.engine.responses`), ``traces``, ``plot``
+#: and ``fmu`` (:mod:`mrdamper.api`).
 _LAZY = {"simulate": "mrdamper.engine.responses",
-         "traces": "mrdamper.api", "plot": "mrdamper.api"}
+         "traces": "mrdamper.api", "plot": "mrdamper.api",
+         "fmu": "mrdamper.api"}
 
 
 def __getattr__(name):

@@ -1,10 +1,15 @@
-"""``mrdamper fmu``: the damper as an FMI 2.0 co-simulation FMU, checked
-as a host sees it, through FMPy: its model description validated and
-read, and co-simulations driven step by step (inputs set at each
-communication point, held over the step) against ``simulate`` under the
-same held inputs, against the continuous run, and at t = 0."""
+"""``mrdamper fmu``: the damper as a native FMI 2.0 FMU (model exchange
+and co-simulation, C sources and binaries for linux64, win64 and
+darwin64), checked as a host sees it, through FMPy alone: its model
+description validated and read, model exchange integrated by CVode and
+co-simulations driven step by step, each against the independent flat
+equations (tests/flat_models.py), and the FMU run where neither mrdamper
+nor a compiler can be found."""
 
 import json
+import os
+import subprocess
+import sys
 import zipfile
 
 import numpy as np
@@ -16,8 +21,9 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from cli_runner import mrdamper, mrdamper_here
+from flat_models import flat_force, flat_force_located
 
-from mrdamper.blocks.sources import sampled_signals, steps
+from mrdamper.blocks.sources import sine_excitation
 from mrdamper.diagrams.bouc_wen import bouc_wen_damper
 from mrdamper.diagrams.modified_bouc_wen import modified_bouc_wen_damper
 from mrdamper.diagrams.recorded import driven_damper
@@ -82,23 +88,6 @@ def thesis_inputs(times, current=2.0):
             "i": np.full(len(times), current)}
 
 
-def held_reference(model, times, inputs):
-    """``simulate`` of the damper under ``inputs`` held from each of
-    ``times`` to the next (a zero-order hold, restarted at every sample):
-    F, z, u at ``times``."""
-    names = ["x", "xdot", "i"]
-    source = sampled_signals(times, [inputs[n] for n in names], names,
-                             held=names)
-    response = simulate(
-        driven_damper(DAMPERS[model](outputs="all"), source),
-        Scenario("held", duration=float(times[-1]),
-                 samples_per_second=1.0 / (times[1] - times[0]),
-                 edges=tuple(times[1:-1]), backend="python"))
-    labels = list(response.output_labels)
-    return np.array([response.outputs[labels.index(s)]
-                     for s in ("F", "z", "u")])
-
-
 @pytest.mark.parametrize("model", ["bw", "mbw"])
 def test_fmpy_finds_nothing_to_fault_in_the_model_description(fmus, model):
     assert validate_fmu(str(fmus[model])) == []
@@ -127,8 +116,14 @@ def test_variables_carry_their_units_and_table_3_1_as_start(fmus, model):
     assert (per_amp.kg, per_amp.m, per_amp.s, per_amp.A) == (1, 0, -1, -1)
     initial = [description.modelVariables.index(variables[n])
                for n in ("F", "z", "u")]
+    derivatives = [description.modelVariables.index(d.variable)
+                   for d in description.derivatives]
+    assert len(derivatives) == description.numberOfContinuousStates == (
+        2 if model == "bw" else 3)
     assert sorted(description.modelVariables.index(u.variable)
-                  for u in description.initialUnknowns) == sorted(initial)
+                  for u in description.initialUnknowns) == sorted(
+        initial + derivatives)
+    assert description.numberOfEventIndicators >= 1    # the reversal
 
 
 def test_a_parameter_file_gives_the_start_values_and_the_command_unit(
@@ -158,51 +153,62 @@ def test_a_parameter_file_gives_the_start_values_and_the_command_unit(
 
 
 @pytest.mark.parametrize("model", ["bw", "mbw"])
-def test_cosimulation_is_simulate_under_the_held_inputs(fmus, model):
-    """The thesis's run (x = sin t, 2 A) stepped at 10 ms for 2 pi s agrees
-    with ``simulate`` under the same inputs held between communication
-    points to 1e-6 N, and z and u with it."""
-    times = np.linspace(0.0, 2 * np.pi, 629)
-    inputs = thesis_inputs(times)
-    ours = cosimulate(fmus[model], times, inputs)
-    reference = held_reference(model, times, inputs)
-    assert np.max(np.abs(ours[0] - reference[0])) < 1e-6
-    assert np.max(np.abs(ours[1:] - reference[1:])) < 1e-8
-    assert np.ptp(reference[0]) > 500.0          # a real run, not a rest
+def test_model_exchange_under_cvode_is_the_flat_equations(fmus, model):
+    """The thesis's run (x = sin t, 2 A) over 2 s, model exchange
+    integrated by FMPy's CVode at rtol 1e-8 (the inputs set at every
+    evaluation: mrdamper.files.fmu.model_exchange), against
+    the flat equations at 1e-12: within 0.05 N (measured 5e-5 N for bw),
+    through the velocity reversal at pi / 2."""
+    from mrdamper.files.fmu import model_exchange
+    times, (F,) = model_exchange(fmus[model], {
+        "x": np.sin, "xdot": np.cos, "i": lambda t: 2.0}, 2.0, rtol=1e-8)
+    reference = flat_force(model, 2.0, 1.0, 1.0, times)
+    assert np.max(np.abs(F - reference)) < 0.05
+    assert np.ptp(reference) > 500.0             # a real run, not a rest
+
+
+@pytest.mark.parametrize("model", ["bw", "mbw"])
+def test_cosimulation_at_1_ms_is_the_flat_equations(fmus, model):
+    """The same run co-simulated at 1 ms steps (inputs set at each
+    communication point): within 1 N of the flat equations."""
+    times = np.linspace(0.0, 2.0, 2001)
+    ours = cosimulate(fmus[model], times, thesis_inputs(times))
+    reference = flat_force(model, 2.0, 1.0, 1.0, times)
+    assert np.max(np.abs(ours[0] - reference)) < 1.0
 
 
 def test_a_stepped_current_is_followed_at_its_communication_point(fmus):
-    """A current stepped 0 -> 2 -> 5 A at communication points: the same
-    agreement, and u rises after each step as the filter of Eq 2.4."""
+    """A current stepped 0 -> 2 -> 5 A at communication points (10 ms):
+    held, so u rises after each step as the filter of Eq 2.4, and F is the
+    flat equations' under the same steps within 1 N."""
     times = np.linspace(0.0, 3.0, 301)
     inputs = thesis_inputs(times)
     inputs["i"] = np.select([times < 1.0, times < 2.0], [0.0, 2.0], 5.0)
     ours = cosimulate(fmus["mbw"], times, inputs)
-    reference = held_reference("mbw", times, inputs)
-    assert np.max(np.abs(ours[0] - reference[0])) < 1e-6
     eta = TABLE_3_1["mbw"]["eta"]
     k = int(np.searchsorted(times, 1.05))        # 50 ms after the step
     expected = 2.0 * (1 - np.exp(-eta * (times[k] - 1.0)))
     assert ours[2][k] == pytest.approx(expected, rel=1e-6)
+    reference, _ = flat_force_located(
+        "mbw", times, lambda t: (np.sin(t), np.cos(t)),
+        lambda t: 0.0 if t < 1.0 else 2.0 if t < 2.0 else 5.0, [1.0, 2.0])
+    assert np.max(np.abs(ours[0] - reference)) < 1.0
 
 
-def test_the_error_against_the_continuous_run_is_first_order(fmus):
-    """Against the continuous run (simulate's x = sin t, 2 A), the error of
-    the held inputs halves when the step halves."""
-    duration = 2 * np.pi
-    continuous = simulate(MODELS["bw"](), Scenario(
-        "continuous", inputs={"i": 2.0}, duration=duration,
-        samples_per_second=200.0 / duration, backend="python"))
-    labels = list(continuous.output_labels)
-    F = continuous.outputs[labels.index("F")]
+def test_the_cosimulation_error_falls_faster_than_the_step(fmus):
+    """Against the flat equations, halving the communication step divides
+    the error by more than 2 (measured 2.3 and 3.0 from 31 ms; held
+    inputs only halve it), and at 31 ms it is below 0.5 N (held inputs:
+    about 160 N): the motion inputs are extrapolated over a step."""
     errors = []
     for count in (201, 401, 801):
-        times = np.linspace(0.0, duration, count)
+        times = np.linspace(0.0, 2 * np.pi, count)
         ours = cosimulate(fmus["bw"], times, thesis_inputs(times))
-        stride = (count - 1) // 200
-        errors.append(np.max(np.abs(ours[0][::stride] - F)))
+        errors.append(np.max(np.abs(
+            ours[0] - flat_force("bw", 2.0, 1.0, 1.0, times))))
     ratios = [errors[0] / errors[1], errors[1] / errors[2]]
-    assert all(1.8 < r < 2.2 for r in ratios), (errors, ratios)
+    assert errors[0] < 0.5 and all(r > 2.0 for r in ratios), (errors,
+                                                              ratios)
 
 
 def test_the_output_at_t_0_is_the_initial_output(fmus):
@@ -227,6 +233,8 @@ def test_the_output_at_t_0_is_the_initial_output(fmus):
     (["--model", "tanh", "--out", "d.fmu"], "invalid choice: 'tanh'"),
     (["--model", "bw", "--out", "missing/d.fmu"], "does not exist"),
     (["--params", "missing.json", "--out", "d.fmu"], "missing.json"),
+    (["--model", "bw", "--platforms", "win32", "--out", "d.fmu"],
+     "win32: no toolchain here builds it; this machine builds linux64"),
 ])
 def test_bad_requests_are_one_line_and_write_nothing(tmp_path, args,
                                                      message):
@@ -238,14 +246,69 @@ def test_bad_requests_are_one_line_and_write_nothing(tmp_path, args,
         tmp_path.glob("*.zip"))
 
 
-def test_the_fmu_holds_its_slave_and_its_specification(fmus):
+MAGIC = {"linux64": (b"\x7fELF", ".so"), "win64": (b"MZ", ".dll"),
+         "darwin64": (b"\xcf\xfa\xed\xfe", ".dylib")}
+
+
+def test_the_fmu_holds_its_c_sources_and_a_binary_per_platform(fmus):
+    """sources/ (the interface, the printed diagram, the FMI headers) and
+    a binary for linux64, win64 and darwin64, each of its platform's
+    format and exporting the FMI functions, none naming Python."""
     with zipfile.ZipFile(fmus["mbw"]) as archive:
         names = set(archive.namelist())
-        spec = json.loads(archive.read("resources/damper.json"))
-    assert {"modelDescription.xml", "binaries/linux64/MRDamper.so",
-            "binaries/win64/MRDamper.dll"} <= names
-    assert spec["model"] == "mbw" and spec["params"] == dict(
-        TABLE_3_1["mbw"])
+        assert {"modelDescription.xml", "sources/fmi2.c", "sources/model.c",
+                "sources/fmi2Functions.h"} <= names
+        model_c = archive.read("sources/model.c").decode()
+        for platform, (magic, suffix) in MAGIC.items():
+            binary = archive.read(f"binaries/{platform}/mrdamper_mbw{suffix}")
+            assert binary.startswith(magic), platform
+            assert b"fmi2DoStep" in binary and b"fmi2GetDerivatives" in binary
+            assert b"python" not in binary.lower(), platform
+    assert "k_hysteresis_rate" in model_c and "import" not in model_c
+
+
+def test_the_fmu_runs_where_there_is_no_mrdamper_and_no_compiler(fmus,
+                                                                 tmp_path):
+    """A host with FMPy alone: mrdamper, pythonfmu and numba cannot be
+    imported and no compiler is on PATH; FMPy validates the FMU, and its
+    co-simulation gives the force this process gets from it."""
+    code = (
+        "import sys, json\n"
+        "for name in ('mrdamper', 'pythonfmu', 'numba', 'ziglang'):\n"
+        "    sys.modules[name] = None\n"
+        "import numpy as np, fmpy\n"
+        "from fmpy.validation import validate_fmu\n"
+        "t = np.linspace(0, 1, 1001)\n"
+        "table = np.array(list(zip(t, np.sin(t), np.cos(t), 2 + 0 * t)),\n"
+        "    dtype=[('time', float), ('x', float), ('xdot', float),\n"
+        "           ('i', float)])\n"
+        "r = fmpy.simulate_fmu(sys.argv[1], stop_time=1.0, step_size=1e-3,\n"
+        "    output_interval=1e-3, input=table, output=['F'])\n"
+        "print(json.dumps([validate_fmu(sys.argv[1]), r['F'].tolist()]))\n")
+    bare = str(tmp_path / "bin")
+    os.mkdir(bare)
+    done = subprocess.run([sys.executable, "-c", code, str(fmus["bw"])],
+                          capture_output=True, text=True, timeout=300,
+                          cwd=tmp_path, env={"PATH": bare,
+                                             "HOME": str(tmp_path)})
+    assert done.returncode == 0, done.stderr
+    problems, force = json.loads(done.stdout)
+    assert problems == []
+    t = np.linspace(0, 1, 1001)
+    reference = flat_force("bw", 2.0, 1.0, 1.0, t)
+    assert len(force) == 1001
+    assert np.max(np.abs(np.array(force) - reference)) < 1.0
+
+
+def test_a_path_that_cannot_be_written_is_refused_before_any_build(tmp_path):
+    """A folder that is a file: one line naming --out, nothing built."""
+    (tmp_path / "notes.txt").write_text("a file")
+    done = mrdamper_here("fmu", "--model", "bw", "--out",
+                         str(tmp_path / "notes.txt" / "d.fmu"), cwd=tmp_path)
+    assert done.returncode == 2
+    assert "argument --out" in done.stderr and len(
+        done.stderr.strip().splitlines()) == 1, done.stderr
+    assert not list(tmp_path.rglob("*.fmu"))
 
 
 # --- compare --reference model.fmu -------------------------------------------
@@ -271,9 +334,8 @@ def renamed(text, old, new):
 
 
 def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
-    """Our bw FMU against the bw run, x = sin t at 2 A, at the run's 1 ms:
-    within the first-order error of the held inputs (docs/fmu.md: about
-    5 N at 1 ms), and no closer than the hold allows."""
+    """Our bw FMU against the bw run, x = sin t at 2 A, at the run's 1 ms
+    (FMPy's own co-simulation loop): within 1 N."""
     done = mrdamper("compare", "--reference", str(fmus["bw"]), "--current",
                     "2", "--duration", "2", "--abs-tol", "F=8,z=0.08,u=1e-6",
                     "--out", str(tmp_path / "same"), "--json-only",
@@ -283,7 +345,7 @@ def test_compare_runs_an_fmu_under_the_run_s_inputs(fmus, tmp_path):
     found = json.loads((tmp_path / "same" / "compare.json").read_text())
     signals = {s["name"]: s for s in found["signals"]}
     assert sorted(signals) == ["F", "u", "z"]
-    assert 1.0 < signals["F"]["max_abs_difference"] < 8.0
+    assert signals["F"]["max_abs_difference"] < 1.0
 
 
 def test_compare_maps_the_fmu_s_inputs_and_outputs_by_name(fmus, tmp_path):
@@ -317,7 +379,8 @@ def not_an_input(text, name):
     (lambda src, dst: edited_fmu(src, dst, lambda t: not_an_input(t, "xdot")),
      "the FMU has no input for the run's xdot (its inputs: x, i)"),
     (lambda src, dst: edited_fmu(src, dst, drop=("binaries/linux64",)),
-     "built for another platform: no binary for linux64 (it has win64)"),
+     "built for another platform: no binary for linux64 (it has darwin64, "
+     "win64, and C sources"),
 ])
 def test_an_fmu_that_cannot_run_is_refused_in_one_line(fmus, tmp_path, make,
                                                        message):
@@ -426,10 +489,10 @@ def test_an_fmu_input_in_other_units_gets_the_run_s_signal_converted(
 def test_a_file_of_another_model_is_an_fmu_that_runs_as_simulate(
         tmp_path, model, fitted):
     """Every model exports: a file of the Dahl or the tanh model is an FMU
-    whose inputs are its damper's, validated by FMPy, and co-simulated
-    under held inputs it gives simulate's force under the same held
-    inputs (the independent reference: the diagram run by the Python
-    backend, restarted at every sample)."""
+    whose inputs are its damper's, validated by FMPy, and co-simulated at
+    1 ms under x = sin t, 1.5 A it gives the force of the same damper run
+    continuously by simulate's Python backend within 1 N (the reference
+    evaluates the blocks in Python, not the printed C)."""
     from mrdamper.constants.zoo import DEFAULTS
     from mrdamper.engine.runs import DAMPERS as ALL
     params = tmp_path / f"{model}.json"
@@ -444,7 +507,7 @@ def test_a_file_of_another_model_is_an_fmu_that_runs_as_simulate(
     assert sorted(n for n, v in variables.items()
                   if v.causality == "input") == sorted(names)
     assert float(variables["f0"].start) == fitted["f0"]
-    times = np.arange(0.0, 1.0 + 1e-9, 0.01)
+    times = np.arange(0.0, 1.0 + 1e-9, 0.001)
     inputs = {n: thesis_inputs(times, 1.5)[n] for n in names}
     description = read_model_description(str(out))
     refs = {v.name: v.valueReference for v in description.modelVariables}
@@ -465,14 +528,14 @@ def test_a_file_of_another_model_is_an_fmu_that_runs_as_simulate(
         force.append(fmu.getReal([refs["F"]])[0])
     fmu.terminate()
     fmu.freeInstance()
-    source = sampled_signals(times, [inputs[n] for n in names], names,
-                             held=names)
     response = simulate(
-        driven_damper(ALL[model](), source),
-        Scenario("held", duration=float(times[-1]), samples_per_second=100,
-                 edges=tuple(times[1:-1]), backend="python",
-                 params={**DEFAULTS[model], **fitted}))
+        driven_damper(ALL[model](), sine_excitation()),
+        Scenario("continuous", duration=1.0, samples_per_second=1000,
+                 backend="python", inputs={"i": 1.5},
+                 params={**DEFAULTS[model], **fitted, "X": 1.0,
+                         "omega": 1.0}))
     expected = response.outputs[list(response.output_labels).index("F")]
-    # both integrate at rtol = 1e-10 on the states: 1e-9 of the force
-    np.testing.assert_allclose(force, expected, rtol=1e-9, atol=1e-6)
+    assert np.max(np.abs(np.array(force) - expected)) < 1.0
+    assert np.ptp(expected) > 100.0
+
 

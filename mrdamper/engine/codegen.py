@@ -37,6 +37,7 @@ function) cannot be compiled: :class:`NotCompilable` names the block.
 """
 
 import bisect
+from dataclasses import dataclass
 import functools
 import hashlib
 import importlib.util
@@ -146,9 +147,11 @@ class _Packer:
         self.parts = []
         self.size = 0
         self.classes = {}          # generated name -> (type name, fields)
+        self.labels = {}           # offset -> what a number is
 
     def number(self, value, what):
         offset = self._append(np.array([float(value)]))
+        self.labels[offset] = what
         if isinstance(value, (bool, np.bool_)):
             return f"(p[{offset}] != 0.0)"
         if isinstance(value, (int, np.integer)):
@@ -464,6 +467,47 @@ def _generate(compiled, probes, params, inputs, plans):
     source = "\n".join(header + imports + classes + [""] + rhs + [""]
                        + probe + [""] + output) + "\n"
     return source, kernels, layout
+
+
+@dataclass(frozen=True)
+class PrintedSchedule:
+    """A diagram's schedule as printed for numba (:func:`printed_schedule`),
+    what the C printer (:mod:`mrdamper.engine.cprinter`) prints again.
+
+    Attributes
+    ----------
+    source : str
+        The module numba compiles (``rhs``, ``probe``, ``output``).
+    nx, np, ng, ny : int
+        The sizes of the states, of the packed vector ``p``, of the probes
+        and of the outputs.
+    p : numpy.ndarray
+        ``p`` packed for the parameters and inputs given.
+    labels : dict
+        Offset in ``p`` -> what the number there is
+        (``"leaf.path.param"``).
+    u_offset : int
+        Where the diagram's inputs sit in ``p`` (one number each).
+    """
+    source: str
+    nx: int
+    np: int
+    ng: int
+    ny: int
+    p: object
+    labels: dict
+    u_offset: int
+
+
+def printed_schedule(compiled, probes, params, inputs):
+    """The :class:`PrintedSchedule` of a compiled diagram (arguments as
+    :func:`native_system` takes them), without compiling it."""
+    plans = _plans(compiled, params)
+    source, _, layout = _generate(compiled, probes, params, inputs, plans)
+    packer, reads = layout(params, inputs)
+    return PrintedSchedule(source, compiled.nstates, packer.size,
+                           len(probes), compiled.noutputs, packer.vector(),
+                           dict(packer.labels), reads["u"])
 
 
 def _output_combos(compiled):

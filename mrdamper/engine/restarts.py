@@ -421,7 +421,7 @@ THROUGH_OUTPUTS = 10_000
 def restarted(solve, state, scenario, breakpoints, watched,
               stops_per_call=None, progress=None):
     """Integrate over ``scenario``, from its first output time (0 for a
-    run, a step's start for :class:`mrdamper.engine.stepper.Stepper`) to
+    run) to
     its ``duration``, restarting at every one of ``breakpoints`` and at
     every located crossing, the one restart policy of both backends;
     yields ``(times, states, rhs_calls, steps)`` for consecutive runs of

@@ -1,135 +1,16 @@
-"""FMUs both ways: the damper as an FMI 2.0 co-simulation FMU, for
-Simulink's FMU Import block and any other FMI host (``mrdamper fmu``), and
-a third-party FMU read and run under a run's inputs through FMPy
+"""A third-party FMU read and run under a run's inputs through FMPy
 (``compare --reference model.fmu``, :func:`read_fmu`, :func:`run_fmu`).
-
-pythonfmu builds it (its binaries for linux64 and win64 call the
-Python slave :mod:`mrdamper.files.fmu_slave` in the host's Python);
-the model description pythonfmu writes is then completed where FMI 2.0
-asks more than it writes (Functional Mock-up Interface 2.0.4, section
-2.2): every variable's unit, declared in ``UnitDefinitions`` with its SI
-base units (:data:`mrdamper.constants.units.BASE_UNITS`), and the
-outputs, calculated at initialisation, listed as ``InitialUnknowns``
-(without which FMPy's validation reports "ModelStructure/InitialUnknowns
-does not contain the expected set of variables").
+The project's own FMU is written by :mod:`mrdamper.files.fmu_export`.
 """
 
-import json
 import os
-import shutil
-import tempfile
 import zipfile
 from dataclasses import dataclass
-from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 
 from mrdamper.constants.errors import InputError, one_line
-from mrdamper.constants.units import (SIGNALS, UNITS, base_exponents,
-                                      command_units)
-from mrdamper.files.staging import atomic_path
-
-#: The slave module copied into the FMU.
-SLAVE = Path(__file__).with_name("fmu_slave.py")
-
-#: The damper's specification inside the FMU's ``resources/``.
-SPEC_FILE = "damper.json"
-
-#: The FMU's inputs and outputs (issue 24: what Simulink wires to it), in
-#: this order, those of them the model's damper has (a force map has no z;
-#: the models that switch on the acceleration take xddot).
-INPUTS = ("x", "xdot", "xddot", "i")
-OUTPUTS = ("F", "z", "u")
-
-
-def unit_of(name, command_unit="A"):
-    """The unit of a damper's parameter or signal ``name`` as simulated,
-    a command's unit ``command_unit`` (A, or V for a driver voltage) in
-    place of A; None for a dimensionless one."""
-    unit = command_units(UNITS[name] if name in UNITS else SIGNALS[name][1],
-                         command_unit)
-    return None if unit == "-" else unit
-
-
-def spec_of(model, params, command_unit, source):
-    """The content of :data:`SPEC_FILE`: the model (any of
-    :data:`mrdamper.engine.runs.DAMPERS`), every parameter's value
-    (``params``: the model's whole column), the signals and their units."""
-    from mrdamper.constants.zoo import DESCRIPTIONS
-    from mrdamper.engine.runs import DAMPERS
-    damper = DAMPERS[model]()
-    inputs = [s for s in INPUTS if s in damper.input_labels]
-    outputs = [s for s in OUTPUTS if s in damper.output_labels]
-    names = [*inputs, *params, *outputs]
-    return {"model": model, "command": command_unit,
-            "description": (f"{DESCRIPTIONS[model]}: an MR damper, as "
-                            f"reproduced from Sanusi's thesis, parameters: "
-                            f"{source}"),
-            "inputs": inputs, "outputs": outputs,
-            "params": {k: float(v) for k, v in params.items()},
-            "units": {k: unit_of(k, command_unit) for k in names}}
-
-
-def complete_description(xml, units, starts):
-    """pythonfmu's model description ``xml`` (bytes) with the variables'
-    ``units`` (name -> unit or None) declared, the outputs as
-    ``InitialUnknowns``, and the parameters' ``starts`` (name -> value)
-    written to round-trip (Python's shortest repr: pythonfmu prints 16
-    significant digits, which turns 0.14300000000000002 into 0.143);
-    returns the new XML bytes."""
-    root = ElementTree.fromstring(xml)
-    declared = sorted({u for u in units.values() if u is not None})
-    definitions = ElementTree.Element("UnitDefinitions")
-    for unit in declared:
-        element = ElementTree.SubElement(definitions, "Unit", name=unit)
-        exponents = base_exponents(unit)
-        if exponents:
-            ElementTree.SubElement(element, "BaseUnit",
-                                   {k: str(v) for k, v in exponents.items()})
-    # the schema's order: ... CoSimulation, UnitDefinitions, ...
-    after = [k for k, child in enumerate(root)
-             if child.tag in ("ModelExchange", "CoSimulation")]
-    root.insert(after[-1] + 1, definitions)
-    variables = root.find("ModelVariables")
-    for variable in variables:
-        name, real = variable.get("name"), variable.find("Real")
-        if units.get(name) is not None:
-            real.set("unit", units[name])
-        if name in starts:
-            real.set("start", repr(float(starts[name])))
-    structure = root.find("ModelStructure")
-    unknowns = ElementTree.SubElement(structure, "InitialUnknowns")
-    for unknown in structure.find("Outputs"):
-        ElementTree.SubElement(unknowns, "Unknown", index=unknown.get("index"))
-    ElementTree.indent(root, "  ")
-    return ElementTree.tostring(root, encoding="UTF-8", xml_declaration=True)
-
-
-def write_fmu(path, model, params, command_unit="A", source="Table 3.1"):
-    """Write the damper ``model`` (any of
-    :data:`mrdamper.engine.runs.DAMPERS`) with ``params``
-    (the model's whole parameter column) as an FMI 2.0 co-simulation FMU
-    at ``path``, atomically. Returns the specification written into it
-    (:func:`spec_of`)."""
-    from pythonfmu import FmuBuilder
-    spec = spec_of(model, params, command_unit, source)
-    with tempfile.TemporaryDirectory(prefix="mrdamper-fmu-") as work:
-        work = Path(work)
-        script = work / "mrdamper_fmu.py"
-        shutil.copyfile(SLAVE, script)
-        (work / SPEC_FILE).write_text(json.dumps(spec, indent=2) + "\n")
-        built = FmuBuilder.build_FMU(script, dest=work / "built",
-                                     project_files=[work / SPEC_FILE])
-        with zipfile.ZipFile(built) as source_zip, atomic_path(path) as tmp:
-            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as out:
-                for item in source_zip.infolist():
-                    data = source_zip.read(item)
-                    if item.filename == "modelDescription.xml":
-                        data = complete_description(data, spec["units"],
-                                                    spec["params"])
-                    out.writestr(item, data)
-    return spec
+from mrdamper.constants.units import SIGNALS
 
 
 # -- a third-party FMU as a reference -----------------------------------------
@@ -291,6 +172,21 @@ def run_fmu(fmu, times, signals, drive, tolerance=None):
     for name, values in columns:
         table[name] = values
     step = float(times[1] - times[0])
+    if fmu.interface == "ModelExchange":
+        functions = {theirs: (lambda t, v=values: np.interp(t, times, v))
+                     for theirs, values in columns[1:]}
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                when, rows = model_exchange(
+                    fmu.path, functions, float(times[-1] - times[0]),
+                    rtol=tolerance or 1e-8, interval=step,
+                    outputs=list(fmu.outputs))
+        except Exception as err:            # the FMU's own failure
+            raise FmuError(f"{fmu.path}: the FMU failed under the run's "
+                           f"inputs: {one_line(err)}") from None
+        return [Signal(name, when + times[0], rows[k], unit,
+                       f"{fmu.path}:{name}")
+                for k, (name, unit) in enumerate(fmu.outputs.items())]
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             result = simulate_fmu(fmu.path, start_time=float(times[0]),
@@ -307,3 +203,84 @@ def run_fmu(fmu, times, signals, drive, tolerance=None):
                    np.asarray(result[name], dtype=float), unit,
                    f"{fmu.path}:{name}")
             for name, unit in fmu.outputs.items()]
+
+
+def model_exchange(path, inputs, stop, rtol=1e-8, interval=1e-3,
+                   outputs=("F",), params=None):
+    """Outputs of the model exchange FMU at ``path`` at every ``interval``
+    over [0, ``stop``], its inputs ``inputs`` (name -> function of t) set
+    at every time CVode asks for derivatives or roots, integrated by FMPy's
+    CVode at relative tolerance ``rtol`` (absolute ``rtol`` times each
+    state's nominal, FMPy's choice); every state event handled as FMI 2.0
+    asks (event mode, new discrete states, continuous mode, the solver
+    restarted). FMPy's own ``simulate_fmu`` sets a model exchange FMU's
+    inputs only where CVode evaluates the root functions and at the output
+    points, so its derivatives see stale inputs in between (with an event
+    indicator on an input, CVode then stalls at the reversal). Returns the
+    times and the outputs (one row each)."""
+    import shutil
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+    from fmpy.sundials import CVodeSolver
+    description = read_model_description(path)
+    refs = {v.name: v.valueReference for v in description.modelVariables}
+    unzipped = extract(path)
+    try:
+        fmu = FMU2Model(guid=description.guid, unzipDirectory=unzipped,
+                        modelIdentifier=description.modelExchange
+                        .modelIdentifier, instanceName="host")
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        if params:
+            fmu.setReal([refs[k] for k in params], list(params.values()))
+        in_refs = [refs[name] for name in inputs]
+        functions = list(inputs.values())
+
+        def apply(t):
+            fmu.setReal(in_refs, [float(f(t)) for f in functions])
+
+        def set_time(t):
+            fmu.setTime(t)
+            apply(t)
+
+        apply(0.0)          # fmi2SetTime is for event and continuous modes
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        nx = description.numberOfContinuousStates
+        nz = description.numberOfEventIndicators
+        solver = CVodeSolver(
+            set_time=set_time, startTime=0.0, maxStep=stop / 50.0,
+            relativeTolerance=rtol, nx=nx, nz=nz,
+            get_x=fmu.getContinuousStates, set_x=fmu.setContinuousStates,
+            get_dx=fmu.getDerivatives, get_z=fmu.getEventIndicators,
+            get_nominals=fmu.getNominalsOfContinuousStates, input=_NoInput())
+        out_refs = [refs[name] for name in outputs]
+        times = np.arange(0.0, stop + 0.5 * interval, interval)
+        rows = [fmu.getReal(out_refs)]
+        time = 0.0
+        for goal in times[1:]:
+            while time < goal and not np.isclose(time, goal, rtol=0,
+                                                 atol=1e-12):
+                event, _, time = solver.step(time, goal)
+                set_time(time)
+                if event:
+                    fmu.enterEventMode()
+                    fmu.newDiscreteStates()
+                    fmu.enterContinuousTimeMode()
+                    solver.reset(time)
+            rows.append(fmu.getReal(out_refs))
+        fmu.terminate()
+        fmu.freeInstance()
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
+    return times, np.array(rows).T
+
+
+class _NoInput:
+    """FMPy's solver applies its ``input`` in the root function; the inputs
+    here are applied by ``set_time`` instead."""
+
+    def apply(self, *args, **kwargs):
+        return None
