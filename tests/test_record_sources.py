@@ -245,7 +245,7 @@ def test_compare_reads_an_array_beside_its_time_vector(lab_save):
     rec's three columns, takes tout as the time (not rec's first column);
     named with the time first, the array's first column is the time, as
     an Array export holds it; a --columns of the wrong width says both."""
-    from mrdamper.files.references import ReferenceFileError, read_reference
+    from mrdamper.files.readers import ReferenceFileError, read_reference
     path, force = lab_save
     signals = {s.name: s for s in read_reference(path, ["x", "xdot", "F"])}
     assert sorted(signals) == ["F", "x", "xdot"]

@@ -1,4 +1,4 @@
-"""Reading MATLAB and Simulink exports (:mod:`mrdamper.files.references`).
+"""Reading MATLAB and Simulink exports (:mod:`mrdamper.files.readers`).
 
 The fixtures (``tests/fixtures/simulink``) come from GNU Octave, which
 shares no code with the project: ``make_fixtures.m`` solves the thesis's
@@ -26,8 +26,8 @@ from documented import quoted_answers
 
 from mrdamper.files.comparison import Signal
 from mrdamper.constants.errors import InputError
-from mrdamper.files.references import (CONVERSIONS, ReferenceFileError,
-                                 read_reference)
+from mrdamper.files.readers import ReferenceFileError, read_reference
+from mrdamper.files.readers.matlab import CONVERSIONS
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "simulink"
 sys.path.insert(0, str(FIXTURES))
@@ -39,7 +39,7 @@ UNITS = {"F": "N", "x": "m", "xdot": "m/s", "u": "A", "z": "1"}
 
 def raw_v7(name="bw_steps_v7.mat"):
     """The v7 fixture's time and signals as scipy.io.loadmat reads them,
-    label -> (t, values, unit), without mrdamper.files.references."""
+    label -> (t, values, unit), without mrdamper.files.readers."""
     yout = loadmat(FIXTURES / name)["yout"][0, 0]
     t = yout["time"][:, 0]
     return {str(s["label"][0]): (t, s["values"][:, 0], str(s["units"][0]))
@@ -716,13 +716,13 @@ def test_an_unreadable_file(tmp_path):
 
 
 def test_a_file_that_cannot_be_opened(tmp_path, monkeypatch):
-    import mrdamper.files.references as references
+    import mrdamper.files.readers.mat as mat
     path = tmp_path / "ref.mat"
     path.write_bytes(b"time,F\n0,1\n1,2\n")
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
-    monkeypatch.setattr(references, "open", refuse, raising=False)
+    monkeypatch.setattr(mat, "open", refuse, raising=False)
     with pytest.raises(ReferenceFileError, match=r"ref.mat: cannot be read "
                                                  r"\(Permission denied\)$"):
         read_reference(path)

@@ -224,7 +224,7 @@ def read_signals(path, required, optional=(), **checks):
     MAT file's variables named as the signals
     (:func:`mrdamper.files.sources.read_mat_recording`), told apart by
     the file's first bytes; ``checks`` are read_csv's."""
-    from mrdamper.files.references import is_mat_file
+    from mrdamper.files.readers.mat import is_mat_file
     if is_mat_file(path):
         from mrdamper.files.sources import read_mat_recording
         return read_mat_recording(path, required, optional, **checks)

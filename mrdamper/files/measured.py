@@ -235,7 +235,7 @@ def header_names(source):
     path = Path(source)
     if not path.is_file():
         return set()
-    from mrdamper.files.references import is_mat_file, mat_variables
+    from mrdamper.files.readers.mat import is_mat_file, mat_variables
     if is_mat_file(path):           # a MAT file's variables are its columns
         try:
             return set(mat_variables(path))

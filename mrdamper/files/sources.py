@@ -21,7 +21,7 @@ def read_record(source, columns=None, sample_rate=None, command=None):
     the project carries (:func:`mrdamper.files.measured.read_measured`),
     with the same ``columns`` (:func:`mrdamper.files.measured.parse_columns`),
     ``sample_rate`` and ``command`` (:func:`parse_command`)."""
-    from mrdamper.files.references import mat_variables
+    from mrdamper.files.readers.mat import mat_variables
     path = resolve(str(source))
     variables = mat_variables(path) if path.suffix != ".gz" else None
     if variables is not None:
@@ -71,7 +71,8 @@ def read_mat_record(name, variables, columns, sample_rate, command=None):
     (``--columns x=rec(:,1)[mm]``); by default the variables named as the
     signals, and the time from the save's time vector (``tout``, ``t``,
     ``time``, in any case) where ``--columns`` names none."""
-    from mrdamper.files.references import is_matlab_object, numeric_array
+    from mrdamper.files.readers.matlab import (is_matlab_object,
+                                               numeric_array)
     listing = variable_listing(variables)
     sources = named_sources(variables, (*REQUIRED, *COMMANDS, "xdot",
                                         "xddot"), columns)
@@ -110,9 +111,9 @@ def named_sources(variables, signals, columns=None):
     """Signal -> (source, unit) of a MAT file's ``variables``: ``columns``
     (``--columns``) where given, else each of ``signals`` the variable of
     its name; the time, where none is named, the save's time vector
-    (``tout``, ``t``, ``time``, :func:`mrdamper.files.references.
-    mat_time_name`)."""
-    from mrdamper.files.references import mat_time_name
+    (``tout``, ``t``, ``time``, :func:`mrdamper.files.readers.
+    layouts.mat_time_name`)."""
+    from mrdamper.files.readers.layouts import mat_time_name
     sources = dict(columns) if columns else {
         s: (s, "") for s in signals if s in variables}
     if "t" not in sources and mat_time_name(variables):
@@ -133,7 +134,7 @@ def mat_signals(name, variables, sources, listing):
     ``ARRAY(:,K)``, unit)) among a MAT file's ``variables``, as printed,
     and the factors that bring them to SI: each a vector or a column, all
     of one length, finite (the time aside)."""
-    from mrdamper.files.references import numeric_array
+    from mrdamper.files.readers.matlab import numeric_array
     values, factors = {}, {}
     for signal, (source, unit) in sources.items():
         variable, k = _variable_of(source)
@@ -195,7 +196,7 @@ def _mat_recording(path, required, optional, min_samples, purpose, limits):
     """:func:`read_mat_recording`'s work, its errors those of the readers
     it calls."""
     from mrdamper.files.recordings import RecordingError, check_times
-    from mrdamper.files.references import mat_variables
+    from mrdamper.files.readers.mat import mat_variables
     name = str(path)
     variables = mat_variables(path)
     listing = variable_listing(variables)

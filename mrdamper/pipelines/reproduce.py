@@ -496,11 +496,11 @@ def reference_files(folder):
     """The reference files of ``reproduce --reference``, by scenario:
     each file of ``folder`` named after a scenario, ``/`` written ``__``
     (``table_4_1__current_2A.mat``, ``tracking__sine.csv``), read at once
-    (:func:`mrdamper.files.references.read_reference`), so a bad file is
+    (:func:`mrdamper.files.readers.read_reference`), so a bad file is
     refused
     before anything runs. Returns (scenario name -> (file name, signals),
     the names of the files that name no scenario)."""
-    from mrdamper.files.references import read_reference
+    from mrdamper.files.readers import read_reference
     known = scenarios.by_name()
     found, unmatched = {}, []
     for path in sorted(Path(folder).iterdir()):

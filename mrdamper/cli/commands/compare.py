@@ -166,7 +166,7 @@ def run(args):
                            "Simulink export to compare with)")
     check_output("--out", args.out, folder=True)
     from mrdamper.files.comparison import Tolerances
-    from mrdamper.files.references import read_reference
+    from mrdamper.files.readers import read_reference
     tolerances = Tolerances(args.abs_tol, args.rel_tol, args.time_tol,
                             args.min_coverage / 100)
     scenario = run_of(args)

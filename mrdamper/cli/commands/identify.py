@@ -30,7 +30,7 @@ def is_measured(args, source):
     F`` of a trace, or any of
     ``--columns``, ``--sample-rate``, ``--window``."""
     from mrdamper.files.measured import header_names, is_published_record
-    from mrdamper.files.references import is_mat_file
+    from mrdamper.files.readers.mat import is_mat_file
     if is_published_record(source) or args.columns or args.sample_rate \
             or args.window or args.constant_command \
             or is_mat_file(source):
