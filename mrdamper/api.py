@@ -12,9 +12,9 @@ def traces(response, path=None, *, name="run", units=None, spawn=False,
     URL of a running one. ``units`` (signal -> unit string) labels the
     user's signals; the project's own (F, x, xdot, i, u, z, ...) have
     theirs. Returns what was logged
-    (:class:`mrdamper.reports.traces.Traces`)."""
+    (:class:`mrdamper.reports.traces.layout.Traces`)."""
     from mrdamper.reports import live
-    from mrdamper.reports.traces import write_response_traces
+    from mrdamper.reports.traces.writer import write_response_traces
     if path is None and not spawn and connect is None:
         raise ValueError("traces: give a path (a .rrd file), spawn=True or "
                          "connect=URL, or nothing is logged")

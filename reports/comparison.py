@@ -36,7 +36,8 @@ from mrdamper.files.staging import atomic_path, write_text
 from mrdamper.constants.units import SIGNALS
 from mrdamper.reports.figures import ABSCISSAE, LEGEND, plt, save_figure
 from mrdamper.reports.report import environment, inline_svg, write_pdf
-from mrdamper.reports.traces import PALETTE, TIMELINE
+from mrdamper.reports.styles import PALETTE
+from mrdamper.reports.traces.layout import TIMELINE
 
 #: Colours of the reference and the reproduction (matplotlib's C1 and C0,
 #: the same in the figures and in the Rerun views), of the band and of the

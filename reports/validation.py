@@ -14,7 +14,9 @@ from types import SimpleNamespace
 
 from mrdamper.reports.figures import ABSCISSAE, LEGEND, plt, save_figure_as
 from mrdamper.reports.styles import mpl_colour
-from mrdamper.reports.traces import PALETTE, Run, View, write_traces
+from mrdamper.reports.styles import PALETTE
+from mrdamper.reports.traces.layout import Run, View
+from mrdamper.reports.traces.writer import write_traces
 
 #: Colours: the measurement black-ish, the model as the first run colour.
 MEASURED_COLOUR = (60, 60, 60)
@@ -115,7 +117,7 @@ def _response(t, **signals):
 
 
 def trace_runs(validations):
-    """Two :class:`mrdamper.reports.traces.Run` per window, measured and
+    """Two :class:`mrdamper.reports.traces.layout.Run` per window, measured and
     model."""
     runs = []
     for v in validations:

@@ -88,7 +88,7 @@ def test_panels_split_groups_in_equal_chunks():
 
 def test_the_viewer_colours_the_variants_as_the_figures_do():
     from mrdamper.reports.styles import mpl_colour, variant_style
-    from mrdamper.reports.traces import quarter_car_views
+    from mrdamper.reports.traces.views import quarter_car_views
     entry, responses = synthetic_study()
     bump = {name: r for name, r in responses.items()}
     runs, _ = quarter_car_views(bump)

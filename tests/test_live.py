@@ -311,7 +311,7 @@ def test_a_chunk_reaches_the_viewer_before_the_run_ends(server):
     still going."""
     from mrdamper.engine.runs import scenario_diagram
     from mrdamper.engine.simulation import Scenario, chunks
-    from mrdamper.reports.traces import RunStream
+    from mrdamper.reports.traces.stream import RunStream
     scenario = Scenario("live/bw_1A", model="bw", inputs={"i": 1.0},
                         duration=3.0)
     arrived = None

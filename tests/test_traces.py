@@ -11,7 +11,10 @@ from rerun.chunk import RrdReader
 
 from mrdamper.engine.runs import MODELS
 from mrdamper.engine.simulation import Scenario, simulate
-from mrdamper.reports import traces
+from mrdamper.reports.traces.blueprint import _tab, time_axis
+from mrdamper.reports.traces.layout import Run
+from mrdamper.reports.traces.views import run_views
+from mrdamper.reports.traces.writer import write_run_traces
 
 
 def read_rrd(path):
@@ -54,7 +57,7 @@ def short_runs():
 @pytest.fixture(scope="module")
 def short_rrd(short_runs, tmp_path_factory):
     path = tmp_path_factory.mktemp("traces") / "short.rrd"
-    traces.write_run_traces(path, short_runs)
+    write_run_traces(path, short_runs)
     return path
 
 
@@ -147,16 +150,16 @@ def test_a_thesis_tab_gives_the_time_plot_the_width(short_runs):
     row, on its own time axis from 0 to the runs' end, the 2D views on one
     row below."""
     import rerun.blueprint as rrb
-    runs = [traces.Run(s.name, s.name, r) for s, r in short_runs]
-    views = traces.run_views(runs, group="runs")
-    tab = traces._tab("runs", views, {r.name: r for r in runs})
+    runs = [Run(s.name, s.name, r) for s, r in short_runs]
+    views = run_views(runs, group="runs")
+    tab = _tab("runs", views, {r.name: r for r in runs})
     assert isinstance(tab, rrb.Vertical)
     *top, bottom = tab.contents
     assert len(top) == 2 and all(isinstance(v, rrb.TimeSeriesView)
                                  for v in top)
     assert isinstance(bottom, rrb.Horizontal) and len(bottom.contents) == 2
     end = max(float(r.time[-1]) for _, r in short_runs)
-    axis = traces.time_axis(runs)
+    axis = time_axis(runs)
     assert axis is not None
     range_ = axis.view_range.as_arrow_array().to_pylist()[0]
     assert range_ == {"start": 0, "end": int(round(end * 1e9))}, range_
@@ -184,15 +187,16 @@ def test_rerun_verifies_the_file(short_rrd):
 
 def test_a_failure_leaves_the_previous_file_and_no_temporary(
         short_runs, tmp_path, monkeypatch):
+    import mrdamper.reports.traces.writer as writer
     path = tmp_path / "runs.rrd"
     path.write_bytes(b"previous")
 
     def fail(*args, **kwargs):
         raise RuntimeError("logging failed")
 
-    monkeypatch.setattr(traces, "_log_curves", fail)
+    monkeypatch.setattr(writer, "_log_curves", fail)
     with pytest.raises(RuntimeError, match="logging failed"):
-        traces.write_run_traces(path, short_runs)
+        write_run_traces(path, short_runs)
     assert path.read_bytes() == b"previous"
     assert [p.name for p in tmp_path.iterdir()] == ["runs.rrd"]
 
@@ -203,7 +207,7 @@ def test_tracking_runs_log_the_desired_force(tmp_path):
     scenario = replace(tracking_scenario("sine", duration=1.0), name="t/sine")
     response = run_tracking(scenario)
     path = tmp_path / "track.rrd"
-    traces.write_run_traces(path, [(scenario, response)])
+    write_run_traces(path, [(scenario, response)])
     series, _ = read_rrd(path)
     for signal in ("Fc", "F", "i", "u", "z", "x", "xdot"):
         np.testing.assert_array_equal(series[f"/t/sine/{signal}"]["scalars"],
@@ -271,7 +275,7 @@ def test_a_time_series_view_holds_its_data_and_two_labelled_lines(low,
     where at most 7 of them span the view: the range holds all of the
     data and at least two such lines, and spans at most 7 steps (or, when
     widened to reach a second line, 2 and the margins)."""
-    from mrdamper.reports.traces import MAX_LABELLED_STEPS, y_axis
+    from mrdamper.reports.traces.blueprint import MAX_LABELLED_STEPS, y_axis
     axis = y_axis([(_Bounds(low, high), "x")])
     bottom, top = axis.range.as_arrow_array().to_pylist()[0]
     assert bottom <= low and top >= high
@@ -285,7 +289,8 @@ def test_every_time_series_view_of_a_ride_has_its_range(tmp_path):
     """simulate's and ride's blueprints: each time-series view carries a y
     range; simulate's first tab has the current beside the force."""
     import rerun.blueprint as rrb
-    from mrdamper.reports.traces import Run, blueprint, ride_views, run_views
+    from mrdamper.reports.traces.blueprint import blueprint
+    from mrdamper.reports.traces.views import ride_views
 
     runs = [Run("ride", "ride", None, extent={s: 1.0 for s in (
         "zr", "zs", "zu", "zs_ddot", "x", "tyre_load", "Fc", "F", "i", "u",

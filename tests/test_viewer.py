@@ -20,7 +20,8 @@ from PIL import Image
 
 from mrdamper.studies import scenarios
 from mrdamper.engine.runs import run
-from mrdamper.reports.traces import thesis_views, write_traces
+from mrdamper.reports.traces.views import thesis_views
+from mrdamper.reports.traces.writer import write_traces
 
 XVFB_RUN = shutil.which("xvfb-run")
 
@@ -118,7 +119,7 @@ def test_viewer_shows_each_view_of_the_first_tab_with_both_runs(screenshot):
     # the two 2D views share the width: a separator near its middle
     middle = edges[np.argmin(np.abs(edges - width / 2))]
     assert abs(middle - width / 2) < 0.05 * width, edges
-    from mrdamper.reports.traces import AXIS_COLOUR
+    from mrdamper.reports.traces.writer import AXIS_COLOUR
     for left, right in ((0, middle), (middle, width)):
         area = image[low:high, int(left) + 2:int(right) - 2]
         for r in runs:

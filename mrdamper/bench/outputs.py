@@ -53,10 +53,11 @@ COMMAND_DURATIONS_S = {"compiled": (10.0, 200.0), "python": (10.0, 60.0)}
 
 def write_rates(response, folder, repeat):
     """MB/s of the plain CSV, the SDI CSV, the Rerun recording (as
-    ``track --rrd`` writes it, :class:`mrdamper.reports.traces.RunStream`) and
+    ``track --rrd`` writes it,
+    :class:`mrdamper.reports.traces.stream.RunStream`) and
     ``numpy.savetxt`` writing ``response``'s time and outputs into
     ``folder``."""
-    from mrdamper.reports.traces import RunStream
+    from mrdamper.reports.traces.stream import RunStream
     from mrdamper.files.exports import write_sdi_csv
     from mrdamper.files.staging import csv_rows
     columns = ["t", *response.output_labels]

@@ -561,7 +561,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     fails, ``out_dir`` is left as it was and the error propagates.
     """
     from mrdamper.reports.report import write_report
-    from mrdamper.reports.traces import write_reproduction_traces
+    from mrdamper.reports.traces.writer import write_reproduction_traces
 
     out_dir = Path(out_dir)
     references, unmatched = ({}, []) if reference is None \

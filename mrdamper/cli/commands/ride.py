@@ -201,8 +201,9 @@ def run(args):
         if args.csv:
             write_csv = stack.enter_context(csv_rows(args.csv, columns))
         if args.rrd or urls:
-            from mrdamper.reports.traces import (RIDE_COLOURS, RunStream,
-                                                 ride_views)
+            from mrdamper.reports.traces.stream import RunStream
+            from mrdamper.reports.traces.views import (RIDE_COLOURS,
+                                                       ride_views)
             stream = stack.enter_context(RunStream(
                 args.rrd, "ride", title=f"mrdamper ride: {ride.label()}",
                 views=ride_views, colours=RIDE_COLOURS, urls=urls))

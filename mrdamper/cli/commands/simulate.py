@@ -166,7 +166,7 @@ class _outputs:
             write_csv = self.stack.enter_context(
                 csv_rows(self.args.csv, self.columns))
         if self.args.rrd or self.urls:
-            from mrdamper.reports.traces import RunStream
+            from mrdamper.reports.traces.stream import RunStream
             self.stream = self.stack.enter_context(RunStream(
                 self.args.rrd, self.scenario.name,
                 title=f"mrdamper simulate --model {self.scenario.model}",

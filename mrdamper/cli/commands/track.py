@@ -174,7 +174,7 @@ def run_track(args):
     if args.rrd or urls:
         # the traces logged (and streamed to the viewers) as the run
         # proceeds; the score and the other files from the whole run
-        from mrdamper.reports.traces import RunStream
+        from mrdamper.reports.traces.stream import RunStream
         with RunStream(args.rrd, scenario.name, urls=urls,
                        title=f"mrdamper track --waveform {args.waveform}") \
                 as stream:
