@@ -285,7 +285,8 @@ def test_run_statistics_weight_by_wk_over_long_steps():
     fastest mode (|p| = 628 /s) is advanced in pieces (|p h| up to 12.6,
     beyond the series' 4 a piece): within 1e-10 of the same reference
     (measured 5e-12)."""
-    from mrdamper.studies.runstatistics import _PIECE_Z, RunStatistics
+    from mrdamper.studies.runstatistics import RunStatistics
+    from mrdamper.studies.stepkernel import _PIECE_Z
     start, stop = _steps(8.0, 6, shortest=5e-3, longest=2e-2)
     assert 628.0 * np.max(stop - start) > 2 * _PIECE_Z
     f = 0.5
