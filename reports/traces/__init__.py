@@ -20,4 +20,10 @@ scales; each ``F_vs_...`` entity therefore carries a transform that flips
 the force axis up and scales it so that the loop fills a landscape view.
 The logged points stay in SI units. The writers also stream to Rerun
 viewers (``urls``, :mod:`mrdamper.reports.live`), with the file or without it.
+
+The modules: :mod:`.layout` (a run to log, a view, the entity paths),
+:mod:`.blueprint` (the tabs, the views' ranges, the about text),
+:mod:`.views` (the views of a few runs, a ride, any response, the
+thesis's figures, the quarter car), :mod:`.writer` (runs written whole)
+and :mod:`.stream` (a run written as it proceeds).
 """
