@@ -496,11 +496,11 @@ def reference_files(folder):
     """The reference files of ``reproduce --reference``, by scenario:
     each file of ``folder`` named after a scenario, ``/`` written ``__``
     (``table_4_1__current_2A.mat``, ``tracking__sine.csv``), read at once
-    (:func:`mrdamper.files.references.read_reference`), so a bad file is
+    (:func:`mrdamper.files.readers.read_reference`), so a bad file is
     refused
     before anything runs. Returns (scenario name -> (file name, signals),
     the names of the files that name no scenario)."""
-    from mrdamper.files.references import read_reference
+    from mrdamper.files.readers import read_reference
     known = scenarios.by_name()
     found, unmatched = {}, []
     for path in sorted(Path(folder).iterdir()):
@@ -561,7 +561,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     fails, ``out_dir`` is left as it was and the error propagates.
     """
     from mrdamper.reports.report import write_report
-    from mrdamper.reports.traces import write_reproduction_traces
+    from mrdamper.reports.traces.writer import write_reproduction_traces
 
     out_dir = Path(out_dir)
     references, unmatched = ({}, []) if reference is None \
