@@ -311,6 +311,77 @@ def test_a_path_that_cannot_be_written_is_refused_before_any_build(tmp_path):
     assert not list(tmp_path.rglob("*.fmu"))
 
 
+def users_structure(damper=None):
+    """The example's two-storey building (a ``ct.ss`` with feedthrough)
+    with the Bouc-Wen damper between the ground and floor 1."""
+    import control as ct
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parents[1]
+                           / "examples"))
+    from shear_building import shear_building
+    return ct.interconnect(
+        [shear_building(), damper or bouc_wen_damper()],
+        connections=[["building.F", "bouc_wen_damper.F"],
+                     ["bouc_wen_damper.x", "building.q1"],
+                     ["bouc_wen_damper.xdot", "building.v1"]],
+        inplist=["building.ag", "bouc_wen_damper.i"], inputs=["ag", "i"],
+        outlist=["building.q1", "bouc_wen_damper.F"], outputs=["q1", "F"],
+        check_unused=False, name="structure")
+
+
+def test_a_users_building_with_the_damper_is_an_fmu(tmp_path):
+    """mrdamper.fmu of the user's StateSpace building with the damper:
+    validated by FMPy, and its model exchange under a ground motion of
+    1.5 Hz at 1 A is control.input_output_response's (LSODA, rtol 1e-10)
+    to 1e-5 of the peak drift and 1e-4 of the peak force."""
+    import control as ct
+    import mrdamper
+    from mrdamper.files.fmu import model_exchange
+    structure = users_structure()
+    path = tmp_path / "structure.fmu"
+    assert mrdamper.fmu(structure, path, platforms=["linux64"]) == [
+        "linux64"]
+    assert validate_fmu(str(path)) == []
+
+    def ground(t):
+        return 3.0 * np.sin(2 * np.pi * 1.5 * t)
+
+    times, (q1, F) = model_exchange(path, {"ag": ground, "i": lambda t: 1.0},
+                                    2.0, rtol=1e-9, outputs=("q1", "F"))
+    reference = ct.input_output_response(
+        structure, times, [ground(times), np.ones_like(times)],
+        solve_ivp_method="LSODA",
+        solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
+    drift, force = reference.outputs
+    assert np.max(np.abs(q1 - drift)) < 1e-5 * np.max(np.abs(drift))
+    assert np.max(np.abs(F - force)) < 1e-4 * np.max(np.abs(force))
+    assert np.max(np.abs(force)) > 50.0
+
+
+def test_a_diagram_that_cannot_be_an_fmu_is_refused_before_writing(
+        tmp_path):
+    """A user's NonlinearIOSystem leaf (named), a platform no toolchain
+    builds (those it can listed) and a folder that does not exist: one
+    ValueError each, and no file."""
+    import control as ct
+    import mrdamper
+    law = ct.nlsys(lambda t, x, u, p: -x, lambda t, x, u, p: x, states=1,
+                   inputs=0, outputs=["i"], name="my_law")
+    damper = ct.interconnect(
+        [law, bouc_wen_damper()], inplist=["bouc_wen_damper.x",
+                                           "bouc_wen_damper.xdot"],
+        inputs=["x", "xdot"], outlist=["bouc_wen_damper.F"], outputs=["F"])
+    with pytest.raises(ValueError, match="my_law: a NonlinearIOSystem of "
+                                         "your own"):
+        mrdamper.fmu(damper, tmp_path / "a.fmu", platforms=["linux64"])
+    with pytest.raises(ValueError, match="win32: no toolchain here builds "
+                                         "it; this machine builds"):
+        mrdamper.fmu(bouc_wen_damper(), tmp_path / "b.fmu",
+                     platforms=["win32"])
+    with pytest.raises(ValueError, match="does not exist"):
+        mrdamper.fmu(bouc_wen_damper(), tmp_path / "no" / "c.fmu")
+    assert not list(tmp_path.rglob("*.fmu"))
+
+
 # --- compare --reference model.fmu -------------------------------------------
 
 

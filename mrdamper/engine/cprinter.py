@@ -161,7 +161,8 @@ class _Kernel:
             return [f"{pad}*o{k} = {self.expr(e)};"
                     for k, e in enumerate(node.value.elts)] + [f"{pad}return;"]
         if isinstance(node, ast.If):
-            lines = [f"{pad}if ({self.expr(node.test)}) {{"]
+            test = self.expr(node.test)
+            lines = [f"{pad}if {test if _wrapped(test) else f'({test})'} {{"]
             for inner in node.body:
                 lines += self.statement(inner, depth + 1)
             if node.orelse:
@@ -216,7 +217,8 @@ class _Kernel:
                 right = self.expr(comparator)
                 parts.append(f"({left} {_OPERATORS[type(op)]} {right})")
                 left = right
-            return "(" + " && ".join(parts) + ")"
+            return parts[0] if len(parts) == 1 else (
+                "(" + " && ".join(parts) + ")")
         if isinstance(node, ast.IfExp):
             return (f"({self.expr(node.test)} ? {self.expr(node.body)} : "
                     f"{self.expr(node.orelse)})")
@@ -242,6 +244,18 @@ class _Kernel:
                                    f"inside an expression")
             return f"{kernel.name}({', '.join(args)})"
         raise self.refused(f"the call {name}(...)")
+
+
+def _wrapped(text):
+    """Whether ``text`` is one parenthesised expression, ``(...)``."""
+    if not text.startswith("("):
+        return False
+    depth = 0
+    for k, character in enumerate(text):
+        depth += {"(": 1, ")": -1}.get(character, 0)
+        if depth == 0:
+            return k == len(text) - 1
+    return False
 
 
 def _dotted(node):
@@ -361,7 +375,7 @@ def _c_function(node, aliases, target):
                      if isinstance(goal, ast.Tuple) else
                      [f"{goal.id}_{k}" for k in range(kernel.width)]
                      if kernel.width > 1 else [expr(goal)])
-            declared += [n for n in names if re.fullmatch(r"[sr]\w+", n)]
+            declared += [n for n in names if re.fullmatch(r"[a-z]\w*", n)]
             if kernel.width == 1:
                 body.append(f"    {names[0]} = {kernel.name}"
                             f"({', '.join(args)});")
@@ -372,7 +386,7 @@ def _c_function(node, aliases, target):
         if isinstance(value, ast.Call):
             kernel_call(value)          # refuses a call that is no kernel
         name = expr(goal)
-        if re.fullmatch(r"s\d+", name):
+        if re.fullmatch(r"[a-z]\w*", name):     # a slot or a local, not x[...]
             declared.append(name)
         body.append(f"    {name} = {expr(value)};")
     head = (f"static void mr_{node.name}(double t, const double *x, "

@@ -164,6 +164,7 @@ def fmu_model(system, params=None, inputs=None, outputs=None, name=None,
         A leaf that only runs in Python, a kernel or a constant C cannot
         take, a latched switch or a block with known restart times.
     """
+    import control as ct
     from mrdamper.blocks import block_of
     from mrdamper.constants.validation import validate_params
     from mrdamper.engine.codegen import printed_schedule
@@ -173,13 +174,18 @@ def fmu_model(system, params=None, inputs=None, outputs=None, name=None,
     validate_params({**system.params, **params})
     compiled = flatten(system)
     resolved = compiled.resolve_params(params)
-    probes, levels, seen = [], [], set()
+    probes, levels, seen, blocks = [], [], set(), set()
     for k, leaf in enumerate(compiled.leaves):
         block = block_of(leaf.system)
+        if block is None and isinstance(leaf.system, ct.StateSpace):
+            continue                    # printed from its matrices
         if block is None:
-            raise NotPrintable(f"{leaf.path}: a leaf that is not a block of "
-                               f"mrdamper.blocks runs only in Python, and an "
-                               f"FMU carries no Python")
+            raise NotPrintable(
+                f"{leaf.path}: a NonlinearIOSystem of your own runs in "
+                f"Python (or as numba compiles it), and an FMU carries "
+                f"neither; only the blocks of mrdamper.blocks and "
+                f"StateSpace (or TransferFunction) leaves print as C")
+        blocks.add(leaf.path)
         if block.time_events is not None:
             raise NotPrintable(f"{leaf.path}: a block with restart times "
                                f"known in advance (a source) is not printed "
@@ -209,8 +215,9 @@ def fmu_model(system, params=None, inputs=None, outputs=None, name=None,
                                 f"diagram's ({', '.join(have)})")
     slots = {}
     for offset, what in schedule.labels.items():
-        if " " not in what:
-            slots.setdefault(what.rsplit(".", 1)[1], []).append(offset)
+        leaf_path, _, param = what.rpartition(".")
+        if leaf_path in blocks:         # a block's parameter, not a matrix
+            slots.setdefault(param, []).append(offset)
     merged = {**system.params, **params}
     named = {n: (float(schedule.p[s[0]]), s) for n, s in slots.items()
              if n in merged}
