@@ -1,14 +1,14 @@
 """The structure of the code: the packages in layers, each importing only
 from the layers below it (imports inside functions counted); no import
-cycle between the project's modules; and no module longer than about 600
-lines without a reason in its docstring."""
+cycle between the project's modules; and no module longer than 600
+lines."""
 
 import ast
 from pathlib import Path
 
 import pytest
 
-from mrdamper.engine.fastpath import _cycles
+from mrdamper.engine.graphs import cycles as tarjan_cycles
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("blocks", "diagrams", "mrdamper", "reports")
@@ -118,7 +118,7 @@ def test_only_the_bench_command_imports_the_benchmarks():
 def cycles(graph):
     """Import cycles: the loops of the graph (the compiled path's own
     Tarjan search, which also finds a diagram's algebraic loops)."""
-    return _cycles(sorted(graph), {k: sorted(v) for k, v in graph.items()})
+    return tarjan_cycles(sorted(graph), {k: sorted(v) for k, v in graph.items()})
 
 
 def test_no_import_cycle():
@@ -139,9 +139,37 @@ def test_the_checker_sees_a_cycle():
 
 
 @pytest.mark.parametrize("name, path", sorted(modules().items()))
-def test_long_modules_say_why(name, path):
+def test_no_module_is_longer_than_600_lines(name, path):
+    """No exemption: the two that had one (numba's cache checking only the
+    file of the function it caches) are split, the cache keyed by every
+    module of the engine (mrdamper.engine.kernelcache)."""
     lines = len(path.read_text(encoding="utf-8").splitlines())
-    if lines > LONG:
-        doc = ast.get_docstring(ast.parse(path.read_text())) or ""
-        assert "This module is long" in doc, (
-            f"{name} has {lines} lines; split it or say why in its docstring")
+    assert lines <= LONG, f"{name} has {lines} lines; split it"
+
+
+def private_imports(known):
+    """``(importer, module, name)`` for every ``from M import _name`` of a
+    project module ``M`` in the project's modules."""
+    found = []
+    for name, path in sorted(known.items()):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if (isinstance(node, ast.ImportFrom) and not node.level
+                    and node.module and node.module in known):
+                found += [(name, node.module, alias.name)
+                          for alias in node.names
+                          if alias.name.startswith("_")
+                          and not alias.name.startswith("__")]
+    return found
+
+
+def test_no_module_imports_another_modules_private_names():
+    assert private_imports(modules()) == []
+
+
+def test_the_private_import_check_sees_one(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("from mrdamper.engine.codegen import _generate\n")
+    assert private_imports({"mrdamper.x": path,
+                            "mrdamper.engine.codegen": path}) == [
+        ("mrdamper.engine.codegen", "mrdamper.engine.codegen", "_generate"),
+        ("mrdamper.x", "mrdamper.engine.codegen", "_generate")]

@@ -68,7 +68,7 @@ def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
     import mrdamper.bench.reference as ref
     from mrdamper.engine import integrator
     from mrdamper.studies import scenarios
-    from mrdamper.bench.suite import _median_time
+    from mrdamper.bench.suite import median_time
     from mrdamper.engine.runs import scenario_diagram
     from mrdamper.engine.simulation import discontinuities
 
@@ -122,7 +122,7 @@ def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
     result = {}
     for name, run in ways.items():
         run()                                       # compile, warm up
-        seconds, _, calls = _median_time(run, repeat)
+        seconds, _, calls = median_time(run, repeat)
         result[name] = {"s": seconds,
                         "rhs_calls": None if calls is None else int(calls)}
     if cyrk is None:

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mrdamper.bench.suite import _median_time
+from mrdamper.bench.suite import median_time
 
 #: The runs measured: the tracking run's length (s), the ride's (s).
 TRACK_DURATION_S = 200.0
@@ -85,7 +85,7 @@ def write_rates(response, folder, repeat):
             ("sdi_csv", sdi, lambda: write_sdi_csv(sdi, ("run", response))),
             ("rrd", rrd, write_rrd),
             ("savetxt", numpy, write_savetxt)):
-        seconds = _median_time(write, repeat)[0]
+        seconds = median_time(write, repeat)[0]
         size = os.path.getsize(path)
         rates[name] = {"seconds": seconds, "mb": size / 1e6,
                        "mb_per_s": size / 1e6 / seconds}
@@ -104,10 +104,10 @@ def scoring_costs(repeat, duration=TRACK_DURATION_S):
     for waveform in ("sine", "square"):
         scored = scoring_run(tracking_scenario(waveform, duration=duration))
         run(scoring_run(tracking_scenario(waveform, duration=1.0)))  # warm
-        run_s, _, response = _median_time(lambda: run(scored), repeat)
-        score_s = _median_time(lambda: tracking_score(response, scored),
+        run_s, _, response = median_time(lambda: run(scored), repeat)
+        score_s = median_time(lambda: tracking_score(response, scored),
                                repeat)[0]
-        trace_s, _, trace = _median_time(lambda: trace_of(response, scored),
+        trace_s, _, trace = median_time(lambda: trace_of(response, scored),
                                          repeat)
         costs[waveform] = {"run_s": run_s, "score_s": score_s,
                            "trace_s": trace_s,
@@ -141,8 +141,8 @@ def ride_metric_cost(repeat, duration=RIDE_DURATION_S):
         return metrics_of(ride, statistics)
 
     plain(), observed()                                          # warm
-    plain_s = _median_time(plain, repeat)[0]
-    observed_s = _median_time(observed, repeat)[0]
+    plain_s = median_time(plain, repeat)[0]
+    observed_s = median_time(observed, repeat)[0]
     return {"duration_s": duration, "plain_s": plain_s,
             "observed_s": observed_s,
             "fraction": (observed_s - plain_s) / plain_s}
@@ -159,11 +159,11 @@ def sweep_point_cost(repeat):
     point = grid("bw", [2.0], [2.0], [0.01], backend="compiled")[0]
     scenario = point.scenario()
     run(scenario)                                                # warm
-    run_s, _, response = _median_time(lambda: run(scenario), repeat)
+    run_s, _, response = median_time(lambda: run(scenario), repeat)
     last = slice(-(SAMPLES_PER_PERIOD + 1), None)
     x, xdot, force = (signal_values(response, s)[last]
                       for s in ("x", "xdot", "F"))
-    figures_s = _median_time(lambda: cycle_figures(
+    figures_s = median_time(lambda: cycle_figures(
         x, xdot, force, scenario.params["omega"], point.amplitude),
         repeat)[0]
     return {"run_s": run_s, "figures_s": figures_s,
@@ -197,9 +197,9 @@ def integration_per_second(duration):
                        scenario)
     integrate_reference(rhs, p, diagram, scenario, diagram.nstates)  # warm
     simulate(diagram, scenario, backend="compiled")
-    reference_s = _median_time(lambda: integrate_reference(
+    reference_s = median_time(lambda: integrate_reference(
         rhs, p, diagram, scenario, diagram.nstates), 3)[0]
-    simulate_s = _median_time(
+    simulate_s = median_time(
         lambda: simulate(diagram, scenario, backend="compiled"), 3)[0]
     return {"reference": reference_s / scenario.duration,
             "simulate": simulate_s / scenario.duration}
@@ -215,10 +215,10 @@ def command_line_costs(repeat):
         csv = Path(folder) / "track.csv"
         for backend, (short, long) in COMMAND_DURATIONS_S.items():
             command_seconds(backend, 1.0)                    # caches warm
-            costs[backend] = {"startup_s": _median_time(
+            costs[backend] = {"startup_s": median_time(
                 lambda: command_seconds(backend, 1.0), repeat)[0]}
             for output, path in (("none", None), ("csv", csv)):
-                a, b = (_median_time(lambda d=d: command_seconds(
+                a, b = (median_time(lambda d=d: command_seconds(
                     backend, d, path), repeat)[0] for d in (short, long))
                 costs[backend][output] = (b - a) / (long - short)
     costs["integration"] = integration_per_second(

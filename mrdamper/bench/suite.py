@@ -162,7 +162,7 @@ def cases(duration=DURATION_S):
     }
 
 
-def _median_time(function, repeat):
+def median_time(function, repeat):
     times, result = [], None
     for _ in range(repeat):
         start = time.perf_counter()
@@ -205,7 +205,7 @@ def bench_case(description, build, scenario, flat, reference=None,
         ways.update(compiled)
     medians, runs, forces = {}, {}, {}
     for way, function in ways.items():
-        medians[way], runs[way], forces[way] = _median_time(function, repeat)
+        medians[way], runs[way], forces[way] = median_time(function, repeat)
     costs = rhs_costs(diagram, scenario, rhs,
                       simulate(diagram, scenario, backend="python"))
     ratios = {"fast_over_flat": medians["fast"] / medians["flat"],

@@ -322,7 +322,7 @@ def _plans(compiled, params):
     """The :class:`mrdamper.engine.userleaves.Plan` of each leaf that is
     not a block of :mod:`mrdamper.blocks`, by leaf index."""
     return {k: userleaves.plan(leaf.system, leaf.path, params[k],
-                               compiled._evaluated(leaf))
+                               compiled.evaluated(leaf))
             for k, leaf in enumerate(compiled.leaves)
             if block_of(leaf.system) is None}
 

@@ -37,7 +37,8 @@ dependency order) is decided per output and input (:func:`feedthrough`):
 - any other leaf (the user's ``NonlinearIOSystem``) feeds input j through
   to output i where its ``outfcn`` changed output i when input j alone was
   given another value, at a few random points of three scales
-  (:func:`probed_feedthrough`); where ``outfcn`` raises at them, every
+  (:func:`mrdamper.engine.feedthrough.probed_feedthrough`); where ``outfcn``
+  raises at them, every
   input feeds through.
 
 A cycle of outputs each fed through from the previous one is an algebraic
@@ -55,10 +56,10 @@ updated with the parameters passed at simulation time, level by level
 (:func:`mrdamper.engine.interconnects.resolve_params`). :meth:`FlatSystem.bind`
 resolves them once per simulation.
 
-This module is long (about 650 lines) because it is one compiler read in
-one pass: the flattening of the wiring, the dependency order, and the code
-generated from them share their data structures and would only be
-coupled across modules.
+What a flattened diagram is run by lives beside it: the feedthrough of
+each leaf (:mod:`mrdamper.engine.feedthrough`), the loops of the
+dependency graph (:mod:`mrdamper.engine.graphs`) and the diagram bound
+to its parameters and run in Python (:mod:`mrdamper.engine.boundsystem`).
 
 A compiled system holds the blocks' functions, which are closures, so it
 cannot be pickled; to run simulations in worker processes
@@ -71,10 +72,12 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-import control as ct
 
 from mrdamper.blocks import block_of
 from mrdamper.engine import interconnects
+from mrdamper.engine.boundsystem import BoundSystem, Gather
+from mrdamper.engine.feedthrough import feedthrough
+from mrdamper.engine.graphs import cycles
 
 
 class AlgebraicLoopError(ValueError):
@@ -89,71 +92,6 @@ class AlgebraicLoopError(ValueError):
         super().__init__(message or (
             f"algebraic loop in {system_name}: {described} (each of these "
             f"blocks feeds its input through to its output)"))
-
-
-def feedthrough(leaf, params=None):
-    """Which inputs of a leaf reach which of its outputs at the same time:
-    a bool array (noutputs, ninputs). See the module docstring for the
-    rule; ``params`` are the leaf's parameters (its own by default), with
-    which the user's output function is probed."""
-    shape = (leaf.noutputs, leaf.ninputs)
-    output = interconnects.leaf_functions(leaf)[1]
-    if leaf.nstates and output is None:
-        return np.zeros(shape, dtype=bool)
-    if isinstance(leaf, ct.StateSpace):
-        return np.asarray(leaf.D != 0, dtype=bool).reshape(shape)
-    if block_of(leaf) is not None or output is None:
-        return np.ones(shape, dtype=bool)
-    return probed_feedthrough(leaf, output, dict(
-        leaf.params if params is None else params))
-
-
-#: Random points per scale at which :func:`probed_feedthrough` evaluates
-#: an output function, and the scales of the states and inputs there.
-PROBE_POINTS, PROBE_SCALES = 4, (1e-3, 1.0, 1e3)
-
-
-def probed_feedthrough(leaf, output, params):
-    """Which inputs feed through ``output`` (a leaf's ``outfcn``), found by
-    evaluation: at :data:`PROBE_POINTS` random points (fixed seed) of each
-    of :data:`PROBE_SCALES` (states, inputs and a time in [0, 10] s), input
-    j is drawn anew, alone, and output i counts as fed from it where its
-    value changed. A new draw rather than a small step, so a switch
-    (``sign(u)``) or a saturation is seen on either side. Where the
-    function raises, or gives the wrong number of outputs, every input
-    feeds through."""
-    rng = np.random.default_rng(20240533)
-    found = np.zeros((leaf.noutputs, leaf.ninputs), dtype=bool)
-
-    def value(t, x, u):
-        y = np.asarray(output(t, x, u, params), dtype=float).reshape(-1)
-        if y.size != leaf.noutputs:
-            raise ValueError("wrong number of outputs")
-        return y
-
-    try:
-        with np.errstate(all="ignore"):
-            for scale in PROBE_SCALES:
-                for _ in range(PROBE_POINTS):
-                    t = float(rng.uniform(0.0, 10.0))
-                    x = rng.normal(size=leaf.nstates) * scale
-                    u = rng.normal(size=leaf.ninputs) * scale
-                    y = value(t, x, u)
-                    for j in range(leaf.ninputs):
-                        other = u.copy()
-                        other[j] = rng.normal() * scale
-                        z = value(t, x, other)
-                        same = (y == z) | (np.isnan(y) & np.isnan(z))
-                        found[:, j] |= ~same
-    except Exception:
-        return np.ones_like(found)
-    return found
-
-
-def feeds_through(leaf, params=None):
-    """Whether any input of a leaf reaches an output at the same time
-    (:func:`feedthrough`)."""
-    return bool(feedthrough(leaf, params).any())
 
 
 @dataclass(frozen=True)
@@ -297,50 +235,6 @@ class _Wiring:
         return result
 
 
-class _Gather:
-    """How one block's input vector is taken from the signal vector.
-
-    ``kind`` is ``"view"`` when the inputs are consecutive signals with
-    gain 1 (the block is handed a view, as python-control hands it a slice
-    of its input list), ``"index"`` when each input is one signal with gain
-    1, else ``"matrix"`` (a product with the gains)."""
-
-    def __init__(self, combos, nsignals):
-        single = all(len(c) == 1 and next(iter(c.values())) == 1.0
-                     for c in combos)
-        index = [next(iter(c)) for c in combos] if single else []
-        self.matrix = None
-        if single and (not index or index == list(range(index[0],
-                                                         index[0] + len(index)))):
-            self.kind = "view"
-            first = index[0] if index else 0
-            self.rows = slice(first, first + len(index))
-        elif single:
-            self.kind = "index"
-            self.rows = np.array(index, dtype=int)
-        else:
-            self.kind = "matrix"
-            self.rows = None
-            self.matrix = np.zeros((len(combos), nsignals))
-            for r, c in enumerate(combos):
-                for i, g in c.items():
-                    self.matrix[r, i] = g
-
-    def sources(self):
-        """Indices of the signals read."""
-        if self.kind == "view":
-            return set(range(self.rows.start, self.rows.stop))
-        if self.kind == "index":
-            return set(self.rows.tolist())
-        return set(np.nonzero(self.matrix.any(axis=0))[0].tolist())
-
-    def __call__(self, signals):
-        """The inputs from ``signals`` (a vector, or one column per time)."""
-        if self.kind == "matrix":
-            return self.matrix @ signals
-        return signals[self.rows]
-
-
 @dataclass(frozen=True)
 class Step:
     """One block call of a :class:`FlatSystem`'s schedule: leaf ``leaf``
@@ -406,11 +300,11 @@ class FlatSystem:
                                np.array(slots, dtype=int),
                                bool(passes.any()), passes))
             combos.append([wiring.combo(n) for n in inputs])
-            gathers.append(_Gather(combos[-1], wiring.nsignals))
+            gathers.append(Gather(combos[-1], wiring.nsignals))
         self.leaves = tuple(leaves)
-        self._gathers = tuple(gathers)
+        self.gathers = tuple(gathers)
         self.input_combos = tuple(combos)
-        self.output_gather = _Gather([wiring.combo(n) for n in wiring.outputs],
+        self.output_gather = Gather([wiring.combo(n) for n in wiring.outputs],
                                       wiring.nsignals)
         self.order, self._valid = self._evaluation_order()
         self.rhs_order = self._needed_for_rhs()
@@ -426,13 +320,13 @@ class FlatSystem:
         """Signal slot -> index of the leaf whose output function writes it."""
         owner = {}
         for k, leaf in enumerate(self.leaves):
-            if self._evaluated(leaf):
+            if self.evaluated(leaf):
                 for slot in leaf.outputs:
                     owner[int(slot)] = k
         return owner
 
     @staticmethod
-    def _evaluated(leaf):
+    def evaluated(leaf):
         """Whether a leaf's outputs come from its output function (rather
         than being its state)."""
         return leaf.system.noutputs > 0 and not (
@@ -441,7 +335,7 @@ class FlatSystem:
     def _inputs_from(self, k, owner, inputs=None):
         """Leaves whose evaluated outputs leaf ``k``'s inputs (all, or the
         input ports ``inputs``) read."""
-        gather = self._gathers[k]
+        gather = self.gathers[k]
         if inputs is None:
             sources = gather.sources()
         else:
@@ -455,11 +349,11 @@ class FlatSystem:
         outputs it is fed through from."""
         slot_of = {int(leaf.outputs[j]): (k, j)
                    for k, leaf in enumerate(self.leaves)
-                   if self._evaluated(leaf)
+                   if self.evaluated(leaf)
                    for j in range(leaf.system.noutputs)}
         needs = {}
         for k, leaf in enumerate(self.leaves):
-            if not self._evaluated(leaf):
+            if not self.evaluated(leaf):
                 continue
             for j in range(leaf.system.noutputs):
                 ports = np.flatnonzero(leaf.passes[j])
@@ -475,12 +369,12 @@ class FlatSystem:
         outputs (leaf, index) valid after it."""
         owner = self._owners
         evaluated = [k for k, leaf in enumerate(self.leaves)
-                     if self._evaluated(leaf)]
+                     if self.evaluated(leaf)]
         # Edges j -> k: k feeds through and reads an output of j.
         needs = {k: (self._inputs_from(k, owner)
                      if self.leaves[k].feedthrough else [])
                  for k in evaluated}
-        if not _cycles(evaluated, needs):
+        if not cycles(evaluated, needs):
             order, done = [], set()
 
             def visit(k):
@@ -505,7 +399,7 @@ class FlatSystem:
         at once where it can."""
         nodes_needs = self._output_needs(self._owners)
         nodes = sorted(nodes_needs)
-        loops = _cycles(nodes, nodes_needs)
+        loops = cycles(nodes, nodes_needs)
         if loops:
             raise AlgebraicLoopError(self.name, [
                 [self.leaves[k].path for k in sorted({k for k, _ in loop})]
@@ -531,12 +425,12 @@ class FlatSystem:
         nodes_needs = self._output_needs(owner)
         slot_of = {int(leaf.outputs[j]): (k, j)
                    for k, leaf in enumerate(self.leaves)
-                   if self._evaluated(leaf)
+                   if self.evaluated(leaf)
                    for j in range(leaf.system.noutputs)}
         needed, stack = set(), []
         for k, leaf in enumerate(self.leaves):
             if leaf.system.nstates:
-                stack += [slot_of[s] for s in self._gathers[k].sources()
+                stack += [slot_of[s] for s in self.gathers[k].sources()
                           if s in slot_of]
         while stack:
             node = stack.pop()
@@ -603,272 +497,6 @@ class FlatSystem:
     def __repr__(self):
         return (f"<FlatSystem {self.name}: {len(self.leaves)} leaves, "
                 f"{len(self.rhs_order)} of {len(self.order)} outputs per rhs>")
-
-
-def _cycles(nodes, needs):
-    """The strongly connected components of ``needs`` that are loops
-    (more than one node, or a node that needs itself), in ``nodes`` order.
-    Tarjan's algorithm."""
-    index, low, on_stack, stack, result = {}, {}, set(), [], []
-    counter = [0]
-
-    def connect(v):
-        index[v] = low[v] = counter[0]
-        counter[0] += 1
-        stack.append(v)
-        on_stack.add(v)
-        for w in needs[v]:
-            if w not in index:
-                connect(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1 or v in needs[v]:
-                result.append(sorted(component))
-    for v in nodes:
-        if v not in index:
-            connect(v)
-    return sorted(result)
-
-
-class BoundSystem:
-    """A compiled diagram with its parameters resolved, ready to integrate.
-
-    ``rhs(t, x)`` is the state derivative and ``output(t, x)`` the output
-    vector, for the inputs last given to :meth:`set_inputs` (or passed as
-    ``u``); ``outputs(times, states)`` evaluates the outputs at many times.
-    Both ``rhs`` and ``output`` are straight-line Python generated from the
-    evaluation order (:attr:`source` shows it): each block's function is
-    called once, its inputs read from one signal vector laid out as
-    [inputs | states | block outputs], its outputs written back into it.
-    Not thread-safe: it keeps that one vector.
-    """
-
-    def __init__(self, compiled, params):
-        self.compiled = compiled
-        self.params = params
-        n_in, n_x = compiled.ninputs, compiled.nstates
-        self._signals = signals = np.zeros(compiled.nsignals)
-        namespace = {"s": signals, "empty": np.empty}
-        lines = []
-
-        def call(k, function, where):
-            leaf, gather = compiled.leaves[k], compiled._gathers[k]
-            namespace[f"f{where}{k}"] = function
-            namespace[f"p{k}"] = params[k]
-            namespace[f"x{k}"] = signals[n_in + leaf.states.start:
-                                         n_in + leaf.states.stop]
-            if gather.kind == "view":
-                namespace[f"w{k}"] = signals[gather.rows]
-                inputs = f"w{k}"
-            elif gather.kind == "index":
-                namespace[f"g{k}"] = gather.rows
-                inputs = f"s[g{k}]"
-            else:
-                namespace[f"m{k}"] = gather.matrix
-                inputs = f"(m{k} @ s)"
-            return f"f{where}{k}(t, x{k}, {inputs}, p{k})"
-
-        # Writing through a view made once is about twice as fast as
-        # writing to a slice of ``s``.
-        namespace["s_u"] = signals[:n_in]
-        namespace["s_x"] = signals[n_in:n_in + n_x]
-
-        def header(name):
-            lines.append(f"def {name}(t, x, u=None):")
-            if n_in:
-                lines.append("    if u is not None: s_u[...] = u")
-            if n_x:
-                lines.append("    s_x[...] = x")
-
-        def print_step(step):
-            k, leaf = step.leaf, compiled.leaves[step.leaf]
-            if step.kind == "output":
-                slots = leaf.outputs
-                namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
-                lines.append(f"    y{k}[...] = " + call(k, leaf.output, "o")
-                             + f"  # {leaf.path}")
-            else:
-                lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
-                             f" = " + call(k, leaf.update, "u")
-                             + f"  # {leaf.path}")
-
-        header("rhs")
-        lines.append(f"    dx = empty({n_x})")
-        for step in compiled.rhs_steps:
-            print_step(step)
-        lines.append("    return dx")
-        header("output")
-        for step in compiled.output_steps:
-            print_step(step)
-        out = compiled.output_gather
-        if out.kind == "matrix":
-            namespace["m_out"] = out.matrix
-            lines.append("    return m_out @ s")
-        elif out.kind == "index":
-            namespace["g_out"] = out.rows
-            lines.append("    return s[g_out]")
-        else:
-            lines.append(f"    return s[{out.rows.start}:{out.rows.stop}].copy()")
-        #: The generated source of ``rhs`` and ``output``.
-        self.source = "\n".join(lines) + "\n"
-        exec(compile(self.source, f"<compiled {compiled.name}>", "exec"),
-             namespace)
-        self.rhs = namespace["rhs"]
-        self.output = namespace["output"]
-
-    def rhs_calls(self, t, x):
-        """The block calls ``rhs(t, x)`` makes, with the arguments it gives
-        them, for measuring what the blocks themselves cost.
-
-        Returns
-        -------
-        list of (str, str, callable)
-            Block path, ``"output"`` or ``"update"``, and a function of no
-            arguments making that call.
-        """
-        compiled = self.compiled
-        self.rhs(t, x)
-        n_in = compiled.ninputs
-        calls = []
-        for k, kind in [(k, "output") for k in compiled.rhs_order] + [
-                (k, "update") for k, leaf in enumerate(compiled.leaves)
-                if leaf.system.nstates]:
-            leaf = compiled.leaves[k]
-            function = leaf.output if kind == "output" else leaf.update
-            state = self._signals[n_in + leaf.states.start:
-                                  n_in + leaf.states.stop].copy()
-            inputs = compiled._gathers[k](self._signals.copy())
-            calls.append((leaf.path, kind,
-                          lambda f=function, s=state, w=inputs, p=self.params[k]:
-                          f(t, s, w, p)))
-        return calls
-
-    def first_call(self, t, x, u=None):
-        """Call every leaf's output function (in the order) and update
-        function once at (t, x), as the first call of a run makes them.
-
-        Raises
-        ------
-        LeafError
-            Naming the first leaf whose function raises, or gives a value
-            of the wrong size or not a number.
-        """
-        compiled = self.compiled
-        n_in = compiled.ninputs
-        signals = self._all_signals([t], np.reshape(x, (-1, 1)), u,
-                                    checked=True)
-        for k, leaf in enumerate(compiled.leaves):
-            if leaf.system.nstates and leaf.update is not None:
-                states = signals[n_in + leaf.states.start:
-                                 n_in + leaf.states.stop, 0]
-                _called(leaf, "update", leaf.update, leaf.system.nstates, t,
-                        states, compiled._gathers[k](signals)[:, 0],
-                        self.params[k])
-
-    def set_inputs(self, u):
-        """Fix the diagram's input vector for the following calls."""
-        self._signals[:self.compiled.ninputs] = np.asarray(
-            u, dtype=float).reshape(-1)
-
-    def outputs(self, times, states, u=None):
-        """The diagram's outputs at each of ``times``.
-
-        Each block is evaluated once for all the times when it says it
-        takes many times at once (:meth:`blocks.Block.outputs_at`), else
-        once per time.
-
-        Parameters
-        ----------
-        times : array_like, shape (T,)
-        states : array_like, shape (nstates, T)
-        u : array_like, shape (ninputs,) or (ninputs, T), optional
-            Defaults to the inputs given to :meth:`set_inputs`.
-
-        Returns
-        -------
-        ndarray, shape (noutputs, T)
-        """
-        return self.compiled.output_gather(self._all_signals(times, states, u))
-
-    def _all_signals(self, times, states, u=None, checked=False):
-        """The signal vector at each of ``times``, one column per time;
-        ``checked``: at one time, every leaf called as :meth:`first_call`
-        calls it."""
-        compiled = self.compiled
-        times = np.asarray(times, dtype=float)
-        n_in, n_x, count = compiled.ninputs, compiled.nstates, len(times)
-        signals = np.zeros((compiled.nsignals, count))
-        if n_in:
-            inputs = self._signals[:n_in] if u is None else np.asarray(u, float)
-            signals[:n_in] = inputs.reshape(n_in, -1)
-        signals[n_in:n_in + n_x] = np.asarray(states, float).reshape(n_x, count)
-        for k in compiled.order:
-            leaf, gather = compiled.leaves[k], compiled._gathers[k]
-            x = signals[n_in + leaf.states.start:n_in + leaf.states.stop]
-            w = gather(signals)
-            block = block_of(leaf.system)
-            if checked:
-                y = _called(leaf, "output", leaf.output, leaf.system.noutputs,
-                            times[0], x[:, 0], w[:, 0], self.params[k])[:, None]
-            elif block is not None:
-                y = block.outputs_at(leaf.system, times, x, w, self.params[k])
-            else:
-                y = self._per_time(k, times, x, w)
-            signals[leaf.outputs[0]:leaf.outputs[-1] + 1] = y
-        return signals
-
-    def _per_time(self, k, times, x, w):
-        """Block ``k``'s outputs, one call per time."""
-        leaf = self.compiled.leaves[k]
-        outfcn, p, n = leaf.output, self.params[k], leaf.system.noutputs
-        values = [outfcn(t, xj, wj, p) for t, xj, wj in zip(times, x.T, w.T)]
-        return np.array([np.asarray(v, dtype=float).reshape(-1)
-                         for v in values]).reshape(len(times), n).T
-
-    def probe(self, combos):
-        """A function ``(t, x) -> values`` of the signals ``combos`` (each
-        {signal index: gain}, as :meth:`FlatSystem.signal`), every
-        block evaluated once, as :meth:`output` evaluates them."""
-        gather = _Gather(list(combos), self.compiled.nsignals)
-        output, signals = self.output, self._signals
-
-        def values(t, x):
-            output(t, x)
-            return gather(signals)
-        return values
-
-
-class LeafError(ValueError):
-    """A leaf whose function raised, or gave a wrong value, when first
-    called; ``path`` names it."""
-
-    def __init__(self, path, message):
-        self.path = path
-        super().__init__(message)
-
-
-def _called(leaf, what, function, size, t, x, u, params):
-    """``function(t, x, u, params)`` of ``leaf`` as a float vector of
-    ``size``, else :class:`LeafError`."""
-    try:
-        value = np.asarray(function(t, x, u, params), dtype=float).reshape(-1)
-    except Exception as err:
-        raise LeafError(leaf.path, f"{leaf.path}: its {what} function raises "
-                        f"on the first call (t = {t:g}): "
-                        f"{type(err).__name__}: {err}") from err
-    if value.size != size:
-        raise LeafError(leaf.path, f"{leaf.path}: its {what} function gives "
-                        f"{value.size} values on the first call, not {size}")
-    return value
 
 
 def flatten(system, params=None):

@@ -10,7 +10,9 @@ is compiled once per machine (explicit signature, numba's disk cache) and
 generated right-hand sides are compiled on their own. Pass them through
 :func:`kernel`: a bare dispatcher works, but numba unboxes it slowly.
 
-Methods (:data:`METHODS`): ``RK45`` (0), Dormand-Prince 5(4) as SciPy's
+Methods (:data:`METHODS`, tableaus in :mod:`mrdamper.engine.tableaus`,
+one step each in :mod:`mrdamper.engine.stepping`): ``RK45`` (0), Dormand-Prince
+5(4) as SciPy's
 ``RK45`` (tableau, RMS error norm, step-size controller, initial step,
 4th-order dense output ``P``), so it takes SciPy's steps; ``Rodas4`` (2),
 Hairer and Wanner's stiffly accurate Rosenbrock method of order 4(3)
@@ -18,8 +20,7 @@ Hairer and Wanner's stiffly accurate Rosenbrock method of order 4(3)
 Gustafsson's predictive controller, the Jacobian and df/dt by one-sided
 differences, forward or backward per column, whichever is smaller (so a
 restart on a switching surface does not difference across the switch;
-kept across a rejected step), 2 n + 7 rhs calls a step. Code 1
-(DOP853) is reserved, not built.
+kept across a rejected step), 2 n + 7 rhs calls a step.
 
 Events as ``solve_ivp``'s, all terminal: g_j = probe[j] - levels[j] (an
 exact 0.0 counts as +1e-300: a signal resting on its level does not cross)
@@ -43,10 +44,12 @@ error norm does; when the step then falls below 10 ulp of t the status is
 -2 (not -1), ``t_event`` where the value was not finite. A non-finite value
 at an accepted state (f(t0, x0), a Rodas Jacobian) stops at once.
 
-This module is long (about 800 lines) because numba's disk cache checks
-only the file of the function it caches: ``solve`` and every helper
-compiled into it live in this one file, so that editing any of them
-recompiles ``solve`` instead of loading a stale machine code.
+numba's disk cache checks only the file of the function it caches; the
+engine's kernels compile helpers from several modules (this one,
+:mod:`mrdamper.engine.stepping`, :mod:`mrdamper.engine.events`), so their
+cache is keyed by every module of the engine
+(:mod:`mrdamper.engine.kernelcache`): editing any of them recompiles
+``solve`` instead of loading a stale machine code.
 
 The evidence for this choice (compile and call costs, and the speed
 against SciPy's integrators): docs/evidence.md, section "The compiled
@@ -61,7 +64,15 @@ from numba import types
 from numba.core.types.function_type import WrapperAddressProtocol
 from numba.core.typing.typeof import typeof_impl
 
+import mrdamper.engine.kernelcache  # noqa: F401  (keys numba's cache)
+from mrdamper.engine.events import (brentq_root, crossed_levels, emit_outputs,
+                                    event_values, observed_step)
 from mrdamper.engine.restarts import ON_THE_LEVEL
+from mrdamper.engine.stepping import (JIT, dense_output, dense_value,
+                                      initial_step, is_finite, jacobian,
+                                      rk45_attempt, rk45_control,
+                                      rodas_attempt, rodas_control)
+from mrdamper.engine.tableaus import EPS, RK45, RODAS4
 
 f8, f8v = types.float64, types.float64[::1]
 #: The type of a right-hand side, and of a probe: ``f(t, x, p, out)``
@@ -73,8 +84,7 @@ RHS = types.FunctionType(KERNEL)
 #: probe(t, x, p, g): writes the watched signals' values into g
 PROBE = types.FunctionType(KERNEL)
 
-RK45, DOP853, RODAS4 = 0, 1, 2
-#: Method name -> code for :func:`solve` (DOP853 is reserved, not built).
+#: Method name -> code for :func:`solve`.
 METHODS = {"RK45": RK45, "Rodas4": RODAS4}
 #: Status codes of :func:`solve`.
 STATUS = {0: "reached t_end", 1: "a terminal event occurred",
@@ -96,453 +106,12 @@ MAX_STEPS = 10_000_000
 #: a leaf that runs in Python, end it.
 SLIDE_STEPS = 100_000
 SLIDE_SPAN_S = 1e-3
-EPS = np.finfo(float).eps
-
-#: Helpers: compiled into :func:`solve`; numpy's error model (no checks
-#: for a division by zero: inf and NaN are tested for where they matter).
-_jit = numba.njit(cache=True, error_model="numpy")
-
-# -- Dormand-Prince 5(4), SciPy's RK45 tableau (scipy/integrate/_ivp/rk.py) --
-DP_C = np.array([0, 1/5, 3/10, 4/5, 8/9, 1])
-DP_A = np.array([
-    [0, 0, 0, 0, 0],
-    [1/5, 0, 0, 0, 0],
-    [3/40, 9/40, 0, 0, 0],
-    [44/45, -56/15, 32/9, 0, 0],
-    [19372/6561, -25360/2187, 64448/6561, -212/729, 0],
-    [9017/3168, -355/33, 46732/5247, 49/176, -5103/18656]])
-DP_B = np.array([35/384, 0, 500/1113, 125/192, -2187/6784, 11/84])
-DP_E = np.array([-71/57600, 0, 71/16695, -71/1920, 17253/339200, -22/525,
-                 1/40])
-DP_P = np.array([
-    [1, -8048581381/2820520608, 8663915743/2820520608,
-     -12715105075/11282082432],
-    [0, 0, 0, 0],
-    [0, 131558114200/32700410799, -68118460800/10900136933,
-     87487479700/32700410799],
-    [0, -1754552775/470086768, 14199869525/1410260304,
-     -10690763975/1880347072],
-    [0, 127303824393/49829197408, -318862633887/49829197408,
-     701980252875 / 199316789632],
-    [0, -282668133/205662961, 2019193451/616988883, -1453857185/822651844],
-    [0, 40617522/29380423, -110615467/29380423, 69997945/29380423]])
-DP_Q = np.ascontiguousarray(DP_P.T)  # row k: the weights of s^(k+1)
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
-
-# -- Rodas4 (Hairer & Wanner, rodas.f ROCOE, METH=1) --------------------------
-# Stage i solves (I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j)
-#   + h d_i df/dt + sum_j (c_ij / h) k_j; row 6 of a is row 5 plus k_5, the
-# embedded solution; y_new = that + k_6, and k_6 is the error estimate.
-RO_GAMMA = 0.25
-RO_T = np.array([0.0, 0.386, 0.21, 0.63, 1.0, 1.0])
-RO_D = np.array([0.25, -0.1043, 0.1035, -0.0362, 0.0, 0.0])
-RO_A = np.array([
-    [0, 0, 0, 0, 0],
-    [1.544, 0, 0, 0, 0],
-    [0.9466785280815826, 0.2557011698983284, 0, 0, 0],
-    [3.314825187068521, 2.896124015972201, 0.9986419139977817, 0, 0],
-    [1.221224509226641, 6.019134481288629, 12.53708332932087,
-     -0.6878860361058950, 0],
-    [1.221224509226641, 6.019134481288629, 12.53708332932087,
-     -0.6878860361058950, 1.0]])
-RO_C = np.array([
-    [0, 0, 0, 0, 0],
-    [-5.6688, 0, 0, 0, 0],
-    [-2.430093356833875, -0.2063599157091915, 0, 0, 0],
-    [-0.1073529058151375, -9.594562251023355, -20.47028614809616, 0, 0],
-    [7.496443313967647, -10.24680431464352, -33.99990352819905,
-     11.70890893206160, 0],
-    [8.083246795921522, -7.981132988064893, -31.52159432874371,
-     16.31930543123136, -6.058818238834054]])
-# dense output: y(s) = (1-s) y0 + s (y1 + (1-s) (d2 + s d3)), d = RO_H @ k
-RO_H = np.array([
-    [10.12623508344586, -7.487995877610167, -34.80091861555747,
-     -7.992771707568823, 1.025137723295662],
-    [-0.6762803392801253, 6.087714651680015, 16.43084320892478,
-     24.76722511418386, -6.594389125716872]])
-RO_FAC_MIN, RO_FAC_MAX = 1 / 6, 5.0   # h_new / h between 0.2 and 6
 
 
-# -- small kernels -----------------------------------------------------------
-
-@_jit
-def _finite(v):
-    """True when every entry of ``v`` is finite."""
-    for i in range(v.size):
-        if not np.isfinite(v[i]):
-            return False
-    return True
+# -- the loop over the steps ------------------------------------------------
 
 
-@_jit
-def _weighted(K, w, s, i):
-    """sum_{j < s} w[j] K[j, i]: stage j's weight w[j], component i."""
-    acc = 0.0
-    for j in range(s):
-        acc += w[j] * K[j, i]
-    return acc
-
-
-@_jit
-def _rms(v, scale):
-    """SciPy's ``norm(v / scale)``: the RMS of v / scale (0 if empty)."""
-    s = 0.0
-    for i in range(v.size):
-        s += (v[i] / scale[i]) ** 2
-    return np.sqrt(s / v.size) if v.size else 0.0
-
-
-@_jit
-def _error_norm(err, y, y_new, rtol, atol, scale):
-    """RMS of err / (atol + rtol max(|y|, |y_new|)); inf if not finite."""
-    for i in range(y.size):
-        scale[i] = atol + rtol * max(abs(y[i]), abs(y_new[i]))
-    e = _rms(err, scale)
-    return e if np.isfinite(e) else np.inf
-
-
-@_jit
-def _initial_step(rhs, p, t0, y0, f0, t_end, max_step, order, rtol, atol,
-                  scale, y1, f1):
-    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4);
-    one rhs call."""
-    interval = t_end - t0
-    for i in range(y0.size):
-        scale[i] = atol + abs(y0[i]) * rtol
-    d0, d1 = _rms(y0, scale), _rms(f0, scale)
-    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for i in range(y0.size):
-        y1[i] = y0[i] + h0 * f0[i]
-    rhs(t0 + h0, y1, p, f1)
-    for i in range(y0.size):
-        f1[i] -= f0[i]
-    d2 = _rms(f1, scale) / h0
-    if not np.isfinite(d2):
-        h1 = h0
-    elif d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
-    return min(100 * h0, h1, interval, max_step)
-
-
-# -- Dormand-Prince 5(4) -----------------------------------------------------
-
-@_jit
-def _rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol):
-    """One RK45 trial step from (t, y), K[0] = f(t, y) on entry: fills
-    K[1:7] (K[6] = f(t + h, y_new)) and y_new. Returns (error norm, time
-    of a non-finite rhs value or NaN); 6 rhs calls."""
-    n = y.size
-    for s in range(1, 6):
-        for i in range(n):
-            tmp[i] = y[i] + _weighted(K, DP_A[s], s, i) * h
-        rhs(t + DP_C[s] * h, tmp, p, K[s])
-        if not _finite(K[s]):
-            return np.inf, t + DP_C[s] * h
-    for i in range(n):
-        y_new[i] = y[i] + h * _weighted(K, DP_B, 6, i)
-    rhs(t + h, y_new, p, K[6])
-    if not _finite(K[6]):
-        return np.inf, t + h
-    for i in range(n):
-        tmp[i] = _weighted(K, DP_E, 7, i) * h
-    return _error_norm(tmp, y, y_new, rtol, atol, scale), np.nan
-
-
-@_jit
-def _rk45_control(err, h, rejected):
-    """SciPy RK45's step-size rule: (accepted, next |h|)."""
-    factor = MAX_FACTOR if err == 0 else SAFETY * err ** -0.2
-    if err < 1:
-        return True, h * min(factor, 1.0 if rejected else MAX_FACTOR)
-    return False, h * max(MIN_FACTOR, factor)
-
-
-@_jit
-def _rk45_dense(K, h, D):
-    """Polynomial coefficients of the step's dense output, y(s) = y_old +
-    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h."""
-    for i in range(K.shape[1]):
-        D[i, 0] = 0.0
-        for k in range(4):
-            D[i, k + 1] = h * _weighted(K, DP_Q[k], 7, i)
-
-
-# -- Rodas4 ------------------------------------------------------------------
-
-@_jit
-def _jacobian(rhs, p, t, y, f0, J, fx, tmp, ft):
-    """One-sided differences df/dy into J and df/dt into fx at (t, y), f0
-    = f(t, y), with rodas.f's increments sqrt(eps max(1e-5, |.|)). Each
-    column is taken forward and backward and the smaller kept: right at a
-    located crossing (a restart) the state sits on a switching surface,
-    and the difference towards the surface's other side holds the jump
-    of the switch divided by the increment, not the slope. Returns False
-    when a value is not finite; 2 n + 2 rhs calls."""
-    n = y.size
-    for j in range(n):
-        tmp[j] = y[j]
-    for j in range(n):
-        delta = np.sqrt(EPS * max(1e-5, abs(y[j])))
-        tmp[j] = y[j] + delta
-        rhs(t, tmp, p, ft)
-        tmp[j] = y[j] - delta
-        rhs(t, tmp, p, fx)
-        tmp[j] = y[j]
-        forward, backward = 0.0, 0.0
-        for i in range(n):
-            forward = max(forward, abs(ft[i] - f0[i]))
-            backward = max(backward, abs(f0[i] - fx[i]))
-        for i in range(n):
-            J[i, j] = ((ft[i] - f0[i]) if forward <= backward
-                       else (f0[i] - fx[i])) / delta
-    delta = np.sqrt(EPS * max(1e-5, abs(t)))
-    rhs(t + delta, y, p, ft)
-    rhs(t - delta, y, p, tmp)
-    forward, backward = 0.0, 0.0
-    for i in range(n):
-        forward = max(forward, abs(ft[i] - f0[i]))
-        backward = max(backward, abs(f0[i] - tmp[i]))
-    for i in range(n):
-        fx[i] = ((ft[i] - f0[i]) if forward <= backward
-                 else (f0[i] - tmp[i])) / delta
-    return _finite(fx) and _finite(J.reshape(n * n))
-
-
-@_jit
-def _lu_factor(M, piv):
-    """In-place LU of M with partial pivoting; False if singular."""
-    n = M.shape[0]
-    for k in range(n):
-        r = k
-        for i in range(k + 1, n):
-            if abs(M[i, k]) > abs(M[r, k]):
-                r = i
-        piv[k] = r
-        if M[r, k] == 0.0:
-            return False
-        if r != k:
-            for j in range(n):
-                M[k, j], M[r, j] = M[r, j], M[k, j]
-        for i in range(k + 1, n):
-            M[i, k] /= M[k, k]
-            for j in range(k + 1, n):
-                M[i, j] -= M[i, k] * M[k, j]
-    return True
-
-
-@_jit
-def _lu_solve(M, piv, b):
-    """Solve M x = b in place, M and piv from :func:`_lu_factor`."""
-    n = M.shape[0]
-    for k in range(n):
-        r = piv[k]
-        if r != k:
-            b[k], b[r] = b[r], b[k]
-        for i in range(k + 1, n):
-            b[i] -= M[i, k] * b[k]
-    for k in range(n - 1, -1, -1):
-        for j in range(k + 1, n):
-            b[k] -= M[k, j] * b[j]
-        b[k] /= M[k, k]
-
-
-@_jit
-def _rodas_attempt(rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp,
-                   scale, rtol, atol):
-    """One Rodas4 trial step from (t, y) with f0 = f(t, y), J and fx at
-    (t, y): the stages into K[0:6], y_new. Returns (error norm, time of a
-    non-finite rhs value or NaN); 5 rhs calls."""
-    n = y.size
-    fac = 1.0 / (h * RO_GAMMA)
-    for i in range(n):
-        for j in range(n):
-            E[i, j] = -J[i, j]
-        E[i, i] += fac
-    if not _lu_factor(E, piv):
-        return np.inf, np.nan
-    for s in range(6):
-        if s == 0:
-            for i in range(n):
-                tmp[i] = f0[i]
-        else:
-            for i in range(n):
-                y_new[i] = y[i] + _weighted(K, RO_A[s], s, i)
-            rhs(t + RO_T[s] * h, y_new, p, tmp)
-            if not _finite(tmp):
-                return np.inf, t + RO_T[s] * h
-        for i in range(n):
-            K[s, i] = (tmp[i] + h * RO_D[s] * fx[i]
-                       + _weighted(K, RO_C[s], s, i) / h)
-        _lu_solve(E, piv, K[s])
-    for i in range(n):
-        y_new[i] += K[5, i]
-    return _error_norm(K[5], y, y_new, rtol, atol, scale), np.nan
-
-
-@_jit
-def _rodas_control(err, h, rejected, ctrl):
-    """rodas.f's step-size rule with Gustafsson's predictive controller;
-    ctrl = [h, err of the last accepted step, accepted steps]:
-    (accepted, next |h|)."""
-    if not np.isfinite(err):
-        return False, MIN_FACTOR * h
-    fac = max(RO_FAC_MIN, min(RO_FAC_MAX, err ** 0.25 / SAFETY))
-    if err > 1.0:
-        return False, h / fac
-    if ctrl[2] >= 1:
-        gus = ctrl[0] / h * (err * err / ctrl[1]) ** 0.25 / SAFETY
-        fac = max(fac, max(RO_FAC_MIN, min(RO_FAC_MAX, gus)))
-    ctrl[0], ctrl[1], ctrl[2] = h, max(1e-2, err), ctrl[2] + 1
-    h_new = h / fac
-    return True, min(h_new, h) if rejected else h_new
-
-
-@_jit
-def _rodas_dense(K, y, y_new, D):
-    """rodas.f's dense output as polynomial coefficients in s: y(s) = y0 +
-    s (y1 - y0 + d2) + s^2 (d3 - d2) - s^3 d3."""
-    for i in range(y.size):
-        d2, d3 = _weighted(K, RO_H[0], 5, i), _weighted(K, RO_H[1], 5, i)
-        D[i, 0], D[i, 1] = 0.0, y_new[i] - y[i] + d2
-        D[i, 2], D[i, 3], D[i, 4] = d3 - d2, -d3, 0.0
-
-
-# -- dense output, events, roots ---------------------------------------------
-
-@_jit
-def _dense(method, K, h, y, y_new, D):
-    """The accepted step's dense output coefficients into D."""
-    if method == RK45:
-        _rk45_dense(K, h, D)
-    else:
-        _rodas_dense(K, y, y_new, D)
-
-
-@_jit
-def _dense_at(t, t_old, h, y_old, D, out):
-    """The step's dense output at t into out (Horner in s)."""
-    s = (t - t_old) / h
-    for i in range(y_old.size):
-        out[i] = y_old[i] + s * (D[i, 1] + s * (D[i, 2] + s * (
-            D[i, 3] + s * D[i, 4])))
-
-
-@_jit
-def _event_values(probe, p, t, x, levels, g):
-    """g_j = probe(t, x)[j] - levels[j], an exact 0 taken as +1e-300."""
-    probe(t, x, p, g)
-    for j in range(g.size):
-        g[j] -= levels[j]
-        if g[j] == 0.0:
-            g[j] = ON_THE_LEVEL
-
-
-@_jit
-def _brentq(probe, p, levels, j, xa, xb, fa, fb, t_old, h, y_old, D, xs,
-            gs):
-    """SciPy's ``brentq`` (scipy/optimize/Zeros/brentq.c), xtol = rtol =
-    4 eps, on event j bracketed by (xa, fa), (xb, fb) of opposite signs.
-
-    Of the final bracket's two ends (within 4 eps of each other) the one
-    on the crossing's far side (the sign of fb) is returned, so the
-    restart there evaluates the right-hand side after the switch: a stiff
-    method's first step, built on f and its Jacobian at the restart,
-    would otherwise carry the jump of the switch in every stage and its
-    step shrink to nothing."""
-    xtol = rtol = 4 * EPS
-    xpre, xcur, fpre, fcur = xa, xb, fa, fb
-    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
-    for _ in range(100):
-        if fpre != 0 and fcur != 0 and (fpre < 0) != (fcur < 0):
-            xblk, fblk = xpre, fpre
-            spre = scur = xcur - xpre
-        if abs(fblk) < abs(fcur):
-            xpre, xcur, xblk = xcur, xblk, xcur
-            fpre, fcur, fblk = fcur, fblk, fcur
-        delta = (xtol + rtol * abs(xcur)) / 2
-        sbis = (xblk - xcur) / 2
-        if fcur == 0 or abs(sbis) < delta:
-            return xcur if (fcur < 0) == (fb < 0) else xblk
-        if abs(spre) > delta and abs(fcur) < abs(fpre):
-            if xpre == xblk:                      # interpolate
-                stry = -fcur * (xcur - xpre) / (fcur - fpre)
-            else:                                 # extrapolate
-                dpre = (fpre - fcur) / (xpre - xcur)
-                dblk = (fblk - fcur) / (xblk - xcur)
-                stry = (-fcur * (fblk * dblk - fpre * dpre)
-                        / (dblk * dpre * (fblk - fpre)))
-            if 2 * abs(stry) < min(abs(spre), 3 * abs(sbis) - delta):
-                spre, scur = scur, stry           # good short step
-            else:
-                spre = scur = sbis                # bisect
-        else:
-            spre = scur = sbis
-        xpre, fpre = xcur, fcur
-        xcur += scur if abs(scur) > delta else (delta if sbis > 0
-                                                else -delta)
-        _dense_at(xcur, t_old, h, y_old, D, xs)
-        _event_values(probe, p, xcur, xs, levels, gs)
-        fcur = gs[j]
-    return xcur if (fcur < 0) == (fb < 0) else xblk
-
-
-@_jit
-def _crossed(g_old, g_new, direction):
-    """solve_ivp's ``find_active_events`` for one event."""
-    up = g_old <= 0 and g_new >= 0
-    down = g_old >= 0 and g_new <= 0
-    return (up and direction > 0) or (down and direction < 0) or (
-        (up or down) and direction == 0)
-
-
-@_jit
-def _emit(t_eval, ie, t_stop, t_old, h, y_old, D, t_end_state, x_end,
-          y_out):
-    """Fill y_out's columns for t_eval[ie:] <= t_stop from the dense
-    output (x_end exactly at t_end_state); returns the next index."""
-    while ie < t_eval.size and t_eval[ie] <= t_stop:
-        if t_eval[ie] == t_end_state:
-            y_out[:, ie] = x_end
-        else:
-            _dense_at(t_eval[ie], t_old, h, y_old, D, y_out[:, ie])
-        ie += 1
-    return ie
-
-
-@_jit
-def _observe(observe, output, p, t_a, t_b, t_old, h, y_old, y_end, D,
-             fractions, fresh, x, values, row, config, acc):
-    """Show the piece [t_a, t_b] of the step from t_old to ``observe``:
-    row j of ``values`` the outputs at ``fractions[j]`` of it (the states
-    there y_old and y_end exactly at the fractions 0 and 1, the dense
-    output between); row 0 is reused from the step before (its last row)
-    unless ``fresh``; ``row`` is [t_b, values.ravel()]."""
-    f = fractions.size
-    for j in range(f):
-        c = fractions[j]
-        if j == 0 and c == 0.0 and not fresh:
-            continue
-        if c == 0.0 and t_a == t_old:
-            x[:] = y_old
-        elif c == 1.0:
-            x[:] = y_end
-        else:
-            _dense_at(t_a + c * (t_b - t_a), t_old, h, y_old, D, x)
-        output(t_a + c * (t_b - t_a), x, p, values[j])
-    row[0] = t_b
-    n_out = values.shape[1]
-    for j in range(f):
-        for i in range(n_out):
-            row[1 + j * n_out + i] = values[j, i]
-    observe(t_a, row, config, acc)
-    if fractions[0] == 0.0 and fractions[f - 1] == 1.0:
-        values[0] = values[f - 1]
-
-
-@_jit
+@JIT
 def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
            rtol, atol, max_step, record, output, observe, fractions,
            n_outputs, config, acc):
@@ -568,11 +137,11 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
         return 0, 0, ie, y_out, -1, t0, x_event
     rhs(t0, y, p, f0)
     K[0] = f0
-    if not _finite(f0):
+    if not is_finite(f0):
         return -2, 1, ie, y_out, -1, t0, x_event
     if m > 0:
-        _event_values(probe, p, t0, y, levels, g_old)
-    h_abs = _initial_step(rhs, p, t0, y, f0, t_end, max_step,
+        event_values(probe, p, t0, y, levels, g_old)
+    h_abs = initial_step(rhs, p, t0, y, f0, t_end, max_step,
                           4 if method == RK45 else 3, rtol, atol, scale,
                           y_new, tmp)
     t, steps_taken, nfev = t0, 0, 2
@@ -582,9 +151,9 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             if t > t0:
                 rhs(t, y, p, f0)
                 nfev += 1
-            finite = _finite(f0)
+            finite = is_finite(f0)
             if finite:
-                finite = _jacobian(rhs, p, t, y, f0, J, fx, tmp, scale)
+                finite = jacobian(rhs, p, t, y, f0, J, fx, tmp, scale)
                 nfev += 2 * n + 2
             if not finite:
                 return -2, nfev, ie, y_out, -1, t, y
@@ -604,29 +173,29 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                     return -4, nfev, ie, y_out, -1, t, y
                 t_check = t
             if method == RK45:
-                err, t_bad = _rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
+                err, t_bad = rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
                                            scale, rtol, atol)
                 nfev += 6
-                accepted, h_abs = _rk45_control(err, h, rejected)
+                accepted, h_abs = rk45_control(err, h, rejected)
             else:
-                err, t_bad = _rodas_attempt(rhs, p, t, y, f0, J, fx, h, E,
+                err, t_bad = rodas_attempt(rhs, p, t, y, f0, J, fx, h, E,
                                             piv, K, y_new, tmp, scale, rtol,
                                             atol)
                 nfev += 5
-                accepted, h_abs = _rodas_control(err, h, rejected, ctrl)
+                accepted, h_abs = rodas_control(err, h, rejected, ctrl)
             if accepted:
                 break
             rejected = True
         # the accepted step (t, y) -> (t_new, y_new): events, then outputs
         event, t_stop, dense = -1, t_new, False
         if m > 0:
-            _event_values(probe, p, t_new, y_new, levels, g_new)
+            event_values(probe, p, t_new, y_new, levels, g_new)
             for j in range(m):
-                if _crossed(g_old[j], g_new[j], directions[j]):
+                if crossed_levels(g_old[j], g_new[j], directions[j]):
                     if not dense:
-                        _dense(method, K, h, y, y_new, D)
+                        dense_output(method, K, h, y, y_new, D)
                         dense = True
-                    root = _brentq(probe, p, levels, j, t, t_new, g_old[j],
+                    root = brentq_root(probe, p, levels, j, t, t_new, g_old[j],
                                    g_new[j], t, h, y, D, x_event, gs)
                     if event < 0 or root < t_stop:
                         event, t_stop = j, root
@@ -634,19 +203,19 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             if t_stop == t_new:
                 x_event[:] = y_new
             else:
-                _dense_at(t_stop, t, h, y, D, x_event)
-            ie = _emit(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
+                dense_value(t_stop, t, h, y, D, x_event)
+            ie = emit_outputs(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
                        y_out)
             if record:
-                _observe(observe, output, p, t, t_stop, t, h, y, x_event, D,
+                observed_step(observe, output, p, t, t_stop, t, h, y, x_event, D,
                          fractions, fresh, sampled, values, row, config, acc)
             return 1, nfev, ie, y_out, event, t_stop, x_event
         if not dense and (record or (ie < t_eval.size
                                      and t_eval[ie] < t_new)):
-            _dense(method, K, h, y, y_new, D)
-        ie = _emit(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
+            dense_output(method, K, h, y, y_new, D)
+        ie = emit_outputs(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
         if record:
-            _observe(observe, output, p, t, t_new, t, h, y, y_new, D,
+            observed_step(observe, output, p, t, t_new, t, h, y, y_new, D,
                      fractions, fresh, sampled, values, row, config, acc)
             fresh = False
         y[:] = y_new
@@ -656,7 +225,7 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     return 0, nfev, ie, y_out, -1, t, y
 
 
-@_jit
+@JIT
 def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
              method, rtol, atol, max_step, record, output, observe,
              fractions, n_outputs, config, acc):

@@ -30,7 +30,8 @@ import control as ct
 
 from mrdamper.blocks.sources import sampled_signals
 from mrdamper.engine import interconnects
-from mrdamper.engine.fastpath import AlgebraicLoopError, LeafError, flatten
+from mrdamper.engine.boundsystem import LeafError
+from mrdamper.engine.fastpath import AlgebraicLoopError, flatten
 from mrdamper.engine.simulation import (CHUNK_ROWS, DEFAULT_SOLVER, Scenario,
                                         Solver, chunks as scenario_chunks)
 from mrdamper.constants.validation import validate_params

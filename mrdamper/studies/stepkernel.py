@@ -33,11 +33,10 @@ integrator calls it after every step
 solver's steps do not depend on the output times, nor do the metrics:
 they agree at any ``samples_per_second`` to rounding.
 
-Numba's disk cache checks only the file of the function it caches (as
-for :mod:`mrdamper.engine.integrator`), so :func:`observe_step` and every
-helper compiled into it live in this one file, and editing any of them
-recompiles the kernel instead of loading a stale machine code; the
-Python side that builds its arguments and reads its results is
+numba's disk cache of these kernels is keyed by every module of the
+engine and the studies (:mod:`mrdamper.engine.kernelcache`), so editing
+a helper they compile in recompiles them; the Python side that builds
+their arguments and reads their results is
 :mod:`mrdamper.studies.runstatistics`.
 """
 

@@ -1,0 +1,282 @@
+"""One step of each of the compiled integrator's methods, and what a
+step needs: the trial step, its error norm and step-size rule, the dense
+output, the first step's size, and Rodas4's Jacobian and LU solve. The
+methods' numbers are :mod:`mrdamper.engine.tableaus`; the loop that
+steps them is :mod:`mrdamper.engine.integrator`.
+
+Compiled into :func:`mrdamper.engine.integrator.solve` by numba; its disk
+cache is keyed by every module of the engine
+(:mod:`mrdamper.engine.kernelcache`), so an edit here recompiles it.
+"""
+
+import numba
+import numpy as np
+
+import mrdamper.engine.kernelcache  # noqa: F401  (keys numba's cache)
+from mrdamper.engine.tableaus import (RO_FAC_MAX, RO_FAC_MIN, DP_A, DP_B, DP_C,
+                                      DP_E, DP_Q, EPS, MAX_FACTOR, MIN_FACTOR,
+                                      RK45, RO_A, RO_C, RO_D, RO_GAMMA, RO_H,
+                                      RO_T, SAFETY)
+
+#: Helpers compiled into the integrator; numpy's error model (no checks
+#: for a division by zero: inf and NaN are tested for where they matter).
+JIT = numba.njit(cache=True, error_model="numpy")
+
+
+@JIT
+def is_finite(v):
+    """True when every entry of ``v`` is finite."""
+    for i in range(v.size):
+        if not np.isfinite(v[i]):
+            return False
+    return True
+
+
+@JIT
+def weighted_sum(K, w, s, i):
+    """sum_{j < s} w[j] K[j, i]: stage j's weight w[j], component i."""
+    acc = 0.0
+    for j in range(s):
+        acc += w[j] * K[j, i]
+    return acc
+
+
+@JIT
+def rms_norm(v, scale):
+    """SciPy's ``norm(v / scale)``: the RMS of v / scale (0 if empty)."""
+    s = 0.0
+    for i in range(v.size):
+        s += (v[i] / scale[i]) ** 2
+    return np.sqrt(s / v.size) if v.size else 0.0
+
+
+@JIT
+def error_norm(err, y, y_new, rtol, atol, scale):
+    """RMS of err / (atol + rtol max(|y|, |y_new|)); inf if not finite."""
+    for i in range(y.size):
+        scale[i] = atol + rtol * max(abs(y[i]), abs(y_new[i]))
+    e = rms_norm(err, scale)
+    return e if np.isfinite(e) else np.inf
+
+
+@JIT
+def initial_step(rhs, p, t0, y0, f0, t_end, max_step, order, rtol, atol,
+                  scale, y1, f1):
+    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4);
+    one rhs call."""
+    interval = t_end - t0
+    for i in range(y0.size):
+        scale[i] = atol + abs(y0[i]) * rtol
+    d0, d1 = rms_norm(y0, scale), rms_norm(f0, scale)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(y0.size):
+        y1[i] = y0[i] + h0 * f0[i]
+    rhs(t0 + h0, y1, p, f1)
+    for i in range(y0.size):
+        f1[i] -= f0[i]
+    d2 = rms_norm(f1, scale) / h0
+    if not np.isfinite(d2):
+        h1 = h0
+    elif d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
+    return min(100 * h0, h1, interval, max_step)
+
+
+@JIT
+def rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol):
+    """One RK45 trial step from (t, y), K[0] = f(t, y) on entry: fills
+    K[1:7] (K[6] = f(t + h, y_new)) and y_new. Returns (error norm, time
+    of a non-finite rhs value or NaN); 6 rhs calls."""
+    n = y.size
+    for s in range(1, 6):
+        for i in range(n):
+            tmp[i] = y[i] + weighted_sum(K, DP_A[s], s, i) * h
+        rhs(t + DP_C[s] * h, tmp, p, K[s])
+        if not is_finite(K[s]):
+            return np.inf, t + DP_C[s] * h
+    for i in range(n):
+        y_new[i] = y[i] + h * weighted_sum(K, DP_B, 6, i)
+    rhs(t + h, y_new, p, K[6])
+    if not is_finite(K[6]):
+        return np.inf, t + h
+    for i in range(n):
+        tmp[i] = weighted_sum(K, DP_E, 7, i) * h
+    return error_norm(tmp, y, y_new, rtol, atol, scale), np.nan
+
+
+@JIT
+def rk45_control(err, h, rejected):
+    """SciPy RK45's step-size rule: (accepted, next |h|)."""
+    factor = MAX_FACTOR if err == 0 else SAFETY * err ** -0.2
+    if err < 1:
+        return True, h * min(factor, 1.0 if rejected else MAX_FACTOR)
+    return False, h * max(MIN_FACTOR, factor)
+
+
+@JIT
+def rk45_dense(K, h, D):
+    """Polynomial coefficients of the step's dense output, y(s) = y_old +
+    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h."""
+    for i in range(K.shape[1]):
+        D[i, 0] = 0.0
+        for k in range(4):
+            D[i, k + 1] = h * weighted_sum(K, DP_Q[k], 7, i)
+
+
+@JIT
+def jacobian(rhs, p, t, y, f0, J, fx, tmp, ft):
+    """One-sided differences df/dy into J and df/dt into fx at (t, y), f0
+    = f(t, y), with rodas.f's increments sqrt(eps max(1e-5, |.|)). Each
+    column is taken forward and backward and the smaller kept: right at a
+    located crossing (a restart) the state sits on a switching surface,
+    and the difference towards the surface's other side holds the jump
+    of the switch divided by the increment, not the slope. Returns False
+    when a value is not finite; 2 n + 2 rhs calls."""
+    n = y.size
+    for j in range(n):
+        tmp[j] = y[j]
+    for j in range(n):
+        delta = np.sqrt(EPS * max(1e-5, abs(y[j])))
+        tmp[j] = y[j] + delta
+        rhs(t, tmp, p, ft)
+        tmp[j] = y[j] - delta
+        rhs(t, tmp, p, fx)
+        tmp[j] = y[j]
+        forward, backward = 0.0, 0.0
+        for i in range(n):
+            forward = max(forward, abs(ft[i] - f0[i]))
+            backward = max(backward, abs(f0[i] - fx[i]))
+        for i in range(n):
+            J[i, j] = ((ft[i] - f0[i]) if forward <= backward
+                       else (f0[i] - fx[i])) / delta
+    delta = np.sqrt(EPS * max(1e-5, abs(t)))
+    rhs(t + delta, y, p, ft)
+    rhs(t - delta, y, p, tmp)
+    forward, backward = 0.0, 0.0
+    for i in range(n):
+        forward = max(forward, abs(ft[i] - f0[i]))
+        backward = max(backward, abs(f0[i] - tmp[i]))
+    for i in range(n):
+        fx[i] = ((ft[i] - f0[i]) if forward <= backward
+                 else (f0[i] - tmp[i])) / delta
+    return is_finite(fx) and is_finite(J.reshape(n * n))
+
+
+@JIT
+def lu_factor(M, piv):
+    """In-place LU of M with partial pivoting; False if singular."""
+    n = M.shape[0]
+    for k in range(n):
+        r = k
+        for i in range(k + 1, n):
+            if abs(M[i, k]) > abs(M[r, k]):
+                r = i
+        piv[k] = r
+        if M[r, k] == 0.0:
+            return False
+        if r != k:
+            for j in range(n):
+                M[k, j], M[r, j] = M[r, j], M[k, j]
+        for i in range(k + 1, n):
+            M[i, k] /= M[k, k]
+            for j in range(k + 1, n):
+                M[i, j] -= M[i, k] * M[k, j]
+    return True
+
+
+@JIT
+def lu_solve(M, piv, b):
+    """Solve M x = b in place, M and piv from :func:`lu_factor`."""
+    n = M.shape[0]
+    for k in range(n):
+        r = piv[k]
+        if r != k:
+            b[k], b[r] = b[r], b[k]
+        for i in range(k + 1, n):
+            b[i] -= M[i, k] * b[k]
+    for k in range(n - 1, -1, -1):
+        for j in range(k + 1, n):
+            b[k] -= M[k, j] * b[j]
+        b[k] /= M[k, k]
+
+
+@JIT
+def rodas_attempt(rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp,
+                   scale, rtol, atol):
+    """One Rodas4 trial step from (t, y) with f0 = f(t, y), J and fx at
+    (t, y): the stages into K[0:6], y_new. Returns (error norm, time of a
+    non-finite rhs value or NaN); 5 rhs calls."""
+    n = y.size
+    fac = 1.0 / (h * RO_GAMMA)
+    for i in range(n):
+        for j in range(n):
+            E[i, j] = -J[i, j]
+        E[i, i] += fac
+    if not lu_factor(E, piv):
+        return np.inf, np.nan
+    for s in range(6):
+        if s == 0:
+            for i in range(n):
+                tmp[i] = f0[i]
+        else:
+            for i in range(n):
+                y_new[i] = y[i] + weighted_sum(K, RO_A[s], s, i)
+            rhs(t + RO_T[s] * h, y_new, p, tmp)
+            if not is_finite(tmp):
+                return np.inf, t + RO_T[s] * h
+        for i in range(n):
+            K[s, i] = (tmp[i] + h * RO_D[s] * fx[i]
+                       + weighted_sum(K, RO_C[s], s, i) / h)
+        lu_solve(E, piv, K[s])
+    for i in range(n):
+        y_new[i] += K[5, i]
+    return error_norm(K[5], y, y_new, rtol, atol, scale), np.nan
+
+
+@JIT
+def rodas_control(err, h, rejected, ctrl):
+    """rodas.f's step-size rule with Gustafsson's predictive controller;
+    ctrl = [h, err of the last accepted step, accepted steps]:
+    (accepted, next |h|)."""
+    if not np.isfinite(err):
+        return False, MIN_FACTOR * h
+    fac = max(RO_FAC_MIN, min(RO_FAC_MAX, err ** 0.25 / SAFETY))
+    if err > 1.0:
+        return False, h / fac
+    if ctrl[2] >= 1:
+        gus = ctrl[0] / h * (err * err / ctrl[1]) ** 0.25 / SAFETY
+        fac = max(fac, max(RO_FAC_MIN, min(RO_FAC_MAX, gus)))
+    ctrl[0], ctrl[1], ctrl[2] = h, max(1e-2, err), ctrl[2] + 1
+    h_new = h / fac
+    return True, min(h_new, h) if rejected else h_new
+
+
+@JIT
+def rodas_dense(K, y, y_new, D):
+    """rodas.f's dense output as polynomial coefficients in s: y(s) = y0 +
+    s (y1 - y0 + d2) + s^2 (d3 - d2) - s^3 d3."""
+    for i in range(y.size):
+        d2, d3 = weighted_sum(K, RO_H[0], 5, i), weighted_sum(K, RO_H[1], 5, i)
+        D[i, 0], D[i, 1] = 0.0, y_new[i] - y[i] + d2
+        D[i, 2], D[i, 3], D[i, 4] = d3 - d2, -d3, 0.0
+
+
+@JIT
+def dense_output(method, K, h, y, y_new, D):
+    """The accepted step's dense output coefficients into D."""
+    if method == RK45:
+        rk45_dense(K, h, D)
+    else:
+        rodas_dense(K, y, y_new, D)
+
+
+@JIT
+def dense_value(t, t_old, h, y_old, D, out):
+    """The step's dense output at t into out (Horner in s)."""
+    s = (t - t_old) / h
+    for i in range(y_old.size):
+        out[i] = y_old[i] + s * (D[i, 1] + s * (D[i, 2] + s * (
+            D[i, 3] + s * D[i, 4])))
