@@ -322,12 +322,12 @@ def test_a_scenario_carries_its_backend(monkeypatch):
     compiled scenario, never for a Python one."""
     from mrdamper.engine import integrator
     calls = []
-    solve = integrator.solve_through
+    solve = integrator.run_segment
 
     def counted(*args):
         calls.append(1)
         return solve(*args)
-    monkeypatch.setattr(integrator, "solve_through", counted)
+    monkeypatch.setattr(integrator, "run_segment", counted)
     scenario = Scenario("carried", model="bw", inputs={"i": 1.0},
                         duration=1.0)
     diagram = MODELS["bw"]()

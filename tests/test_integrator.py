@@ -17,8 +17,19 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from mrdamper.engine.steps import GAUSS_WEIGHTS as GAUSS_WEIGHTS_
-from mrdamper.engine.integrator import (KERNEL, METHODS, Kernel, integrate, kernel,
-                                 no_probe, solve)
+from mrdamper.engine.integrator import (KERNEL, METHODS, Kernel, Status,
+                                        integrate, kernel, no_probe,
+                                        solve_segment)
+
+
+def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
+          rtol, atol, max_step):
+    """The compiled entry point for one stop and no observer, its seven
+    values."""
+    return solve_segment(rhs, probe, p, x0, t0, np.array([t_end]), t_eval,
+                         levels, directions, method, rtol, atol, max_step,
+                         False, rhs, rhs, np.zeros(0), 0, np.zeros(0),
+                         np.zeros(0))
 
 ROOT = Path(__file__).resolve().parents[1]
 A = np.array([[-0.1, 2.0, 0.3], [-2.0, -0.1, 0.0], [0.0, 0.5, -0.5]])
@@ -168,7 +179,7 @@ def both_states(t, x, p, y):
 @pytest.mark.parametrize("method", list(METHODS))
 def test_observed_steps_are_the_dense_output_and_change_nothing(method,
                                                                 ends):
-    """solve_observed takes solve's steps (the same outputs, bit for bit,
+    """An observed segment takes the plain one's steps (the same outputs, bit for bit,
     whatever t_eval) and shows each one to the observer with the outputs
     at the fractions on its dense output: the steps tile [0, t_event]
     (the last cut at the located crossing), every sample is on sin t to
@@ -273,7 +284,8 @@ def test_edge_cases_of_the_arguments():
     out = solve(kernel(decay), kernel(no_probe), np.zeros(0), np.ones(1),
                 0.0, 1.0, np.zeros(0), np.zeros(0), np.zeros(0), 7, 1e-3,
                 1e-6, np.inf)
-    assert out[0] == -3
+    assert out[0] == -3 == Status.UNKNOWN_METHOD
+    assert Status(out[0]).describe() == "unknown method code"
     # a dispatcher works as well as a Kernel
     direct = solve(decay, no_probe, np.zeros(0), np.ones(1), 0.0, 1.0,
                    np.zeros(0), np.zeros(0), np.zeros(0), 0, 1e-3, 1e-6,
@@ -283,10 +295,10 @@ def test_edge_cases_of_the_arguments():
         kernel(decay))
 
 
-def test_solve_is_loaded_from_the_disk_cache():
+def test_the_compiled_entry_point_is_loaded_from_the_disk_cache():
     code = ("import mrdamper.engine.integrator as m;"
-            "print(len(m.solve.stats.cache_hits),"
-            " len(m.solve.stats.cache_misses))")
+            "print(len(m.solve_segment.stats.cache_hits),"
+            " len(m.solve_segment.stats.cache_misses))")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for _ in range(2):
         done = subprocess.run([sys.executable, "-c", code], cwd=ROOT,

@@ -87,7 +87,7 @@ class SolveCounter:
     """While active, counts the compiled integrator's solves, their
     right-hand-side calls, the events that stopped them (the located
     crossings) and the seconds spent inside them, by wrapping
-    :func:`mrdamper.engine.integrator.solve_through`, which
+    :func:`mrdamper.engine.integrator.run_segment`, which
     :func:`mrdamper.engine.backends.native_pieces` looks up at every call. The
     counts add up over every ``with`` block; ``entries`` counts those."""
 
@@ -97,7 +97,7 @@ class SolveCounter:
 
     def __enter__(self):
         from mrdamper.engine import integrator
-        self._module, self._solve = integrator, integrator.solve_through
+        self._module, self._solve = integrator, integrator.run_segment
         self.entries += 1
 
         def counted(*args):
@@ -109,11 +109,11 @@ class SolveCounter:
             self.events += int(result[0] == 1)
             return result
 
-        integrator.solve_through = counted
+        integrator.run_segment = counted
         return self
 
     def __exit__(self, *exc):
-        self._module.solve_through = self._solve
+        self._module.run_segment = self._solve
         return False
 
 
@@ -256,7 +256,7 @@ def first_runs(cases, started):
     from mrdamper.engine import integrator
     result["integrator_s"] = time.perf_counter() - start
     result["integrator_cache_hits"] = sum(
-        integrator.solve_through.stats.cache_hits.values())
+        integrator.solve_segment.stats.cache_hits.values())
     for name, (_, build, scenario, *_) in cases.items():
         diagram = build()
         times = []

@@ -105,9 +105,10 @@ def engine_evidence(repeat=5, rtol=1e-10, atol=1e-10, max_step=5e-4,
             for a, b in zip(bounds[:-1], bounds[1:]):
                 inside = np.ascontiguousarray(times[(times >= a)
                                                     & (times <= b)])
-                status, nfev, n, y, _, _, x = integrator.solve(
-                    rhs, probe, p, x, a, b, inside, np.zeros(0), np.zeros(0),
-                    code, rtol, atol, max_step)
+                status, nfev, n, y, _, _, x = integrator.run_segment(
+                    rhs, probe, p, x, a,
+                    integrator.OutputSpec(inside, np.array([b])),
+                    np.zeros(0), np.zeros(0), code, rtol, atol, max_step)
                 calls += nfev
             return calls
         return run

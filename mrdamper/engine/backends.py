@@ -5,7 +5,8 @@ Python right-hand side (:mod:`mrdamper.engine.fastpath`) with SciPy's
 ``solve_ivp``; ``backend="compiled"`` integrates the same diagram with its
 right-hand side generated from the blocks and compiled by numba
 (:mod:`mrdamper.engine.codegen`) inside an integrator that is compiled too
-(:mod:`mrdamper.engine.integrator`), so no step returns to the interpreter. Both
+(:mod:`mrdamper.engine.integrator`), so no step returns to the interpreter.
+Both
 backends restart at the same times (the velocity reversals and edges known
 in advance, the located crossings), report the same output times (the
 compiled backend evaluates the outputs with its generated ``output``, the
@@ -101,7 +102,8 @@ def compiled_engine():
 
 
 def native_for(compiled, crossings, params, inputs):
-    """The generated, compiled diagram (:class:`mrdamper.engine.codegen.NativeSystem`),
+    """The generated, compiled diagram
+    (:class:`mrdamper.engine.codegen.NativeSystem`),
     or None after explaining once why it cannot be had."""
     reason = compiled_engine()
     if reason is None:
@@ -134,15 +136,17 @@ def native_watched(native, p, crossings, switching=None):
 
 def native_pieces(native, p, state, scenario, breakpoints, crossings,
                   observer=None, watched=None, progress=None):
-    """:func:`mrdamper.engine.simulation.pieces` on the compiled backend: yields
+    """:func:`mrdamper.engine.simulation.pieces` on the compiled backend:
+    yields
     ``(times, states, rhs_calls, None)`` for consecutive runs of output
     times (every accepted step shown to ``observer``'s compiled kernel
     inside the solve when given, :mod:`mrdamper.engine.steps`),
     restarting at every one of ``breakpoints`` (inside the compiled
-    solve, :func:`mrdamper.engine.integrator.solve_through`) and at every
+    solve, :func:`mrdamper.engine.integrator.run_segment`) and at every
     located crossing of ``crossings`` (the
     :class:`mrdamper.engine.discontinuities.LocatedCrossing` s;
-    :func:`mrdamper.engine.restarts.restarted`). After each restart every signal
+    :func:`mrdamper.engine.restarts.restarted`). After each restart every
+    signal
     is watched for leaving the side it is on (the integrator restarts on a
     crossing's far side), where the Python backend, whose restart may sit
     on either side of its crossing, turns the fired event's direction
@@ -150,8 +154,8 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     ``crossings`` under exact switching; ``progress`` as
     :func:`mrdamper.engine.restarts.restarted`'s."""
     from mrdamper.engine import integrator
-    from mrdamper.engine.restarts import (ON_THE_LEVEL, SimulationError,
-                                          restarted)
+    from mrdamper.engine.restarts import (ON_THE_LEVEL, Piece,
+                                          SimulationError, restarted)
     from mrdamper.engine.steps import FRACTIONS
     method, rtol, atol, max_step = native_solver(scenario.solver)
     observe = (None if observer is None
@@ -165,19 +169,17 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         # the levels of this solve (a latch's next level; +inf: not
         # watched, during a dwell time)
         levels = np.array(watched.levels, dtype=float)
-        args = (native.rhs, native.probe, p, state, t0,
-                np.ascontiguousarray(stops, dtype=float),
-                np.ascontiguousarray(times, dtype=float), levels,
-                np.array(watched.directions), method, rtol, atol, max_step)
         steps = None
-        if observer is not None:
-            status, nfev, n_out, y, event, t_event, x_event = \
-                integrator.solve_through_observed(
-                    *args, native.output, observe, FRACTIONS,
-                    native.compiled.noutputs, observer.config, observer.acc)
-        else:
-            status, nfev, n_out, y, event, t_event, x_event = \
-                integrator.solve_through(*args)
+        spec = integrator.OutputSpec(
+            np.ascontiguousarray(times, dtype=float),
+            np.ascontiguousarray(stops, dtype=float),
+            None if observer is None else integrator.Observer(
+                native.output, observe, FRACTIONS, native.compiled.noutputs,
+                observer.config, observer.acc))
+        status, nfev, _, y, event, t_event, x_event = integrator.run_segment(
+            native.rhs, native.probe, p, state, t0, spec, levels,
+            np.array(watched.directions), method, rtol, atol, max_step)
+        n_out = y.shape[1]
         if status == -4:
             raise SimulationError(
                 f"scenario {scenario.name!r}: the steps collapsed at t = "
@@ -197,7 +199,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
                 f"{what} at t = {t_event:g} s in [{t0:g}, {stops[-1]:g}] s"
                 + (watched.stuck(t0) if status == -1 else ""))
         if event < 0:
-            return (times[:n_out], y[:, :n_out], nfev, None, steps,
+            return Piece(times[:n_out], y[:, :n_out], nfev, None, steps,
                     (t_event, x_event))
         watched.crossed(event, t_event)
         # The integrator restarts on the crossing's far side, so every
@@ -211,7 +213,8 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         sides = values - levels
         sides[sides == 0.0] = ON_THE_LEVEL
         watched.directions = [-float(np.sign(v)) for v in sides]
-        return (times[:n_out], y[:, :n_out], nfev, (t_event, x_event), steps,
+        return Piece(times[:n_out], y[:, :n_out], nfev, (t_event, x_event),
+                     steps,
                 (t_event, x_event))
 
     yield from restarted(solve, state, scenario, breakpoints, watched,

@@ -3,12 +3,14 @@ terminal events, run in machine code from start to end.
 
 Why: SciPy's integrators call the right-hand side back in Python at every
 stage of every step, so even a numba-compiled right-hand side pays a Python
-round trip per call. :func:`solve` runs a whole segment compiled: the
-right-hand side ``rhs(t, x, p, dx)`` and the event probe ``probe(t, x, p,
-g)`` arrive as numba first-class functions (:data:`KERNEL`), so ``solve``
-is compiled once per machine (explicit signature, numba's disk cache) and
-generated right-hand sides are compiled on their own. Pass them through
-:func:`kernel`: a bare dispatcher works, but numba unboxes it slowly.
+round trip per call. :func:`solve_segment`, the one compiled entry point,
+runs a whole segment compiled: the right-hand side ``rhs(t, x, p, dx)``
+and the event probe ``probe(t, x, p, g)`` arrive as numba first-class
+functions (:data:`KERNEL`), so it is compiled once per machine (explicit signature, numba's disk cache) and
+generated right-hand sides are compiled on their own. Python calls it
+through :func:`run_segment`: an :class:`OutputSpec` (output times, the
+stops it restarts at, an optional :class:`Observer`) in, a
+:class:`Segment` (its :class:`Status`, outputs and event) out.
 
 Methods (:data:`METHODS`, tableaus in :mod:`mrdamper.engine.tableaus`,
 one step each in :mod:`mrdamper.engine.stepping`): ``RK45`` (0), Dormand-Prince
@@ -32,9 +34,8 @@ so a restart there sees the right-hand side after the switch.
 ``t_eval`` is served by the dense output, except a time equal to t0 (x0)
 or to a step's end (its state, so t_end's column is the end state).
 
-:func:`solve_observed` is :func:`solve` taking the same steps (the same
-outputs, bit for bit) that also shows each accepted step to a compiled
-observer, the outputs sampled on the step's dense output at given
+With an :class:`Observer`, a segment takes the same steps (the same
+outputs, bit for bit) and also shows each accepted step to it, the outputs sampled on the step's dense output at given
 fractions of it (the step's own states at 0 and 1), for what is
 integrated over a run rather than read off its output times
 (:mod:`mrdamper.engine.steps`): nothing of the steps is stored.
@@ -57,6 +58,8 @@ integrator"; ``python3 tests/test_integrator.py`` measures it again.
 """
 
 from collections import namedtuple
+from dataclasses import dataclass
+from enum import IntEnum
 
 import numba
 import numpy as np
@@ -84,9 +87,9 @@ RHS = types.FunctionType(KERNEL)
 #: probe(t, x, p, g): writes the watched signals' values into g
 PROBE = types.FunctionType(KERNEL)
 
-#: Method name -> code for :func:`solve`.
+#: Method name -> code for :func:`solve_segment`.
 METHODS = {"RK45": RK45, "Rodas4": RODAS4}
-#: Status codes of :func:`solve`.
+#: Status codes of :func:`solve_segment` (:class:`Status`), in words.
 STATUS = {0: "reached t_end", 1: "a terminal event occurred",
           -1: "required step size is less than spacing between numbers"
               " (or more than MAX_STEPS steps)",
@@ -115,8 +118,8 @@ SLIDE_SPAN_S = 1e-3
 def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
            rtol, atol, max_step, record, output, observe, fractions,
            n_outputs, config, acc):
-    """:func:`solve`, and with ``record`` every accepted step shown to
-    ``observe`` (see :func:`solve_observed`)."""
+    """One piece of :func:`solve_segment` (to ``t_end``), with
+    ``record`` every accepted step shown to ``observe``."""
     n, m, ie = x0.size, levels.size, 0
     y_out, x_event = np.empty((n, t_eval.size)), x0.copy()
     y, y_new, tmp, scale = x0.copy(), np.empty(n), np.empty(n), np.empty(n)
@@ -257,27 +260,40 @@ def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
 
 #: An observer of steps has :data:`KERNEL`'s type: ``observe(t_a, row,
 #: config, acc)``, row = [t_b, the outputs at each fraction] (see
-#: :func:`solve_observed`).
+#: :func:`solve_segment`).
 OBSERVER = RHS
 
 
+#: The one compiled entry point's type: :func:`solve_segment`.
 SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
                          types.float64[:, ::1], types.int64, f8, f8v))(
-    RHS, PROBE, f8v, f8v, f8, f8, f8v, f8v, f8v, types.int64, f8, f8, f8)
+    RHS, PROBE, f8v, f8v, f8, f8v, f8v, f8v, f8v, types.int64, f8, f8, f8,
+    types.boolean, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
 
 
 @numba.njit(SIGNATURE, cache=True, error_model="numpy")
-def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
-          rtol, atol, max_step):
-    """Integrate x' = rhs(t, x, p) from (t0, x0) to t_end or to the first
-    event; the arguments as :func:`integrate`'s (``method`` a code of
-    :data:`METHODS`), all float64, arrays C-contiguous.
+def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
+                  method, rtol, atol, max_step, record, output, observe,
+                  fractions, n_outputs, config, acc):
+    """Integrate x' = rhs(t, x, p) from (t0, x0) through restarts at each
+    of the sorted ``stops`` in turn (each piece integrated from the state
+    where the last ended, its first step fresh), to the last stop or the
+    first event; ``t_eval``: sorted output times from t0, served by the
+    dense output. All float64, arrays C-contiguous; ``method`` a code of
+    :data:`METHODS`. With ``record``, every accepted step is shown to
+    ``observe``: ``output(t, x, p, y)`` writes the ``n_outputs`` outputs
+    at (t, x); after each step [t_a, t_b] (one stopped by the event ends
+    at the event), ``observe(t_a, row, config, acc)`` is called with
+    ``row`` = [t_b, values.ravel()], row j of ``values`` (len(fractions),
+    n_outputs) the outputs at ``t_a + fractions[j] (t_b - t_a)`` on the
+    step's dense output (at the fractions 0 and 1 the step's own states),
+    and may update ``acc``; without it ``output`` and ``observe`` are not
+    called (pass ``rhs``). Python calls it through :func:`run_segment`.
 
     Returns
     -------
     status : int
-        A key of :data:`STATUS`: 0 t_end reached, 1 an event, -1 step
-        too small or more than :data:`MAX_STEPS`, -2 not finite.
+        A :class:`Status`.
     nfev : int
         Right-hand side calls (initial step and Jacobians included).
     n_out : int
@@ -286,61 +302,13 @@ def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     event : int
         Index of the event that stopped the segment, else -1.
     t_event, x_event : float, ndarray
-        Where the segment stopped: the event's root, t_end, or where it
-        failed (for -2 the time of the non-finite value, x_event the last
-        accepted state).
+        Where the segment stopped: the event's root, the last stop, or
+        where it failed (for -2 the time of the non-finite value, x_event
+        the last accepted state).
     """
-    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
-                  method, rtol, atol, max_step, False, rhs, rhs, np.empty(0),
-                  0, np.empty(0), np.empty(0))
-
-
-#: :func:`solve_through`'s: :data:`SIGNATURE`'s with ``stops`` (an array)
-#: in the place of ``t_end``.
-THROUGH_SIGNATURE = SIGNATURE.return_type(
-    *SIGNATURE.args[:5], f8v, *SIGNATURE.args[6:])
-
-
-@numba.njit(THROUGH_SIGNATURE, cache=True, error_model="numpy")
-def solve_through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
-                  method, rtol, atol, max_step):
-    """:func:`solve` through restarts at known times: from (t0, x0) to
-    each of the sorted ``stops`` in turn, each piece integrated as a call
-    of :func:`solve` from the state where the last ended would integrate
-    it (the same steps, bit for bit), to the last stop or the first
-    event. So a run restarted at thousands of known times (a measured
-    record's velocity reversals and command switches) returns to Python
-    only at its located events. ``t_eval``: sorted output times from t0;
-    returns solve's seven values (``t_event`` the last stop when none
-    fires)."""
     return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
-                    directions, method, rtol, atol, max_step, False, rhs,
-                    rhs, np.empty(0), 0, np.empty(0), np.empty(0))
-
-
-OBSERVED_SIGNATURE = SIGNATURE.return_type(
-    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
-
-
-@numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
-def solve_observed(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
-                   method, rtol, atol, max_step, output, observe, fractions,
-                   n_outputs, config, acc):
-    """:func:`solve`, taking the same steps (the same results, bit for
-    bit), that shows every accepted step to ``observe``, for what is
-    integrated over the run (:mod:`mrdamper.engine.steps`).
-
-    ``output(t, x, p, y)`` writes the ``n_outputs`` outputs at (t, x);
-    after each step [t_a, t_b] (one stopped by the event ends at the
-    event), ``observe(t_a, row, config, acc)`` is called with ``row`` =
-    [t_b, values.ravel()], row j of ``values`` (len(fractions),
-    n_outputs) the outputs at ``t_a + fractions[j] (t_b - t_a)`` on the
-    step's dense output (at the fractions 0 and 1 the step's own states),
-    and may update ``acc``. Returns solve's seven values.
-    """
-    return _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions,
-                  method, rtol, atol, max_step, True, output, observe,
-                  fractions, n_outputs, config, acc)
+                    directions, method, rtol, atol, max_step, record, output,
+                    observe, fractions, n_outputs, config, acc)
 
 
 @numba.njit(KERNEL, cache=True)
@@ -386,30 +354,80 @@ def kernel(function):
     return _KERNELS[function]
 
 
-#: What :func:`integrate` returns: ``t``, ``y`` the filled t_eval columns,
-#: ``t_event``, ``x_event`` where the segment stopped (see :func:`solve`).
+class Status(IntEnum):
+    """How a segment ended (:data:`STATUS` says each in words)."""
+    REACHED_END = 0
+    EVENT = 1
+    STEP_TOO_SMALL = -1
+    NOT_FINITE = -2
+    UNKNOWN_METHOD = -3
+    COLLAPSED = -4
+
+    def describe(self):
+        return STATUS[int(self)]
+
+
+@dataclass(frozen=True)
+class Observer:
+    """What a segment shows every accepted step to (see
+    :func:`solve_segment`): ``output`` and ``observe`` compiled with
+    :data:`KERNEL`, the ``fractions`` of a step its outputs are sampled
+    at, ``n_outputs``, the observer's ``config`` and its accumulator
+    ``acc`` (updated in place)."""
+    output: object
+    observe: object
+    fractions: np.ndarray
+    n_outputs: int
+    config: np.ndarray
+    acc: np.ndarray
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """What a segment gives: its output ``times`` (sorted, from its
+    start), the ``stops`` it restarts at (sorted; the last its end) and
+    the :class:`Observer` its steps are shown to, if any."""
+    times: np.ndarray
+    stops: np.ndarray
+    observer: Observer | None = None
+
+
+#: What :func:`run_segment` and :func:`integrate` return: ``status`` a
+#: :class:`Status`, ``nfev`` the rhs calls, ``t``, ``y`` the filled
+#: output times and states, ``event`` the index of the event that ended
+#: it (-1 for none), ``t_event``, ``x_event`` where it stopped.
 Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
 
 
-THROUGH_OBSERVED_SIGNATURE = THROUGH_SIGNATURE.return_type(
-    *THROUGH_SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
-
-
-@numba.njit(THROUGH_OBSERVED_SIGNATURE, cache=True, error_model="numpy")
-def solve_through_observed(rhs, probe, p, x0, t0, stops, t_eval, levels,
-                           directions, method, rtol, atol, max_step, output,
-                           observe, fractions, n_outputs, config, acc):
-    """:func:`solve_through` showing every accepted step to ``observe``
-    as :func:`solve_observed` does (each piece's first step fresh)."""
-    return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
-                    directions, method, rtol, atol, max_step, True, output,
-                    observe, fractions, n_outputs, config, acc)
+def run_segment(rhs, probe, p, x0, t0, spec, levels, directions, method,
+                rtol, atol, max_step):
+    """:func:`solve_segment` for an :class:`OutputSpec`: a
+    :class:`Segment`. ``rhs`` and ``probe`` dispatchers or
+    :class:`Kernel` s, ``method`` a code of :data:`METHODS`, arrays as
+    :func:`solve_segment` takes them."""
+    f = np.ascontiguousarray
+    times = f(spec.times, dtype=float).reshape(-1)
+    rhs = kernel(rhs)
+    observer = spec.observer
+    if observer is None:
+        extra = (False, rhs, rhs, np.empty(0), 0, np.empty(0), np.empty(0))
+    else:
+        extra = (True, kernel(observer.output), kernel(observer.observe),
+                 f(observer.fractions, dtype=float).reshape(-1),
+                 int(observer.n_outputs),
+                 f(observer.config, dtype=float).reshape(-1), observer.acc)
+    status, nfev, n_out, y, event, t_event, x_event = solve_segment(
+        rhs, kernel(probe), p, x0, float(t0),
+        f(spec.stops, dtype=float).reshape(-1), times, levels, directions,
+        method, float(rtol), float(atol), float(max_step), *extra)
+    return Segment(Status(status), nfev, times[:n_out], y[:, :n_out], event,
+                   t_event, x_event)
 
 
 def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
               levels=(), directions=None, method="RK45", rtol=1e-3,
               atol=1e-6, max_step=np.inf, observed=None):
-    """:func:`solve` with solve_ivp-like arguments.
+    """One segment (:func:`run_segment`) with solve_ivp-like arguments.
 
     Parameters
     ----------
@@ -429,7 +447,7 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
         A key of :data:`METHODS`; tolerances and step limit as solve_ivp's.
     observed : tuple, optional
         ``(output, observe, fractions, n_outputs, config, acc)``: show
-        every accepted step to ``observe`` as :func:`solve_observed` does
+        every accepted step to ``observe`` (an :class:`Observer`'s fields)
         (``output`` and ``observe`` dispatchers compiled with
         :data:`KERNEL`, ``acc`` updated in place).
 
@@ -444,17 +462,10 @@ def integrate(rhs, x0, t_span, t_eval=None, p=(), probe=no_probe,
                    else directions, dtype=float).reshape(-1)
     if directions.size != levels.size:
         raise ValueError("one direction per level")
-    args = (kernel(rhs), kernel(probe), f(p, dtype=float).reshape(-1),
-            f(x0, dtype=float).reshape(-1), float(t_span[0]),
-            float(t_span[1]), t_eval.reshape(-1), levels, directions,
-            METHODS[method], float(rtol), float(atol), float(max_step))
-    if observed is None:
-        status, nfev, n_out, y, event, t_event, x_event = solve(*args)
-    else:
-        output, observe, fractions, n_outputs, config, acc = observed
-        status, nfev, n_out, y, event, t_event, x_event = solve_observed(
-            *args, kernel(output), kernel(observe),
-            f(fractions, dtype=float).reshape(-1), int(n_outputs),
-            f(config, dtype=float).reshape(-1), acc)
-    return Segment(status, nfev, t_eval[:n_out], y[:, :n_out], event,
-                   t_event, x_event)
+    observer = None if observed is None else Observer(*observed)
+    return run_segment(
+        rhs, probe, f(p, dtype=float).reshape(-1),
+        f(x0, dtype=float).reshape(-1), float(t_span[0]),
+        OutputSpec(t_eval.reshape(-1), np.array([float(t_span[1])]),
+                   observer), levels, directions, METHODS[method],
+        float(rtol), float(atol), float(max_step))

@@ -9,6 +9,7 @@ the value of a signal on its level, and the errors a failed run raises."""
 import collections
 from dataclasses import dataclass
 from math import isfinite
+from typing import NamedTuple
 
 import numpy as np
 
@@ -418,6 +419,33 @@ class ZeroCrossings(Watched):
 THROUGH_OUTPUTS = 10_000
 
 
+class Piece(NamedTuple):
+    """What a backend's ``solve(t0, stops, times, state)`` returns to
+    :func:`restarted`, the contract both backends keep.
+
+    Attributes
+    ----------
+    times, states : numpy.ndarray
+        The output times reached and the states there (one column each).
+    rhs_calls : int
+    crossing : tuple or None
+        The (time, state) of the first located crossing, already recorded
+        in the run's :class:`Watched`; None where none fired.
+    steps : tuple or None
+        The solve's sampled steps ``(start, stop, states)``
+        (:mod:`mrdamper.engine.steps`), passed on as they are.
+    end : tuple or None
+        The (time, state) where it stopped (the crossing's, or the last
+        stop's).
+    """
+    times: np.ndarray
+    states: np.ndarray
+    rhs_calls: int
+    crossing: tuple | None
+    steps: tuple | None
+    end: tuple | None
+
+
 def restarted(solve, state, scenario, breakpoints, watched,
               stops_per_call=None, progress=None):
     """Integrate over ``scenario``, from its first output time (0 for a
@@ -430,16 +458,11 @@ def restarted(solve, state, scenario, breakpoints, watched,
     ``solve(t0, stops, times, state)`` integrates from ``(t0, state)``
     through each of ``stops`` in turn (no step crosses one; each a
     restart) to the last, or to the first crossing, reporting ``times``
-    (sorted output times from t0). It returns ``(times reached, states
-    there, rhs calls, event, steps, end)``: ``event`` None or the (time,
-    state) of the first crossing, already recorded in ``watched``;
-    ``steps`` None or the solve's sampled steps ``(start, stop, states)``
-    (:mod:`mrdamper.engine.steps`), passed on as they are; ``end`` the
-    (time, state) where it stopped.
+    (sorted output times from t0). It returns a :class:`Piece`.
 
     Each call is given ``stops_per_call`` stops (the Python backend's
     one), or by default (the compiled integrator, which restarts at them
-    itself: :func:`mrdamper.engine.integrator.solve_through`) those that
+    itself: :func:`mrdamper.engine.integrator.solve_segment`) those that
     reach about :data:`THROUGH_OUTPUTS` output times, so that a run
     restarted at thousands of known times (a measured record's velocity
     reversals) calls it only at its crossings and as often as a long run

@@ -49,7 +49,7 @@ from mrdamper.engine import interconnects
 from mrdamper.engine.discontinuities import gather
 from mrdamper.engine.fastpath import FlatSystem, flatten
 # ZeroCrossings, the Python backend's events, is named here as before
-from mrdamper.engine.restarts import (NO_SWITCHING, SimulationError,
+from mrdamper.engine.restarts import (NO_SWITCHING, Piece, SimulationError,
                                       Switching, ZeroCrossings, restarted)
 from mrdamper.constants.thesis import DURATION_S, EXCITATION
 from mrdamper.constants.validation import validate_params
@@ -538,7 +538,7 @@ def pieces(rhs, state, scenario, breakpoints, crossings=None, record=False,
             end = (stop, seg_y[:, -1])
             if extra:
                 seg_t, seg_y = seg_t[:-1], seg_y[:, :-1]
-        return seg_t, seg_y, segment.nfev, event, steps, end
+        return Piece(seg_t, seg_y, segment.nfev, event, steps, end)
 
     yield from restarted(solve, state, scenario, breakpoints, crossings,
                          stops_per_call=1, progress=progress)

@@ -4,7 +4,7 @@ output, the first step's size, and Rodas4's Jacobian and LU solve. The
 methods' numbers are :mod:`mrdamper.engine.tableaus`; the loop that
 steps them is :mod:`mrdamper.engine.integrator`.
 
-Compiled into :func:`mrdamper.engine.integrator.solve` by numba; its disk
+Compiled into :func:`mrdamper.engine.integrator.solve_segment` by numba; its disk
 cache is keyed by every module of the engine
 (:mod:`mrdamper.engine.kernelcache`), so an edit here recompiles it.
 """

@@ -31,7 +31,7 @@ the output times.
   class that keeps each accepted step's interpolant (``dense_output()``,
   which ``solve_ivp`` itself calls for ``t_eval`` and events, and which
   changes nothing in the solver); :func:`sample` evaluates them.
-- Compiled backend: :func:`mrdamper.engine.integrator.solve_observed`
+- Compiled backend: :func:`mrdamper.engine.integrator.solve_segment`
   samples each step's dense output inside the integrator, evaluates the
   outputs there and calls the observer's compiled kernel, step by step:
   nothing of the steps is stored.

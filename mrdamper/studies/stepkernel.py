@@ -28,7 +28,7 @@ why five and no ends: :mod:`mrdamper.engine.steps`), and
 
 The step kernel is numba code: on the compiled backend the compiled
 integrator calls it after every step
-(:func:`mrdamper.engine.integrator.solve_observed`), on the Python backend
+(:func:`mrdamper.engine.integrator.solve_segment`), on the Python backend
 :func:`observe_steps` calls it over each batch of steps. Since the
 solver's steps do not depend on the output times, nor do the metrics:
 they agree at any ``samples_per_second`` to rounding.
@@ -421,7 +421,7 @@ def observe_step(t_a, row, config, acc):
     """Add the step [t_a, row[0]] to ``acc`` (:class:`RunStatistics`'
     layout), ``row[1:]`` the outputs at :data:`FRACTIONS` of it, one
     fraction after another (the integrator's observer,
-    :func:`mrdamper.engine.integrator.solve_observed`)."""
+    :func:`mrdamper.engine.integrator.solve_segment`)."""
     t_b = row[0]
     values = row[1:].reshape((_F, (row.size - 1) // _F))
     h = t_b - t_a
