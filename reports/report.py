@@ -376,6 +376,8 @@ def context(out_dir, results, generated=None):
         "generated": generated.strftime("%Y-%m-%d %H:%M UTC"),
         "mrdamper_version": dict(found).get("mrdamper", "unknown"),
         "results": results,
+        # what the run holds (``reproduce --only``): every section without
+        "sections": results.get("sections", []),
         "parameters": parameter_rows(),
         "diagrams": diagram_figures(),
         "figures": result_figures(out_dir, results),

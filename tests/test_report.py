@@ -924,7 +924,7 @@ def test_a_failing_scenario_exits_non_zero_and_keeps_the_old_folder(
     out = tmp_path / "out"
     out.mkdir()
     (out / "results.json").write_text("previous")
-    import mrdamper.pipelines.reproduce as reproduce_module
+    import mrdamper.pipelines.thesis as reproduce_module
     real_run, calls = reproduce_module.run, []
 
     def failing(scenario):

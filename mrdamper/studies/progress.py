@@ -26,6 +26,18 @@ class Progress:
     printed at most every ``every_s`` seconds, and not before ``after_s``
     (a run that ends quickly says nothing); once past ``after_s``, the
     last unit is always reported.
+
+    The time left is every unit not yet done, those still queued or
+    waiting on other work (the quarter car's runs of the measured damper
+    wait on its fit) counted alike, at the rate at which the work went
+    while it ran. When the units say how long each took
+    (``advance(seconds=...)``), the rate's clock counts only the time in
+    which at least one of them was running (the union of their spans,
+    runs side by side on a pool counted once): the time they waited in a
+    pool's queue behind other work, or on work they need, is not charged
+    to the units (charged, it made the quarter car's first runs promise
+    an hour for a few minutes' work). Without those seconds the clock is
+    the time since the start.
     """
 
     def __init__(self, label, total, unit, stream=None, done=0,
@@ -36,12 +48,17 @@ class Progress:
         self.after_s, self.every_s = after_s, every_s
         self.clock = clock
         self.start, self.last = clock(), None
+        self.spans = []
         self.lock = threading.Lock()
 
-    def advance(self, count=1, what=None):
+    def advance(self, count=1, what=None, seconds=None):
         """``count`` more units done; ``what`` (the unit's name and time)
-        ends the line."""
+        ends the line; ``seconds``, how long they ran until now (a run's
+        time in its worker), for the rate of the time left."""
         with self.lock:
+            if seconds is not None:
+                now = self.clock()
+                self.spans.append((now - seconds, now))
             self._report(self.done + count, count, what)
 
     def at(self, done, what=None):
@@ -57,7 +74,8 @@ class Progress:
         """The progress line at time ``now``."""
         share = min(self.done / self.total, 1.0) if self.total else 1.0
         elapsed = now - self.start
-        left = (elapsed / self.fresh * (self.total - self.done)
+        working = busy_time(self.spans) if self.spans else elapsed
+        left = (working / self.fresh * (self.total - self.done)
                 if self.fresh > 0 else math.nan)
         return (f"{self.label}: [{'#' * int(round(share * WIDTH)):.<{WIDTH}}]"
                 f" {_number(self.done)}/{_number(self.total)} {self.unit} "
@@ -75,6 +93,17 @@ class Progress:
         self.last = now
         text = self.line(now) + (f": {what}" if what else "")
         print(text, file=self.stream, flush=True)
+
+
+def busy_time(spans):
+    """The length of the union of the intervals ``spans`` ((start, end)
+    pairs): the time in which at least one of them was running."""
+    total, reach = 0.0, -math.inf
+    for start, end in sorted(spans):
+        if end > reach:
+            total += end - max(start, reach)
+            reach = end
+    return total
 
 
 def _number(value):

@@ -47,6 +47,31 @@ def measured_models(text):
     return tuple(m for m in MODELS if m in names)
 
 
+def only_sections(text):
+    """The sections of ``--only`` (a comma list of
+    :data:`mrdamper.pipelines.sections.SECTIONS`), each checked, in the
+    order the report holds them; every section without it."""
+    from mrdamper.pipelines.sections import SECTIONS
+    if text is None:
+        return tuple(SECTIONS)
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in SECTIONS]
+    if unknown or not names:
+        named = ", ".join(unknown) or repr(text)
+        raise CommandError(f"argument --only: {named}: expected a comma "
+                           f"list of the sections {', '.join(SECTIONS)}")
+    return tuple(n for n in SECTIONS if n in names)
+
+
+def check_cache():
+    """Refuse a section cache that cannot be written, before anything
+    runs (:func:`mrdamper.pipelines.sections.unwritable`)."""
+    from mrdamper.pipelines.sections import unwritable
+    problem = unwritable()
+    if problem is not None:
+        raise InputError(problem)
+
+
 def run(args):
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -59,10 +84,12 @@ def run(args):
                            f"e.g. table_4_1__current_2A.mat)")
     check_ride_duration(args.ride_duration)
     models = measured_models(args.measured_models)
+    chosen = only_sections(args.only)
+    check_cache()
     from mrdamper.pipelines.reproduce import reproduce
     reproduce(args.out, reference=args.reference,
               ride_duration=args.ride_duration, backend=args.backend,
-              measured_models=models)
+              measured_models=models, chosen=chosen, fresh=args.fresh)
     return 0
 
 
@@ -90,6 +117,17 @@ def add(sub):
                           "default), none (the published anchors only), or "
                           "a comma list of mbw, bw, "
                           + ", ".join(registry()) + ", nn")
+    from mrdamper.pipelines.sections import SECTIONS
+    rep.add_argument("--only", metavar="SECTION[,SECTION]",
+                     help="run these sections alone, and the report of "
+                          "them: " + ", ".join(SECTIONS)
+                          + " (default: every one)")
+    rep.add_argument("--fresh", action="store_true",
+                     help="run every section again, whatever the cache "
+                          "holds, and cache it anew (by default a section "
+                          "whose code, options and package versions are "
+                          "unchanged is taken from $MRDAMPER_CACHE/"
+                          "sections)")
     from mrdamper.cli.commands.common import add_backend_option
     add_backend_option(rep)
     rep.set_defaults(func=run)
