@@ -20,6 +20,16 @@ from pathlib import Path
 _FORKER = []
 
 
+def default_sigint():
+    """SIGINT's default disposition, for a child the test stops by Ctrl-C
+    (``preexec_fn``, or first thing in a forked child): a suite started
+    with SIGINT ignored (``nohup``, a CI runner) passes the ignoring on to
+    every child, and a command that ignores Ctrl-C cannot be tested on
+    it; with the default, a Python child installs its KeyboardInterrupt
+    handler again."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def fresh_mrdamper(*args, cwd=None, timeout=900):
     """``python -m mrdamper.cli ARGS`` in a new interpreter: the finished
     process, output text."""

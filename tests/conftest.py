@@ -66,15 +66,31 @@ def reproduce_command(out, references):
             str(out), "--reference", str(references), *SHORT_STUDY]
 
 
-@pytest.fixture(scope="session")
-def reproduced(tmp_path_factory):
+def private_cache(folder):
+    """The environment of a command whose ``$MRDAMPER_CACHE`` is
+    ``folder/cache``: ``reproduce``'s cached sections its own (the tests
+    neither read nor fill the user's), the compiled diagrams the user's
+    (``native`` a link to them, so that nothing is compiled again)."""
+    from mrdamper.engine.codegen import cache_directory
+    root = Path(folder) / "cache"
+    root.mkdir(parents=True, exist_ok=True)
+    link = root / "native"
+    if not link.is_symlink():
+        native = cache_directory()
+        native.mkdir(parents=True, exist_ok=True)
+        link.symlink_to(native, target_is_directory=True)
+    return {**os.environ, "MRDAMPER_CACHE": str(root)}
+
+
+def session_run(tmp_path_factory):
     """One ``mrdamper reproduce`` run for the whole session, shared by the
     worker processes (the first to need it runs it, under a file lock),
     with the short quarter-car study (:data:`SHORT_STUDY`) on the default
-    backend, the compiled one, as the README's first command runs it, and
-    ``--reference`` a folder of exports (:func:`write_reference_folder`;
-    ``reproduced_references`` names it): (output folder, parsed
-    results.json, the finished process)."""
+    backend, the compiled one, as the README's first command runs it,
+    ``--reference`` a folder of exports (:func:`write_reference_folder`),
+    and a section cache of the session's own (:func:`private_cache`,
+    empty before it, so every section runs): (output folder, the finished
+    process, its environment), however it ended."""
     from filelock import FileLock
     folder = shared_folder(tmp_path_factory) / "reproduce"
     folder.mkdir(exist_ok=True)
@@ -82,19 +98,37 @@ def reproduced(tmp_path_factory):
     # leaves nothing beside it), the lock and the process's record apart
     out, record = folder / "run" / "out", folder / "process.json"
     out.parent.mkdir(exist_ok=True)
+    env = private_cache(folder)
     with FileLock(str(folder / "lock")):
         if not record.exists():
             write_reference_folder(folder / "references")
             done = subprocess.run(
                 reproduce_command(out, folder / "references"),
-                capture_output=True, text=True, timeout=1800)
+                capture_output=True, text=True, timeout=1800, env=env)
             record.write_text(json.dumps({"args": done.args,
                                           "returncode": done.returncode,
                                           "stdout": done.stdout,
                                           "stderr": done.stderr}))
     done = subprocess.CompletedProcess(**json.loads(record.read_text()))
+    return out, done, env
+
+
+@pytest.fixture(scope="session")
+def reproduced(tmp_path_factory):
+    """The session's ``reproduce`` (:func:`session_run`), which must have
+    succeeded: (output folder, parsed results.json, the finished
+    process)."""
+    out, done, _ = session_run(tmp_path_factory)
     assert done.returncode == 0, done.stderr
     return out, json.loads((out / "results.json").read_text()), done
+
+
+@pytest.fixture(scope="session")
+def session_cache(tmp_path_factory):
+    """The environment whose section cache the session's ``reproduce``
+    filled with what it finished (:func:`session_run`, which need not have
+    succeeded: a section it did not finish runs again)."""
+    return session_run(tmp_path_factory)[2]
 
 
 @pytest.fixture(scope="session")

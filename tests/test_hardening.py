@@ -9,18 +9,21 @@ from pathlib import Path
 
 import pytest
 
-from cli_runner import Lines, exit_watch, still_running_after
+from cli_runner import Lines, default_sigint, exit_watch, still_running_after
 from conftest import reproduce_command
 
 
 @pytest.fixture
-def reproduce(reproduced_references):
+def reproduce(reproduced_references, session_cache):
     """Start ``mrdamper reproduce`` as the session's (the short
-    quarter-car study, the default backend, the same references)."""
+    quarter-car study, the default backend, the same references), every
+    section run again (``--fresh``, whatever the session cached),
+    SIGINT at its default (:func:`cli_runner.default_sigint`)."""
     def start(out):
-        return subprocess.Popen(reproduce_command(out, reproduced_references),
-                                stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+        return subprocess.Popen(
+            reproduce_command(out, reproduced_references) + ["--fresh"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=session_cache, preexec_fn=default_sigint)
     return start
 
 

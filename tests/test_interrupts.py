@@ -14,6 +14,8 @@ import time
 
 import pytest
 
+from cli_runner import default_sigint
+
 
 def run_on_a_terminal(args, when, cwd, send=b"\x03", timeout=120):
     """``mrdamper ARGS`` on a new pseudo-terminal; once its output holds
@@ -21,6 +23,7 @@ def run_on_a_terminal(args, when, cwd, send=b"\x03", timeout=120):
     signal is sent to it. Returns (exit status, everything it wrote)."""
     pid, fd = pty.fork()
     if pid == 0:                                    # the child: the command
+        default_sigint()
         os.chdir(cwd)
         os.execv(sys.executable, [sys.executable, "-m", "mrdamper.cli",
                                   *args])

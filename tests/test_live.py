@@ -27,6 +27,7 @@ import pytest
 import rerun as rr
 from rerun.chunk import RrdReader
 
+from cli_runner import default_sigint
 from mrdamper.reports import live
 from test_traces import read_rrd
 
@@ -107,7 +108,8 @@ class Server:
         with open(self.log, "w", encoding="utf-8") as log:
             self.process = subprocess.Popen(
                 [RERUN, "--port", str(self.port), "--save", str(self.saved)],
-                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+                stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                preexec_fn=default_sigint)
         end = time.monotonic() + 30
         while live.reachable(self.url, timeout=0.2) is not None:
             if self.process.poll() is not None or time.monotonic() > end:
@@ -137,9 +139,11 @@ def server(tmp_path):
 
 
 def mrdamper(*args, cwd, env=None, timeout=600):
+    """``mrdamper ARGS``, SIGINT at its default (the viewers it spawns are
+    stopped by Ctrl-C: :func:`cli_runner.default_sigint`)."""
     return subprocess.run([sys.executable, "-m", "mrdamper.cli", *args],
                           capture_output=True, text=True, cwd=cwd, env=env,
-                          timeout=timeout)
+                          timeout=timeout, preexec_fn=default_sigint)
 
 
 def worktree_env(**extra):
@@ -523,6 +527,7 @@ XVFB_RUN = shutil.which("xvfb-run")
 #: would (``rerun --connect URL --save FILE``), then the viewer closed.
 DRIVER = r'''
 import json, os, signal, subprocess, sys, time
+signal.signal(signal.SIGINT, signal.SIG_DFL)   # the copy is stopped by Ctrl-C
 work, rerun, port, command = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 done = subprocess.run([sys.executable, "-m", "mrdamper.cli", *command,
                        "--spawn", port], capture_output=True, text=True,

@@ -71,3 +71,22 @@ def test_threads_reporting_at_once_count_every_unit():
     lines = out.getvalue().splitlines()
     assert len(lines) == 200 and progress.done == 200
     assert lines[-1].split("] ")[1].startswith("200/200 runs (100 %)")
+
+
+def test_time_waiting_in_a_queue_is_not_charged_to_the_units():
+    """Four runs queued 100 s behind other work, then two at once in 5 s
+    each: the two left take 5 s more, not (105 / 2) s each."""
+    clock, out = Clock(), io.StringIO()
+    progress = Progress("quarter car", 4, "runs", out, clock=clock)
+    clock.now += 105.0      # 100 s queued, then both ran from 100 to 105
+    progress.advance(what="a in 5.0 s", seconds=5.0)
+    progress.advance(what="b in 5.0 s", seconds=5.0)
+    # busy 5 s (the two spans overlap) for 2 runs: 2.5 s a run, 2 to go
+    assert out.getvalue().splitlines()[-1].endswith(
+        "2/4 runs (50 %), 105 s elapsed, about 5 s left: b in 5.0 s")
+
+
+def test_the_busy_time_is_the_union_of_the_spans():
+    from mrdamper.studies.progress import busy_time
+    assert busy_time([(0, 2), (1, 3), (5, 6), (5.5, 5.7)]) == 4.0
+    assert busy_time([(3, 4)]) == 1.0

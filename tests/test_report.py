@@ -920,7 +920,11 @@ def test_reproduction_traces_hold_every_run(built):
 # -- failures leave no half-written output ----------------------------------
 
 def test_a_failing_scenario_exits_non_zero_and_keeps_the_old_folder(
-        tmp_path, monkeypatch, capsys):
+        tmp_path, tmp_path_factory, monkeypatch, capsys):
+    from conftest import private_cache
+    # a section cache of its own, so that the thesis section runs
+    monkeypatch.setenv("MRDAMPER_CACHE", private_cache(
+        tmp_path_factory.mktemp("cache"))["MRDAMPER_CACHE"])
     out = tmp_path / "out"
     out.mkdir()
     (out / "results.json").write_text("previous")

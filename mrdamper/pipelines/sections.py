@@ -216,11 +216,12 @@ def path(section, key):
     return folder() / f"{section}-{key}.pickle"
 
 
-def load(section, key, stream=sys.stderr):
+def load(section, key, stream=None):
     """``section``'s cached result under the digest ``key``, or None when
     there is none. A file that cannot be read, or that another layout or
-    another section wrote, is named in one warning on ``stream``, removed,
-    and None returned: the section runs again."""
+    another section wrote, is named in one warning on ``stream``
+    (standard error by default), removed, and None returned: the section
+    runs again."""
     where = path(section, key)
     if not where.exists():
         return None
@@ -239,7 +240,8 @@ def load(section, key, stream=sys.stderr):
         problem = (f"is from another version (format {found}, expected "
                    f"{CACHE_FORMAT})")
     print(f"reproduce: warning: the cached section {section} ({where}) "
-          f"{problem}; discarded, running it again", file=stream, flush=True)
+          f"{problem}; discarded, running it again",
+          file=stream or sys.stderr, flush=True)
     try:
         where.unlink()
     except OSError:
