@@ -55,6 +55,22 @@ def test_a_changed_module_changes_the_digests_of_the_sections_that_run_it(
         assert {n for n in SECTIONS if after[n] != before[n]} == touched
 
 
+def test_a_changed_figure_module_draws_the_figures_again_alone(tmp_path):
+    """The figures' digest follows the drawing code; the section's does
+    not."""
+    known = sections.project_modules()
+    module = "mrdamper.reports.figures"
+    copy = tmp_path / "figures.py"
+    copy.write_text(known[module].read_text() + "\n# changed\n")
+    changed = {**known, module: copy}
+    assert sections.digest("thesis", {}, changed) == \
+        sections.digest("thesis", {}, known)
+    assert sections.figures_digest("thesis", "k", changed) != \
+        sections.figures_digest("thesis", "k", known)
+    assert sections.figures_digest("thesis", "k", known) != \
+        sections.figures_digest("thesis", "other", known)
+
+
 def test_the_closure_follows_an_import_inside_a_function(tmp_path):
     known = sections.project_modules()
     root = tmp_path / "root.py"

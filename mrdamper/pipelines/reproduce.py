@@ -6,6 +6,7 @@ when nothing it depends on changed, and the report built from them."""
 import json
 from concurrent.futures import ThreadPoolExecutor
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -223,30 +224,66 @@ def run_sections(todo, done, finished, stream=sys.stderr,
             future.result()
 
 
-def section_outputs(out_dir, name, result, stream=sys.stderr):
-    """What the report needs of section ``name``'s ``result`` written
-    into ``out_dir``: Figs 4.1-4.9 and the MATLAB folder (``thesis``), the
-    measured damper's figures (``measured``), the quarter car's figures.
-    Returns (the section's entries of ``results.json``, its entries of
+def draw_figures(out_dir, name, result):
+    """Section ``name``'s figures drawn from its ``result`` in
+    ``out_dir/figures``: Figs 4.1-4.9 (``thesis``), the quarter car's,
+    the measured damper's overlays. Returns what ``results.json`` says of
+    them (``results["figures"]``'s entries, or for ``measured`` the list
+    of ``results["measured_damper"]["figures"]``)."""
+    if name == "thesis":
+        return damper_figures(out_dir, result["responses"])
+    if name == "quarter-car":
+        return quarter_car_figures(out_dir, result["entries"]["quarter_car"],
+                                   result["responses"])
+    return write_measured_figures(out_dir,
+                                  result["entries"]["measured_damper"],
+                                  result["overlays"])
+
+
+def section_figures(out_dir, name, result, key, fresh=False):
+    """:func:`draw_figures`, or the files it wrote for the same result and
+    the same drawing code copied from the cache
+    (:func:`mrdamper.pipelines.sections.figures_digest`; ``fresh``: drawn
+    again, and cached anew)."""
+    figures_key = sections.figures_digest(name, key)
+    label = f"{name}.figures"
+    found = None if fresh else sections.load(label, figures_key)
+    if found is None:
+        with tempfile.TemporaryDirectory(dir=out_dir) as drawn:
+            drawn = Path(drawn)
+            said = draw_figures(drawn, name, result)
+            found = {"said": said, "files": {
+                str(p.relative_to(drawn)): p.read_bytes()
+                for p in sorted(drawn.rglob("*")) if p.is_file()}}
+        sections.store(label, figures_key, found)
+    for relative, content in found["files"].items():
+        target = out_dir / relative
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(content)
+    return found["said"]
+
+
+def section_outputs(out_dir, name, result, key, stream=sys.stderr,
+                    fresh=False):
+    """What the report needs of section ``name``'s ``result`` (under the
+    digest ``key``) written into ``out_dir``: its figures
+    (:func:`section_figures`) and the thesis's MATLAB folder. Returns (the
+    section's entries of ``results.json``, its entries of
     ``results["figures"]``)."""
     entries, figures = dict(result["entries"]), {}
+    if name in sections.FIGURES:
+        figures = section_figures(out_dir, name, result, key, fresh)
     if name == "thesis":
-        responses = result["responses"]
-        figures = damper_figures(out_dir, responses)
         started = time.perf_counter()
-        written = write_matlab_folder(out_dir / "matlab", responses)
+        written = write_matlab_folder(out_dir / "matlab", result["responses"])
         print(f"matlab: matlab/runs.mat and {len(written) - 1} SDI CSV "
               f"files in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
-    elif name == "quarter-car":
-        figures = quarter_car_figures(out_dir, entries["quarter_car"],
-                                      result["responses"])
     elif name == "measured":
-        measured_damper = dict(entries["measured_damper"])
-        measured_damper["figures"] = write_measured_figures(
-            out_dir, measured_damper, result["overlays"])
-        entries["measured_damper"] = measured_damper
-        for row in measured_damper["rows"]:
+        entries["measured_damper"] = {**entries["measured_damper"],
+                                      "figures": figures}
+        figures = {}
+        for row in entries["measured_damper"]["rows"]:
             print(f"measured damper: {row['model']}: held-out RMS "
                   f"{row['held_out']['rms_N']:.1f} N", file=stream,
                   flush=True)
@@ -306,7 +343,8 @@ def write_results(out_dir, stream=sys.stderr,
                        "+-Imin/B, +-Imax/B)"}}
     figures = {}
     for name in (n for n in SECTIONS if n in chosen):
-        entries, more = section_outputs(out_dir, name, done[name], stream)
+        entries, more = section_outputs(out_dir, name, done[name],
+                                        keys[name], stream, fresh)
         results.update(entries)
         figures.update(more)
     results["figures"] = figures

@@ -48,6 +48,15 @@ SECTIONS = {
     "measured": ("mrdamper.studies.measured",),
 }
 
+#: The modules that draw each section's figures for the report from its
+#: result: the figures are cached beside the result, under a digest of the
+#: result's and of these modules' code (:func:`figures_digest`), so that
+#: a rerun copies them and a change of a figure draws them again without
+#: running the section.
+FIGURES = {"thesis": ("mrdamper.reports.figures",),
+           "quarter-car": ("mrdamper.reports.figures",),
+           "measured": ("mrdamper.reports.validation",)}
+
 #: Packages that import modules by name rather than by an import
 #: statement (the models' registry loads every module of its package and
 #: the blocks their descriptions name): a section that imports the package
@@ -190,14 +199,15 @@ def versions():
     return found
 
 
-def digest(section, options, known=None):
+def digest(section, options, known=None, roots=None):
     """The SHA-256 (hex) that keys ``section``'s result: its name,
     ``options`` (JSON-able: its options and the digests of the sections
     it takes results from), :func:`versions`, and the bytes of every
-    module it runs (:func:`closure` of :data:`SECTIONS`' roots) and of
-    those modules' packages' data files (:func:`data_files`)."""
+    module it runs (:func:`closure` of ``roots``, by default its
+    :data:`SECTIONS` entry) and of those modules' packages' data files
+    (:func:`data_files`)."""
     known = known or project_modules()
-    modules = closure(SECTIONS[section], known)
+    modules = closure(roots or SECTIONS[section], known)
     files = {name: known[name] for name in modules}
     files.update(data_files(modules, known))
     sha = hashlib.sha256(json.dumps(
@@ -207,6 +217,13 @@ def digest(section, options, known=None):
         sha.update(b"\0" + name.encode("utf-8") + b"\0")
         sha.update(files[name].read_bytes())
     return sha.hexdigest()
+
+
+def figures_digest(section, key, known=None):
+    """The digest that keys ``section``'s figures: its result's digest
+    ``key`` and the code of the modules that draw them
+    (:data:`FIGURES`)."""
+    return digest(section, {"figures_of": key}, known, FIGURES[section])
 
 
 # -- the cache ----------------------------------------------------------------
