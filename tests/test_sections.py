@@ -227,7 +227,7 @@ def test_a_changed_option_runs_its_section_again(reproduced, session_cache,
     section measured runs again, identification comes from the cache."""
     out = tmp_path / "o" / "out"
     done = reproduce(out, session_cache, "--only", "identification,measured",
-                     "--measured-models", "none", *SHORT_STUDY)
+                     "--measured-models", "none")
     assert done.returncode == 0, done.stderr
     assert said(done, "cached") == ["identification"]
     assert said(done, "running") == ["measured"]
