@@ -330,9 +330,10 @@ def users_structure(damper=None):
 
 def test_a_users_building_with_the_damper_is_an_fmu(tmp_path):
     """mrdamper.fmu of the user's StateSpace building with the damper:
-    validated by FMPy, and its model exchange under a ground motion of
-    1.5 Hz at 1 A is control.input_output_response's (LSODA, rtol 1e-10)
-    to 1e-5 of the peak drift and 1e-4 of the peak force."""
+    validated by FMPy, and its model exchange (CVode, rtol 1e-8) under a
+    ground motion of 1.5 Hz at 1 A over 1 s is
+    control.input_output_response's (LSODA, rtol 1e-9) to 1e-5 of the peak
+    drift and 1e-4 of the peak force (measured 7.7e-6 and 1.9e-5)."""
     import control as ct
     import mrdamper
     from mrdamper.files.fmu import model_exchange
@@ -346,11 +347,11 @@ def test_a_users_building_with_the_damper_is_an_fmu(tmp_path):
         return 3.0 * np.sin(2 * np.pi * 1.5 * t)
 
     times, (q1, F) = model_exchange(path, {"ag": ground, "i": lambda t: 1.0},
-                                    2.0, rtol=1e-9, outputs=("q1", "F"))
-    reference = ct.input_output_response(
+                                    1.0, rtol=1e-8, outputs=("q1", "F"))
+    reference = ct.input_output_response(        # 12 s; the FMU takes 0.1 s
         structure, times, [ground(times), np.ones_like(times)],
         solve_ivp_method="LSODA",
-        solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
+        solve_ivp_kwargs={"rtol": 1e-9, "atol": 1e-12})
     drift, force = reference.outputs
     assert np.max(np.abs(q1 - drift)) < 1e-5 * np.max(np.abs(drift))
     assert np.max(np.abs(F - force)) < 1e-4 * np.max(np.abs(force))
