@@ -24,12 +24,9 @@ from mrdamper.engine.integrator import (KERNEL, METHODS, Kernel, Status,
 
 def solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
           rtol, atol, max_step):
-    """The compiled entry point for one stop and no observer, its seven
-    values."""
+    """The compiled entry point for one stop, its seven values."""
     return solve_segment(rhs, probe, p, x0, t0, np.array([t_end]), t_eval,
-                         levels, directions, method, rtol, atol, max_step,
-                         False, rhs, rhs, np.zeros(0), 0, np.zeros(0),
-                         np.zeros(0))
+                         levels, directions, method, rtol, atol, max_step)
 
 ROOT = Path(__file__).resolve().parents[1]
 A = np.array([[-0.1, 2.0, 0.3], [-2.0, -0.1, 0.0], [0.0, 0.5, -0.5]])

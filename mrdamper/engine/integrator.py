@@ -3,10 +3,10 @@ terminal events, run in machine code from start to end.
 
 Why: SciPy's integrators call the right-hand side back in Python at every
 stage of every step, so even a numba-compiled right-hand side pays a Python
-round trip per call. :func:`solve_segment`, the one compiled entry point,
-runs a whole segment compiled: the right-hand side ``rhs(t, x, p, dx)``
+round trip per call. :func:`solve_segment` runs a whole segment compiled
+(:func:`solve_observed_segment` the same with an observer of its steps): the right-hand side ``rhs(t, x, p, dx)``
 and the event probe ``probe(t, x, p, g)`` arrive as numba first-class
-functions (:data:`KERNEL`), so it is compiled once per machine (explicit signature, numba's disk cache) and
+functions (:data:`KERNEL`), so each is compiled once per machine (explicit signature, numba's disk cache) and
 generated right-hand sides are compiled on their own. Python calls it
 through :func:`run_segment`: an :class:`OutputSpec` (output times, the
 stops it restarts at, an optional :class:`Observer`) in, a
@@ -264,31 +264,35 @@ def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
 OBSERVER = RHS
 
 
-#: The one compiled entry point's type: :func:`solve_segment`.
+#: The compiled entry points' types: :func:`solve_segment` and
+#: :func:`solve_observed_segment` (its observer's arguments added).
 SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
                          types.float64[:, ::1], types.int64, f8, f8v))(
-    RHS, PROBE, f8v, f8v, f8, f8v, f8v, f8v, f8v, types.int64, f8, f8, f8,
-    types.boolean, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
+    RHS, PROBE, f8v, f8v, f8, f8v, f8v, f8v, f8v, types.int64, f8, f8, f8)
+OBSERVED_SIGNATURE = SIGNATURE.return_type(
+    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
 
 
 @numba.njit(SIGNATURE, cache=True, error_model="numpy")
 def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
-                  method, rtol, atol, max_step, record, output, observe,
-                  fractions, n_outputs, config, acc):
+                  method, rtol, atol, max_step):
     """Integrate x' = rhs(t, x, p) from (t0, x0) through restarts at each
     of the sorted ``stops`` in turn (each piece integrated from the state
     where the last ended, its first step fresh), to the last stop or the
     first event; ``t_eval``: sorted output times from t0, served by the
     dense output. All float64, arrays C-contiguous; ``method`` a code of
-    :data:`METHODS`. With ``record``, every accepted step is shown to
-    ``observe``: ``output(t, x, p, y)`` writes the ``n_outputs`` outputs
+    :data:`METHODS`. :func:`solve_observed_segment` also shows every
+    accepted step to ``observe``: ``output(t, x, p, y)`` writes the ``n_outputs`` outputs
     at (t, x); after each step [t_a, t_b] (one stopped by the event ends
     at the event), ``observe(t_a, row, config, acc)`` is called with
     ``row`` = [t_b, values.ravel()], row j of ``values`` (len(fractions),
     n_outputs) the outputs at ``t_a + fractions[j] (t_b - t_a)`` on the
     step's dense output (at the fractions 0 and 1 the step's own states),
-    and may update ``acc``; without it ``output`` and ``observe`` are not
-    called (pass ``rhs``). Python calls it through :func:`run_segment`.
+    and may update ``acc``. Python calls both through :func:`run_segment`,
+    the one entry point: two compiled forms, not one taking ``record``,
+    since numba unboxes every argument of every call (seven more cost
+    12 us a call, 4 % of a quarter car's run restarted 8,469 times), and a
+    constant ``record`` lets the plain form drop the observer's code.
 
     Returns
     -------
@@ -307,7 +311,18 @@ def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
         the last accepted state).
     """
     return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
-                    directions, method, rtol, atol, max_step, record, output,
+                    directions, method, rtol, atol, max_step, False, rhs,
+                    rhs, np.empty(0), 0, np.empty(0), np.empty(0))
+
+
+@numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
+def solve_observed_segment(rhs, probe, p, x0, t0, stops, t_eval, levels,
+                           directions, method, rtol, atol, max_step, output,
+                           observe, fractions, n_outputs, config, acc):
+    """:func:`solve_segment` taking the same steps (the same results, bit
+    for bit) and showing every accepted step to ``observe``."""
+    return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
+                    directions, method, rtol, atol, max_step, True, output,
                     observe, fractions, n_outputs, config, acc)
 
 
@@ -401,7 +416,8 @@ Segment = namedtuple("Segment", "status nfev t y event t_event x_event")
 
 def run_segment(rhs, probe, p, x0, t0, spec, levels, directions, method,
                 rtol, atol, max_step):
-    """:func:`solve_segment` for an :class:`OutputSpec`: a
+    """:func:`solve_segment` (or, with an observer,
+    :func:`solve_observed_segment`) for an :class:`OutputSpec`: a
     :class:`Segment`. ``rhs`` and ``probe`` dispatchers or
     :class:`Kernel` s, ``method`` a code of :data:`METHODS`, arrays as
     :func:`solve_segment` takes them."""
@@ -409,17 +425,18 @@ def run_segment(rhs, probe, p, x0, t0, spec, levels, directions, method,
     times = f(spec.times, dtype=float).reshape(-1)
     rhs = kernel(rhs)
     observer = spec.observer
+    args = (rhs, kernel(probe), p, x0, float(t0),
+            f(spec.stops, dtype=float).reshape(-1), times, levels, directions,
+            method, float(rtol), float(atol), float(max_step))
     if observer is None:
-        extra = (False, rhs, rhs, np.empty(0), 0, np.empty(0), np.empty(0))
+        result = solve_segment(*args)
     else:
-        extra = (True, kernel(observer.output), kernel(observer.observe),
-                 f(observer.fractions, dtype=float).reshape(-1),
-                 int(observer.n_outputs),
-                 f(observer.config, dtype=float).reshape(-1), observer.acc)
-    status, nfev, n_out, y, event, t_event, x_event = solve_segment(
-        rhs, kernel(probe), p, x0, float(t0),
-        f(spec.stops, dtype=float).reshape(-1), times, levels, directions,
-        method, float(rtol), float(atol), float(max_step), *extra)
+        result = solve_observed_segment(
+            *args, kernel(observer.output), kernel(observer.observe),
+            f(observer.fractions, dtype=float).reshape(-1),
+            int(observer.n_outputs),
+            f(observer.config, dtype=float).reshape(-1), observer.acc)
+    status, nfev, n_out, y, event, t_event, x_event = result
     return Segment(Status(status), nfev, times[:n_out], y[:, :n_out], event,
                    t_event, x_event)
 
