@@ -163,6 +163,10 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     if watched is None:
         watched = native_watched(native, p, crossings)
     values = np.zeros(len(crossings))
+    # the observer of every solve's steps, made once for the run
+    shown_to = None if observer is None else integrator.Observer(
+        native.output, observe, FRACTIONS, native.compiled.noutputs,
+        observer.config, observer.acc)
 
     def solve(t0, stops, times, state):
         state = np.ascontiguousarray(state, dtype=float)
@@ -172,10 +176,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         steps = None
         spec = integrator.OutputSpec(
             np.ascontiguousarray(times, dtype=float),
-            np.ascontiguousarray(stops, dtype=float),
-            None if observer is None else integrator.Observer(
-                native.output, observe, FRACTIONS, native.compiled.noutputs,
-                observer.config, observer.acc))
+            np.ascontiguousarray(stops, dtype=float), shown_to)
         status, nfev, _, y, event, t_event, x_event = integrator.run_segment(
             native.rhs, native.probe, p, state, t0, spec, levels,
             np.array(watched.directions), method, rtol, atol, max_step)

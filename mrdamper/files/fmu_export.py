@@ -279,7 +279,7 @@ def model_c(model, guid):
     return "\n".join(lines)
 
 
-def model_description(model, guid, platforms):
+def model_description(model, guid):
     """``modelDescription.xml`` (bytes)."""
     E, sub = ElementTree.Element, ElementTree.SubElement
     root = E("fmiModelDescription", {
@@ -384,7 +384,6 @@ def write_fmu(path, model, platforms=None):
     here builds by default: :func:`toolchains`). Returns the platforms
     built."""
     platforms = check_platforms(platforms)
-    c_text = None
     digest = hashlib.sha256(model.module.source.encode())
     digest.update(repr((model.inputs, model.outputs, sorted(model.params),
                         model.p0.tolist())).encode())
@@ -405,7 +404,7 @@ def write_fmu(path, model, platforms=None):
         with atomic_path(path) as tmp:
             with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as out:
                 out.writestr("modelDescription.xml",
-                             model_description(model, guid, platforms))
+                             model_description(model, guid))
                 for item in sorted(sources.iterdir()):
                     out.write(item, f"sources/{item.name}")
                 for platform, binary in binaries.items():
