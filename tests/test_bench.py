@@ -215,7 +215,9 @@ def test_the_outputs_section_prints_rates_and_fractions():
         "scoring": {"sine": {"run_s": 0.3, "score_s": 0.007,
                              "trace_s": 0.011, "fraction": 0.06}},
         "ride_metrics": {"duration_s": 20.0, "plain_s": 0.5,
-                         "observed_s": 0.9, "fraction": 0.8},
+                         "observed_s": 0.6, "fraction": 0.2,
+                         "stepwise_s": 0.9, "stepwise_fraction": 0.8,
+                         "sampled": 0.0123, "difference": 3.2e-13},
         "sweep_point": {"run_s": 0.0063, "figures_s": 3.3e-5,
                         "fraction": 0.0052},
         "command_line": {
@@ -231,5 +233,7 @@ def test_the_outputs_section_prints_rates_and_fractions():
     assert "byte for byte: NO" in text
     assert "--rrd (Rerun)              150.0 MB/s" in text
     assert "18.0 ms for a 0.300 s run: 6.0 %" in text
-    assert "0.900 s observed, 0.500 s plain: 80 % more" in text
+    assert ("0.600 s with the integrals carried as states, 0.500 s plain: "
+            "20 % more (1.2 % of the steps sampled); every step sampled "
+            "0.900 s, 80 % more; the two agree to 3.2e-13") in text
     assert "0.03 ms for a 6.3 ms run: 0.5 %" in text

@@ -282,7 +282,7 @@ def test_edge_cases_of_the_arguments():
                 0.0, 1.0, np.zeros(0), np.zeros(0), np.zeros(0), 7, 1e-3,
                 1e-6, np.inf)
     assert out[0] == -3 == Status.UNKNOWN_METHOD
-    assert Status(out[0]).describe() == "unknown method code"
+    assert Status(out[0]).describe().startswith("unknown method code")
     # a dispatcher works as well as a Kernel
     direct = solve(decay, no_probe, np.zeros(0), np.ones(1), 0.0, 1.0,
                    np.zeros(0), np.zeros(0), np.zeros(0), 0, 1e-3, 1e-6,

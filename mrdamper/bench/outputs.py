@@ -11,8 +11,11 @@ integration, measured on the runs the commands make.
   own (:func:`mrdamper.engine.runs.run`), for the sine and the square
   desired force.
 - **Ride metrics.** A ride's metrics are integrated over the solver's
-  steps (:mod:`mrdamper.studies.runstatistics`): the same ride run with
-  and without that observer, the difference against the plain run.
+  steps (:mod:`mrdamper.studies.runstatistics`): the same ride run
+  without an observer, with its integrals carried as states of the
+  integration (:mod:`mrdamper.engine.quadrature`, the compiled backend's
+  way) and with every step sampled (the Python backend's way), the
+  differences against the plain run.
 - **Sweep points.** A sweep point's figures
   (:func:`mrdamper.pipelines.characterisation.cycle_figures`) against the
   point's run.
@@ -120,8 +123,14 @@ def scoring_costs(repeat, duration=TRACK_DURATION_S):
 def ride_metric_cost(repeat, duration=RIDE_DURATION_S):
     """A skyhook ride on road C on the compiled backend, run without and
     with its metrics' observer (:func:`mrdamper.studies.suspension.
-    ride_statistics`): both times and the observer's share."""
+    ride_statistics`), its integrals carried as states
+    (:mod:`mrdamper.engine.quadrature`) and, beside it, observed step by
+    step as the Python backend observes (every step sampled): the three
+    times (medians, interleaved), the observers' shares, the share of the
+    steps the carried run sampled, and the largest relative difference
+    of the two observers' metrics."""
     from mrdamper.studies.roads import Road
+    from mrdamper.studies.runstatistics import RunStatistics
     from mrdamper.studies.suspension import (Ride, metrics_of,
                                              ride_statistics, simulate_ride)
     ride = Ride(Road(kind="random", road_class="C", speed=20.0, seed=0,
@@ -129,23 +138,40 @@ def ride_metric_cost(repeat, duration=RIDE_DURATION_S):
                 backend="compiled", name="ride")
     diagram = ride.diagram()
 
-    def plain():
-        for _ in simulate_ride(ride, rows=50_000, diagram=diagram):
-            pass
+    def statistics(carried):
+        made = ride_statistics(ride, diagram)
+        if carried:
+            return made
+        return RunStatistics(made.signals, made.window_start, made.weighted,
+                             made.below, carried=False)
 
-    def observed():
-        statistics = ride_statistics(ride, diagram)
+    def run(carried=None):
+        observer = None if carried is None else statistics(carried)
+        start = time.perf_counter()
         for _ in simulate_ride(ride, rows=50_000, diagram=diagram,
-                               statistics=statistics):
+                               statistics=observer):
             pass
-        return metrics_of(ride, statistics)
+        return time.perf_counter() - start, observer
 
-    plain(), observed()                                          # warm
-    plain_s = median_time(plain, repeat)[0]
-    observed_s = median_time(observed, repeat)[0]
+    times = {"plain": [], "carried": [], "stepwise": []}
+    found = {}
+    for _ in range(repeat + 1):                  # the first one warms
+        for name, carried in (("plain", None), ("carried", True),
+                              ("stepwise", False)):
+            seconds, observer = run(carried)
+            times[name].append(seconds)
+            found[name] = observer
+    plain_s, observed_s, stepwise_s = (float(np.median(times[k][1:]))
+                                       for k in times)
+    carried, stepwise = metrics_of(ride, found["carried"]), metrics_of(
+        ride, found["stepwise"])
     return {"duration_s": duration, "plain_s": plain_s,
-            "observed_s": observed_s,
-            "fraction": (observed_s - plain_s) / plain_s}
+            "observed_s": observed_s, "stepwise_s": stepwise_s,
+            "fraction": (observed_s - plain_s) / plain_s,
+            "stepwise_fraction": (stepwise_s - plain_s) / plain_s,
+            "sampled": found["carried"].acc[7] / found["carried"].steps_seen,
+            "difference": max(abs(carried[k] / stepwise[k] - 1)
+                              for k in carried)}
 
 
 def sweep_point_cost(repeat):
@@ -256,8 +282,13 @@ def format_outputs(result):
                      f"{c['run_s']:.3f} s run: {100 * c['fraction']:.1f} %")
     r = result["ride_metrics"]
     lines.append(f"  ride metrics (skyhook, road C, {r['duration_s']:g} s): "
-                 f"{r['observed_s']:.3f} s observed, {r['plain_s']:.3f} s "
-                 f"plain: {100 * r['fraction']:.0f} % more")
+                 f"{r['observed_s']:.3f} s with the integrals carried as "
+                 f"states, {r['plain_s']:.3f} s plain: "
+                 f"{100 * r['fraction']:.0f} % more ({100 * r['sampled']:.1f}"
+                 f" % of the steps sampled); every step sampled "
+                 f"{r['stepwise_s']:.3f} s, "
+                 f"{100 * r['stepwise_fraction']:.0f} % more; the two agree "
+                 f"to {r['difference']:.1e}")
     s = result["sweep_point"]
     lines.append(f"  sweep point figures  {1e3 * s['figures_s']:6.2f} ms for "
                  f"a {1e3 * s['run_s']:.1f} ms run: "

@@ -163,23 +163,75 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     if watched is None:
         watched = native_watched(native, p, crossings)
     values = np.zeros(len(crossings))
-    # the observer of every solve's steps, made once for the run
+    # the observer of every solve's steps, made once for the run; with
+    # integrals carried as states (mrdamper.engine.quadrature), their rhs
+    rhs, carry = native.rhs, None
+    quadrature = getattr(observer, "quadrature", None)
     shown_to = None if observer is None else integrator.Observer(
         native.output, observe, FRACTIONS, native.compiled.noutputs,
         observer.config, observer.acc)
+    if quadrature is not None:
+        from mrdamper.engine.quadrature import quadrature_rhs
+        n = native.compiled.nstates
+        *layout, total = quadrature.layout(n)
+        rhs = integrator.kernel(quadrature_rhs(native, quadrature))
+        carry = np.zeros(total - n)
+        max_step = min(max_step, quadrature.max_step)
+        window = float(observer.window_start)
+        if 0.0 < window < scenario.duration:     # a restart of its own
+            breakpoints = np.union1d(np.asarray(breakpoints, dtype=float),
+                                     [window])
+        shown_to = integrator.Observer(
+            native.output, observe, FRACTIONS, native.compiled.noutputs,
+            observer.config, observer.acc, tuple(layout),
+            integrator.kernel(observer.screen))
+        if not window > 0.0:
+            observer.carry(carry, at_window=True)
 
-    def solve(t0, stops, times, state):
-        state = np.ascontiguousarray(state, dtype=float)
+    def segment(t0, stops, times, state):
+        """One call of the integrator; with carried entries, their values
+        at its end set apart (and its states alone returned)."""
+        if carry is not None:
+            state = np.concatenate([state, carry])
         # the levels of this solve (a latch's next level; +inf: not
         # watched, during a dwell time)
         levels = np.array(watched.levels, dtype=float)
-        steps = None
         spec = integrator.OutputSpec(
             np.ascontiguousarray(times, dtype=float),
             np.ascontiguousarray(stops, dtype=float), shown_to)
-        status, nfev, _, y, event, t_event, x_event = integrator.run_segment(
-            native.rhs, native.probe, p, state, t0, spec, levels,
+        result = integrator.run_segment(
+            rhs, native.probe, p, state, t0, spec, levels,
             np.array(watched.directions), method, rtol, atol, max_step)
+        if carry is None:
+            return result
+        carry[:] = result.x_event[n:]
+        observer.carry(carry)
+        return result._replace(
+            x_event=np.ascontiguousarray(result.x_event[:n]))
+
+    def solve(t0, stops, times, state):
+        state = np.ascontiguousarray(state, dtype=float)
+        steps = None
+        split = (carry is not None and observer.carried_at_window is None
+                 and t0 < window < stops[-1])
+        if split:               # the window's start: a stop the call ends at
+            j = int(np.searchsorted(stops, window))
+            first = segment(t0, stops[:j + 1], times[times <= window], state)
+            if first.status != 0:
+                status, nfev, _, y, event, t_event, x_event = first
+            else:
+                observer.carry(carry, at_window=True)
+                rest = segment(window, stops[j + 1:], times[times > window],
+                               first.x_event)
+                status, nfev, _, y, event, t_event, x_event = rest
+                nfev += first.nfev
+                y = np.concatenate([first.y, y], axis=1)
+        if not split:
+            status, nfev, _, y, event, t_event, x_event = segment(
+                t0, stops, times, state)
+            if (carry is not None and observer.carried_at_window is None
+                    and status == 0 and stops[-1] == window):
+                observer.carry(carry, at_window=True)
         n_out = y.shape[1]
         if status == -4:
             raise SimulationError(
@@ -202,6 +254,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         if event < 0:
             return Piece(times[:n_out], y[:, :n_out], nfev, None, steps,
                     (t_event, x_event))
+        levels = np.array(watched.levels, dtype=float)   # the solve's
         watched.crossed(event, t_event)
         # The integrator restarts on the crossing's far side, so every
         # signal's side there is its side after the restart: each is

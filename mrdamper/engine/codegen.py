@@ -37,7 +37,6 @@ function) cannot be compiled: :class:`NotCompilable` names the block.
 """
 
 import bisect
-from dataclasses import dataclass
 import functools
 import hashlib
 import importlib.util
@@ -51,6 +50,7 @@ import numpy as np
 
 from mrdamper.blocks import block_of
 from mrdamper.engine import userleaves
+from mrdamper.engine.schedules import PrintedSchedule, SchedulePrinter
 
 #: Environment variable naming the cache directory's parent.
 CACHE_VARIABLE = "MRDAMPER_CACHE"
@@ -422,10 +422,14 @@ def _generate(compiled, probes, params, inputs, plans):
             if step.kind == "output":
                 written |= {int(i) for i in compiled.leaves[step.leaf].outputs}
         return lines
+    def print_steps(steps):
+        lines = unwritten(steps)
+        for step in steps:
+            print_step(step, lines)
+        return lines
+
     rhs = ["@numba.njit(SIGNATURE, cache=True)", "def rhs(t, x, p, dx):"]
-    rhs += unwritten(compiled.rhs_steps)
-    for step in compiled.rhs_steps:
-        print_step(step, rhs)
+    rhs += print_steps(compiled.rhs_steps)
     rhs.append("    return")
 
     probe = ["@numba.njit(SIGNATURE, cache=True)", "def probe(t, x, p, g):"]
@@ -442,7 +446,7 @@ def _generate(compiled, probes, params, inputs, plans):
     for step in compiled.output_steps:
         print_step(step, output)
     output += [f"    y[{j}] = {_combination(c, n_in, n_x, u_offset)}"
-               for j, c in enumerate(_output_combos(compiled))]
+               for j, c in enumerate(output_combos(compiled))]
     output.append("    return")
 
     classes = [f"{name} = collections.namedtuple({type_name!r}, "
@@ -466,51 +470,26 @@ def _generate(compiled, probes, params, inputs, plans):
     ]
     source = "\n".join(header + imports + classes + [""] + rhs + [""]
                        + probe + [""] + output) + "\n"
-    return source, kernels, layout
+    printer = SchedulePrinter(
+        header + imports + classes, print_steps,
+        functools.partial(_combination, n_in=n_in, n_x=n_x,
+                          u_offset=u_offset), tuple(kernels))
+    return source, kernels, layout, printer
 
-
-@dataclass(frozen=True)
-class PrintedSchedule:
-    """A diagram's schedule as printed for numba (:func:`printed_schedule`),
-    what the C printer (:mod:`mrdamper.engine.cprinter`) prints again.
-
-    Attributes
-    ----------
-    source : str
-        The module numba compiles (``rhs``, ``probe``, ``output``).
-    nx, np, ng, ny : int
-        The sizes of the states, of the packed vector ``p``, of the probes
-        and of the outputs.
-    p : numpy.ndarray
-        ``p`` packed for the parameters and inputs given.
-    labels : dict
-        Offset in ``p`` -> what the number there is
-        (``"leaf.path.param"``).
-    u_offset : int
-        Where the diagram's inputs sit in ``p`` (one number each).
-    """
-    source: str
-    nx: int
-    np: int
-    ng: int
-    ny: int
-    p: object
-    labels: dict
-    u_offset: int
 
 
 def printed_schedule(compiled, probes, params, inputs):
     """The :class:`PrintedSchedule` of a compiled diagram (arguments as
     :func:`native_system` takes them), without compiling it."""
     plans = _plans(compiled, params)
-    source, _, layout = _generate(compiled, probes, params, inputs, plans)
+    source, _, layout, _ = _generate(compiled, probes, params, inputs, plans)
     packer, reads = layout(params, inputs)
     return PrintedSchedule(source, compiled.nstates, packer.size,
                            len(probes), compiled.noutputs, packer.vector(),
                            dict(packer.labels), reads["u"])
 
 
-def _output_combos(compiled):
+def output_combos(compiled):
     """The diagram's outputs as {signal index: gain} each."""
     gather = compiled.output_gather
     if gather.kind == "matrix":
@@ -532,6 +511,25 @@ def _digest(source, kernels):
 
 
 _MODULES = {}
+
+
+def compiled_module(source, kernels, prefix="mrdamper_native"):
+    """The module of generated ``source`` (calling the block functions
+    ``kernels``), written to the cache under a name that is the digest of
+    both and loaded: (path, module)."""
+    name = f"{prefix}_{_digest(source, kernels)}"
+    directory = cache_directory()
+    path = directory / f"{name}.py"
+    if not path.exists():
+        directory.mkdir(parents=True, exist_ok=True)
+        temporary = path.with_suffix(f".{os.getpid()}.tmp")
+        temporary.write_text(source)
+        os.replace(temporary, path)
+    try:
+        return path, _load(path, name)
+    except Exception:
+        _MODULES.pop(name, None)
+        raise
 
 
 def _load(path, name):
@@ -565,23 +563,15 @@ def native_system(compiled, probes, params, inputs):
     NotCompilable
     """
     plans = _plans(compiled, params)
-    source, kernels, layout = _generate(compiled, probes, params, inputs,
-                                        plans)
-    name = f"mrdamper_native_{_digest(source, kernels)}"
-    directory = cache_directory()
-    path = directory / f"{name}.py"
-    if not path.exists():
-        directory.mkdir(parents=True, exist_ok=True)
-        temporary = path.with_suffix(f".{os.getpid()}.tmp")
-        temporary.write_text(source)
-        os.replace(temporary, path)
+    source, kernels, layout, printer = _generate(compiled, probes, params,
+                                                 inputs, plans)
     try:
-        module = _load(path, name)
+        path, module = compiled_module(source, kernels)
         native = NativeSystem(compiled, probes, source, layout, path, module)
     except Exception as err:
-        _MODULES.pop(name, None)
         raise NotCompilable(f"its generated code does not compile: "
                             f"{userleaves._numba_reason(err)}") from None
+    native.printer = printer
     native.python = {
         f"{which}{k}": (getattr(compiled.leaves[k].system,
                                 "updfcn" if which == "update" else "outfcn"),

@@ -294,7 +294,7 @@ _KERNEL_LINE = re.compile(
 
 def c_module(schedule):
     """The C module of a diagram's printed schedule (a
-    :class:`mrdamper.engine.codegen.PrintedSchedule`).
+    :class:`mrdamper.engine.schedules.PrintedSchedule`).
 
     Raises
     ------

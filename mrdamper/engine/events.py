@@ -87,7 +87,7 @@ def emit_outputs(t_eval, ie, t_stop, t_old, h, y_old, D, t_end_state, x_end,
     output (x_end exactly at t_end_state); returns the next index."""
     while ie < t_eval.size and t_eval[ie] <= t_stop:
         if t_eval[ie] == t_end_state:
-            y_out[:, ie] = x_end
+            y_out[:, ie] = x_end[:y_out.shape[0]]
         else:
             dense_value(t_eval[ie], t_old, h, y_old, D, y_out[:, ie])
         ie += 1
@@ -108,9 +108,9 @@ def observed_step(observe, output, p, t_a, t_b, t_old, h, y_old, y_end, D,
         if j == 0 and c == 0.0 and not fresh:
             continue
         if c == 0.0 and t_a == t_old:
-            x[:] = y_old
+            x[:] = y_old[:x.size]
         elif c == 1.0:
-            x[:] = y_end
+            x[:] = y_end[:x.size]
         else:
             dense_value(t_a + c * (t_b - t_a), t_old, h, y_old, D, x)
         output(t_a + c * (t_b - t_a), x, p, values[j])

@@ -35,7 +35,10 @@ so a restart there sees the right-hand side after the switch.
 or to a step's end (its state, so t_end's column is the end state).
 
 With an :class:`Observer`, a segment takes the same steps (the same
-outputs, bit for bit) and also shows each accepted step to it, the outputs sampled on the step's dense output at given
+outputs, bit for bit) and also shows each accepted step to it (or, with
+a state layout, carries integrals as states outside the error control
+and shows the steps its screen picks: :func:`solve_observed_segment`,
+:mod:`mrdamper.engine.quadrature`), the outputs sampled on the step's dense output at given
 fractions of it (the step's own states at 0 and 1), for what is
 integrated over a run rather than read off its output times
 (:mod:`mrdamper.engine.steps`): nothing of the steps is stored.
@@ -72,7 +75,8 @@ from mrdamper.engine.events import (brentq_root, crossed_levels, emit_outputs,
                                     event_values, observed_step)
 from mrdamper.engine.restarts import ON_THE_LEVEL
 from mrdamper.engine.stepping import (JIT, dense_output, dense_value,
-                                      initial_step, is_finite, jacobian,
+                                      head_finite, initial_step, is_finite,
+                                      jacobian,
                                       rk45_attempt, rk45_control,
                                       rodas_attempt, rodas_control)
 from mrdamper.engine.tableaus import EPS, RK45, RODAS4
@@ -94,7 +98,8 @@ STATUS = {0: "reached t_end", 1: "a terminal event occurred",
           -1: "required step size is less than spacing between numbers"
               " (or more than MAX_STEPS steps)",
           -2: "a non-finite derivative or state",
-          -3: "unknown method code",
+          -3: "unknown method code, or a state layout other than RK45's "
+              "0 < nc <= ns <= ni <= n",
           -4: "the steps collapsed: SLIDE_STEPS trial steps advanced t by "
               "less than SLIDE_SPAN_S"}
 #: Trial steps allowed in one call.
@@ -117,36 +122,45 @@ SLIDE_SPAN_S = 1e-3
 @JIT
 def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
            rtol, atol, max_step, record, output, observe, fractions,
-           n_outputs, config, acc):
+           n_outputs, config, acc, layout, screen, layout_fresh):
     """One piece of :func:`solve_segment` (to ``t_end``), with
-    ``record`` every accepted step shown to ``observe``."""
+    ``record`` every accepted step shown to ``observe`` (with a
+    ``layout``, those ``screen`` asks for; its first step marked fresh
+    when ``layout_fresh``)."""
     n, m, ie = x0.size, levels.size, 0
-    y_out, x_event = np.empty((n, t_eval.size)), x0.copy()
-    y, y_new, tmp, scale = x0.copy(), np.empty(n), np.empty(n), np.empty(n)
-    K, D, J, E = (np.empty((7, n)), np.empty((n, 5)), np.empty((n, n)),
+    nc, ns, ni = n, n, n
+    screened = layout.size == 3
+    if screened:
+        nc, ns, ni = layout[0], layout[1], layout[2]
+    nw = n - ni
+    y_out, x_event = np.empty((nc, t_eval.size)), x0.copy()
+    y, y_new, tmp, scale = x0.copy(), x0.copy(), np.empty(n), np.empty(n)
+    K, D, J, E = (np.empty((7, n)), np.zeros((n, 5)), np.empty((n, n)),
                   np.empty((n, n)))
+    ends = np.empty(3 + 2 * nw if screened else 0)
     fx, f0, piv, ctrl = (np.empty(n), np.empty(n), np.empty(n, np.int64),
                          np.zeros(3))
     g_old, g_new, gs = np.empty(m), np.empty(m), np.empty(m)
     values = np.empty((fractions.size if record else 0, n_outputs))
     row = np.empty(1 + values.size)
-    sampled, fresh = np.empty(n), True
-    if method != RK45 and method != RODAS4:
+    sampled, fresh = np.empty(nc), True
+    if (method != RK45 and method != RODAS4) or (
+            screened and (method != RK45 or not 0 < nc <= ns <= ni <= n)):
         return -3, 0, 0, y_out, -1, t0, x_event
     while ie < t_eval.size and t_eval[ie] <= t0:
-        y_out[:, ie] = x0
+        y_out[:, ie] = x0[:nc]
         ie += 1
     if not t_end > t0:
         return 0, 0, ie, y_out, -1, t0, x_event
     rhs(t0, y, p, f0)
     K[0] = f0
-    if not is_finite(f0):
+    if not head_finite(f0, nc):
         return -2, 1, ie, y_out, -1, t0, x_event
     if m > 0:
         event_values(probe, p, t0, y, levels, g_old)
     h_abs = initial_step(rhs, p, t0, y, f0, t_end, max_step,
                           4 if method == RK45 else 3, rtol, atol, scale,
-                          y_new, tmp)
+                          y_new, tmp, nc, ns)
     t, steps_taken, nfev = t0, 0, 2
     t_check = t0
     while t < t_end:
@@ -177,7 +191,7 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 t_check = t
             if method == RK45:
                 err, t_bad = rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
-                                           scale, rtol, atol)
+                                           scale, rtol, atol, nc, ns, ni)
                 nfev += 6
                 accepted, h_abs = rk45_control(err, h, rejected)
             else:
@@ -196,7 +210,7 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             for j in range(m):
                 if crossed_levels(g_old[j], g_new[j], directions[j]):
                     if not dense:
-                        dense_output(method, K, h, y, y_new, D)
+                        dense_output(method, K, h, y, y_new, D, ni)
                         dense = True
                     root = brentq_root(probe, p, levels, j, t, t_new, g_old[j],
                                    g_new[j], t, h, y, D, x_event, gs)
@@ -210,17 +224,28 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             ie = emit_outputs(t_eval, ie, t_stop, t, h, y, D, t_stop, x_event,
                        y_out)
             if record:
-                observed_step(observe, output, p, t, t_stop, t, h, y, x_event, D,
-                         fractions, fresh, sampled, values, row, config, acc)
+                observed_step(observe, output, p, t, t_stop, t, h, y,
+                              x_event, D, fractions, fresh or screened,
+                              sampled, values, row, config, acc)
             return 1, nfev, ie, y_out, event, t_stop, x_event
-        if not dense and (record or (ie < t_eval.size
+        sample = record
+        if screened:                          # the screen's verdict
+            ends[0], ends[1] = t_new, 1.0 if fresh and layout_fresh else 0.0
+            ends[2] = h
+            for i in range(nw):
+                ends[3 + i] = K[0, ni + i]
+                ends[3 + nw + i] = K[6, ni + i]
+            screen(t, ends, config, acc)
+            sample = ends[1] != 0.0
+        if not dense and (sample or (ie < t_eval.size
                                      and t_eval[ie] < t_new)):
-            dense_output(method, K, h, y, y_new, D)
+            dense_output(method, K, h, y, y_new, D, nc)
         ie = emit_outputs(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
-        if record:
+        if sample:
             observed_step(observe, output, p, t, t_new, t, h, y, y_new, D,
-                     fractions, fresh, sampled, values, row, config, acc)
-            fresh = False
+                     fractions, fresh or screened, sampled, values, row,
+                     config, acc)
+        fresh = False
         y[:] = y_new
         K[0] = K[6]                           # RK45's f(t_new, y_new)
         g_old[:] = g_new
@@ -231,13 +256,13 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
 @JIT
 def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
              method, rtol, atol, max_step, record, output, observe,
-             fractions, n_outputs, config, acc):
+             fractions, n_outputs, config, acc, layout, screen):
     """:func:`_solve` from ``t0`` to each of ``stops`` in turn, restarting
     at each (a fresh first step, as a new call from the state there), to
     the last or to the first event; the outputs of ``t_eval`` up to each
     stop from its piece."""
     n = x0.size
-    y_out = np.empty((n, t_eval.size))
+    y_out = np.empty((layout[0] if layout.size == 3 else n, t_eval.size))
     x, t, ie, nfev = x0.copy(), t0, 0, 0
     for k in range(stops.size):
         stop = stops[k]
@@ -247,7 +272,7 @@ def _through(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
         status, calls, n_out, y, event, t_event, x_event = _solve(
             rhs, probe, p, x, t, stop, t_eval[ie:j], levels, directions,
             method, rtol, atol, max_step, record, output, observe,
-            fractions, n_outputs, config, acc)
+            fractions, n_outputs, config, acc, layout, screen, k == 0)
         nfev += calls
         for c in range(n_out):
             y_out[:, ie + c] = y[:, c]
@@ -270,7 +295,8 @@ SIGNATURE = types.Tuple((types.int64, types.int64, types.int64,
                          types.float64[:, ::1], types.int64, f8, f8v))(
     RHS, PROBE, f8v, f8v, f8, f8v, f8v, f8v, f8v, types.int64, f8, f8, f8)
 OBSERVED_SIGNATURE = SIGNATURE.return_type(
-    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v)
+    *SIGNATURE.args, RHS, OBSERVER, f8v, types.int64, f8v, f8v,
+    types.int64[::1], OBSERVER)
 
 
 @numba.njit(SIGNATURE, cache=True, error_model="numpy")
@@ -312,18 +338,40 @@ def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
     """
     return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
                     directions, method, rtol, atol, max_step, False, rhs,
-                    rhs, np.empty(0), 0, np.empty(0), np.empty(0))
+                    rhs, np.empty(0), 0, np.empty(0), np.empty(0),
+                    np.empty(0, np.int64), rhs)
 
 
 @numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
 def solve_observed_segment(rhs, probe, p, x0, t0, stops, t_eval, levels,
                            directions, method, rtol, atol, max_step, output,
-                           observe, fractions, n_outputs, config, acc):
+                           observe, fractions, n_outputs, config, acc,
+                           layout, screen):
     """:func:`solve_segment` taking the same steps (the same results, bit
-    for bit) and showing every accepted step to ``observe``."""
+    for bit) and showing every accepted step to ``observe``.
+
+    With an empty ``layout`` every step is shown. With ``layout`` = [nc,
+    ns, ni] (RK45 only, 0 < nc <= ns <= ni <= x0.size) the state carries
+    more than the controlled states x0[:nc]: x0[nc:ni] are integrated
+    along, outside the error control (the step-size rule, the first
+    step's size and the finiteness test see x0[:nc] alone, so the steps
+    and the controlled states are those of the plain solve, bit for bit),
+    their stage values formed for x0[nc:ns] (states the rhs reads: a
+    filter) and not for x0[ns:ni] (quadratures, which it does not); the
+    rhs's values at x0[ni:] are signals, never integrated. ``y_out`` then
+    holds the controlled states alone (nc rows), the dense output is
+    formed for the rest only where an event needs it, and ``x_event``
+    holds the whole state. After every
+    accepted step ``screen(t_a, ends, config, acc)`` is called with
+    ``ends`` = [t_b, fresh, h, those signals at t_a, at t_b] (fresh 1.0 on
+    the call's first step; at its later stops the state goes on as it
+    was, and the screen may go on from the steps before): where it sets
+    ``ends[1]`` nonzero, the step is
+    shown to ``observe`` as above; a step stopped by an event always is."""
     return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
                     directions, method, rtol, atol, max_step, True, output,
-                    observe, fractions, n_outputs, config, acc)
+                    observe, fractions, n_outputs, config, acc, layout,
+                    screen)
 
 
 @numba.njit(KERNEL, cache=True)
@@ -388,13 +436,18 @@ class Observer:
     :func:`solve_segment`): ``output`` and ``observe`` compiled with
     :data:`KERNEL`, the ``fractions`` of a step its outputs are sampled
     at, ``n_outputs``, the observer's ``config`` and its accumulator
-    ``acc`` (updated in place)."""
+    ``acc`` (updated in place); with a ``layout`` [nc, ns, ni] the state
+    carries integrals and signals past its controlled entries, and only
+    the steps ``screen`` asks for are shown (see
+    :func:`solve_observed_segment`)."""
     output: object
     observe: object
     fractions: np.ndarray
     n_outputs: int
     config: np.ndarray
     acc: np.ndarray
+    layout: tuple = ()
+    screen: object = None
 
 
 @dataclass(frozen=True)
@@ -435,7 +488,10 @@ def run_segment(rhs, probe, p, x0, t0, spec, levels, directions, method,
             *args, kernel(observer.output), kernel(observer.observe),
             f(observer.fractions, dtype=float).reshape(-1),
             int(observer.n_outputs),
-            f(observer.config, dtype=float).reshape(-1), observer.acc)
+            f(observer.config, dtype=float).reshape(-1), observer.acc,
+            np.array(observer.layout, dtype=np.int64).reshape(-1),
+            kernel(observer.observe if observer.screen is None
+                   else observer.screen))
     status, nfev, n_out, y, event, t_event, x_event = result
     return Segment(Status(status), nfev, times[:n_out], y[:, :n_out], event,
                    t_event, x_event)

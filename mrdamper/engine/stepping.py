@@ -4,7 +4,8 @@ output, the first step's size, and Rodas4's Jacobian and LU solve. The
 methods' numbers are :mod:`mrdamper.engine.tableaus`; the loop that
 steps them is :mod:`mrdamper.engine.integrator`.
 
-Compiled into :func:`mrdamper.engine.integrator.solve_segment` by numba; its disk
+Compiled into :func:`mrdamper.engine.integrator.solve_segment` by numba; its
+disk
 cache is keyed by every module of the engine
 (:mod:`mrdamper.engine.kernelcache`), so an edit here recompiles it.
 """
@@ -22,60 +23,84 @@ from mrdamper.engine.tableaus import (RO_FAC_MAX, RO_FAC_MIN, DP_A, DP_B, DP_C,
 #: for a division by zero: inf and NaN are tested for where they matter).
 JIT = numba.njit(cache=True, error_model="numpy")
 
+#: RK45's weights and error weights as one-row tables
+#: (:func:`weighted_sum`).
+DP_B_ROW = np.ascontiguousarray(DP_B.reshape(1, -1))
+DP_E_ROW = np.ascontiguousarray(DP_E.reshape(1, -1))
+
 
 @JIT
 def is_finite(v):
     """True when every entry of ``v`` is finite."""
-    for i in range(v.size):
+    return head_finite(v, v.size)
+
+
+@JIT
+def head_finite(v, n):
+    """True when the first ``n`` entries of ``v`` are finite."""
+    for i in range(n):
         if not np.isfinite(v[i]):
             return False
     return True
 
 
 @JIT
-def weighted_sum(K, w, s, i):
-    """sum_{j < s} w[j] K[j, i]: stage j's weight w[j], component i."""
+def weighted_sum(K, table, r, s, i):
+    """sum_{j < s} table[r, j] K[j, i]: stage j's weight in row r of a
+    tableau, component i (the table indexed whole: a row sliced per call
+    costs three times as much)."""
     acc = 0.0
     for j in range(s):
-        acc += w[j] * K[j, i]
+        acc += table[r, j] * K[j, i]
     return acc
 
 
 @JIT
-def rms_norm(v, scale):
-    """SciPy's ``norm(v / scale)``: the RMS of v / scale (0 if empty)."""
-    s = 0.0
-    for i in range(v.size):
-        s += (v[i] / scale[i]) ** 2
-    return np.sqrt(s / v.size) if v.size else 0.0
+def carried_sum(y, K, table, r, s, h, lo, hi, out):
+    """out[i] = y[i] + h sum_{j < s} table[r, j] K[j, i] for lo <= i < hi:
+    the carried entries' stage values (or new values)."""
+    for i in range(lo, hi):
+        out[i] = y[i] + h * weighted_sum(K, table, r, s, i)
 
 
 @JIT
-def error_norm(err, y, y_new, rtol, atol, scale):
-    """RMS of err / (atol + rtol max(|y|, |y_new|)); inf if not finite."""
-    for i in range(y.size):
+def rms_norm(v, scale, n):
+    """SciPy's ``norm(v / scale)`` over the first ``n`` entries: their RMS
+    of v / scale (0 if none)."""
+    s = 0.0
+    for i in range(n):
+        s += (v[i] / scale[i]) ** 2
+    return np.sqrt(s / n) if n else 0.0
+
+
+@JIT
+def error_norm(err, y, y_new, rtol, atol, scale, n):
+    """RMS of err / (atol + rtol max(|y|, |y_new|)) over the first ``n``
+    entries; inf if not finite."""
+    for i in range(n):
         scale[i] = atol + rtol * max(abs(y[i]), abs(y_new[i]))
-    e = rms_norm(err, scale)
+    e = rms_norm(err, scale, n)
     return e if np.isfinite(e) else np.inf
 
 
 @JIT
 def initial_step(rhs, p, t0, y0, f0, t_end, max_step, order, rtol, atol,
-                  scale, y1, f1):
-    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4);
-    one rhs call."""
+                  scale, y1, f1, nc, ns):
+    """SciPy's ``select_initial_step`` (Hairer, Norsett & Wanner II.4) on
+    the first ``nc`` entries (the controlled states), the first ``ns``
+    moved for the rhs call; one rhs call."""
     interval = t_end - t0
-    for i in range(y0.size):
+    for i in range(nc):
         scale[i] = atol + abs(y0[i]) * rtol
-    d0, d1 = rms_norm(y0, scale), rms_norm(f0, scale)
+    d0, d1 = rms_norm(y0, scale, nc), rms_norm(f0, scale, nc)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     h0 = min(h0, interval)
-    for i in range(y0.size):
+    for i in range(ns):
         y1[i] = y0[i] + h0 * f0[i]
     rhs(t0 + h0, y1, p, f1)
-    for i in range(y0.size):
+    for i in range(nc):
         f1[i] -= f0[i]
-    d2 = rms_norm(f1, scale) / h0
+    d2 = rms_norm(f1, scale, nc) / h0
     if not np.isfinite(d2):
         h1 = h0
     elif d1 <= 1e-15 and d2 <= 1e-15:
@@ -86,25 +111,35 @@ def initial_step(rhs, p, t0, y0, f0, t_end, max_step, order, rtol, atol,
 
 
 @JIT
-def rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol):
+def rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc, ns,
+                 ni):
     """One RK45 trial step from (t, y), K[0] = f(t, y) on entry: fills
     K[1:7] (K[6] = f(t + h, y_new)) and y_new. Returns (error norm, time
-    of a non-finite rhs value or NaN); 6 rhs calls."""
-    n = y.size
+    of a non-finite rhs value or NaN); 6 rhs calls.
+
+    The state's layout (:func:`mrdamper.engine.integrator.solve_segment`):
+    the first ``nc`` entries are controlled (the error norm and the
+    finiteness test), the first ``ns`` are read by the rhs (their stage
+    values are formed), the first ``ni`` are integrated; the rest are
+    never written (the rhs's values there are signals, not rates). With
+    nc = ns = ni = y.size the step is the plain one, operation for
+    operation."""
     for s in range(1, 6):
-        for i in range(n):
-            tmp[i] = y[i] + weighted_sum(K, DP_A[s], s, i) * h
+        for i in range(nc):
+            tmp[i] = y[i] + weighted_sum(K, DP_A, s, s, i) * h
+        carried_sum(y, K, DP_A, s, s, h, nc, ns, tmp)
         rhs(t + DP_C[s] * h, tmp, p, K[s])
-        if not is_finite(K[s]):
+        if not head_finite(K[s], nc):
             return np.inf, t + DP_C[s] * h
-    for i in range(n):
-        y_new[i] = y[i] + h * weighted_sum(K, DP_B, 6, i)
+    for i in range(nc):
+        y_new[i] = y[i] + h * weighted_sum(K, DP_B_ROW, 0, 6, i)
+    carried_sum(y, K, DP_B_ROW, 0, 6, h, nc, ni, y_new)
     rhs(t + h, y_new, p, K[6])
-    if not is_finite(K[6]):
+    if not head_finite(K[6], nc):
         return np.inf, t + h
-    for i in range(n):
-        tmp[i] = weighted_sum(K, DP_E, 7, i) * h
-    return error_norm(tmp, y, y_new, rtol, atol, scale), np.nan
+    for i in range(nc):
+        tmp[i] = weighted_sum(K, DP_E_ROW, 0, 7, i) * h
+    return error_norm(tmp, y, y_new, rtol, atol, scale, nc), np.nan
 
 
 @JIT
@@ -117,13 +152,14 @@ def rk45_control(err, h, rejected):
 
 
 @JIT
-def rk45_dense(K, h, D):
+def rk45_dense(K, h, D, ni):
     """Polynomial coefficients of the step's dense output, y(s) = y_old +
-    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h."""
-    for i in range(K.shape[1]):
+    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h, for the first
+    ``ni`` entries (the integrated ones)."""
+    for i in range(ni):
         D[i, 0] = 0.0
         for k in range(4):
-            D[i, k + 1] = h * weighted_sum(K, DP_Q[k], 7, i)
+            D[i, k + 1] = h * weighted_sum(K, DP_Q, k, 7, i)
 
 
 @JIT
@@ -223,17 +259,17 @@ def rodas_attempt(rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp,
                 tmp[i] = f0[i]
         else:
             for i in range(n):
-                y_new[i] = y[i] + weighted_sum(K, RO_A[s], s, i)
+                y_new[i] = y[i] + weighted_sum(K, RO_A, s, s, i)
             rhs(t + RO_T[s] * h, y_new, p, tmp)
             if not is_finite(tmp):
                 return np.inf, t + RO_T[s] * h
         for i in range(n):
             K[s, i] = (tmp[i] + h * RO_D[s] * fx[i]
-                       + weighted_sum(K, RO_C[s], s, i) / h)
+                       + weighted_sum(K, RO_C, s, s, i) / h)
         lu_solve(E, piv, K[s])
     for i in range(n):
         y_new[i] += K[5, i]
-    return error_norm(K[5], y, y_new, rtol, atol, scale), np.nan
+    return error_norm(K[5], y, y_new, rtol, atol, scale, n), np.nan
 
 
 @JIT
@@ -259,24 +295,27 @@ def rodas_dense(K, y, y_new, D):
     """rodas.f's dense output as polynomial coefficients in s: y(s) = y0 +
     s (y1 - y0 + d2) + s^2 (d3 - d2) - s^3 d3."""
     for i in range(y.size):
-        d2, d3 = weighted_sum(K, RO_H[0], 5, i), weighted_sum(K, RO_H[1], 5, i)
+        d2, d3 = (weighted_sum(K, RO_H, 0, 5, i),
+                  weighted_sum(K, RO_H, 1, 5, i))
         D[i, 0], D[i, 1] = 0.0, y_new[i] - y[i] + d2
         D[i, 2], D[i, 3], D[i, 4] = d3 - d2, -d3, 0.0
 
 
 @JIT
-def dense_output(method, K, h, y, y_new, D):
-    """The accepted step's dense output coefficients into D."""
+def dense_output(method, K, h, y, y_new, D, ni):
+    """The accepted step's dense output coefficients into D (RK45: the
+    first ``ni`` entries)."""
     if method == RK45:
-        rk45_dense(K, h, D)
+        rk45_dense(K, h, D, ni)
     else:
         rodas_dense(K, y, y_new, D)
 
 
 @JIT
 def dense_value(t, t_old, h, y_old, D, out):
-    """The step's dense output at t into out (Horner in s)."""
+    """The step's dense output at t into out (Horner in s), its first
+    ``out.size`` entries."""
     s = (t - t_old) / h
-    for i in range(y_old.size):
+    for i in range(out.size):
         out[i] = y_old[i] + s * (D[i, 1] + s * (D[i, 2] + s * (
             D[i, 3] + s * D[i, 4])))

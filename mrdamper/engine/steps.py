@@ -34,7 +34,12 @@ the output times.
 - Compiled backend: :func:`mrdamper.engine.integrator.solve_segment`
   samples each step's dense output inside the integrator, evaluates the
   outputs there and calls the observer's compiled kernel, step by step:
-  nothing of the steps is stored.
+  nothing of the steps is stored. With RK45 a run's metrics
+  (:class:`mrdamper.studies.runstatistics.RunStatistics`) carry their
+  integrals as states of the integration instead
+  (:mod:`mrdamper.engine.quadrature`), and only the steps where an
+  extreme or a crossing of a level may lie are sampled
+  (:mod:`mrdamper.studies.screening`).
 
 A step cut short by a located crossing is sampled over the part before the
 crossing.

@@ -413,7 +413,9 @@ class Ride:
                         params={k: v for k, v in self.params().items()
                                 if k != "force_band" or v != 0},
                         solver=self.solver, backend=self.backend,
-                        switching=self.switching)
+                        switching=self.switching,
+                        edges=tuple(t for t in (metrics_discard(self),)
+                                    if t > 0))
 
     def with_(self, **changes):
         """The same ride with ``changes``."""
