@@ -56,11 +56,38 @@ def weighted_sum(K, table, r, s, i):
 
 
 @JIT
-def carried_sum(y, K, table, r, s, h, lo, hi, out):
-    """out[i] = y[i] + h sum_{j < s} table[r, j] K[j, i] for lo <= i < hi:
-    the carried entries' stage values (or new values)."""
-    for i in range(lo, hi):
-        out[i] = y[i] + h * weighted_sum(K, table, r, s, i)
+def carried_sum(y, K, s, h, lo, hi, out):
+    """out[i] = y[i] + h sum_{j < s} a[s, j] K[j, i] for lo <= i < hi, a
+    RK45's stage weights (s = 1..5) or, for s = 6, its solution's
+    weights: the carried entries' stage values, or new values. Each
+    stage's sum is written out (its weights constants of the tableau), so
+    the loop over the entries has no inner loop: half the time of
+    :func:`weighted_sum`'s, which keeps SciPy's order for the controlled
+    states."""
+    if s == 1:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_A[1, 0] * K[0, i])
+    elif s == 2:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_A[2, 0] * K[0, i] + DP_A[2, 1] * K[1, i])
+    elif s == 3:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_A[3, 0] * K[0, i] + DP_A[3, 1] * K[1, i]
+                                 + DP_A[3, 2] * K[2, i])
+    elif s == 4:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_A[4, 0] * K[0, i] + DP_A[4, 1] * K[1, i]
+                                 + DP_A[4, 2] * K[2, i] + DP_A[4, 3] * K[3, i])
+    elif s == 5:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_A[5, 0] * K[0, i] + DP_A[5, 1] * K[1, i]
+                                 + DP_A[5, 2] * K[2, i] + DP_A[5, 3] * K[3, i]
+                                 + DP_A[5, 4] * K[4, i])
+    else:
+        for i in range(lo, hi):
+            out[i] = y[i] + h * (DP_B[0] * K[0, i] + DP_B[2] * K[2, i]
+                                 + DP_B[3] * K[3, i] + DP_B[4] * K[4, i]
+                                 + DP_B[5] * K[5, i])
 
 
 @JIT
@@ -127,13 +154,13 @@ def rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc, ns,
     for s in range(1, 6):
         for i in range(nc):
             tmp[i] = y[i] + weighted_sum(K, DP_A, s, s, i) * h
-        carried_sum(y, K, DP_A, s, s, h, nc, ns, tmp)
+        carried_sum(y, K, s, h, nc, ns, tmp)
         rhs(t + DP_C[s] * h, tmp, p, K[s])
         if not head_finite(K[s], nc):
             return np.inf, t + DP_C[s] * h
     for i in range(nc):
         y_new[i] = y[i] + h * weighted_sum(K, DP_B_ROW, 0, 6, i)
-    carried_sum(y, K, DP_B_ROW, 0, 6, h, nc, ni, y_new)
+    carried_sum(y, K, 6, h, nc, ni, y_new)
     rhs(t + h, y_new, p, K[6])
     if not head_finite(K[6], nc):
         return np.inf, t + h
