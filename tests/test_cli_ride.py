@@ -36,6 +36,14 @@ def test_a_short_ride_writes_json_csv_and_rrd_that_agree(tmp_path):
     assert data["solver"]["method"] == "RK45"
     assert data["solver"]["rtol"] == pytest.approx(requested["rtol"] / 100)
     assert data["solver"]["text"] in done.stdout
+    # the metrics' integrals carried as states bound the steps for the Wk
+    # filter's fastest mode (|p h| <= 0.5, 628 /s): the bump's smooth tail
+    # would take longer ones, and the JSON says the bound that ran
+    from mrdamper.blocks.weighting import wk_weighting
+    fastest = max(abs(p) for p in wk_weighting().poles())
+    assert data["solver"]["max_step"] == pytest.approx(0.5 / fastest)
+    assert requested["max_step"] == 0.01
+    assert "the weighting filter's modes" in data["solver"]["text"]
     with open(out["csv"], newline="") as handle:
         rows = list(csv.reader(handle))
     header, values = rows[0], np.array(rows[1:], dtype=float)

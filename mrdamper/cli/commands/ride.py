@@ -172,7 +172,6 @@ class _with_model:
 def run(args):
     import numpy as np
     from mrdamper.files.staging import csv_rows
-    from mrdamper.engine.backends import solver_ran
     from mrdamper.engine.simulation import signal_values
     from mrdamper.studies.suspension import (metrics_of, ride_statistics,
                                              simulate_ride, validity_warnings)
@@ -225,8 +224,7 @@ def run(args):
             stack.enter_context(_staged_json(args.json, {
                 "metrics": {k: metrics[k] for k in METRICS},
                 **ride.describe(), "backend": args.backend,
-                "solver": {**solver_ran(ride.solver,
-                                        args.backend == "compiled"),
+                "solver": {**statistics.solver,
                            "requested": ride.solver.as_dict()},
                 "metrics_window_s": [statistics.window_start,
                                      statistics.end],
@@ -238,8 +236,10 @@ def run(args):
     for note in notes:
         print(f"mrdamper ride: {note}", file=sys.stderr)
     print(f"ride: {ride.label()}, {scenario.duration:g} s", file=report)
-    ran = solver_ran(ride.solver, args.backend == "compiled")
-    print(f"  solver: {ran['text']} ({args.backend} backend)", file=report)
+    # the solver that ran: with the metrics' integrals carried as states,
+    # its step bound (mrdamper.studies.runstatistics) where that binds
+    print(f"  solver: {statistics.solver['text']} ({args.backend} backend)",
+          file=report)
     units = {"body_acceleration_rms": "m/s^2",
              "body_acceleration_wk_rms": "m/s^2",
              "suspension_travel_rms": "m", "suspension_travel_max": "m",
