@@ -66,3 +66,25 @@ def test_the_section_is_on_the_page(section):
         assert (out / figure["file"]).stat().st_size > 10_000
         assert figure["file"] in html
     assert html.count('<figure class="measured">') == len(md["figures"])
+
+
+def test_the_section_runs_the_local_fits_its_starts_say(monkeypatch):
+    """``fitted`` hands :data:`STARTS` to ``identify`` (one local fit of
+    the Bouc-Wen model), and ``identify``'s own default (None) to the
+    models it does not name."""
+    from types import SimpleNamespace
+
+    import mrdamper.studies.identification as identification
+    from mrdamper.studies import measured
+    asked = {}
+
+    def identify(trace, model, **options):
+        asked[model] = options["starts"]
+        return SimpleNamespace(params={"k": 1.0}, fitted=["k"],
+                               converged=True, undetermined=[])
+    monkeypatch.setattr(identification, "identify", identify)
+    records = measured.read_records()
+    for model in ("bw", "mbw", "tanh"):
+        measured.fitted(model, records)
+    assert asked == {"bw": measured.STARTS["bw"], "mbw": None, "tanh": None}
+    assert measured.STARTS["bw"] < 2   # fewer than identify's default

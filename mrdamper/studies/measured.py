@@ -97,13 +97,26 @@ NON_PARAMETRIC = (NETWORK,)
 #: the fit says it stopped on its budget).
 IDENTIFY_BUDGET_S = 1800.0
 
+#: Local fits of each model from the best distinct starts of its global
+#: stage, where the section runs fewer than :func:`mrdamper.studies.
+#: identification.identify`'s default (2 for the Bouc-Wen model, 1 for the
+#: others). The Bouc-Wen model's second start (the next distinct point of
+#: its global stage, RMS 248.6 N on the training window against the
+#: first's 237.0 N) converged to the first's minimum, RMS 148.674 N, to
+#: the last printed digit, in 60 more simulations of the whole window (a
+#: third of the model's fit): the first start wins, see docs/evidence.md,
+#: "The measured damper's fits".
+STARTS = {"bw": 1}
+
 
 def identified(model, record, budget_s=IDENTIFY_BUDGET_S, backend=None,
-               workers=None, progress=None):
+               workers=None, progress=None, starts=None):
     """The :class:`mrdamper.studies.identification.Fit` of a parametric
     ``model`` to a measured ``record`` (or window of one), as ``identify
     --csv RECORD`` makes it: the command played back by the spline, the
-    measured record's solver and finite-difference step."""
+    measured record's solver and finite-difference step (``starts``: local
+    fits from the global stage's best points, None: ``identify``'s
+    default)."""
     from mrdamper.constants.choices import MEASURED_COMMAND_HOLD
     from mrdamper.studies.identification import Trace, identify
     from mrdamper.studies.identification.model import MEASURED_FD_STEP
@@ -111,7 +124,7 @@ def identified(model, record, budget_s=IDENTIFY_BUDGET_S, backend=None,
     return identify(Trace.from_measured(record, MEASURED_COMMAND_HOLD),
                     model, budget_s=budget_s, backend=backend,
                     solver=MEASURED_SOLVER, fd_step=MEASURED_FD_STEP,
-                    workers=workers, progress=progress)
+                    workers=workers, progress=progress, starts=starts)
 
 
 def fitted(model, records, backend=None):
@@ -125,7 +138,8 @@ def fitted(model, records, backend=None):
         return (network, network.parameter_count,
                 time.perf_counter() - started,
                 f"L-BFGS, {info['iterations']} iterations")
-    fit = identified(model, training, backend=backend, workers=1)
+    fit = identified(model, training, backend=backend, workers=1,
+                     starts=STARTS.get(model))
     note = "converged" if fit.converged else "stopped on its budget"
     if fit.undetermined:
         note += f"; not determined by the data: {', '.join(fit.undetermined)}"
