@@ -88,3 +88,33 @@ def test_the_section_runs_the_local_fits_its_starts_say(monkeypatch):
         measured.fitted(model, records)
     assert asked == {"bw": measured.STARTS["bw"], "mbw": None, "tanh": None}
     assert measured.STARTS["bw"] < 2   # fewer than identify's default
+
+
+def test_the_car_model_and_the_network_go_to_the_pool_first():
+    """The fits are submitted with the car's model and the network first
+    (the quarter car waits for the one, the other is among the longest),
+    and the table keeps the order asked for."""
+    from concurrent.futures import Future
+
+    from mrdamper.studies import measured
+
+    class Recording:
+        def __init__(self):
+            self.calls = []
+
+        def submit(self, function, *args):
+            self.calls.append((function.__name__,) + args[:1])
+            return Future()
+
+    pool = Recording()
+    models = ("tanh", "nn", "bw", "mbw")
+    submitted = measured.submit(pool, models)
+    fits = [args[1] for args in pool.calls if args[0] == "model_row"]
+    assert fits == ["mbw", "nn", "tanh", "bw"]
+    assert list(submitted.tasks) == list(models)
+    assert sorted(fits) == sorted(models)   # each fitted once
+    assert [c[0] for c in pool.calls].count("anchor_row") == 1
+    # a list without them keeps its order
+    pool = Recording()
+    measured.submit(pool, ("tanh", "bw"))
+    assert [c[1] for c in pool.calls if c[0] == "model_row"] == ["tanh", "bw"]

@@ -211,13 +211,30 @@ def car_damper(fitted=None):
                      spencer1997.COMMAND_UNIT, spencer1997.SOURCE)
 
 
+#: The models whose fits go to the pool first, when asked for: the car's
+#: (the quarter car's measured rides wait for it) and the network (about a
+#: minute of L-BFGS, as long as the longest parametric fits:
+#: docs/evidence.md, "The measured damper's fits"), so that neither is left
+#: to run alone at the end of the section.
+FIRST = (CAR_MODEL, NETWORK)
+
+
+def submission_order(models):
+    """``models`` in the order their fits are submitted: those of
+    :data:`FIRST` first, then the others as given."""
+    return ([m for m in FIRST if m in models]
+            + [m for m in models if m not in FIRST])
+
+
 class Submitted:
     """The section's tasks on a process pool (:func:`submit`)."""
 
     def __init__(self, executor, models, backend):
+        futures = {m: executor.submit(model_row, m, backend)
+                   for m in submission_order(models)}
         self.anchor = executor.submit(anchor_row, backend)
-        self.tasks = {m: executor.submit(model_row, m, backend)
-                      for m in models}
+        # the table's rows in the order asked for
+        self.tasks = {m: futures[m] for m in models}
 
     def car_damper(self):
         """:func:`car_damper` of this section's fit of
