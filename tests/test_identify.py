@@ -381,6 +381,37 @@ def test_the_budget_counts_from_after_compilation(monkeypatch):
     assert fit.elapsed_s < 3.0 + 1.0
 
 
+def test_the_diagrams_are_compiled_without_a_run(monkeypatch):
+    """Before the budget's clock, the fit's diagrams (the whole trace's and
+    its head's) are compiled and none is integrated: the first run after
+    it integrates without compiling."""
+    import time
+    from mrdamper.engine import backends
+    from mrdamper.studies.identification import model, search
+    from mrdamper.studies.identification.model import Problem, cost
+    if backends.chosen(None) != "compiled":
+        pytest.skip("the Python backend compiles nothing")
+    data = make_trace("bw", P2, duration=6.0)
+    trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
+                              data["xdot"], "prepared")
+    problem = Problem("bw", trace, fixed=search._held(trace, "bw", False)[0])
+    runs, prepared = [], []
+    real_simulate, real_prepare = model.simulate, model.prepare
+    monkeypatch.setattr(model, "simulate",
+                        lambda *a, **k: runs.append(1) or real_simulate(*a, **k))
+    monkeypatch.setattr(model, "prepare", lambda d, s: prepared.append(
+        len(s.sample_times)) or real_prepare(d, s))
+    assert search._compile(problem) is not None
+    assert runs == []
+    head = trace.head(search.SEED_DURATION_S)
+    assert sorted(prepared) == sorted([len(trace.t), len(head.t)])
+    low, high = problem.bounds()
+    begun = time.perf_counter()
+    rms, _ = cost((problem, tuple((low + high) / 2)))
+    assert runs == [1] and np.isfinite(rms)
+    assert time.perf_counter() - begun < 5.0   # no compilation left
+
+
 # -- bad input on the command line --------------------------------------------
 
 def good_rows(count=200):

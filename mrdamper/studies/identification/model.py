@@ -11,7 +11,8 @@ from scipy import optimize
 from mrdamper.blocks.dynamics import hysteresis_bound
 from mrdamper.engine.fastpath import flatten
 from mrdamper.studies.identification.trace import FIT_SOLVER, Trace
-from mrdamper.engine.simulation import SimulationError, Solver, bind, simulate
+from mrdamper.engine.simulation import (SimulationError, Solver, bind,
+                                       prepare, simulate)
 from mrdamper.constants.thesis import CURRENT_MAX_A, CURRENT_MIN_A
 from mrdamper.constants.zoo import DEFAULTS
 from mrdamper.models import registry
@@ -348,6 +349,17 @@ class Problem:
         if self.model != "mbw":
             return self.params(q, np.zeros(len(self.linear)))
         return self.params(q, np.array([1.0, 0.0, 0.0][:len(self.linear)]))
+
+    def prepare(self, q):
+        """Generate and compile the compiled backend's code of this
+        problem's runs (:func:`mrdamper.engine.simulation.prepare`), one
+        diagram per record, with nonlinear ``q``'s parameters, without
+        integrating: the code is the same for every ``q``."""
+        for part in self.trace.parts():
+            prepare(recorded_diagram(self.model, part),
+                    replace(part.scenario(self.solver),
+                            params=self.simulation_params(q),
+                            backend=self.backend))
 
     def regressors(self, q):
         """Simulate the trace with nonlinear ``q``; return the regressor

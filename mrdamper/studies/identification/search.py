@@ -354,8 +354,8 @@ def identify(trace, model, fit_n=False, budget_s=300.0, seed=0,
 def _compile(problem):
     """Compile the diagrams the fit runs (over the whole trace and over
     the head its global stage ranks starts on, and the modified model's
-    Bouc-Wen stage's) by one run each at the centre of the search box, in
-    this process, before the budget's clock starts: from a cold cache that
+    Bouc-Wen stage's; :meth:`Problem.prepare`, no run), in this process,
+    before the budget's clock starts: from a cold cache that
     takes tens of seconds, which would otherwise be spent of the budget
     (the worker processes, forked from this one, find the compiled code).
     The seconds it took, or None on the Python backend, which compiles
@@ -372,7 +372,7 @@ def _compile(problem):
     for each in runs:
         # a diagram is compiled for the record it plays back
         low, high = each.bounds()
-        cost((each, tuple((low + high) / 2)))
+        each.prepare((low + high) / 2)
     return time.perf_counter() - begun
 
 
