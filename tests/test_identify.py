@@ -381,10 +381,12 @@ def test_the_budget_counts_from_after_compilation(monkeypatch):
     assert fit.elapsed_s < 3.0 + 1.0
 
 
-def test_the_diagrams_are_compiled_without_a_run(monkeypatch):
+@pytest.mark.parametrize("fitted", ["bw", "mbw"])
+def test_the_diagrams_are_compiled_without_a_run(monkeypatch, fitted):
     """Before the budget's clock, the fit's diagrams (the whole trace's and
-    its head's) are compiled and none is integrated: the first run after
-    it integrates without compiling."""
+    its head's, and for the modified model its Bouc-Wen stage's head) are
+    compiled and none is integrated: the first run after it integrates
+    without compiling."""
     import time
     from mrdamper.engine import backends
     from mrdamper.studies.identification import model, search
@@ -394,7 +396,8 @@ def test_the_diagrams_are_compiled_without_a_run(monkeypatch):
     data = make_trace("bw", P2, duration=6.0)
     trace = Trace.from_arrays(data["t"], data["x"], data["i"], data["F"],
                               data["xdot"], "prepared")
-    problem = Problem("bw", trace, fixed=search._held(trace, "bw", False)[0])
+    problem = Problem(fitted, trace,
+                      fixed=search._held(trace, fitted, False)[0])
     runs, prepared = [], []
     real_simulate, real_prepare = model.simulate, model.prepare
     monkeypatch.setattr(model, "simulate",
@@ -404,7 +407,8 @@ def test_the_diagrams_are_compiled_without_a_run(monkeypatch):
     assert search._compile(problem) is not None
     assert runs == []
     head = trace.head(search.SEED_DURATION_S)
-    assert sorted(prepared) == sorted([len(trace.t), len(head.t)])
+    assert sorted(prepared) == sorted([len(trace.t), len(head.t)]
+                                      + [len(head.t)] * (fitted == "mbw"))
     low, high = problem.bounds()
     begun = time.perf_counter()
     rms, _ = cost((problem, tuple((low + high) / 2)))

@@ -367,8 +367,7 @@ def _compile(problem):
     head = problem.trace.head(SEED_DURATION_S)
     runs = [problem, replace(problem, trace=head)]
     if problem.model == "mbw":
-        runs.append(Problem("bw", head, backend=problem.backend,
-                            solver=problem.solver))
+        runs.append(_bouc_wen_stage(problem))
     for each in runs:
         # a diagram is compiled for the record it plays back
         low, high = each.bounds()
@@ -460,18 +459,26 @@ def _distinct(ranked, problem, count):
     return chosen
 
 
+def _bouc_wen_stage(problem):
+    """The Bouc-Wen problem the modified model's seeds come from
+    (:func:`_modified_seeds`): the first :data:`SEED_DURATION_S` of the
+    trace, n, eta and x0 held as the modified model holds them (and the
+    slopes at a zero current)."""
+    held = {k: v for k, v in problem.fixed.items() if k in ("x0", "n", "eta")}
+    if problem.fixed.get("alpha_b") == 0.0:          # zero current
+        held.update({b: 0.0 for _, b in SCHEDULED["bw"]})
+    return Problem("bw", problem.trace.head(SEED_DURATION_S), problem.fit_n,
+                   held, problem.solver, backend=problem.backend,
+                   fd_step=problem.fd_step)
+
+
 def _modified_seeds(search, problem, fit_n, seed, count):
     """Global stage of the modified model: fit the Bouc-Wen model to the
     trace's first :data:`SEED_DURATION_S` (its own global and local
     stages), then seed the modified model
     around it (c1 from 2 to 1000 times c0, c1b/c1a and k0/c1a over their
     boxes, Sobol), returning the seeds ranked by their cost."""
-    held = {k: v for k, v in problem.fixed.items() if k in ("x0", "n", "eta")}
-    if problem.fixed.get("alpha_b") == 0.0:          # zero current
-        held.update({b: 0.0 for _, b in SCHEDULED["bw"]})
-    bw = Problem("bw", problem.trace.head(SEED_DURATION_S), fit_n, held,
-                 problem.solver, backend=problem.backend,
-                 fd_step=problem.fd_step)
+    bw = _bouc_wen_stage(problem)
     stage = _Search(bw, 0.6 * search.budget_s, search.progress,
                     search.workers, search.executor, search.started,
                     search.given)
