@@ -357,6 +357,46 @@ def write_results(out_dir, stream=sys.stderr,
                                                             {})})
 
 
+def release_memory():
+    """Collect what is no longer referenced and give the freed heap back
+    to the system (glibc's ``malloc_trim``, where the C library has it),
+    so that the report's layout starts from what is still in use."""
+    import ctypes
+    import gc
+    gc.collect()
+    try:
+        ctypes.CDLL(None).malloc_trim(0)
+    except (AttributeError, OSError):
+        pass
+
+
+def report_lines(out_dir, results, timings):
+    """:func:`mrdamper.reports.report.write_report` into ``out_dir``; its
+    progress lines (run in :func:`report_apart`'s process)."""
+    import io
+    from mrdamper.reports.report import write_report
+    said = io.StringIO()
+    write_report(Path(out_dir), results, stream=said, timings=timings)
+    return said.getvalue().splitlines()
+
+
+def report_apart(out_dir, results, stream=sys.stderr, timings=None):
+    """Write the report (:func:`report_lines`) in a new process, started
+    afresh (``spawn``), and print its progress lines on ``stream``. Laying
+    out the PDF takes a few hundred MB; in this process they would come on
+    top of everything the sections left (the largest process of a first
+    ``reproduce`` reached 1.07 GiB so), in a new one on top of its imports
+    alone."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(
+            1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        lines = pool.submit(report_lines, str(out_dir), results,
+                            timings).result()
+    for line in lines:
+        print(line, file=stream, flush=True)
+
+
 #: What ``reproduce`` writes into its folder (``against_simulink`` only
 #: with ``--reference``: :data:`WITH_REFERENCE`).
 OUTPUTS = ("results.json", "figures", "traces.rrd", "matlab",
@@ -440,7 +480,6 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     (:func:`mrdamper.files.staging.staged_directory`): if a scenario or a stage
     fails, ``out_dir`` is left as it was and the error propagates.
     """
-    from mrdamper.reports.report import write_report
     from mrdamper.reports.traces.writer import write_reproduction_traces
 
     out_dir = Path(out_dir)
@@ -460,7 +499,12 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
                                   ride_responses)
         print(f"traces: traces.rrd in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
-        write_report(build, results, stream=stream, timings=timings)
+        # the report reads results.json's numbers and the figures' files:
+        # the runs' responses are given back, and it is laid out in a
+        # process of its own
+        del responses, ride_responses
+        release_memory()
+        report_apart(build, results, stream, timings)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)
     return results
