@@ -82,22 +82,27 @@ def private_cache(folder):
     return {**os.environ, "MRDAMPER_CACHE": str(root)}
 
 
-def session_run(tmp_path_factory):
-    """One ``mrdamper reproduce`` run for the whole session, shared by the
-    worker processes (the first to need it runs it, under a file lock),
-    with the short quarter-car study (:data:`SHORT_STUDY`) on the default
-    backend, the compiled one, as the README's first command runs it,
-    ``--reference`` a folder of exports (:func:`write_reference_folder`),
-    and a section cache of the session's own (:func:`private_cache`,
-    empty before it, so every section runs): (output folder, the finished
-    process, its environment), however it ended."""
-    from filelock import FileLock
-    folder = shared_folder(tmp_path_factory) / "reproduce"
+def session_folder(base):
+    """The folder of the session's ``reproduce`` below ``base`` (a folder
+    every worker sees, :func:`shared_folder`): its output alone in
+    ``run/`` (a test checks that reproduce leaves nothing beside it), the
+    lock, the process's record, the references and the cache beside it.
+    Returns (folder, output folder, record)."""
+    folder = Path(base) / "reproduce"
     folder.mkdir(exist_ok=True)
-    # the output alone in its parent folder (a test checks that reproduce
-    # leaves nothing beside it), the lock and the process's record apart
     out, record = folder / "run" / "out", folder / "process.json"
     out.parent.mkdir(exist_ok=True)
+    return folder, out, record
+
+
+def run_session_reproduce(base):
+    """Run the session's ``reproduce`` (:func:`session_run`) unless a
+    process of the session already has: under a file lock, so that it runs
+    once whoever asks first (a test, or the process that
+    :func:`start_session_reproduce` started). Returns (output folder, the
+    finished process, its environment)."""
+    from filelock import FileLock
+    folder, out, record = session_folder(base)
     env = private_cache(folder)
     with FileLock(str(folder / "lock")):
         if not record.exists():
@@ -105,12 +110,79 @@ def session_run(tmp_path_factory):
             done = subprocess.run(
                 reproduce_command(out, folder / "references"),
                 capture_output=True, text=True, timeout=1800, env=env)
-            record.write_text(json.dumps({"args": done.args,
+            staged = record.with_suffix(".tmp")
+            staged.write_text(json.dumps({"args": done.args,
                                           "returncode": done.returncode,
                                           "stdout": done.stdout,
                                           "stderr": done.stderr}))
+            staged.replace(record)
     done = subprocess.CompletedProcess(**json.loads(record.read_text()))
     return out, done, env
+
+
+def session_run(tmp_path_factory):
+    """One ``mrdamper reproduce`` run for the whole session, shared by the
+    worker processes (the first to need it runs it, under a file lock;
+    :func:`start_session_reproduce` has usually started it already),
+    with the short quarter-car study (:data:`SHORT_STUDY`) on the default
+    backend, the compiled one, as the README's first command runs it,
+    ``--reference`` a folder of exports (:func:`write_reference_folder`),
+    and a section cache of the session's own (:func:`private_cache`,
+    empty before it, so every section runs): (output folder, the finished
+    process, its environment), however it ended."""
+    return run_session_reproduce(shared_folder(tmp_path_factory))
+
+
+#: The fixtures that read the session's ``reproduce``: a test that uses one
+#: runs after every test that uses none (:func:`pytest_collection_modifyitems`).
+SESSION_FIXTURES = {"reproduced", "session_cache", "reproduced_references"}
+
+#: Test modules whose tests start ``reproduce`` runs of their own beside
+#: reading the session's: the longest of the tests that wait for it, run
+#: first among them, so that neither worker is left with one at the end.
+LONG_AFTER_THE_SESSION = ("test_hardening.py", "test_sections.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    """The tests that need the session's ``reproduce`` after every other
+    test, the longest of them (:data:`LONG_AFTER_THE_SESSION`) first: the
+    run, started with the session (:func:`start_session_reproduce`), goes
+    on beside the others, and no worker waits for it. The order is the
+    same in every worker process, as pytest-xdist requires."""
+    def rank(item):
+        if not SESSION_FIXTURES & set(getattr(item, "fixturenames", ())):
+            return 0
+        return 1 if item.path.name in LONG_AFTER_THE_SESSION else 2
+    items[:] = sorted(items, key=rank)      # stable: collection order kept
+
+
+@pytest.fixture(scope="session", autouse=True)
+def start_session_reproduce(tmp_path_factory, request):
+    """Start the session's ``reproduce`` (:func:`run_session_reproduce`) in
+    a process of its own as the session's first test starts, when a test
+    of the session needs it: it runs while the other tests do, and has
+    usually finished when the first test that reads it starts. Each worker
+    process starts one; the second finds the run done or running (the
+    lock) and only waits. At the session's end the process is waited
+    for, since another worker may still read what it writes."""
+    if not any(SESSION_FIXTURES & set(getattr(item, "fixturenames", ()))
+               for item in request.session.items):
+        yield None
+        return
+    base = shared_folder(tmp_path_factory)
+    process = subprocess.Popen(
+        [sys.executable, "-c",
+         "import sys; sys.path.insert(0, sys.argv[1]); import conftest; "
+         "conftest.run_session_reproduce(sys.argv[2])",
+         str(Path(__file__).resolve().parent), str(base)],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
+    yield process
+    try:
+        process.wait(timeout=1800)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
 
 
 @pytest.fixture(scope="session")

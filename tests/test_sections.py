@@ -2,17 +2,19 @@
 digest of what each depends on, the cache, and the command run section
 by section (``--only``), again with nothing changed, with a changed
 option, and on a corrupt cached file. Every run has a section cache of
-its own or the session's (:func:`conftest.private_cache`), never the
-user's."""
+its own, the session's or a copy of the session's
+(:func:`conftest.private_cache`), never the user's."""
 
 import json
 import pickle
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-from conftest import SHORT_STUDY, private_cache
+from conftest import SHORT_STUDY, private_cache, shared_folder
 from mrdamper.pipelines import sections
 from mrdamper.pipelines.sections import SECTIONS
 
@@ -221,35 +223,73 @@ def test_a_rerun_with_nothing_changed_takes_every_section_from_the_cache(
         (first / "results.json").read_bytes()
 
 
-def test_a_changed_option_runs_its_section_again(reproduced, session_cache,
-                                                 tmp_path):
+#: The options of the changed-option run: the measured section without
+#: fits where the session fitted bingham, identification as the session's.
+CHANGED = ("--only", "identification,measured", "--measured-models", "none")
+
+
+def copy_of_cache(env, folder):
+    """The environment of a command whose section cache is a copy of the one
+    ``env`` names, in ``folder`` (:func:`conftest.private_cache`): what it
+    caches or spoils there is its own."""
+    copy = private_cache(folder)
+    shutil.copytree(Path(env["MRDAMPER_CACHE"]) / "sections",
+                    Path(copy["MRDAMPER_CACHE"]) / "sections")
+    return copy
+
+
+@pytest.fixture(scope="session")
+def changed_option(session_cache, tmp_path_factory):
+    """``reproduce`` with :data:`CHANGED` on a copy of the session's cache,
+    run once for the session (under a file lock: the tests that read it
+    may run in either worker process): (the run's folder, the finished
+    process, the cache's environment after it)."""
+    from filelock import FileLock
+    folder = shared_folder(tmp_path_factory) / "changed-option"
+    folder.mkdir(exist_ok=True)
+    record = folder / "process.json"
+    with FileLock(str(folder / "lock")):
+        if not record.exists():
+            env = copy_of_cache(session_cache, folder)
+            done = reproduce(folder / "o" / "out", env, *CHANGED)
+            record.write_text(json.dumps({
+                "args": done.args, "returncode": done.returncode,
+                "stdout": done.stdout, "stderr": done.stderr}))
+    done = subprocess.CompletedProcess(**json.loads(record.read_text()))
+    return folder, done, private_cache(folder)
+
+
+def test_a_changed_option_runs_its_section_again(changed_option):
     """``--measured-models none`` where the session fitted bingham: the
     section measured runs again, identification comes from the cache."""
-    out = tmp_path / "o" / "out"
-    done = reproduce(out, session_cache, "--only", "identification,measured",
-                     "--measured-models", "none")
+    folder, done, _ = changed_option
     assert done.returncode == 0, done.stderr
     assert said(done, "cached") == ["identification"]
     assert said(done, "running") == ["measured"]
-    rows = json.loads((out / "results.json").read_text())[
+    rows = json.loads((folder / "o" / "out" / "results.json").read_text())[
         "measured_damper"]["rows"]
     assert {row["kind"] for row in rows} == {"anchor"}
 
 
-def test_a_corrupt_cached_section_is_run_again_with_one_warning(tmp_path):
-    env = private_cache(tmp_path / "c")
-    options = ("--only", "measured", "--measured-models", "none")
-    first = reproduce(tmp_path / "o" / "one", env, *options)
+def test_a_corrupt_cached_section_is_run_again_with_one_warning(
+        changed_option, tmp_path):
+    """The changed-option run's cached measured section, cut short in a
+    copy of its cache: the same command runs that section again, with
+    one warning naming the file, and writes the same results."""
+    folder, first, first_env = changed_option
     assert first.returncode == 0, first.stderr
-    cached = list((tmp_path / "c" / "cache" / "sections").glob(
-        "measured-*.pickle"))
-    assert len(cached) == 1
-    cached[0].write_bytes(cached[0].read_bytes()[:100])
-    again = reproduce(tmp_path / "o" / "two", env, *options)
+    (kept,) = [line.rsplit(" cached as ", 1)[1] for line in
+               first.stderr.splitlines()
+               if line.startswith("section measured: done, cached as ")]
+    env = copy_of_cache(first_env, tmp_path / "c")
+    cached = Path(env["MRDAMPER_CACHE"]) / "sections" / kept
+    cached.write_bytes(cached.read_bytes()[:100])
+    again = reproduce(tmp_path / "o" / "two", env, *CHANGED)
     assert again.returncode == 0, again.stderr
     warnings = [line for line in again.stderr.splitlines()
                 if "warning" in line]
-    assert len(warnings) == 1 and str(cached[0]) in warnings[0]
+    assert len(warnings) == 1 and str(cached) in warnings[0]
     assert said(again, "running") == ["measured"]
+    assert said(again, "cached") == ["identification"]
     assert (tmp_path / "o" / "two" / "results.json").read_bytes() == \
-        (tmp_path / "o" / "one" / "results.json").read_bytes()
+        (folder / "o" / "out" / "results.json").read_bytes()
