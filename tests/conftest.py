@@ -143,17 +143,36 @@ SESSION_FIXTURES = {"reproduced", "session_cache", "reproduced_references"}
 LONG_AFTER_THE_SESSION = ("test_hardening.py", "test_sections.py")
 
 
+def module_fixtures(item):
+    """The names of the module-scoped fixtures ``item`` uses."""
+    info = getattr(item, "_fixtureinfo", None)
+    if info is None:
+        return set()
+    return {name for name, defs in info.name2fixturedefs.items()
+            if defs and defs[-1].scope == "module"}
+
+
 def pytest_collection_modifyitems(config, items):
     """The tests that need the session's ``reproduce`` after every other
     test, the longest of them (:data:`LONG_AFTER_THE_SESSION`) first: the
     run, started with the session (:func:`start_session_reproduce`), goes
     on beside the others, and no worker waits for it. The order is the
-    same in every worker process, as pytest-xdist requires."""
+    same in every worker process, as pytest-xdist requires.
+
+    The tests of a module that share a module-scoped fixture are one
+    group for pytest-xdist (``--dist loadgroup``, pyproject.toml), so that
+    one worker makes the fixture once; the tests that need the session's
+    run are a group apart from the others of their module, so that a
+    group taken early never waits for the run."""
     def rank(item):
         if not SESSION_FIXTURES & set(getattr(item, "fixturenames", ())):
             return 0
         return 1 if item.path.name in LONG_AFTER_THE_SESSION else 2
     items[:] = sorted(items, key=rank)      # stable: collection order kept
+    for item in items:
+        if module_fixtures(item):
+            item.add_marker(pytest.mark.xdist_group(
+                f"{item.path.stem}-{'after' if rank(item) else 'any'}"))
 
 
 @pytest.fixture(scope="session", autouse=True)
