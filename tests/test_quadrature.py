@@ -14,6 +14,7 @@ from scipy import integrate as scipy_integrate
 
 from mrdamper.engine import integrator
 from mrdamper.engine.integrator import KERNEL, OutputSpec, run_segment
+from test_ridemetrics import sine_square_integral
 
 
 @numba.njit(KERNEL, cache=True)
@@ -82,13 +83,6 @@ def test_carried_entries_leave_the_steps_and_are_integrated():
     assert refused.status == integrator.Status.UNKNOWN_METHOD
 
 
-def _integral_of_square(A, B, w, phi, t):
-    """The integral from 0 to t of (B + A sin(w t + phi))^2, up to a
-    constant."""
-    return ((B * B + A * A / 2) * t - 2 * A * B * np.cos(w * t + phi) / w
-            - A * A * np.sin(2 * (w * t + phi)) / (4 * w))
-
-
 def _oscillator(A, B, w, phi):
     """y = B + A sin(w t + phi) as a user's StateSpace (x1 = sin, x2 =
     cos of w t + phi), B through the constant input u = 1."""
@@ -127,7 +121,7 @@ def test_carried_metrics_meet_the_closed_forms_and_the_step_observer():
     assert carried.quadrature is not None and stepwise.quadrature is None
     assert carried.solver["max_step"] < 0.01 == stepwise.solver["max_step"]
 
-    square = functools.partial(_integral_of_square, A, B, w, phi)
+    square = functools.partial(sine_square_integral, A, B, w, phi)
     assert carried.rms("y") == pytest.approx(
         math.sqrt((square(12.0) - square(5.0)) / 7.0), rel=1e-10)
     assert carried.rms("y", "run") == pytest.approx(
@@ -190,7 +184,7 @@ def test_without_a_filter_the_steps_are_the_plain_runs():
     # dense output
     w = 2 * np.pi * f
 
-    square = functools.partial(_integral_of_square, A, B, w, phi)
+    square = functools.partial(sine_square_integral, A, B, w, phi)
     exact = math.sqrt((square(6.0) - square(2.5)) / 3.5)
     errors = [abs(s.rms("y") / exact - 1) for s in (a, b)]
     assert max(errors) < 2e-7                 # measured 8.5e-8 for both

@@ -6,6 +6,7 @@ the metrics integrated over a run's steps
 (``mrdamper.studies.runstatistics``) against closed forms and a dense
 reference."""
 
+import functools
 import math
 
 import control as ct
@@ -22,6 +23,13 @@ from mrdamper.studies.ridemetrics import (WK_SETTLING_S, ride_metrics, rms,
 from mrdamper.studies.roads import Road
 
 H = wk_weighting()
+
+
+def sine_square_integral(A, B, w, phi, t):
+    """The integral from 0 to t of (B + A sin(w t + phi))^2, up to a
+    constant (also for tests/test_quadrature.py)."""
+    return ((B * B + A * A / 2) * t - 2 * A * B * np.cos(w * t + phi) / w
+            - A * A * np.sin(2 * (w * t + phi)) / (4 * w))
 
 
 def magnitude(f):
@@ -225,9 +233,8 @@ def test_run_statistics_of_known_signals():
     def y(t):
         return B + A * np.sin(w * t + phi)
 
-    def integral_of_square(t):
-        return ((B * B + A * A / 2) * t - 2 * A * B * np.cos(w * t + phi) / w
-                - A * A * np.sin(2 * (w * t + phi)) / (4 * w))
+    integral_of_square = functools.partial(sine_square_integral, A, B, w,
+                                           phi)
     start, stop = _steps(12.0, 1)
     statistics = RunStatistics(["y"], window_start=5.0, below=("y", level))
     _observe(statistics, start, stop, {"y": y}, 2)

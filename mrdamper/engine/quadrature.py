@@ -167,14 +167,6 @@ def quadrature_rhs(native, quadrature):
     return _RHS[source]
 
 
-def integrals_order(quadrature):
-    """The integrals' positions after the filters' modes: the filters'
-    squared outputs first, then the integrands, as
-    :func:`quadrature_source` writes them."""
-    return ([("filter", j) for j in range(len(quadrature.filters))]
-            + [("integrand", j) for j in range(len(quadrature.integrands))])
-
-
 def modal_filter(source, poles, residues, factors):
     """A :class:`ModalFilter` from arrays (numbers as plain Python)."""
     return ModalFilter(int(source), tuple(complex(p) for p in poles),
