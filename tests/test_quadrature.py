@@ -189,3 +189,32 @@ def test_without_a_filter_the_steps_are_the_plain_runs():
     errors = [abs(s.rms("y") / exact - 1) for s in (a, b)]
     assert max(errors) < 2e-7                 # measured 8.5e-8 for both
     assert a.rms("y") == pytest.approx(b.rms("y"), rel=1e-8)  # 1e-9
+
+
+_GAIN = {"gain": 1.0}          # a dict: numba cannot compile what reads it
+
+
+def _python_lag(t, x, u, params):
+    return [-x[0] + _GAIN["gain"] * u[0]]
+
+
+def test_a_leaf_run_in_python_is_called_by_the_rhs_with_integrals():
+    """A user's leaf numba cannot compile runs in Python inside the
+    compiled run, also from the right-hand side with the integrals
+    carried: x' = -x + 1 from rest, its mean over [0, 2] s the closed form
+    (2 - (1 - e^-2)) / 2 within 1e-9, the run compiled and carried."""
+    from mrdamper.engine.simulation import Scenario, Solver, simulate
+    from mrdamper.engine.userleaves import PythonLeaf
+    from mrdamper.studies.runstatistics import RunStatistics
+    lag = ct.nlsys(_python_lag, None, inputs=["u"], outputs=["y"],
+                   states=["s"], name="lag")
+    statistics = RunStatistics(["y"])
+    with pytest.warns(PythonLeaf):
+        response = simulate(lag, Scenario(
+            "lag", inputs={"u": 1.0}, duration=2.0,
+            solver=Solver("RK45", 1e-9, 1e-12, 0.05), backend="compiled"),
+            observer=statistics)
+    assert response.backend == "compiled"
+    assert statistics.quadrature is not None
+    assert statistics.mean("y", "run") == pytest.approx(
+        (2 - (1 - math.exp(-2))) / 2, rel=1e-9)

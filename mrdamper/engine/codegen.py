@@ -267,6 +267,10 @@ class NativeSystem:
         self.path = path
         self._module = module
         self.python = {}
+        #: the functions of leaves run in Python, by name (the module's
+        #: ``PY``, set per run by :meth:`pack`), for other generated code
+        #: of the diagram to call (:mod:`mrdamper.engine.quadrature`)
+        self.python_calls = module.PY
         from mrdamper.engine.integrator import kernel as first_class
         # held as the integrator takes them fastest (their addresses
         # looked up once)

@@ -163,6 +163,9 @@ def quadrature_rhs(native, quadrature):
         except Exception as err:
             raise NotCompilable(f"its generated code with integrals does "
                                 f"not compile: {err}") from None
+        # the leaves run in Python are called from the diagram's own
+        # table, which its runs fill (codegen.NativeSystem.pack)
+        module.PY = native.python_calls
         _RHS[source] = module.rhs
     return _RHS[source]
 
