@@ -5,6 +5,7 @@ observer that samples every step."""
 
 import functools
 import math
+import warnings
 
 import control as ct
 import numba
@@ -218,3 +219,31 @@ def test_a_leaf_run_in_python_is_called_by_the_rhs_with_integrals():
     assert statistics.quadrature is not None
     assert statistics.mean("y", "run") == pytest.approx(
         (2 - (1 - math.exp(-2))) / 2, rel=1e-9)
+
+
+def _refusing_lag(t, x, u, params):
+    if t > 1.0:
+        raise ValueError("the leaf refuses t > 1")
+    return [-x[0] + _GAIN["gain"] * u[0]]
+
+
+@pytest.mark.parametrize("carried", [False, True])
+def test_an_exception_in_a_leaf_run_in_python_stops_the_compiled_run(
+        carried):
+    """A user's leaf run in Python that raises inside the compiled run
+    (called through a C wrapper, which cannot pass the exception on) stops
+    the run with the user's own exception, as the Python backend does,
+    with or without a run's integrals carried: not a run that goes on
+    with what the failed call left."""
+    from mrdamper.engine.simulation import Scenario, simulate
+    from mrdamper.engine.userleaves import PythonLeaf
+    from mrdamper.studies.runstatistics import RunStatistics
+    lag = ct.nlsys(_refusing_lag, None, inputs=["u"], outputs=["y"],
+                   states=["s"], name="lag")
+    for backend in ("python", "compiled"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PythonLeaf)   # said once
+            with pytest.raises(ValueError, match="the leaf refuses t > 1"):
+                simulate(lag, Scenario("lag", inputs={"u": 1.0},
+                                       duration=2.0, backend=backend),
+                         observer=RunStatistics(["y"]) if carried else None)

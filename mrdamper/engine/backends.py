@@ -127,6 +127,7 @@ def native_watched(native, p, crossings, switching=None):
     def probe(t, x):
         native.probe_values(t, np.ascontiguousarray(x, dtype=float), p,
                             values)
+        native.raise_python_error()
         return values.copy()
 
     return Watched([c.level for c in crossings],
@@ -202,6 +203,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         result = integrator.run_segment(
             rhs, native.probe, p, state, t0, spec, levels,
             np.array(watched.directions), method, rtol, atol, max_step)
+        native.raise_python_error()
         if carry is None:
             return result
         carry[:] = result.x_event[n:]
@@ -264,6 +266,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         # the restart has passed by a few ulps and no step will see.
         native.probe_values(t_event, np.ascontiguousarray(x_event), p,
                             values)
+        native.raise_python_error()
         sides = values - levels
         sides[sides == 0.0] = ON_THE_LEVEL
         watched.directions = [-float(np.sign(v)) for v in sides]

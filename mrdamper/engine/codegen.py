@@ -271,6 +271,9 @@ class NativeSystem:
         #: ``PY``, set per run by :meth:`pack`), for other generated code
         #: of the diagram to call (:mod:`mrdamper.engine.quadrature`)
         self.python_calls = module.PY
+        #: the exceptions those functions raised in this run (see
+        #: :func:`mrdamper.engine.userleaves.python_call`)
+        self.python_errors = []
         from mrdamper.engine.integrator import kernel as first_class
         # held as the integrator takes them fastest (their addresses
         # looked up once)
@@ -287,9 +290,13 @@ class NativeSystem:
         (:meth:`FlatSystem.resolve_params`) and the diagram's constant
         input vector."""
         packer, _ = self._layout(params, inputs)
+        self.python_errors.clear()
         for name, (function, k) in getattr(self, "python", {}).items():
-            self._module.PY[name] = userleaves.python_call(function,
-                                                           params[k])
+            system = self.compiled.leaves[k].system
+            self._module.PY[name] = userleaves.python_call(
+                function, params[k], system.nstates
+                if name.startswith("update") else system.noutputs,
+                self.python_errors)
         return packer.vector()
 
     def outputs(self, times, states, p):
@@ -299,7 +306,14 @@ class NativeSystem:
         y = np.empty((self.compiled.noutputs, len(times)))
         _outputs_at(self.output, p, times,
                     np.ascontiguousarray(states, dtype=float), y)
+        self.raise_python_error()
         return y
+
+    def raise_python_error(self):
+        """Raise the first exception a leaf run in Python raised inside
+        the compiled code since the run was packed, as it was raised."""
+        if self.python_errors:
+            raise self.python_errors[0]
 
 
 def _signal(index, n_in, n_x, u_offset):

@@ -444,10 +444,20 @@ def print_step(kind, k, states, plan, reads, inputs, targets, imports):
     return lines
 
 
-def python_call(function, params):
+def python_call(function, params, size, raised):
     """A user's function, as a leaf run in Python is called inside the
-    compiled run: ``(t, x, u)``, a contiguous float vector back."""
+    compiled run: ``(t, x, u)``, a contiguous float vector of ``size``
+    back. The compiled code calls it through a C wrapper, which cannot
+    pass an exception on (numba prints it and goes on with whatever the
+    call left): an exception is kept in the list ``raised`` instead, and
+    ``size`` NaN returned, which fails the step; the backend raises the
+    first one kept after the solve
+    (:func:`mrdamper.engine.backends.native_pieces`)."""
     def call(t, x, u):
-        return np.ascontiguousarray(np.asarray(function(t, x, u, params),
-                                               dtype=float).reshape(-1))
+        try:
+            return np.ascontiguousarray(np.asarray(
+                function(t, x, u, params), dtype=float).reshape(-1))
+        except Exception as err:          # noqa: BLE001 (kept, re-raised)
+            raised.append(err)
+            return np.full(size, np.nan)
     return call
