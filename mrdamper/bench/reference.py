@@ -98,7 +98,8 @@ def integrate_reference(rhs, p, diagram, scenario, nstates):
     from mrdamper.engine.backends import native_pieces
     from mrdamper.engine.simulation import discontinuities
     native = SimpleNamespace(rhs=integrator.kernel(rhs),
-                             probe=integrator.kernel(no_probe))
+                             probe=integrator.kernel(no_probe),
+                             raise_python_error=lambda: None)  # no leaf
     parts = list(native_pieces(native, p, np.zeros(nstates), scenario,
                                discontinuities(diagram, scenario).times, ()))
     return (np.concatenate([part[0] for part in parts]),
