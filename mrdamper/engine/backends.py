@@ -192,6 +192,7 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     def segment(t0, stops, times, state):
         """One call of the integrator; with carried entries, their values
         at its end set apart (and its states alone returned)."""
+        nonlocal carry
         if carry is not None:
             state = np.concatenate([state, carry])
         # the levels of this solve (a latch's next level; +inf: not
@@ -206,10 +207,9 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
         native.raise_python_error()
         if carry is None:
             return result
-        carry[:] = result.x_event[n:]
+        carry = result.x_event[n:]          # a new array every call
         observer.carry(carry)
-        return result._replace(
-            x_event=np.ascontiguousarray(result.x_event[:n]))
+        return result._replace(x_event=result.x_event[:n])
 
     def solve(t0, stops, times, state):
         state = np.ascontiguousarray(state, dtype=float)

@@ -60,6 +60,7 @@ against SciPy's integrators): docs/evidence.md, section "The compiled
 integrator"; ``python3 tests/test_integrator.py`` measures it again.
 """
 
+import functools
 from collections import namedtuple
 from dataclasses import dataclass
 from enum import IntEnum
@@ -449,6 +450,19 @@ class Observer:
     layout: tuple = ()
     screen: object = None
 
+    @functools.cached_property
+    def arguments(self):
+        """The arguments :func:`solve_observed_segment` takes after
+        :func:`solve_segment`'s, made once (a ride calls the integrator at
+        every restart, some 1,700 times in 20 s)."""
+        f = np.ascontiguousarray
+        return (kernel(self.output), kernel(self.observe),
+                f(self.fractions, dtype=float).reshape(-1),
+                int(self.n_outputs),
+                f(self.config, dtype=float).reshape(-1), self.acc,
+                np.array(self.layout, dtype=np.int64).reshape(-1),
+                kernel(self.observe if self.screen is None else self.screen))
+
 
 @dataclass(frozen=True)
 class OutputSpec:
@@ -484,14 +498,7 @@ def run_segment(rhs, probe, p, x0, t0, spec, levels, directions, method,
     if observer is None:
         result = solve_segment(*args)
     else:
-        result = solve_observed_segment(
-            *args, kernel(observer.output), kernel(observer.observe),
-            f(observer.fractions, dtype=float).reshape(-1),
-            int(observer.n_outputs),
-            f(observer.config, dtype=float).reshape(-1), observer.acc,
-            np.array(observer.layout, dtype=np.int64).reshape(-1),
-            kernel(observer.observe if observer.screen is None
-                   else observer.screen))
+        result = solve_observed_segment(*args, *observer.arguments)
     status, nfev, n_out, y, event, t_event, x_event = result
     return Segment(Status(status), nfev, times[:n_out], y[:, :n_out], event,
                    t_event, x_event)

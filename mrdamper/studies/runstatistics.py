@@ -204,8 +204,8 @@ class RunStatistics:
         window's start (``at_window``): the compiled backend's call."""
         if at_window:
             self.carried_at_window = np.array(values, dtype=float)
-        else:
-            self.carried = np.array(values, dtype=float)
+        else:                       # the integrator's, never written again
+            self.carried = values
 
     def _carried_integral(self, position, part):
         """Integral ``position`` (after the filters' modes) of the carried
