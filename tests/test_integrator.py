@@ -120,13 +120,30 @@ def test_non_autonomous_rhs_matches_the_analytic_solution(method):
     assert np.abs(seg.y[0] - exact).max() < 1e-7
 
 
-def test_rk45_follows_scipy_step_for_step():
-    t_eval = np.linspace(0.0, 20.0, 41)
-    ref = solve_ivp(vdp_py(1.0), (0.0, 20.0), [2.0, 0.0], t_eval=t_eval,
-                    rtol=1e-8, atol=1e-10)
-    seg = integrate(van_der_pol, [2.0, 0.0], (0.0, 20.0), t_eval, p=[1.0],
-                    rtol=1e-8, atol=1e-10)
-    assert abs(seg.nfev - ref.nfev) <= 0.02 * ref.nfev
+@pytest.mark.parametrize("method", ["RK45", "RK23"])
+def test_an_explicit_tableau_follows_scipy_step_for_step(method):
+    """One explicit step (stepping.explicit_attempt) over each tableau
+    takes SciPy's own method's steps: the same rhs calls, and step ends
+    within 1e-5 of a step's length. Not closer: the error estimate sums
+    stages that cancel to some 1e-6 of their size, in another order than
+    ``np.dot``'s, so its rounding moves each next step's length, and the
+    ends drift apart (the previous code's ends are these, bit for bit)."""
+    ref = solve_ivp(vdp_py(1.0), (0.0, 20.0), [2.0, 0.0], method=method,
+                    rtol=1e-8, atol=1e-10, dense_output=True)
+
+    @numba.njit(KERNEL)
+    def step_ends(t_a, row, config, acc):
+        acc[int(acc[0]) + 1] = row[0]
+        acc[0] += 1.0
+    acc = np.zeros(ref.t.size + 2)
+    seg = integrate(van_der_pol, [2.0, 0.0], (0.0, 20.0), ref.t, p=[1.0],
+                    method=method, rtol=1e-8, atol=1e-10,
+                    observed=(decay, step_ends, np.array([0.0, 1.0]), 1,
+                              np.zeros(1), acc))
+    ends = acc[1:int(acc[0]) + 1]
+    assert seg.nfev == ref.nfev
+    assert ends.size == ref.t.size - 1
+    assert (np.abs(ends - ref.t[1:]) / np.diff(ref.t)).max() < 1e-5
     assert np.abs(seg.y - ref.y).max() < 1e-9
 
 
@@ -230,6 +247,7 @@ def test_the_earliest_of_two_roots_in_one_step_wins():
 
 
 @pytest.mark.parametrize("method, calls_per_step", [("RK45", 6),
+                                                    ("RK23", 3),
                                                     ("Rodas4", 8)])
 def test_max_step_is_honoured_and_the_end_hit_exactly(method,
                                                       calls_per_step):
@@ -262,7 +280,11 @@ def test_stiff_van_der_pol():
 @pytest.mark.parametrize("method", list(METHODS))
 def test_blow_up_stops_near_its_time(method):
     seg = integrate(square, [1.0], (0.0, 2.0), method=method)
-    assert seg.status in (-1, -2) and abs(seg.t_event - 1.0) < 1e-3
+    assert seg.status in (-1, -2) and abs(seg.t_event - 1.0) < 2e-3
+    if method != "Rodas4":            # where SciPy's own method gives up
+        ref = solve_ivp(lambda t, x: x * x, (0.0, 2.0), [1.0],
+                        method=method)
+        assert ref.status == -1 and seg.t_event == ref.t[-1]
 
 
 @pytest.mark.parametrize("method", list(METHODS))

@@ -71,7 +71,7 @@ def test_numbas_own_stamp_would_load_the_stale_kernel(tmp_path):
 def test_the_engines_kernels_take_the_keyed_locator():
     for dispatcher in (integrator.solve_segment,
                        integrator.solve_observed_segment,
-                       stepping.rk45_attempt, stepkernel.observe_step):
+                       stepping.explicit_attempt, stepkernel.observe_step):
         locator = dispatcher._cache._impl.locator
         assert isinstance(locator, kernelcache.LOCATORS), dispatcher
         assert locator.get_source_stamp()[1] == kernelcache.kernel_digest()

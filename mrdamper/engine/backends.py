@@ -31,8 +31,8 @@ from measurements (:mod:`mrdamper.bench.engines`; docs/evidence.md, section
 "The compiled engine").
 
 The compiled integrator's solver. A scenario's solver the integrator has
-(``RK45``, ``Rodas4``) is used as given; any other (LSODA, the Python
-backend's default) becomes :data:`NATIVE_METHOD` with the tolerances
+(``RK45``, ``RK23``, ``Rodas4``) is used as given; any other (LSODA, the
+Python backend's default) becomes :data:`NATIVE_METHOD` with the tolerances
 divided by :data:`NATIVE_TIGHTENING` (for the default, RK45 at rtol =
 atol = 1e-12), the first setting whose force error is at the level of the
 reference (DOP853 at 1e-13). With it the two backends agree within

@@ -13,10 +13,12 @@ stops it restarts at, an optional :class:`Observer`) in, a
 :class:`Segment` (its :class:`Status`, outputs and event) out.
 
 Methods (:data:`METHODS`, tableaus in :mod:`mrdamper.engine.tableaus`,
-one step each in :mod:`mrdamper.engine.stepping`): ``RK45`` (0), Dormand-Prince
-5(4) as SciPy's
-``RK45`` (tableau, RMS error norm, step-size controller, initial step,
-4th-order dense output ``P``), so it takes SciPy's steps; ``Rodas4`` (2),
+one step for each family in :mod:`mrdamper.engine.stepping`, the
+step-size rules apart): ``RK45`` (0), Dormand-Prince 5(4), and ``RK23``
+(1), Bogacki-Shampine 3(2), as SciPy's methods of those names (tableau,
+RMS error norm, step-size controller, initial step, dense output
+``P``), so each takes SciPy's steps, both stepped by one explicit
+Runge-Kutta step; ``Rodas4`` (2),
 Hairer and Wanner's stiffly accurate Rosenbrock method of order 4(3)
 (``rodas.f``, METH=1) with its 3rd-order dense output, step-size rule and
 Gustafsson's predictive controller, the Jacobian and df/dt by one-sided
@@ -75,12 +77,18 @@ import mrdamper.engine.kernelcache  # noqa: F401  (keys numba's cache)
 from mrdamper.engine.events import (brentq_root, crossed_levels, emit_outputs,
                                     event_values, observed_step)
 from mrdamper.engine.restarts import ON_THE_LEVEL
-from mrdamper.engine.stepping import (JIT, dense_output, dense_value,
+from mrdamper.engine.stepping import (JIT, dense_value, explicit_attempt,
+                                      explicit_control, explicit_dense,
                                       head_finite, initial_step, is_finite,
-                                      jacobian,
-                                      rk45_attempt, rk45_control,
-                                      rodas_attempt, rodas_control)
-from mrdamper.engine.tableaus import EPS, RK45, RODAS4
+                                      jacobian, rodas_control, rodas_dense,
+                                      rosenbrock_attempt)
+from mrdamper.engine.tableaus import (BS_A, BS_B_ROW, BS_C, BS_E_ROW,
+                                      BS_ERROR_ORDER, BS_Q, BS_STAGES, DP_A,
+                                      DP_B_ROW, DP_C, DP_E_ROW,
+                                      DP_ERROR_ORDER, DP_Q, DP_STAGES, EPS,
+                                      RK23, RK45, RO_A, RO_C, RO_D, RO_GAMMA,
+                                      RO_ERROR_ORDER, RO_H, RO_T, RODAS4,
+                                      STAGE_ROWS)
 
 f8, f8v = types.float64, types.float64[::1]
 #: The type of a right-hand side, and of a probe: ``f(t, x, p, out)``
@@ -92,15 +100,16 @@ RHS = types.FunctionType(KERNEL)
 #: probe(t, x, p, g): writes the watched signals' values into g
 PROBE = types.FunctionType(KERNEL)
 
-#: Method name -> code for :func:`solve_segment`.
-METHODS = {"RK45": RK45, "Rodas4": RODAS4}
+#: Method name -> code for :func:`solve_segment`: SciPy's explicit
+#: methods of the same names, and Rodas4.
+METHODS = {"RK45": RK45, "RK23": RK23, "Rodas4": RODAS4}
 #: Status codes of :func:`solve_segment` (:class:`Status`), in words.
 STATUS = {0: "reached t_end", 1: "a terminal event occurred",
           -1: "required step size is less than spacing between numbers"
               " (or more than MAX_STEPS steps)",
           -2: "a non-finite derivative or state",
-          -3: "unknown method code, or a state layout other than RK45's "
-              "0 < nc <= ns <= ni <= n",
+          -3: "unknown method code, or a state layout other than an "
+              "explicit method's 0 < nc <= ns <= ni <= n",
           -4: "the steps collapsed: SLIDE_STEPS trial steps advanced t by "
               "less than SLIDE_SPAN_S"}
 #: Trial steps allowed in one call.
@@ -121,6 +130,17 @@ SLIDE_SPAN_S = 1e-3
 
 
 @JIT
+def explicit_tableau(method):
+    """What the loop needs of an explicit method's tableau (a code of
+    :data:`METHODS`): its dense output Q, its stages, its step-size
+    rule's exponent and its first step's order (its error estimator's,
+    as SciPy's)."""
+    if method == RK23:
+        return BS_Q, BS_STAGES, -1 / (BS_ERROR_ORDER + 1), BS_ERROR_ORDER
+    return DP_Q, DP_STAGES, -1 / (DP_ERROR_ORDER + 1), DP_ERROR_ORDER
+
+
+@JIT
 def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
            rtol, atol, max_step, record, output, observe, fractions,
            n_outputs, config, acc, layout, screen, layout_fresh):
@@ -136,8 +156,8 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     nw = n - ni
     y_out, x_event = np.empty((nc, t_eval.size)), x0.copy()
     y, y_new, tmp, scale = x0.copy(), x0.copy(), np.empty(n), np.empty(n)
-    K, D, J, E = (np.empty((7, n)), np.zeros((n, 5)), np.empty((n, n)),
-                  np.empty((n, n)))
+    K, D, J, E = (np.empty((STAGE_ROWS, n)), np.zeros((n, 5)),
+                  np.empty((n, n)), np.empty((n, n)))
     ends = np.empty(3 + 2 * nw if screened else 0)
     fx, f0, piv, ctrl = (np.empty(n), np.empty(n), np.empty(n, np.int64),
                          np.zeros(3))
@@ -145,9 +165,13 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
     values = np.empty((fractions.size if record else 0, n_outputs))
     row = np.empty(1 + values.size)
     sampled, fresh = np.empty(nc), True
-    if (method != RK45 and method != RODAS4) or (
-            screened and (method != RK45 or not 0 < nc <= ns <= ni <= n)):
+    explicit = method != RODAS4
+    if (method != RK45 and method != RK23 and explicit) or (
+            screened and (not explicit or not 0 < nc <= ns <= ni <= n)):
         return -3, 0, 0, y_out, -1, t0, x_event
+    Q, stages, exponent, order = explicit_tableau(method)
+    if not explicit:
+        order = RO_ERROR_ORDER
     while ie < t_eval.size and t_eval[ie] <= t0:
         y_out[:, ie] = x0[:nc]
         ie += 1
@@ -159,13 +183,12 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
         return -2, 1, ie, y_out, -1, t0, x_event
     if m > 0:
         event_values(probe, p, t0, y, levels, g_old)
-    h_abs = initial_step(rhs, p, t0, y, f0, t_end, max_step,
-                          4 if method == RK45 else 3, rtol, atol, scale,
-                          y_new, tmp, nc, ns)
+    h_abs = initial_step(rhs, p, t0, y, f0, t_end, max_step, order, rtol,
+                         atol, scale, y_new, tmp, nc, ns)
     t, steps_taken, nfev = t0, 0, 2
     t_check = t0
     while t < t_end:
-        if method == RODAS4:                  # f, J and df/dt at (t, y)
+        if not explicit:                      # f, J and df/dt at (t, y)
             if t > t0:
                 rhs(t, y, p, f0)
                 nfev += 1
@@ -190,16 +213,26 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                 if t - t_check < SLIDE_SPAN_S:
                     return -4, nfev, ie, y_out, -1, t, y
                 t_check = t
+            # one explicit step for every tableau, each tableau's numbers
+            # constants of its call (passed as arrays chosen at run time,
+            # they cost a 24-state linear system's steps a fifth more)
             if method == RK45:
-                err, t_bad = rk45_attempt(rhs, p, t, y, h, K, y_new, tmp,
-                                           scale, rtol, atol, nc, ns, ni)
-                nfev += 6
-                accepted, h_abs = rk45_control(err, h, rejected)
+                err, t_bad = explicit_attempt(
+                    rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc, ns,
+                    ni, DP_C, DP_A, DP_B_ROW, DP_E_ROW, DP_STAGES)
+            elif method == RK23:
+                err, t_bad = explicit_attempt(
+                    rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc, ns,
+                    ni, BS_C, BS_A, BS_B_ROW, BS_E_ROW, BS_STAGES)
+            if explicit:
+                nfev += stages
+                accepted, h_abs = explicit_control(err, h, rejected,
+                                                   exponent)
             else:
-                err, t_bad = rodas_attempt(rhs, p, t, y, f0, J, fx, h, E,
-                                            piv, K, y_new, tmp, scale, rtol,
-                                            atol)
-                nfev += 5
+                err, t_bad = rosenbrock_attempt(
+                    rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp, scale,
+                    rtol, atol, RO_GAMMA, RO_T, RO_D, RO_A, RO_C)
+                nfev += RO_T.size - 1
                 accepted, h_abs = rodas_control(err, h, rejected, ctrl)
             if accepted:
                 break
@@ -211,7 +244,8 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             for j in range(m):
                 if crossed_levels(g_old[j], g_new[j], directions[j]):
                     if not dense:
-                        dense_output(method, K, h, y, y_new, D, ni)
+                        dense_of_step(explicit, K, Q, stages, h, y, y_new, D,
+                                      ni)
                         dense = True
                     root = brentq_root(probe, p, levels, j, t, t_new, g_old[j],
                                    g_new[j], t, h, y, D, x_event, gs)
@@ -235,12 +269,12 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
             ends[2] = h
             for i in range(nw):
                 ends[3 + i] = K[0, ni + i]
-                ends[3 + nw + i] = K[6, ni + i]
+                ends[3 + nw + i] = K[stages, ni + i]
             screen(t, ends, config, acc)
             sample = ends[1] != 0.0
         if not dense and (sample or (ie < t_eval.size
                                      and t_eval[ie] < t_new)):
-            dense_output(method, K, h, y, y_new, D, nc)
+            dense_of_step(explicit, K, Q, stages, h, y, y_new, D, nc)
         ie = emit_outputs(t_eval, ie, t_new, t, h, y, D, t_new, y_new, y_out)
         if sample:
             observed_step(observe, output, p, t, t_new, t, h, y, y_new, D,
@@ -248,10 +282,20 @@ def _solve(rhs, probe, p, x0, t0, t_end, t_eval, levels, directions, method,
                      config, acc)
         fresh = False
         y[:] = y_new
-        K[0] = K[6]                           # RK45's f(t_new, y_new)
+        K[0] = K[stages]                      # f(t_new, y_new) (FSAL)
         g_old[:] = g_new
         t = t_new
     return 0, nfev, ie, y_out, -1, t, y
+
+
+@JIT
+def dense_of_step(explicit, K, Q, stages, h, y, y_new, D, ni):
+    """The accepted step's dense output coefficients into D: an explicit
+    tableau's (``Q``, ``stages``; the first ``ni`` entries) or Rodas4's."""
+    if explicit:
+        explicit_dense(K, Q, stages, h, D, ni)
+    else:
+        rodas_dense(K, RO_H, y, y_new, D)
 
 
 @JIT
@@ -352,7 +396,8 @@ def solve_observed_segment(rhs, probe, p, x0, t0, stops, t_eval, levels,
     for bit) and showing every accepted step to ``observe``.
 
     With an empty ``layout`` every step is shown. With ``layout`` = [nc,
-    ns, ni] (RK45 only, 0 < nc <= ns <= ni <= x0.size) the state carries
+    ns, ni] (explicit methods only, 0 < nc <= ns <= ni <= x0.size) the
+    state carries
     more than the controlled states x0[:nc]: x0[nc:ni] are integrated
     along, outside the error control (the step-size rule, the first
     step's size and the finiteness test see x0[:nc] alone, so the steps

@@ -1,8 +1,13 @@
-"""One step of each of the compiled integrator's methods, and what a
-step needs: the trial step, its error norm and step-size rule, the dense
-output, the first step's size, and Rodas4's Jacobian and LU solve. The
-methods' numbers are :mod:`mrdamper.engine.tableaus`; the loop that
-steps them is :mod:`mrdamper.engine.integrator`.
+"""One step of each family of the compiled integrator's methods, and what
+a step needs: :func:`explicit_attempt`, one explicit Runge-Kutta trial
+step over any explicit tableau, with its step-size rule
+(:func:`explicit_control`) and dense output (:func:`explicit_dense`)
+apart; :func:`rosenbrock_attempt`, one Rosenbrock trial step over any
+stiffly accurate Rosenbrock tableau, with Rodas's step-size rule
+(:func:`rodas_control`), its dense output, the Jacobian and the LU
+solve; the error norm and the first step's size. The tableaus are
+:mod:`mrdamper.engine.tableaus`; the loop that steps them is
+:mod:`mrdamper.engine.integrator`.
 
 Compiled into :func:`mrdamper.engine.integrator.solve_segment` by numba; its
 disk
@@ -14,19 +19,12 @@ import numba
 import numpy as np
 
 import mrdamper.engine.kernelcache  # noqa: F401  (keys numba's cache)
-from mrdamper.engine.tableaus import (RO_FAC_MAX, RO_FAC_MIN, DP_A, DP_B, DP_C,
-                                      DP_E, DP_Q, EPS, MAX_FACTOR, MIN_FACTOR,
-                                      RK45, RO_A, RO_C, RO_D, RO_GAMMA, RO_H,
-                                      RO_T, SAFETY)
+from mrdamper.engine.tableaus import (EPS, MAX_FACTOR, MIN_FACTOR,
+                                      RO_FAC_MAX, RO_FAC_MIN, SAFETY)
 
 #: Helpers compiled into the integrator; numpy's error model (no checks
 #: for a division by zero: inf and NaN are tested for where they matter).
 JIT = numba.njit(cache=True, error_model="numpy")
-
-#: RK45's weights and error weights as one-row tables
-#: (:func:`weighted_sum`).
-DP_B_ROW = np.ascontiguousarray(DP_B.reshape(1, -1))
-DP_E_ROW = np.ascontiguousarray(DP_E.reshape(1, -1))
 
 
 @JIT
@@ -53,41 +51,6 @@ def weighted_sum(K, table, r, s, i):
     for j in range(s):
         acc += table[r, j] * K[j, i]
     return acc
-
-
-@JIT
-def carried_sum(y, K, s, h, lo, hi, out):
-    """out[i] = y[i] + h sum_{j < s} a[s, j] K[j, i] for lo <= i < hi, a
-    RK45's stage weights (s = 1..5) or, for s = 6, its solution's
-    weights: the carried entries' stage values, or new values. Each
-    stage's sum is written out (its weights constants of the tableau), so
-    the loop over the entries has no inner loop: half the time of
-    :func:`weighted_sum`'s, which keeps SciPy's order for the controlled
-    states."""
-    if s == 1:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_A[1, 0] * K[0, i])
-    elif s == 2:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_A[2, 0] * K[0, i] + DP_A[2, 1] * K[1, i])
-    elif s == 3:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_A[3, 0] * K[0, i] + DP_A[3, 1] * K[1, i]
-                                 + DP_A[3, 2] * K[2, i])
-    elif s == 4:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_A[4, 0] * K[0, i] + DP_A[4, 1] * K[1, i]
-                                 + DP_A[4, 2] * K[2, i] + DP_A[4, 3] * K[3, i])
-    elif s == 5:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_A[5, 0] * K[0, i] + DP_A[5, 1] * K[1, i]
-                                 + DP_A[5, 2] * K[2, i] + DP_A[5, 3] * K[3, i]
-                                 + DP_A[5, 4] * K[4, i])
-    else:
-        for i in range(lo, hi):
-            out[i] = y[i] + h * (DP_B[0] * K[0, i] + DP_B[2] * K[2, i]
-                                 + DP_B[3] * K[3, i] + DP_B[4] * K[4, i]
-                                 + DP_B[5] * K[5, i])
 
 
 @JIT
@@ -137,56 +100,63 @@ def initial_step(rhs, p, t0, y0, f0, t_end, max_step, order, rtol, atol,
     return min(100 * h0, h1, interval, max_step)
 
 
-@JIT
-def rk45_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc, ns,
-                 ni):
-    """One RK45 trial step from (t, y), K[0] = f(t, y) on entry: fills
-    K[1:7] (K[6] = f(t + h, y_new)) and y_new. Returns (error norm, time
-    of a non-finite rhs value or NaN); 6 rhs calls.
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def explicit_attempt(rhs, p, t, y, h, K, y_new, tmp, scale, rtol, atol, nc,
+                     ns, ni, C, A, B, E, stages):
+    """One explicit Runge-Kutta trial step from (t, y) over the tableau
+    (``C``, ``A``, ``B``, ``E``, ``stages``: :mod:`mrdamper.engine.
+    tableaus`), K[0] = f(t, y) on entry: fills K[1:stages + 1]
+    (K[stages] = f(t + h, y_new), the first stage of the next step) and
+    y_new, as SciPy's ``rk_step``. Returns (error norm, time of a
+    non-finite rhs value or NaN); ``stages`` rhs calls.
 
     The state's layout (:func:`mrdamper.engine.integrator.solve_segment`):
     the first ``nc`` entries are controlled (the error norm and the
     finiteness test), the first ``ns`` are read by the rhs (their stage
     values are formed), the first ``ni`` are integrated; the rest are
     never written (the rhs's values there are signals, not rates). With
-    nc = ns = ni = y.size the step is the plain one, operation for
-    operation."""
-    for s in range(1, 6):
-        for i in range(nc):
-            tmp[i] = y[i] + weighted_sum(K, DP_A, s, s, i) * h
-        carried_sum(y, K, s, h, nc, ns, tmp)
-        rhs(t + DP_C[s] * h, tmp, p, K[s])
+    nc = ns = ni = y.size the step is the plain one."""
+    for s in range(1, stages):
+        for i in range(ns):
+            tmp[i] = y[i] + weighted_sum(K, A, s, s, i) * h
+        rhs(t + C[s] * h, tmp, p, K[s])
         if not head_finite(K[s], nc):
-            return np.inf, t + DP_C[s] * h
-    for i in range(nc):
-        y_new[i] = y[i] + h * weighted_sum(K, DP_B_ROW, 0, 6, i)
-    carried_sum(y, K, 6, h, nc, ni, y_new)
-    rhs(t + h, y_new, p, K[6])
-    if not head_finite(K[6], nc):
+            return np.inf, t + C[s] * h
+    for i in range(ni):
+        y_new[i] = y[i] + h * weighted_sum(K, B, 0, stages, i)
+    rhs(t + h, y_new, p, K[stages])
+    if not head_finite(K[stages], nc):
         return np.inf, t + h
     for i in range(nc):
-        tmp[i] = weighted_sum(K, DP_E_ROW, 0, 7, i) * h
+        tmp[i] = weighted_sum(K, E, 0, stages + 1, i) * h
     return error_norm(tmp, y, y_new, rtol, atol, scale, nc), np.nan
 
 
 @JIT
-def rk45_control(err, h, rejected):
-    """SciPy RK45's step-size rule: (accepted, next |h|)."""
-    factor = MAX_FACTOR if err == 0 else SAFETY * err ** -0.2
+def explicit_control(err, h, rejected, exponent):
+    """SciPy's step-size rule of its explicit Runge-Kutta methods,
+    ``exponent`` = -1 / (the error estimator's order + 1): (accepted,
+    next |h|)."""
+    factor = MAX_FACTOR if err == 0 else SAFETY * err ** exponent
     if err < 1:
         return True, h * min(factor, 1.0 if rejected else MAX_FACTOR)
     return False, h * max(MIN_FACTOR, factor)
 
 
 @JIT
-def rk45_dense(K, h, D, ni):
+def explicit_dense(K, Q, stages, h, D, ni):
     """Polynomial coefficients of the step's dense output, y(s) = y_old +
-    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h, for the first
-    ``ni`` entries (the integrated ones)."""
+    sum_k D[:, k] s^k, from SciPy's Q = K.T @ P times h (row k of ``Q``
+    the weights of s^(k+1), over the stages and the FSAL stage), for the
+    first ``ni`` entries (the integrated ones); the degrees a tableau's
+    output lacks are 0."""
+    degree = Q.shape[0]
     for i in range(ni):
         D[i, 0] = 0.0
-        for k in range(4):
-            D[i, k + 1] = h * weighted_sum(K, DP_Q, k, 7, i)
+        for k in range(degree):
+            D[i, k + 1] = h * weighted_sum(K, Q, k, stages + 1, i)
+        for k in range(degree + 1, D.shape[1]):
+            D[i, k] = 0.0
 
 
 @JIT
@@ -267,36 +237,41 @@ def lu_solve(M, piv, b):
 
 
 @JIT
-def rodas_attempt(rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp,
-                   scale, rtol, atol):
-    """One Rodas4 trial step from (t, y) with f0 = f(t, y), J and fx at
-    (t, y): the stages into K[0:6], y_new. Returns (error norm, time of a
-    non-finite rhs value or NaN); 5 rhs calls."""
-    n = y.size
-    fac = 1.0 / (h * RO_GAMMA)
+def rosenbrock_attempt(rhs, p, t, y, f0, J, fx, h, E, piv, K, y_new, tmp,
+                       scale, rtol, atol, gamma, T, D, A, C):
+    """One Rosenbrock trial step of a stiffly accurate tableau (``gamma``,
+    nodes ``T``, ``D`` the df/dt weights, ``A``, ``C``: its rows one per
+    stage, the last stage's solution the embedded one, the last stage the
+    error estimate; Rodas4's in :mod:`mrdamper.engine.tableaus`) from (t,
+    y) with f0 = f(t, y), J and fx at (t, y): the stages into K, y_new.
+    Returns (error norm, time of a non-finite rhs value or NaN); a rhs
+    call per stage but the first."""
+    n, stages = y.size, T.size
+    fac = 1.0 / (h * gamma)
     for i in range(n):
         for j in range(n):
             E[i, j] = -J[i, j]
         E[i, i] += fac
     if not lu_factor(E, piv):
         return np.inf, np.nan
-    for s in range(6):
+    for s in range(stages):
         if s == 0:
             for i in range(n):
                 tmp[i] = f0[i]
         else:
             for i in range(n):
-                y_new[i] = y[i] + weighted_sum(K, RO_A, s, s, i)
-            rhs(t + RO_T[s] * h, y_new, p, tmp)
+                y_new[i] = y[i] + weighted_sum(K, A, s, s, i)
+            rhs(t + T[s] * h, y_new, p, tmp)
             if not is_finite(tmp):
-                return np.inf, t + RO_T[s] * h
+                return np.inf, t + T[s] * h
         for i in range(n):
-            K[s, i] = (tmp[i] + h * RO_D[s] * fx[i]
-                       + weighted_sum(K, RO_C, s, s, i) / h)
+            K[s, i] = (tmp[i] + h * D[s] * fx[i]
+                       + weighted_sum(K, C, s, s, i) / h)
         lu_solve(E, piv, K[s])
+    last = stages - 1
     for i in range(n):
-        y_new[i] += K[5, i]
-    return error_norm(K[5], y, y_new, rtol, atol, scale, n), np.nan
+        y_new[i] += K[last, i]
+    return error_norm(K[last], y, y_new, rtol, atol, scale, n), np.nan
 
 
 @JIT
@@ -318,24 +293,16 @@ def rodas_control(err, h, rejected, ctrl):
 
 
 @JIT
-def rodas_dense(K, y, y_new, D):
+def rodas_dense(K, H, y, y_new, D):
     """rodas.f's dense output as polynomial coefficients in s: y(s) = y0 +
-    s (y1 - y0 + d2) + s^2 (d3 - d2) - s^3 d3."""
+    s (y1 - y0 + d2) + s^2 (d3 - d2) - s^3 d3, d = ``H`` @ K (its rows
+    over the stages but the last)."""
+    stages = H.shape[1]
     for i in range(y.size):
-        d2, d3 = (weighted_sum(K, RO_H, 0, 5, i),
-                  weighted_sum(K, RO_H, 1, 5, i))
+        d2, d3 = (weighted_sum(K, H, 0, stages, i),
+                  weighted_sum(K, H, 1, stages, i))
         D[i, 0], D[i, 1] = 0.0, y_new[i] - y[i] + d2
         D[i, 2], D[i, 3], D[i, 4] = d3 - d2, -d3, 0.0
-
-
-@JIT
-def dense_output(method, K, h, y, y_new, D, ni):
-    """The accepted step's dense output coefficients into D (RK45: the
-    first ``ni`` entries)."""
-    if method == RK45:
-        rk45_dense(K, h, D, ni)
-    else:
-        rodas_dense(K, y, y_new, D)
 
 
 @JIT

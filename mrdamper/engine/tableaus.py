@@ -1,16 +1,30 @@
 """The compiled integrator's methods as data: each Runge-Kutta or
 Rosenbrock method its tableau (stages, weights, error estimate, dense
-output), stepped by :mod:`mrdamper.engine.stepping` and driven by
-:mod:`mrdamper.engine.integrator`. The method codes are what
-:data:`mrdamper.engine.integrator.METHODS` names; no other code is built.
+output), stepped by :mod:`mrdamper.engine.stepping` (one explicit
+Runge-Kutta step for every explicit tableau, one Rosenbrock step for
+every stiffly accurate Rosenbrock tableau, each with its step-size rule
+apart) and driven by :mod:`mrdamper.engine.integrator`. The method codes
+are what :data:`mrdamper.engine.integrator.METHODS` names; no other code
+is built.
+
+An explicit tableau (SciPy's ``RungeKutta`` classes' numbers, so a step
+is SciPy's step): ``C`` the nodes, ``A`` the stage weights (row s for
+stage s), ``B`` the solution's weights and ``E`` the error estimate's (one
+row each, ``E`` over the stages and the FSAL stage f(t + h, y_new)),
+``Q`` the dense output (row k: the stages' weights of s^(k+1)), its
+``STAGES`` and its error estimator's order (the step-size rule's exponent
+-1 / (order + 1) and the first step's order).
 """
 
 import numpy as np
 
-#: The method codes: Dormand-Prince 5(4) (SciPy's RK45) and Hairer and
-#: Wanner's Rodas4.
-RK45, RODAS4 = 0, 2
+#: The method codes: Dormand-Prince 5(4) (SciPy's RK45), Bogacki-Shampine
+#: 3(2) (SciPy's RK23) and Hairer and Wanner's Rodas4.
+RK45, RK23, RODAS4 = 0, 1, 2
 EPS = np.finfo(float).eps
+#: The most stages an explicit tableau here has, plus its FSAL stage: the
+#: rows of the integrator's stage array.
+STAGE_ROWS = 7
 
 # -- Dormand-Prince 5(4), SciPy's RK45 tableau (scipy/integrate/_ivp/rk.py) --
 DP_C = np.array([0, 1/5, 3/10, 4/5, 8/9, 1])
@@ -37,6 +51,24 @@ DP_P = np.array([
     [0, -282668133/205662961, 2019193451/616988883, -1453857185/822651844],
     [0, 40617522/29380423, -110615467/29380423, 69997945/29380423]])
 DP_Q = np.ascontiguousarray(DP_P.T)  # row k: the weights of s^(k+1)
+DP_B_ROW = np.ascontiguousarray(DP_B.reshape(1, -1))
+DP_E_ROW = np.ascontiguousarray(DP_E.reshape(1, -1))
+DP_STAGES, DP_ERROR_ORDER = 6, 4
+
+# -- Bogacki-Shampine 3(2), SciPy's RK23 tableau (scipy/integrate/_ivp/rk.py) -
+BS_C = np.array([0, 1/2, 3/4])
+BS_A = np.array([
+    [0, 0, 0],
+    [1/2, 0, 0],
+    [0, 3/4, 0]])
+BS_B_ROW = np.array([[2/9, 1/3, 4/9]])
+BS_E_ROW = np.array([[5/72, -1/12, -1/9, 1/8]])
+BS_Q = np.ascontiguousarray(np.array([
+    [1, -4/3, 5/9],
+    [0, 1, -2/3],
+    [0, 4/3, -8/9],
+    [0, -1, 1]]).T)
+BS_STAGES, BS_ERROR_ORDER = 3, 2
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 # -- Rodas4 (Hairer & Wanner, rodas.f ROCOE, METH=1) --------------------------
@@ -71,3 +103,4 @@ RO_H = np.array([
     [-0.6762803392801253, 6.087714651680015, 16.43084320892478,
      24.76722511418386, -6.594389125716872]])
 RO_FAC_MIN, RO_FAC_MAX = 1 / 6, 5.0   # h_new / h between 0.2 and 6
+RO_ERROR_ORDER = 3                     # its first step's order
