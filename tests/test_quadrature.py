@@ -56,19 +56,23 @@ def _segment(rhs, x0, observer=None, method=integrator.METHODS["RK45"]):
                        1e-10, 1e-12, np.inf)
 
 
-def test_carried_entries_leave_the_steps_and_are_integrated():
-    """x' = -x from 1 over [0, 3] (restarted at 1): with a filter, a
+@pytest.mark.parametrize("method", ["RK45", "RK23"])
+def test_carried_entries_leave_the_steps_and_are_integrated(method):
+    """x' = -x from 1 over [0, 3] (restarted at 1), on either explicit
+    tableau: with a filter, a
     quadrature and a watched signal carried, the output times' states
     and the rhs calls are the plain solve's bit for bit; at the end the
     filter is (e^-t - e^-3t) / 2 and the quadrature (1 - e^-6) / 2 within
     1e-10; the watched ends handed to the screen are e^-t at both ends of
     every step (1e-9); a screen that asks for nothing leaves the observer
     unseen; Rodas4 with a layout is refused (status -3)."""
-    plain = _segment(_decay, [1.0])
+    code = integrator.METHODS[method]
+    plain = _segment(_decay, [1.0], method=code)
     acc = np.zeros(3)
     observer = integrator.Observer(_decay, _count, np.array([0.5]), 1,
                                    np.zeros(0), acc, (1, 2, 3), _check_ends)
-    carried = _segment(_decay_carried, [1.0, 0.0, 0.0, 0.0], observer)
+    carried = _segment(_decay_carried, [1.0, 0.0, 0.0, 0.0], observer,
+                       method=code)
     assert carried.status == plain.status == 0
     assert carried.nfev == plain.nfev
     assert carried.y.shape == plain.y.shape            # the states alone
