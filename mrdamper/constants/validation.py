@@ -19,6 +19,10 @@ class ParameterError(InputError):
         super().__init__(f"parameter {name} = {value!r} is outside the "
                          f"allowed range: {allowed}")
 
+    def __reduce__(self):
+        # pickled as made (a worker's error reaches its pool's caller)
+        return type(self), (self.name, self.value, self.allowed)
+
 
 def _at_least(low):
     return (lambda v: v >= low), f"a finite number >= {low:g}"

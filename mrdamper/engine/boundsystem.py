@@ -270,6 +270,9 @@ class LeafError(ValueError):
         self.path = path
         super().__init__(message)
 
+    def __reduce__(self):
+        return type(self), (self.path, str(self))
+
 
 def _called(leaf, what, function, size, t, x, u, params):
     """``function(t, x, u, params)`` of ``leaf`` as a float vector of

@@ -93,6 +93,9 @@ class AlgebraicLoopError(ValueError):
             f"algebraic loop in {system_name}: {described} (each of these "
             f"blocks feeds its input through to its output)"))
 
+    def __reduce__(self):
+        return type(self), (None, self.loops, str(self))
+
 
 @dataclass(frozen=True)
 class Leaf:

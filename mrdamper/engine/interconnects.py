@@ -29,11 +29,15 @@ class LayoutError(RuntimeError):
     the one this project reads."""
 
     def __init__(self, what):
+        self.what = what
         super().__init__(
             f"python-control {ct.__version__}: {what}; mrdamper reads "
             f"InterconnectedSystem's wiring as python-control "
             f"{TESTED_VERSION}.x keeps it (mrdamper/engine/interconnects.py), so "
             f"install control {TESTED_VERSION}.x or update that module")
+
+    def __reduce__(self):
+        return type(self), (self.what,)
 
 
 def is_interconnect(system):

@@ -31,6 +31,10 @@ class Chattering(SimulationError):
         self.crossing, self.count, self.span, self.time = (crossing, count,
                                                            span, time)
 
+    def __reduce__(self):
+        return type(self), (str(self), self.crossing, self.count, self.span,
+                            self.time)
+
 
 #: Chattering: ``count`` located crossings of one signal through one
 #: level within ``window`` seconds of simulated time, for any of these
