@@ -57,7 +57,10 @@ def imports(path, known):
 
 
 #: The layers, bottom first: a module may import modules of its own layer
-#: and of the layers below it, never above. So ``mrdamper.blocks`` and
+#: and of the layers below it, never above. The printing of straight-line
+#: code (``mrdamper.printing``) sits below the blocks, which print their
+#: python-control wrappers with it, and the engine, which prints diagrams
+#: with it. So ``mrdamper.blocks`` and
 #: ``mrdamper.diagrams``
 #: import nothing of ``mrdamper`` but the constants and the models'
 #: descriptions (data, at the bottom: the constants read them), the
@@ -65,7 +68,8 @@ def imports(path, known):
 #: never imports the studies, the reports or the command line, nothing
 #: but the command line imports the command line, and the benchmarks are
 #: imported by nothing but their command.
-LAYERS = ("mrdamper.models", "mrdamper.constants", "mrdamper.blocks",
+LAYERS = ("mrdamper.models", "mrdamper.constants", "mrdamper.printing",
+          "mrdamper.blocks",
           "mrdamper.diagrams", "mrdamper.engine",
           "mrdamper.files", "mrdamper.studies", "mrdamper.reports",
           "mrdamper.pipelines", "mrdamper.api", "mrdamper.bench",

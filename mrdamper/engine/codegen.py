@@ -4,15 +4,16 @@ its blocks and wiring, compiled by numba, cached on disk.
 :func:`native_system` takes the same
 :class:`mrdamper.engine.fastpath.FlatSystem`
 the Python path integrates (the wiring flattened, the blocks in dependency
-order) and writes one Python module of straight-line code: ``rhs(t, x, p,
-dx)`` calls each block's own kernel (:mod:`mrdamper.blocks`: the equation,
-written
-once) with plain numbers, in the order the Python path calls it, and
-``probe(t, x, p, g)`` gives the signals whose crossings are located. No
-equation is written here: a kernel is compiled as it stands, the module-level
-block functions it calls compiled with it (:func:`kernel`). A leaf that is
-not a block of :mod:`mrdamper.blocks` (the user's ``StateSpace`` or
-``NonlinearIOSystem``) is printed by :mod:`mrdamper.engine.userleaves`:
+order), lowers it to its schedule (:mod:`mrdamper.engine.schedules`) and
+prints that as one Python module of straight-line code (the numba dialect
+of :mod:`mrdamper.printing.emitter`): ``rhs(t, x, p, dx)`` calls each
+block's own kernel (:mod:`mrdamper.blocks`: the equation, written once)
+with plain numbers, in the order the Python path calls it, and ``probe(t,
+x, p, g)`` gives the signals whose crossings are located. No equation is
+written here: a kernel is compiled as it stands, the module-level block
+functions it calls compiled with it (:func:`kernel`). A leaf that is not a
+block of :mod:`mrdamper.blocks` (the user's ``StateSpace`` or
+``NonlinearIOSystem``) is lowered by :mod:`mrdamper.engine.userleaves`:
 from its matrices, as its own functions compiled by numba, or called in
 Python inside the compiled code (numba's ``objmode``).
 
@@ -50,7 +51,10 @@ import numpy as np
 
 from mrdamper.blocks import block_of
 from mrdamper.engine import userleaves
-from mrdamper.engine.schedules import PrintedSchedule, SchedulePrinter
+from mrdamper.engine.schedules import (Lowering, PrintedSchedule,
+                                       SchedulePrinter)
+from mrdamper.printing import emitter
+from mrdamper.printing import schedule as s
 
 #: Environment variable naming the cache directory's parent.
 CACHE_VARIABLE = "MRDAMPER_CACHE"
@@ -140,8 +144,9 @@ def _register_overloads():
 # -- packing -----------------------------------------------------------------
 
 class _Packer:
-    """Lays out numbers in the vector ``p`` and writes the expression that
-    reads each back inside the generated functions."""
+    """Lays out numbers in the vector ``p`` and gives the expression
+    (:mod:`mrdamper.printing.schedule`) that reads each back inside the
+    generated functions."""
 
     def __init__(self):
         self.parts = []
@@ -150,15 +155,16 @@ class _Packer:
         self.labels = {}           # offset -> what a number is
 
     def number(self, value, what):
-        offset = self._append(np.array([float(value)]))
+        offset = self.append(np.array([float(value)]))
         self.labels[offset] = what
         if isinstance(value, (bool, np.bool_)):
-            return f"(p[{offset}] != 0.0)"
+            return s.Packed(offset, "bool")
         if isinstance(value, (int, np.integer)):
-            return f"np.int64(p[{offset}])"
-        return f"p[{offset}]"
+            return s.Packed(offset, "int")
+        return s.Packed(offset)
 
-    def _append(self, values):
+    def append(self, values):
+        """Append a run of numbers; its offset in ``p``."""
         offset = self.size
         self.parts.append(np.ascontiguousarray(values, dtype=float).ravel())
         self.size += self.parts[-1].size
@@ -169,11 +175,9 @@ class _Packer:
         if values.dtype.kind != "f":
             raise NotCompilable(f"{what}: only float arrays can be compiled "
                                 f"(got {values.dtype})")
-        offset = self._append(values)
-        read = f"p[{offset}:{offset + values.size}]"
-        if values.ndim > 1:
-            read += f".reshape({tuple(int(n) for n in values.shape)})"
-        return read
+        offset = self.append(values)
+        return s.PackedArray(offset, values.size,
+                             tuple(int(n) for n in values.shape))
 
     def value(self, value, what, used):
         """The expression of one constant (see the module docstring)."""
@@ -191,14 +195,14 @@ class _Packer:
                 return self.array(np.asarray(value, dtype=float), what)
             items = [self.value(v, f"{what}[{k}]", used)
                      for k, v in enumerate(value)]
-            return "(" + "".join(f"{item}, " for item in items) + ")"
+            return s.Items(tuple(items))
         if hasattr(value, "__dict__") and not callable(value):
             fields = sorted(name for name in vars(value) if name in used)
             name = f"_{type(value).__name__}{len(self.classes)}"
             self.classes[name] = (type(value).__name__, fields)
             items = [self.value(getattr(value, f), f"{what}.{f}", used)
                      for f in fields]
-            return f"{name}({', '.join(items)})"
+            return s.Record(name, tuple(items))
         raise NotCompilable(f"{what}: a constant of type "
                             f"{type(value).__name__} cannot be compiled")
 
@@ -316,26 +320,6 @@ class NativeSystem:
             raise self.python_errors[0]
 
 
-def _signal(index, n_in, n_x, u_offset):
-    if index < n_in:
-        return f"p[{u_offset + index}]"
-    if index < n_in + n_x:
-        return f"x[{index - n_in}]"
-    return f"s{index}"
-
-
-def _combination(combo, n_in, n_x, u_offset):
-    terms = []
-    for index, gain in sorted(combo.items()):
-        read = _signal(index, n_in, n_x, u_offset)
-        terms.append(read if gain == 1.0 else
-                     f"-{read}" if gain == -1.0 else f"{gain!r} * {read}")
-    if not terms:
-        return "0.0"
-    return terms[0] + "".join(f" - {t[1:]}" if t.startswith("-")
-                              else f" + {t}" for t in terms[1:])
-
-
 def _plans(compiled, params):
     """The :class:`mrdamper.engine.userleaves.Plan` of each leaf that is
     not a block of :mod:`mrdamper.blocks`, by leaf index."""
@@ -346,9 +330,9 @@ def _plans(compiled, params):
 
 
 def _generate(compiled, probes, params, inputs, plans):
-    """The module's source, and a function giving (packer, expressions) of
-    the values packed in ``p`` for a run."""
-    n_in, n_x = compiled.ninputs, compiled.nstates
+    """The module's source, the block functions it calls, a function
+    giving (packer, reads) of the values packed in ``p`` for a run, the
+    :class:`SchedulePrinter` of its steps, and its schedule."""
     kernels, imports = {}, []
 
     def kernel_name(function):
@@ -362,7 +346,7 @@ def _generate(compiled, probes, params, inputs, plans):
         """Pack a run's values; the expressions are the same for every run
         of the diagram (only the numbers differ)."""
         packer = _Packer()
-        reads = {"u": packer._append(np.asarray(inputs, dtype=float))}
+        reads = {"u": packer.append(np.asarray(inputs, dtype=float))}
         for k, leaf in enumerate(compiled.leaves):
             block = block_of(leaf.system)
             if block is None:
@@ -381,95 +365,12 @@ def _generate(compiled, probes, params, inputs, plans):
         return packer, reads
 
     packer, reads = layout(params, inputs)
-    u_offset = reads["u"]
-
-    def call(k, function):
-        leaf = compiled.leaves[k]
-        block = block_of(leaf.system)
-        values = reads[k]
-        args = block.kernel_arguments(
-            "t", [f"x[{leaf.states.start + j}]"
-                  for j in range(leaf.system.nstates)],
-            [_combination(c, n_in, n_x, u_offset)
-             for c in compiled.input_combos[k]],
-            values[:len(block.params)], values[len(block.params):])
-        return f"{kernel_name(function)}({', '.join(args)})"
-
-    def print_step(step, lines):
-        """One step of the flattened diagram's schedule
-        (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`), as numba
-        code."""
-        k, leaf = step.leaf, compiled.leaves[step.leaf]
-        block = block_of(leaf.system)
-        if block is None:
-            inputs = [_combination(c, n_in, n_x, u_offset)
-                      for c in compiled.input_combos[k]]
-            targets = ([f"s{int(s)}" for s in leaf.outputs]
-                       if step.kind == "output" else
-                       [f"dx[{j}]" for j in range(leaf.states.start,
-                                                   leaf.states.stop)])
-            lines.append(f"    # {leaf.path}")
-            lines += ["    " + line for line in userleaves.print_step(
-                step.kind, k, leaf.states, plans[k], reads[k], inputs,
-                targets, imports)]
-            return
-        if step.kind == "output":
-            slots = [f"s{int(s)}" for s in leaf.outputs]
-            target = slots[0] if len(slots) == 1 else ", ".join(slots)
-            lines.append(f"    {target} = {call(k, block.output)}"
-                         f"  # {leaf.path}")
-            return
-        n, start = leaf.system.nstates, leaf.states.start
-        if n == 1:
-            lines.append(f"    dx[{start}] = {call(k, block.update)}"
-                         f"  # {leaf.path}")
-        else:
-            lines.append(f"    r{k} = {call(k, block.update)}  # {leaf.path}")
-            lines += [f"    dx[{start + j}] = r{k}[{j}]" for j in range(n)]
-
-    def unwritten(steps):
-        """A block that does not feed an input through (or is evaluated
-        twice, fastpath's split order) may read a slot before it is
-        written, its value then unused: each such starts at 0."""
-        written, lines = set(), []
-        for step in steps:
-            read = {i for c in compiled.input_combos[step.leaf] for i in c
-                    if i >= n_in + n_x}
-            lines += [f"    s{i} = 0.0" for i in sorted(read - written)]
-            written |= read
-            if step.kind == "output":
-                written |= {int(i) for i in compiled.leaves[step.leaf].outputs}
-        return lines
-    def print_steps(steps):
-        lines = unwritten(steps)
-        for step in steps:
-            print_step(step, lines)
-        return lines
-
-    rhs = ["@numba.njit(SIGNATURE, cache=True)", "def rhs(t, x, p, dx):"]
-    rhs += print_steps(compiled.rhs_steps)
-    rhs.append("    return")
-
-    probe = ["@numba.njit(SIGNATURE, cache=True)", "def probe(t, x, p, g):"]
-    probe += unwritten(compiled.output_steps)
-    for step in compiled.output_steps:
-        print_step(step, probe)
-    probe += [f"    g[{j}] = {_combination(c, n_in, n_x, u_offset)}"
-              for j, c in enumerate(probes)]
-    probe.append("    return")
-
-    output = ["@numba.njit(SIGNATURE, cache=True)",
-              "def output(t, x, p, y):"]
-    output += unwritten(compiled.output_steps)
-    for step in compiled.output_steps:
-        print_step(step, output)
-    output += [f"    y[{j}] = {_combination(c, n_in, n_x, u_offset)}"
-               for j, c in enumerate(output_combos(compiled))]
-    output.append("    return")
-
-    classes = [f"{name} = collections.namedtuple({type_name!r}, "
-               f"{fields!r})" for name, (type_name, fields)
-               in packer.classes.items()]
+    lowering = Lowering(compiled, reads, plans)
+    schedule = lowering.schedule(probes, packer.classes)
+    dialect = emitter.Numba(kernel_name, imports)
+    functions = []
+    for function in schedule.functions:
+        functions += [""] + dialect.function(function)
     header = [
         f'"""{compiled.name}: generated by mrdamper.engine.codegen from its '
         f'blocks and wiring; do not edit."""',
@@ -486,36 +387,26 @@ def _generate(compiled, probes, params, inputs, plans):
         "SIGNATURE = types.void(types.float64, types.float64[::1], "
         "types.float64[::1], types.float64[::1])",
     ]
-    source = "\n".join(header + imports + classes + [""] + rhs + [""]
-                       + probe + [""] + output) + "\n"
+    preamble = header + imports + dialect.records(schedule.records)
+    source = "\n".join(preamble + functions) + "\n"
     printer = SchedulePrinter(
-        header + imports + classes, print_steps,
-        functools.partial(_combination, n_in=n_in, n_x=n_x,
-                          u_offset=u_offset), tuple(kernels))
-    return source, kernels, layout, printer
-
+        preamble,
+        lambda steps: dialect.body(lowering.statements(steps)),
+        lambda combo: dialect.expression(lowering.combination(combo)),
+        tuple(kernels))
+    return source, kernels, layout, printer, schedule
 
 
 def printed_schedule(compiled, probes, params, inputs):
     """The :class:`PrintedSchedule` of a compiled diagram (arguments as
     :func:`native_system` takes them), without compiling it."""
     plans = _plans(compiled, params)
-    source, _, layout, _ = _generate(compiled, probes, params, inputs, plans)
+    source, _, layout, _, schedule = _generate(compiled, probes, params,
+                                               inputs, plans)
     packer, reads = layout(params, inputs)
-    return PrintedSchedule(source, compiled.nstates, packer.size,
+    return PrintedSchedule(schedule, source, compiled.nstates, packer.size,
                            len(probes), compiled.noutputs, packer.vector(),
                            dict(packer.labels), reads["u"])
-
-
-def output_combos(compiled):
-    """The diagram's outputs as {signal index: gain} each."""
-    gather = compiled.output_gather
-    if gather.kind == "matrix":
-        return [{int(i): float(g) for i, g in enumerate(row) if g != 0}
-                for row in gather.matrix]
-    rows = (range(gather.rows.start, gather.rows.stop)
-            if gather.kind == "view" else gather.rows.tolist())
-    return [{int(i): 1.0} for i in rows]
 
 
 def _digest(source, kernels):
@@ -581,14 +472,14 @@ def native_system(compiled, probes, params, inputs):
     NotCompilable
     """
     plans = _plans(compiled, params)
-    source, kernels, layout, printer = _generate(compiled, probes, params,
-                                                 inputs, plans)
+    source, kernels, layout, printer, _ = _generate(compiled, probes,
+                                                    params, inputs, plans)
     try:
         path, module = compiled_module(source, kernels)
         native = NativeSystem(compiled, probes, source, layout, path, module)
     except Exception as err:
         raise NotCompilable(f"its generated code does not compile: "
-                            f"{userleaves._numba_reason(err)}") from None
+                            f"{userleaves.numba_reason(err)}") from None
     native.printer = printer
     native.python = {
         f"{which}{k}": (getattr(compiled.leaves[k].system,

@@ -2,11 +2,11 @@
 diagram, beside the Python backend's and numba's
 (:mod:`mrdamper.engine.codegen`).
 
-The schedule is printed once, by :func:`mrdamper.engine.codegen.printed_schedule`
-(the same ``rhs``, ``probe`` and ``output`` statements numba compiles:
-kernel calls on ``t``, ``x`` and the packed vector ``p``, sums of
-signals); this module prints those statements, and the kernels they call,
-in C99. A kernel is a block's plain Python function (numbers in, numbers
+The schedule is lowered once (:mod:`mrdamper.engine.schedules`; the
+same ``rhs``, ``probe`` and ``output`` statements numba compiles: kernel
+calls on ``t``, ``x`` and the packed vector ``p``, sums of signals) and
+printed by the C dialect of :mod:`mrdamper.printing.emitter`; this module
+translates the kernels those statements call to C99. A kernel is a block's plain Python function (numbers in, numbers
 out), read from its source: arithmetic, ``abs``, ``**``, ``np.sign``,
 ``np.tanh`` and the like, ``np.minimum``/``np.maximum``, ``if``, local
 names, calls of the module's other kernels, and a tuple returned through
@@ -22,7 +22,6 @@ The C module is what an FMU carries (:mod:`mrdamper.files.fmu`)::
 """
 
 import ast
-import importlib
 import inspect
 import re
 import textwrap
@@ -30,6 +29,8 @@ import types as pytypes
 from dataclasses import dataclass
 
 from mrdamper.engine.codegen import NotCompilable
+from mrdamper.printing import emitter
+from mrdamper.printing.emitter import c_number
 
 #: Python calls and their C forms (``mr_sign`` is numpy's sign, 0 at 0).
 CALLS = {"abs": "fabs", "np.abs": "fabs", "np.fabs": "fabs",
@@ -78,17 +79,6 @@ class CModule:
     np: int
     ng: int
     ny: int
-
-
-def c_number(value):
-    """A C double literal that reads back as ``value`` exactly."""
-    value = float(value)
-    if value != value:
-        return "NAN"
-    if value in (float("inf"), float("-inf")):
-        return "INFINITY" if value > 0 else "(-INFINITY)"
-    text = repr(value)
-    return text if any(c in text for c in ".en") else text + ".0"
 
 
 class _Kernel:
@@ -288,13 +278,11 @@ class _Printer:
         return found
 
 
-_KERNEL_LINE = re.compile(
-    r"^(_k\d+) = kernel\(import_module\('([\w.]+)'\)\.(\w+)\)$")
-
-
-def c_module(schedule):
-    """The C module of a diagram's printed schedule (a
-    :class:`mrdamper.engine.schedules.PrintedSchedule`).
+def c_module(printed):
+    """The C module of a diagram's schedule (a
+    :class:`mrdamper.engine.schedules.PrintedSchedule`), printed by the C
+    dialect of :mod:`mrdamper.printing.emitter`, each kernel it calls
+    translated once.
 
     Raises
     ------
@@ -303,95 +291,7 @@ def c_module(schedule):
         compiled function), a kernel or a constant C cannot take.
     """
     printer = _Printer()
-    aliases = {}
-    lines = schedule.source.splitlines()
-    for line in lines:
-        match = _KERNEL_LINE.match(line)
-        if match:
-            function = getattr(importlib.import_module(match[2]), match[3])
-            aliases[match[1]] = printer.kernel(function)
-        elif line.startswith("_") and "=" in line and "kernel(" not in line:
-            raise NotPrintable(f"the diagram holds a constant that is not "
-                               f"a number ({line.split('=')[0].strip()}): "
-                               f"only numbers print as C")
-    tree = ast.parse(schedule.source)
-    functions = {node.name: node for node in tree.body
-                 if isinstance(node, ast.FunctionDef)}
-    bodies = [_c_function(functions[name], aliases, target)
-              for name, target in (("rhs", "dx"), ("probe", "g"),
-                                   ("output", "y"))]
+    dialect = emitter.C(printer.kernel, NotPrintable)
+    bodies = [dialect.function(f) for f in printed.schedule.functions]
     return CModule("\n".join([PRELUDE, *printer.order, *bodies]) + "\n",
-                   schedule.nx, schedule.np, schedule.ng, schedule.ny)
-
-
-def _c_function(node, aliases, target):
-    """One generated ``rhs``/``probe``/``output`` function as C."""
-    declared, body = [], []
-
-    def expr(e):
-        if isinstance(e, ast.Constant) and isinstance(e.value, (int, float)):
-            return c_number(e.value)
-        if isinstance(e, ast.Name):
-            return e.id
-        if isinstance(e, ast.Subscript) and isinstance(e.value, ast.Name) \
-                and isinstance(e.slice, ast.Constant):
-            if re.fullmatch(r"r\d+", e.value.id):
-                return f"{e.value.id}_{e.slice.value}"
-            return f"{e.value.id}[{e.slice.value}]"
-        if isinstance(e, ast.BinOp) and type(e.op) in _OPERATORS:
-            return f"({expr(e.left)} {_OPERATORS[type(e.op)]} {expr(e.right)})"
-        if isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.USub):
-            return f"(-{expr(e.operand)})"
-        if isinstance(e, ast.Compare) and len(e.ops) == 1:
-            return (f"({expr(e.left)} {_OPERATORS[type(e.ops[0])]} "
-                    f"{expr(e.comparators[0])})")
-        if isinstance(e, ast.Call) and _dotted(e.func) in CALLS:
-            return (f"{CALLS[_dotted(e.func)]}"
-                    f"({', '.join(expr(a) for a in e.args)})")
-        raise NotPrintable(f"the generated {node.name} holds "
-                           f"{ast.unparse(e)!r}, which does not print as C "
-                           f"(a leaf run as Python or as an array)")
-
-    def kernel_call(call):
-        name = _dotted(call.func)
-        if name not in aliases:
-            raise NotPrintable(f"the generated {node.name} calls {name}: a "
-                               f"leaf that is not a block of mrdamper.blocks "
-                               f"(it runs in Python)")
-        return aliases[name], [expr(a) for a in call.args]
-
-    for statement in node.body:
-        if isinstance(statement, ast.Return):
-            continue
-        if not isinstance(statement, ast.Assign) or len(
-                statement.targets) != 1:
-            raise NotPrintable(f"the generated {node.name} holds "
-                               f"{ast.unparse(statement)!r}, which does not "
-                               f"print as C")
-        goal, value = statement.targets[0], statement.value
-        if isinstance(value, ast.Call) and _dotted(value.func) in aliases:
-            kernel, args = kernel_call(value)
-            names = ([expr(e) for e in goal.elts]
-                     if isinstance(goal, ast.Tuple) else
-                     [f"{goal.id}_{k}" for k in range(kernel.width)]
-                     if kernel.width > 1 else [expr(goal)])
-            declared += [n for n in names if re.fullmatch(r"[a-z]\w*", n)]
-            if kernel.width == 1:
-                body.append(f"    {names[0]} = {kernel.name}"
-                            f"({', '.join(args)});")
-            else:
-                outs = ", ".join(f"&{n}" for n in names)
-                body.append(f"    {kernel.name}({', '.join(args + [outs])});")
-            continue
-        if isinstance(value, ast.Call):
-            kernel_call(value)          # refuses a call that is no kernel
-        name = expr(goal)
-        if re.fullmatch(r"[a-z]\w*", name):     # a slot or a local, not x[...]
-            declared.append(name)
-        body.append(f"    {name} = {expr(value)};")
-    head = (f"static void mr_{node.name}(double t, const double *x, "
-            f"const double *p, double *{target}) {{")
-    locals_ = [f"    double {n} = 0.0;" for n in dict.fromkeys(declared)]
-    unused = [f"    (void){n};" for n in dict.fromkeys(declared)]
-    return "\n".join([head, "    (void)t; (void)x; (void)p;", *locals_,
-                      *body, *unused, "}"])
+                   printed.nx, printed.np, printed.ng, printed.ny)

@@ -4,7 +4,9 @@ The flattening (:class:`FlatSystem`) is the one schedule both backends
 run: its public ``leaves``, ``order``, ``rhs_order``, ``input_combos`` and
 ``output_gather`` say which block is evaluated when and from which
 signals; :class:`BoundSystem` runs it in Python, and
-:mod:`mrdamper.engine.codegen` prints it as numba code.
+:mod:`mrdamper.engine.schedules` lowers it to the schedule that
+:mod:`mrdamper.engine.codegen` prints as numba code and
+:mod:`mrdamper.engine.cprinter` as C.
 
 python-control's ``InterconnectedSystem`` finds its internal signals by
 fixed-point iteration: every call of its right-hand side evaluates every
@@ -272,7 +274,8 @@ class FlatSystem:
         The diagram's outputs from the vector of every signal; its
         ``combos`` say which signals each output adds.
     rhs_steps, output_steps : tuple of Step
-        The schedule both backends print: the block calls of the state
+        The steps every backend runs (lowered to statements by
+        :mod:`mrdamper.engine.schedules`): the block calls of the state
         derivative (the outputs it needs, in dependency order, then every
         update), and of the outputs (every output, in dependency order;
         the located crossings' probe is evaluated after the same steps).

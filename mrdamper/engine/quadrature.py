@@ -101,7 +101,7 @@ def quadrature_source(native, quadrature):
     """The module (source) whose ``rhs(t, x, p, dx)`` is ``native``'s
     (a :class:`mrdamper.engine.codegen.NativeSystem`) with
     ``quadrature``'s entries appended (the module docstring)."""
-    from mrdamper.engine.codegen import output_combos
+    from mrdamper.engine.schedules import output_combos
     compiled, printer = native.compiled, native.printer
     combos = output_combos(compiled)
     n = compiled.nstates

@@ -36,6 +36,7 @@ import warnings
 import numpy as np
 
 from mrdamper.constants.errors import one_line
+from mrdamper.printing import schedule as s
 
 
 class PythonLeaf(UserWarning):
@@ -315,7 +316,7 @@ def compiled_function(function, params, t, x, u):
     except Exception as err:
         del _REGISTERED[key]
         raise Unsupported(f"numba cannot compile it: "
-                          f"{_numba_reason(err)}") from None
+                          f"{numba_reason(err)}") from None
     with np.errstate(all="ignore"):
         expected = function(t, x, u, params)
     same = np.shape(np.asarray(got, dtype=float).reshape(-1)) == np.shape(
@@ -328,7 +329,7 @@ def compiled_function(function, params, t, x, u):
     return UserKernel(key, rewrite.found, np.ndim(expected) == 0)
 
 
-def _numba_reason(err):
+def numba_reason(err):
     """The telling line of a numba error."""
     lines = [line.strip() for line in str(err).splitlines() if line.strip()]
     for line in lines:
@@ -397,51 +398,35 @@ def pack(packer, plan, leaf, params, path):
     return reads
 
 
-def print_step(kind, k, states, plan, reads, inputs, targets, imports):
-    """The lines of one step of a user's leaf: its state derivative
-    (``kind == "update"``, ``targets`` the ``dx`` entries) or its outputs
-    (``targets`` the signal slots); ``inputs`` the expressions of its
-    input ports, ``states`` its slice of the diagram's state vector; a
-    generated name it needs is added to ``imports``."""
-    lines = []
+def statements(kind, k, path, states, plan, reads, inputs, targets):
+    """The statements (:mod:`mrdamper.printing.schedule`) of one step of a
+    user's leaf ``k`` at ``path``: its state derivative (``kind ==
+    "update"``, ``targets`` the ``dx`` entries) or its outputs
+    (``targets`` the signal slots); ``inputs`` the sums of its input
+    ports, ``states`` its slice of the diagram's state vector, ``reads``
+    what :func:`pack` gave. A ``StateSpace`` is a sum of products per
+    target, its inputs read once each into a local; a function is one
+    :class:`mrdamper.printing.schedule.UserCall`."""
     if plan.kind == "ss":
         left, right = ("A", "B") if kind == "update" else ("C", "D")
         used = sorted({j for _, j in reads[right]})
-        lines += [f"a{k}_{j} = {inputs[j]}" for j in used]
+        lines = [s.Assign((s.Name(f"a{k}_{j}"),), inputs[j]) for j in used]
         for r, target in enumerate(targets):
-            terms = [f"{value} * x[{states.start + j}]"
+            terms = [(value, s.Element("x", states.start + j))
                      for (i, j), value in sorted(reads[left].items())
                      if i == r]
-            terms += [f"{value} * a{k}_{j}"
+            terms += [(value, s.Name(f"a{k}_{j}"))
                       for (i, j), value in sorted(reads[right].items())
                       if i == r]
-            lines.append(f"{target} = {' + '.join(terms) or '0.0'}")
+            lines.append(s.Assign((target,), s.Dot(tuple(terms))))
         return lines
     kernel = getattr(plan, kind)
-    view = f"x[{states.start}:{states.stop}]"
-    lines.append(f"w{k} = np.empty({len(inputs)})")
-    lines += [f"w{k}[{j}] = {expression}"
-              for j, expression in enumerate(inputs)]
-    result = f"r{k}"
-    if kernel == "python":
-        lines.append(f"with numba.objmode({result}='float64[::1]'):")
-        lines.append(f"    {result} = PY[{kind + str(k)!r}](t, {view}, "
-                     f"w{k})")
-        scalar = False
-    else:
-        name = f"_user_{kernel.key}"
-        line = f"{name} = registered({kernel.key!r})"
-        if line not in imports:
-            imports.append(line)
-        lines.append(f"{result} = {name}(t, {view}, w{k}"
-                     + "".join(f", {v}" for v in reads[kind]) + ")")
-        scalar = kernel.scalar
-    if scalar:
-        lines += [f"{target} = {result}" for target in targets]
-    else:
-        lines += [f"{target} = {result}[{j}]"
-                  for j, target in enumerate(targets)]
-    return lines
+    python = kernel == "python"
+    return [s.UserCall(k, path, kind, states, tuple(inputs), tuple(targets),
+                       key=None if python else kernel.key,
+                       name=kind + str(k) if python else None,
+                       params=() if python else tuple(reads[kind]),
+                       scalar=not python and kernel.scalar)]
 
 
 def python_call(function, params, size, raised):
