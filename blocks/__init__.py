@@ -79,6 +79,9 @@ from typing import Callable, Optional
 import numpy as np
 import control as ct
 
+from mrdamper.printing import emitter
+from mrdamper.printing import schedule as sched
+
 
 @dataclass(frozen=True)
 class Crossing:
@@ -193,29 +196,30 @@ def block_of(system):
 def _one_time(kernel, block, nstates, ninputs, single):
     """python-control's ``f(t, x, u, params)`` around ``kernel``.
 
-    The function is generated for the block's shape (its states and inputs
-    unpacked from one ``tolist`` each, its parameters looked up by name),
-    so that a right-hand-side call costs little more than the kernel: the
-    generic form with star-unpacking costs two to four times more.
+    The function is a one-statement schedule (:mod:`mrdamper.printing`)
+    printed for the block's shape by the emitter's Python dialect: its
+    states and inputs unpacked from one ``tolist`` each, its parameters
+    looked up by name, the kernel called once. A right-hand-side call
+    then costs little more than the kernel: a generic function with no
+    printed code, star-unpacking the same arguments, costs 1.05 to 2.6
+    times more per call (``docs/evidence.md``).
     """
-    arguments = block.kernel_arguments(
-        "t", [f"x{k}" for k in range(nstates)],
-        [f"u{k}" for k in range(ninputs)],
-        [f"p[{name!r}]" for name in block.params],
-        [f"c{k}" for k in range(len(block.constants))])
-    lines = ["def function(t, x, u, p):"]
-    if nstates:
-        lines.append("    " + "".join(f"x{k}, " for k in range(nstates))
-                     + "= x.tolist()")
-    if ninputs:
-        lines.append("    " + "".join(f"u{k}, " for k in range(ninputs))
-                     + "= u.tolist()")
-    call = f"kernel({', '.join(arguments)})"
-    lines.append(f"    return [{call}]" if single else f"    return {call}")
+    xs = tuple(sched.Name(f"x{k}") for k in range(nstates))
+    us = tuple(sched.Name(f"u{k}") for k in range(ninputs))
+    call = sched.Call(kernel, tuple(block.kernel_arguments(
+        sched.Name("t"), xs, us,
+        [sched.Key("p", name) for name in block.params],
+        [sched.Name(f"c{k}") for k in range(len(block.constants))])))
+    unpacked = (([sched.Unpack(xs, "x")] if nstates else [])
+                + ([sched.Unpack(us, "u")] if ninputs else []))
+    function = sched.Function("function", ("t", "x", "u", "p"),
+                              tuple(unpacked),
+                              sched.Listed(call) if single else call)
+    source = "\n".join(emitter.Python(lambda _: "kernel").function(
+        function)) + "\n"
     namespace = {"kernel": kernel, **{f"c{k}": c for k, c in
                                       enumerate(block.constants)}}
-    exec(compile("\n".join(lines) + "\n", f"<block {block.builder}>",
-                 "exec"), namespace)
+    exec(compile(source, f"<block {block.builder}>", "exec"), namespace)
     return namespace["function"]
 
 
