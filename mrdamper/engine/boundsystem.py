@@ -1,13 +1,29 @@
 """A flattened diagram (:class:`mrdamper.engine.fastpath.FlatSystem`) with
 its parameters resolved, run in Python: ``rhs`` and ``output`` printed as
-straight-line Python from the evaluation order, the leaves' calls checked
-on the first one (:class:`LeafError` names the leaf), and the gathers of
-signals that outputs and probes read (:class:`Gather`).
+straight-line Python from the diagram's schedule, the leaves' calls
+checked on the first one (:class:`LeafError` names the leaf), and the
+gathers of signals that outputs and probes read (:class:`Gather`).
+
+The schedule's steps are the compiled backend's and the C printer's
+(:func:`mrdamper.engine.schedules.function_steps`, the same leaves in the
+same order), but each is printed here as one call of the leaf's own
+python-control function on vectors, ``f(t, x, u, params)``, not as the
+scalar kernel calls :mod:`mrdamper.printing.emitter` prints for numba
+and C. That is what the Python backend is for: it is the reference the
+other backends are checked against, running exactly what python-control
+runs. A user's ``NonlinearIOSystem`` has no kernel of numbers, only its
+vector functions (numba compiles them, or calls them in Python, as
+they stand); a ``StateSpace`` leaf is python-control's own product with
+its matrices; and an input wired from several signals is one product of
+the gains with the signal vector (:class:`Gather`), whose sum is not
+ordered as the printed sums are, so the Python backend's numbers would
+move in their last bits if it printed those instead.
 """
 
 import numpy as np
 
 from mrdamper.blocks import block_of
+from mrdamper.engine.schedules import function_steps
 
 
 class Gather:
@@ -61,7 +77,8 @@ class BoundSystem:
     vector, for the inputs last given to :meth:`set_inputs` (or passed as
     ``u``); ``outputs(times, states)`` evaluates the outputs at many times.
     Both ``rhs`` and ``output`` are straight-line Python generated from the
-    evaluation order (:attr:`source` shows it): each block's function is
+    diagram's schedule (:attr:`source` shows it; the module docstring says
+    why each step is a vector call here): each block's function is
     called once, its inputs read from one signal vector laid out as
     [inputs | states | block outputs], its outputs written back into it.
     Not thread-safe: it keeps that one vector.
@@ -116,13 +133,14 @@ class BoundSystem:
                              f" = " + call(k, leaf.update, "u")
                              + f"  # {leaf.path}")
 
+        steps = function_steps(compiled)
         header("rhs")
         lines.append(f"    dx = empty({n_x})")
-        for step in compiled.rhs_steps:
+        for step in steps["rhs"]:
             print_step(step)
         lines.append("    return dx")
         header("output")
-        for step in compiled.output_steps:
+        for step in steps["output"]:
             print_step(step)
         out = compiled.output_gather
         if out.kind == "matrix":
@@ -154,9 +172,8 @@ class BoundSystem:
         self.rhs(t, x)
         n_in = compiled.ninputs
         calls = []
-        for k, kind in [(k, "output") for k in compiled.rhs_order] + [
-                (k, "update") for k, leaf in enumerate(compiled.leaves)
-                if leaf.system.nstates]:
+        for step in function_steps(compiled)["rhs"]:
+            k, kind = step.leaf, step.kind
             leaf = compiled.leaves[k]
             function = leaf.output if kind == "output" else leaf.update
             state = self._signals[n_in + leaf.states.start:
