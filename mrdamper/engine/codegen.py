@@ -472,8 +472,8 @@ def native_system(compiled, probes, params, inputs):
     NotCompilable
     """
     plans = _plans(compiled, params)
-    source, kernels, layout, printer, _ = _generate(compiled, probes,
-                                                    params, inputs, plans)
+    source, kernels, layout, printer, schedule = _generate(
+        compiled, probes, params, inputs, plans)
     try:
         path, module = compiled_module(source, kernels)
         native = NativeSystem(compiled, probes, source, layout, path, module)
@@ -481,6 +481,9 @@ def native_system(compiled, probes, params, inputs):
         raise NotCompilable(f"its generated code does not compile: "
                             f"{userleaves.numba_reason(err)}") from None
     native.printer = printer
+    #: the schedule the module is printed from
+    #: (:class:`mrdamper.printing.schedule.Schedule`)
+    native.schedule = schedule
     native.python = {
         f"{which}{k}": (getattr(compiled.leaves[k].system,
                                 "updfcn" if which == "update" else "outfcn"),

@@ -277,11 +277,13 @@ class C:
     def function(self, f):
         """The text of :class:`schedule.Function` ``f``."""
         declared, body = [], []
+        self.where = None
         for statement in f.statements:
             if isinstance(statement, s.Comment):
+                self.where = statement.text     # the leaf what follows is
                 continue
-            self.where = getattr(statement, "comment", None) or getattr(
-                statement, "path", None)
+            self.where = (getattr(statement, "comment", None)
+                          or getattr(statement, "path", None) or self.where)
             if isinstance(statement, s.UserCall):
                 raise self.refuse("a leaf that is not a block of "
                                   "mrdamper.blocks (it runs in Python, or "
@@ -313,8 +315,8 @@ class C:
                          for j in range(kernel.width)]
             else:
                 names = [self.expression(a.targets[0])]
-            declared += [n for n, t in zip(names, a.targets * len(names))
-                         if isinstance(t, (s.Signal, s.Name))]
+            if isinstance(a.targets[0], (s.Signal, s.Name)):   # not dx[i]
+                declared += names
             args = [self.expression(e) for e in value.args]
             if kernel.width == 1:
                 return f"    {names[0]} = {kernel.name}({', '.join(args)});"
