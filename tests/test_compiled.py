@@ -63,10 +63,10 @@ def _quarter_cars():
         for kind in ("bump", "sweep")]
 
 
-def _recorded():
+def _recorded(samples=201):
     """The damper fed a recorded motion (cubic playback) and a recorded
     current (linear playback)."""
-    times = np.linspace(0.0, 2.0, 201)
+    times = np.linspace(0.0, 2.0, samples)
     motion = Excitation(kind="motion", recording=Recording(times, {
         "x": 0.01 * np.sin(3 * times), "xdot": 0.03 * np.cos(3 * times)}))
     current = Current(tuple(times[::20]), tuple(
@@ -161,6 +161,21 @@ def test_a_recorded_run_agrees():
     diagram = _recorded()[1]
     assert_backends_agree(diagram, Scenario("recorded", model="mbw",
                                             duration=2.0))
+
+
+def test_records_of_any_length_share_one_module():
+    """A record's samples are data after every number in p, read through
+    their descriptor: records of 201 and 343 samples give one module
+    (the same source), and each run agrees with the Python backend."""
+    paths = []
+    for samples in (201, 343):
+        diagram = _recorded(samples)[1]
+        compiled = flatten(diagram)
+        paths.append(native_system(compiled, [], compiled.resolve_params(),
+                                   np.ones(diagram.ninputs)).path)
+        assert_backends_agree(diagram, Scenario("recorded", model="mbw",
+                                                duration=2.0))
+    assert paths[0] == paths[1]
 
 
 #: The Python backend's default (LSODA, rtol = atol = 1e-10) is itself

@@ -84,7 +84,7 @@ def test_c_refuses_a_users_leaf_and_an_array_naming_the_leaf():
     with pytest.raises(ValueError, match=r"^building\.law: a leaf that is "
                                          r"not a block"):
         c.function(s.Function("probe", ("t", "x", "p", "g"), (user,)))
-    table = s.Assign((s.Signal(2),), s.Call(rate, (s.PackedArray(0, 4, (4,)),
+    table = s.Assign((s.Signal(2),), s.Call(rate, (s.PackedArray(0, 1),
                                                    s.Packed(4),
                                                    s.Packed(5))), "road")
     with pytest.raises(ValueError, match=r"^road: the diagram holds a "

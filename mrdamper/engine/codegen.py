@@ -153,6 +153,7 @@ class _Packer:
         self.size = 0
         self.classes = {}          # generated name -> (type name, fields)
         self.labels = {}           # offset -> what a number is
+        self.arrays = []           # (descriptor offset, values), after all
 
     def number(self, value, what):
         offset = self.append(np.array([float(value)]))
@@ -171,13 +172,17 @@ class _Packer:
         return offset
 
     def array(self, values, what):
+        """An array's values go after every number, and its descriptor
+        (its start, size and shape) among them: the numbers' offsets, and
+        so the generated code, do not depend on an array's length (a
+        record's samples), and one module serves every record."""
         values = np.asarray(values)
         if values.dtype.kind != "f":
             raise NotCompilable(f"{what}: only float arrays can be compiled "
                                 f"(got {values.dtype})")
-        offset = self.append(values)
-        return s.PackedArray(offset, values.size,
-                             tuple(int(n) for n in values.shape))
+        descriptor = self.append(np.zeros(2 + values.ndim))
+        self.arrays.append((descriptor, values))
+        return s.PackedArray(descriptor, values.ndim)
 
     def value(self, value, what, used):
         """The expression of one constant (see the module docstring)."""
@@ -207,8 +212,15 @@ class _Packer:
                             f"{type(value).__name__} cannot be compiled")
 
     def vector(self):
-        return (np.concatenate(self.parts) if self.parts
+        head = (np.concatenate(self.parts) if self.parts
                 else np.zeros(0)).astype(float)
+        start, tails = head.size, []
+        for descriptor, values in self.arrays:
+            head[descriptor:descriptor + 2 + values.ndim] = (
+                start, values.size, *values.shape)
+            tails.append(np.ascontiguousarray(values, dtype=float).ravel())
+            start += values.size
+        return np.concatenate([head, *tails]) if tails else head
 
 
 # -- the generated module ------------------------------------------------------
@@ -404,8 +416,9 @@ def printed_schedule(compiled, probes, params, inputs):
     source, _, layout, _, schedule = _generate(compiled, probes, params,
                                                inputs, plans)
     packer, reads = layout(params, inputs)
-    return PrintedSchedule(schedule, source, compiled.nstates, packer.size,
-                           len(probes), compiled.noutputs, packer.vector(),
+    p = packer.vector()
+    return PrintedSchedule(schedule, source, compiled.nstates, p.size,
+                           len(probes), compiled.noutputs, p,
                            dict(packer.labels), reads["u"])
 
 

@@ -60,9 +60,11 @@ class Python:
         return f"p[{e.offset}]"
 
     def e_PackedArray(self, e):
-        read = f"p[{e.offset}:{e.offset + e.size}]"
-        if len(e.shape) > 1:
-            read += f".reshape({tuple(int(n) for n in e.shape)})"
+        d = e.descriptor
+        read = f"p[int(p[{d}]):int(p[{d}]) + int(p[{d + 1}])]"
+        if e.ndim > 1:
+            shape = ", ".join(f"int(p[{d + 2 + k}])" for k in range(e.ndim))
+            read += f".reshape(({shape}))"
         return read
 
     def e_Record(self, e):

@@ -58,10 +58,12 @@ class Packed:
 
 @dataclass(frozen=True)
 class PackedArray:
-    """``size`` numbers of ``p`` from ``offset``, of ``shape``."""
-    offset: int
-    size: int
-    shape: tuple
+    """An array of ``ndim`` dimensions packed in ``p``, read through its
+    descriptor at ``descriptor``: p[descriptor] its start, then its size,
+    then its shape (so the code reading it is the same whatever its
+    length)."""
+    descriptor: int
+    ndim: int
 
 
 @dataclass(frozen=True)
