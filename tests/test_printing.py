@@ -109,3 +109,36 @@ def test_the_c_module_of_a_diagram_with_a_users_leaf_names_it():
     with pytest.raises(NotPrintable, match=r"^law: a leaf that is not a "
                                            r"block of mrdamper\.blocks"):
         c_module(printed)
+
+
+def test_the_python_dialect_prints_the_vector_program_of_the_python_backend():
+    """The Python backend's statements (a leaf's vector function called on
+    a view, on gathered or multiplied signals, written in place or into a
+    slice; an optional argument; the copies returned) print as Python
+    that computes what numpy computes directly; C refuses them."""
+    signals = np.arange(6.0)
+    gains = np.array([[1.0, -2.0, 0.0, 0.0, 0.0, 0.5]])
+    namespace = {"s": signals, "s_u": signals[:2], "out": np.zeros(2),
+                 "g": np.array([4, 1]), "m": gains, "empty": np.empty,
+                 "n": 3, "f": lambda t, w: t * w}
+    program = (
+        s.Given("u", s.Whole("s_u")),
+        s.Assign((s.Whole("out"),), s.VectorCall(
+            "f", (s.Name("t"), s.Indexed("s", "g")))),
+        s.Assign((s.Name("dx"),), s.VectorCall("empty", (s.Name("n"),))),
+        s.Assign((s.Range("dx", 0, 1),), s.VectorCall(
+            "f", (s.Name("t"), s.Product("m", "s")))),
+        s.Assign((s.Range("dx", 1, 3),), s.Copy(s.Range("s", 2, 4))))
+    function = s.Function("run", ("t", "u=None"), program, s.Name("dx"))
+    text = "\n".join(emitter.Python(None).function(function)) + "\n"
+    exec(compile(text, "<vector program>", "exec"), namespace)
+    dx = namespace["run"](2.0, np.array([7.0, 9.0]))
+    assert signals[:2].tolist() == [7.0, 9.0]                 # u given
+    assert namespace["out"].tolist() == [2.0 * 4.0, 2.0 * 9.0]
+    assert dx[0] == 2.0 * (7.0 - 18.0 + 2.5)
+    assert dx[1:].tolist() == [2.0, 3.0]
+    namespace["run"](1.0)                                      # u not given
+    assert signals[:2].tolist() == [7.0, 9.0]
+    c = emitter.C(lambda f: None, ValueError)
+    with pytest.raises(ValueError, match=r"a (Whole|VectorCall) does not print as C"):
+        c.function(s.Function("rhs", ("t", "x", "p", "dx"), (program[1],)))

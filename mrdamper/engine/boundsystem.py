@@ -1,15 +1,16 @@
 """A flattened diagram (:class:`mrdamper.engine.fastpath.FlatSystem`) with
 its parameters resolved, run in Python: ``rhs`` and ``output`` printed as
-straight-line Python from the diagram's schedule, the leaves' calls
-checked on the first one (:class:`LeafError` names the leaf), and the
-gathers of signals that outputs and probes read (:class:`Gather`).
+straight-line Python from the diagram's schedule by the one emitter's
+Python dialect (:func:`vector_program`, :mod:`mrdamper.printing`), the
+leaves' calls checked on the first one (:class:`LeafError` names the
+leaf), and the gathers of signals that outputs and probes read
+(:class:`Gather`).
 
 The schedule's steps are the compiled backend's and the C printer's
 (:func:`mrdamper.engine.schedules.function_steps`, the same leaves in the
-same order), but each is printed here as one call of the leaf's own
-python-control function on vectors, ``f(t, x, u, params)``, not as the
-scalar kernel calls :mod:`mrdamper.printing.emitter` prints for numba
-and C. That is what the Python backend is for: it is the reference the
+same order), but each is a vector statement here, one call of the leaf's
+own python-control function on vectors, ``f(t, x, u, params)``, not the
+scalar kernel calls the emitter prints for numba and C. That is what the Python backend is for: it is the reference the
 other backends are checked against, running exactly what python-control
 runs. A user's ``NonlinearIOSystem`` has no kernel of numbers, only its
 vector functions (numba compiles them, or calls them in Python, as
@@ -24,6 +25,8 @@ import numpy as np
 
 from mrdamper.blocks import block_of
 from mrdamper.engine.schedules import function_steps
+from mrdamper.printing import emitter
+from mrdamper.printing import schedule as s
 
 
 class Gather:
@@ -70,6 +73,68 @@ class Gather:
         return signals[self.rows]
 
 
+def vector_program(compiled, params, signals, namespace):
+    """The Python backend's ``rhs`` and ``output`` as functions of the
+    schedule (:mod:`mrdamper.printing.schedule`'s vector statements), one
+    vector call of a leaf's python-control function per step of
+    :func:`mrdamper.engine.schedules.function_steps`; the vectors and
+    functions they name are put in ``namespace``."""
+    n_in, n_x = compiled.ninputs, compiled.nstates
+    # Writing through a view made once is about twice as fast as writing
+    # to a slice of ``s``.
+    namespace["s_u"] = signals[:n_in]
+    namespace["s_x"] = signals[n_in:n_in + n_x]
+
+    def call(k, function, where):
+        leaf, gather = compiled.leaves[k], compiled.gathers[k]
+        namespace[f"f{where}{k}"] = function
+        namespace[f"p{k}"] = params[k]
+        namespace[f"x{k}"] = signals[n_in + leaf.states.start:
+                                     n_in + leaf.states.stop]
+        if gather.kind == "view":
+            namespace[f"w{k}"] = signals[gather.rows]
+            inputs = s.Name(f"w{k}")
+        elif gather.kind == "index":
+            namespace[f"g{k}"] = gather.rows
+            inputs = s.Indexed("s", f"g{k}")
+        else:
+            namespace[f"m{k}"] = gather.matrix
+            inputs = s.Product(f"m{k}", "s")
+        return s.VectorCall(f"f{where}{k}", (s.Name("t"), s.Name(f"x{k}"),
+                                              inputs, s.Name(f"p{k}")))
+
+    def step(step):
+        k, leaf = step.leaf, compiled.leaves[step.leaf]
+        if step.kind == "output":
+            slots = leaf.outputs
+            namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
+            return s.Assign((s.Whole(f"y{k}"),), call(k, leaf.output, "o"),
+                            leaf.path)
+        return s.Assign((s.Range("dx", leaf.states.start,
+                                 leaf.states.stop),),
+                        call(k, leaf.update, "u"), leaf.path)
+
+    head = (([s.Given("u", s.Whole("s_u"))] if n_in else [])
+            + ([s.Assign((s.Whole("s_x"),), s.Name("x"))] if n_x else []))
+    steps = function_steps(compiled)
+    rhs = s.Function("rhs", ("t", "x", "u=None"), tuple(
+        head + [s.Assign((s.Name("dx"),), s.VectorCall(
+            "empty", (s.Name("nx"),)))]
+        + [step(k) for k in steps["rhs"]]), s.Name("dx"))
+    out = compiled.output_gather
+    if out.kind == "matrix":
+        namespace["m_out"] = out.matrix
+        returned = s.Product("m_out", "s")
+    elif out.kind == "index":
+        namespace["g_out"] = out.rows
+        returned = s.Indexed("s", "g_out")
+    else:
+        returned = s.Copy(s.Range("s", out.rows.start, out.rows.stop))
+    output = s.Function("output", ("t", "x", "u=None"), tuple(
+        head + [step(k) for k in steps["output"]]), returned)
+    return rhs, output
+
+
 class BoundSystem:
     """A compiled diagram with its parameters resolved, ready to integrate.
 
@@ -87,70 +152,14 @@ class BoundSystem:
     def __init__(self, compiled, params):
         self.compiled = compiled
         self.params = params
-        n_in, n_x = compiled.ninputs, compiled.nstates
         self._signals = signals = np.zeros(compiled.nsignals)
-        namespace = {"s": signals, "empty": np.empty}
+        namespace = {"s": signals, "empty": np.empty,
+                     "nx": compiled.nstates}
+        program = vector_program(compiled, params, signals, namespace)
+        printer = emitter.Python(kernel=None)
         lines = []
-
-        def call(k, function, where):
-            leaf, gather = compiled.leaves[k], compiled.gathers[k]
-            namespace[f"f{where}{k}"] = function
-            namespace[f"p{k}"] = params[k]
-            namespace[f"x{k}"] = signals[n_in + leaf.states.start:
-                                         n_in + leaf.states.stop]
-            if gather.kind == "view":
-                namespace[f"w{k}"] = signals[gather.rows]
-                inputs = f"w{k}"
-            elif gather.kind == "index":
-                namespace[f"g{k}"] = gather.rows
-                inputs = f"s[g{k}]"
-            else:
-                namespace[f"m{k}"] = gather.matrix
-                inputs = f"(m{k} @ s)"
-            return f"f{where}{k}(t, x{k}, {inputs}, p{k})"
-
-        # Writing through a view made once is about twice as fast as
-        # writing to a slice of ``s``.
-        namespace["s_u"] = signals[:n_in]
-        namespace["s_x"] = signals[n_in:n_in + n_x]
-
-        def header(name):
-            lines.append(f"def {name}(t, x, u=None):")
-            if n_in:
-                lines.append("    if u is not None: s_u[...] = u")
-            if n_x:
-                lines.append("    s_x[...] = x")
-
-        def print_step(step):
-            k, leaf = step.leaf, compiled.leaves[step.leaf]
-            if step.kind == "output":
-                slots = leaf.outputs
-                namespace[f"y{k}"] = signals[slots[0]:slots[-1] + 1]
-                lines.append(f"    y{k}[...] = " + call(k, leaf.output, "o")
-                             + f"  # {leaf.path}")
-            else:
-                lines.append(f"    dx[{leaf.states.start}:{leaf.states.stop}]"
-                             f" = " + call(k, leaf.update, "u")
-                             + f"  # {leaf.path}")
-
-        steps = function_steps(compiled)
-        header("rhs")
-        lines.append(f"    dx = empty({n_x})")
-        for step in steps["rhs"]:
-            print_step(step)
-        lines.append("    return dx")
-        header("output")
-        for step in steps["output"]:
-            print_step(step)
-        out = compiled.output_gather
-        if out.kind == "matrix":
-            namespace["m_out"] = out.matrix
-            lines.append("    return m_out @ s")
-        elif out.kind == "index":
-            namespace["g_out"] = out.rows
-            lines.append("    return s[g_out]")
-        else:
-            lines.append(f"    return s[{out.rows.start}:{out.rows.stop}].copy()")
+        for function in program:
+            lines += printer.function(function)
         #: The generated source of ``rhs`` and ``output``.
         self.source = "\n".join(lines) + "\n"
         exec(compile(self.source, f"<compiled {compiled.name}>", "exec"),

@@ -2,7 +2,8 @@
 three dialects:
 
 - :class:`Python`: plain Python, the blocks' python-control wrappers
-  (:func:`mrdamper.blocks.leaf`);
+  (:func:`mrdamper.blocks.leaf`) and the Python backend's vector program
+  (:mod:`mrdamper.engine.boundsystem`);
 - :class:`Numba`: the compiled backend's module
   (:mod:`mrdamper.engine.codegen`), Python with numba's decorator and
   ``objmode`` for a user's leaf run in Python;
@@ -104,6 +105,24 @@ class Python:
     def e_Listed(self, e):
         return f"[{self.expression(e.item)}]"
 
+    def e_Whole(self, e):
+        return f"{e.name}[...]"
+
+    def e_Range(self, e):
+        return f"{e.name}[{e.start}:{e.stop}]"
+
+    def e_Indexed(self, e):
+        return f"{e.name}[{e.index}]"
+
+    def e_Product(self, e):
+        return f"({e.matrix} @ {e.vector})"
+
+    def e_Copy(self, e):
+        return f"{self.expression(e.of)}.copy()"
+
+    def e_VectorCall(self, e):
+        return f"{e.name}({', '.join(map(self.expression, e.args))})"
+
     # -- statements --------------------------------------------------------
     def statement(self, statement):
         """The lines of one statement (unindented)."""
@@ -120,6 +139,10 @@ class Python:
 
     def s_Comment(self, c):
         return [f"# {c.text}"]
+
+    def s_Given(self, g):
+        return [f"if {g.argument} is not None: "
+                f"{self.expression(g.target)} = {g.argument}"]
 
     def s_UserCall(self, c):
         k, result = c.leaf, f"r{c.leaf}"

@@ -174,6 +174,58 @@ class UserCall:
     scalar: bool = False
 
 
+# -- vectors: the Python backend's program (only Python prints them) -------
+
+@dataclass(frozen=True)
+class Whole:
+    """The whole of the vector ``name``, written in place."""
+    name: str
+
+
+@dataclass(frozen=True)
+class Range:
+    """Entries ``start`` to ``stop`` of the vector ``name``."""
+    name: str
+    start: int
+    stop: int
+
+
+@dataclass(frozen=True)
+class Indexed:
+    """The entries of the vector ``name`` at the index vector ``index``."""
+    name: str
+    index: str
+
+
+@dataclass(frozen=True)
+class Product:
+    """The matrix ``matrix`` times the vector ``vector`` (both names)."""
+    matrix: str
+    vector: str
+
+
+@dataclass(frozen=True)
+class Copy:
+    """A copy of the vector ``of``."""
+    of: object
+
+
+@dataclass(frozen=True)
+class VectorCall:
+    """The function ``name`` of the printed module (a leaf's
+    python-control function, or numpy's) called with ``args``."""
+    name: str
+    args: tuple
+
+
+@dataclass(frozen=True)
+class Given:
+    """``target`` takes the optional argument ``argument`` where it is
+    given (not None)."""
+    argument: str
+    target: object
+
+
 # -- functions ---------------------------------------------------------------
 
 @dataclass(frozen=True)
