@@ -401,11 +401,9 @@ def _generate(compiled, probes, params, inputs, plans):
     ]
     preamble = header + imports + dialect.records(schedule.records)
     source = "\n".join(preamble + functions) + "\n"
-    printer = SchedulePrinter(
-        preamble,
-        lambda steps: dialect.body(lowering.statements(steps)),
-        lambda combo: dialect.expression(lowering.combination(combo)),
-        tuple(kernels))
+    printer = SchedulePrinter(preamble, lowering.statements,
+                              lowering.combination, dialect.function,
+                              tuple(kernels))
     return source, kernels, layout, printer, schedule
 
 

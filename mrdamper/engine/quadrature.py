@@ -20,10 +20,12 @@ first and last stages for free). The state is then
 
     [the diagram's states | the filters' modes | the integrals | watched]
 
-:func:`quadrature_rhs` prints that right-hand side from the diagram's own
-schedule (:class:`mrdamper.engine.schedules.SchedulePrinter`): the
-diagram's rhs, then the output steps the integrands need that the rhs
-does not compute, then one line per extra entry.
+:func:`quadrature_rhs` prints that right-hand side as one function of
+the diagram's own schedule, by its module's printer
+(:class:`mrdamper.engine.schedules.SchedulePrinter`, the emitter's numba
+dialect): the diagram's rhs steps, then the output steps the integrands
+need that the rhs does not compute, then one statement per extra entry
+(a sum for a mode, a product for a square).
 
 A filter's modes are states the rhs reads, integrated without error
 control, so they are exact only while the steps are short beside the
@@ -38,6 +40,8 @@ states agree with it to the solver's tolerance.
 from dataclasses import dataclass
 
 import numpy as np
+
+from mrdamper.printing import schedule as s
 
 
 @dataclass(frozen=True)
@@ -109,41 +113,49 @@ def quadrature_source(native, quadrature):
     used = sorted({k for k, _ in quadrature.integrands}
                   | {f.source for f in quadrature.filters}
                   | set(quadrature.watched))
-    lines = ["@numba.njit(SIGNATURE, cache=True)", "def rhs(t, x, p, dx):"]
-    lines += printer.steps(list(compiled.rhs_steps)
-                           + _needed_steps(compiled, [combos[k]
-                                                      for k in used]))
-    lines += [f"    out{k}_ = {printer.combination(combos[k])}" for k in used]
+    statements = list(printer.statements(
+        list(compiled.rhs_steps)
+        + _needed_steps(compiled, [combos[k] for k in used])))
+    statements += [s.Assign((s.Name(f"out{k}_"),),
+                            printer.combination(combos[k])) for k in used]
     at, integral = n, ns
     for f in quadrature.filters:
-        terms = []
+        source, terms = s.Name(f"out{f.source}_"), []
         for p, r, g in zip(f.poles, f.residues, f.factors):
             p, r = complex(p), complex(r)
+            u = s.Element("x", at)
             if p.imag != 0:
-                u, v = f"x[{at}]", f"x[{at + 1}]"
-                lines += [f"    dx[{at}] = {p.real!r} * {u} - {p.imag!r} * "
-                          f"{v} + out{f.source}_",
-                          f"    dx[{at + 1}] = {p.imag!r} * {u} + "
-                          f"{p.real!r} * {v}"]
-                terms.append(f"{g * r.real!r} * {u} - {g * r.imag!r} * {v}")
+                v = s.Element("x", at + 1)
+                statements += [
+                    s.Assign((s.Element("dx", at),), s.Sum((
+                        (p.real, u), (-p.imag, v), (1.0, source)))),
+                    s.Assign((s.Element("dx", at + 1),), s.Sum((
+                        (p.imag, u), (p.real, v))))]
+                terms += [(g * r.real, u), (-(g * r.imag), v)]
                 at += 2
             else:
-                lines.append(f"    dx[{at}] = {p.real!r} * x[{at}] + "
-                             f"out{f.source}_")
-                terms.append(f"{g * r.real!r} * x[{at}]")
+                statements.append(s.Assign((s.Element("dx", at),), s.Sum((
+                    (p.real, u), (1.0, source)))))
+                terms.append((g * r.real, u))
                 at += 1
-        lines += [f"    out_w = {' + '.join(terms)}",
-                  f"    dx[{integral}] = out_w * out_w"]
+        weighted = s.Name("out_w")
+        statements += [s.Assign((weighted,), s.Sum(tuple(terms))),
+                       s.Assign((s.Element("dx", integral),),
+                                s.Dot(((weighted, weighted),)))]
         integral += 1
     for k, power in quadrature.integrands:
-        lines.append(f"    dx[{integral}] = "
-                     + (f"out{k}_" if power == 1 else
-                        f"out{k}_ * out{k}_" if power == 2 else
-                        f"out{k}_ ** {int(power)}"))
+        if power not in (1, 2):
+            raise ValueError(f"integrands: power {power!r} of output {k}; "
+                             f"allowed 1 or 2")
+        value = s.Name(f"out{k}_")
+        statements.append(s.Assign((s.Element("dx", integral),), value
+                                   if power == 1 else
+                                   s.Dot(((value, value),))))
         integral += 1
-    lines += [f"    dx[{ni + j}] = out{k}_"
-              for j, k in enumerate(quadrature.watched)]
-    lines.append("    return")
+    statements += [s.Assign((s.Element("dx", ni + j),), s.Name(f"out{k}_"))
+                   for j, k in enumerate(quadrature.watched)]
+    lines = printer.function(s.Function("rhs", ("t", "x", "p", "dx"),
+                                        tuple(statements)))
     return "\n".join(printer.preamble + [""] + lines) + "\n"
 
 

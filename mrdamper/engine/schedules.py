@@ -169,16 +169,21 @@ class Lowering:
 
 @dataclass(frozen=True)
 class SchedulePrinter:
-    """What prints a diagram's schedule as numba code, for another function
-    of the same diagram (:mod:`mrdamper.engine.quadrature`'s right-hand
-    side with integrals): ``preamble``, the module's lines before its
-    functions; ``steps(steps)``, the lines of schedule steps
-    (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`' kind); and
-    ``combination(combo)``, the expression of a sum {signal index: gain};
-    ``kernels``, the block functions the code calls (for the digest)."""
+    """What prints another function of a diagram as its module's numba
+    code (:mod:`mrdamper.engine.quadrature`'s right-hand side with
+    integrals): ``preamble``, the module's lines before its functions;
+    ``statements(steps)``, the schedule statements
+    (:mod:`mrdamper.printing.schedule`) of schedule steps
+    (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`' kind);
+    ``combination(combo)``, the :class:`mrdamper.printing.schedule.Sum` of
+    {signal index: gain}; ``function(f)``, the lines of a
+    :class:`mrdamper.printing.schedule.Function` as the module's own are
+    printed (the emitter's numba dialect); ``kernels``, the block
+    functions the code calls (for the digest)."""
     preamble: list
-    steps: object
+    statements: object
     combination: object
+    function: object
     kernels: tuple
 
 
