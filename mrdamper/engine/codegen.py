@@ -28,7 +28,10 @@ module rather than a stale cache. The cache lives in
 ``$MRDAMPER_CACHE/native`` (default ``~/.cache/mrdamper/native``).
 
 A block's constants are packed by their kind: a number as one entry; an
-array as a run of entries, reshaped to its shape; a list or tuple of
+array as a run of entries after every number, reshaped to its shape and
+read through a descriptor among the numbers (its start, size and shape:
+so the module does not depend on an array's length, and one module
+serves a diagram's records of every length); a list or tuple of
 numbers as an array, of arrays as a tuple of arrays; an object (a recorded
 :class:`mrdamper.blocks.sources.Samples`, a road's
 :class:`mrdamper.blocks.roads.PeriodicQuintic`) as a named tuple of the
