@@ -31,18 +31,22 @@ def c_number(value):
     return text if any(c in text for c in ".en") else text + ".0"
 
 
-class Python:
-    """Plain Python: functions of floats and float vectors."""
+class _Reads:
+    """The reads every dialect prints alike: names, slots, signals and
+    packed numbers (an integer through ``integer``, a format of the
+    read)."""
 
-    indent = "    "
+    integer = "{}"
 
-    def __init__(self, kernel):
-        self.kernel = kernel
-
-    # -- expressions -------------------------------------------------------
     def expression(self, e):
-        method = getattr(self, "e_" + type(e).__name__)
+        method = getattr(self, "e_" + type(e).__name__, None)
+        if method is None:
+            raise self.unprintable(e)
         return method(e)
+
+    def unprintable(self, e):
+        return TypeError(f"a {type(e).__name__} has no "
+                         f"{type(self).__name__} form")
 
     def e_Name(self, e):
         return e.name
@@ -57,8 +61,20 @@ class Python:
         if e.kind == "bool":
             return f"(p[{e.offset}] != 0.0)"
         if e.kind == "int":
-            return f"np.int64(p[{e.offset}])"
+            return self.integer.format(f"p[{e.offset}]")
         return f"p[{e.offset}]"
+
+
+class Python(_Reads):
+    """Plain Python: functions of floats and float vectors."""
+
+    indent = "    "
+    integer = "np.int64({})"
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+
+    # -- expressions -------------------------------------------------------
 
     def e_PackedArray(self, e):
         d = e.descriptor
@@ -216,11 +232,13 @@ class Numba(Python):
                 in records.items()]
 
 
-class C:
+class C(_Reads):
     """C99: a function ``name(t, x, p, out)`` of the schedule as ``static
     void mr_<name>(double t, const double *x, const double *p, double
     *out)``; ``kernel(function)`` gives the printed kernel (its ``name``
     and ``width``); what has no C form raises ``refusal``."""
+
+    integer = "(double)(long long)({})"
 
     def __init__(self, kernel, refusal):
         self.kernel, self.refusal = kernel, refusal
@@ -231,27 +249,8 @@ class C:
         return self.refusal(f"{where}{what}")
 
     # -- expressions -------------------------------------------------------
-    def expression(self, e):
-        method = getattr(self, "e_" + type(e).__name__, None)
-        if method is None:
-            raise self.refuse(f"a {type(e).__name__} does not print as C")
-        return method(e)
-
-    def e_Name(self, e):
-        return e.name
-
-    def e_Element(self, e):
-        return f"{e.array}[{e.index}]"
-
-    def e_Signal(self, e):
-        return f"s{e.index}"
-
-    def e_Packed(self, e):
-        if e.kind == "bool":
-            return f"(p[{e.offset}] != 0.0)"
-        if e.kind == "int":
-            return f"(double)(long long)(p[{e.offset}])"
-        return f"p[{e.offset}]"
+    def unprintable(self, e):
+        return self.refuse(f"a {type(e).__name__} does not print as C")
 
     def not_a_number(self, e):
         raise self.refuse("the diagram holds a constant that is not a "
