@@ -327,6 +327,77 @@ def test_the_compiled_entry_point_is_loaded_from_the_disk_cache():
     assert done.stdout.split() == ["1", "0"]
 
 
+#: A module of two small entry points compiled as the integrator's are
+#: (:func:`mrdamper.engine.kernelcache.compile_entry_points`); run, it
+#: prints whether each was a miss of numba's disk cache in this process
+#: (compiled here) and the children it forked.
+TWO_ENTRIES = '''
+import os, sys
+import numba
+from numba import types
+from mrdamper.engine import kernelcache
+
+forks = []
+real_fork = os.fork
+def fork():
+    pid = real_fork()
+    if pid:
+        forks.append(pid)
+    return pid
+os.fork = fork
+
+@numba.njit(cache=True)
+def plain(x):
+    return x + 1.0
+
+@numba.njit(cache=True)
+def observed(x):
+    return x * 2.0
+
+entries = ((plain, types.float64(types.float64)),
+           (observed, types.float64(types.float64)))
+# both processes start compiling together (each waits for the other)
+ready = sys.argv[1]
+open(ready + "." + str(os.getpid()), "w").close()
+import glob, time
+while len(glob.glob(ready + ".*")) < 2:
+    time.sleep(0.001)
+kernelcache.compile_entry_points(entries)
+assert plain(1) == 2.0 and observed(3.0) == 6.0
+with_int = False
+try:
+    plain.compile(types.int64(types.int64))
+except RuntimeError:
+    with_int = True
+print(plain.stats.cache_misses.total(), observed.stats.cache_misses.total(),
+      len(forks), with_int)
+'''
+
+
+def test_a_cold_cache_compiles_the_entry_points_at_once_and_once(tmp_path):
+    """From an empty cache the first process forks a child that compiles
+    the second entry point into the cache (its own load is no miss),
+    while a second process started beside it waits on the lock and loads
+    both: nothing is compiled twice. Then, as numba's signature in the
+    decorator would, no other signature compiles."""
+    module = tmp_path / "two_entries.py"
+    module.write_text(TWO_ENTRIES)
+    env = {**os.environ, "PYTHONPATH": str(ROOT),
+           "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first, second = (subprocess.Popen([sys.executable, str(module),
+                                       str(tmp_path / "ready")],
+                                      env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.PIPE, text=True)
+                     for _ in range(2))
+    said = []
+    for run in (first, second):
+        out, err = run.communicate(timeout=300)
+        assert run.returncode == 0, err
+        said.append(out.split())
+    # one of them compiled the first entry point and forked for the
+    # second; the other compiled nothing and forked nothing
+    assert sorted(said) == [["0", "0", "0", "True"], ["1", "0", "1", "True"]]
+
 def best_ms(call, repeat=5):
     """The best of ``repeat`` wall times of ``call()``, in ms."""
     return min(timeit.repeat(call, number=1, repeat=repeat)) * 1e3

@@ -4,26 +4,26 @@ terminal events, run in machine code from start to end.
 Why: SciPy's integrators call the right-hand side back in Python at every
 stage of every step, so even a numba-compiled right-hand side pays a Python
 round trip per call. :func:`solve_segment` runs a whole segment compiled
-(:func:`solve_observed_segment` the same with an observer of its steps): the right-hand side ``rhs(t, x, p, dx)``
-and the event probe ``probe(t, x, p, g)`` arrive as numba first-class
-functions (:data:`KERNEL`), so each is compiled once per machine (explicit signature, numba's disk cache) and
-generated right-hand sides are compiled on their own. Python calls it
-through :func:`run_segment`: an :class:`OutputSpec` (output times, the
-stops it restarts at, an optional :class:`Observer`) in, a
+(:func:`solve_observed_segment` the same with an observer of its steps):
+the right-hand side ``rhs(t, x, p, dx)`` and the event probe ``probe(t, x,
+p, g)`` arrive as numba first-class functions (:data:`KERNEL`), so each
+entry point is compiled once per machine (one signature, numba's disk
+cache) and generated right-hand sides are compiled on their own. Python
+calls it through :func:`run_segment`: an :class:`OutputSpec` (output times,
+the stops it restarts at, an optional :class:`Observer`) in, a
 :class:`Segment` (its :class:`Status`, outputs and event) out.
 
-Methods (:data:`METHODS`, tableaus in :mod:`mrdamper.engine.tableaus`,
-one step for each family in :mod:`mrdamper.engine.stepping`, the
-step-size rules apart): ``RK45`` (0), Dormand-Prince 5(4), and ``RK23``
-(1), Bogacki-Shampine 3(2), as SciPy's methods of those names (tableau,
-RMS error norm, step-size controller, initial step, dense output
-``P``), so each takes SciPy's steps, both stepped by one explicit
-Runge-Kutta step; ``Rodas4`` (2),
-Hairer and Wanner's stiffly accurate Rosenbrock method of order 4(3)
-(``rodas.f``, METH=1) with its 3rd-order dense output, step-size rule and
-Gustafsson's predictive controller, the Jacobian and df/dt by one-sided
-differences, forward or backward per column, whichever is smaller (so a
-restart on a switching surface does not difference across the switch;
+Methods (:data:`METHODS`, tableaus in :mod:`mrdamper.engine.tableaus`, one
+step for each family in :mod:`mrdamper.engine.stepping`, the step-size
+rules apart): ``RK45`` (0), Dormand-Prince 5(4), and ``RK23`` (1),
+Bogacki-Shampine 3(2), as SciPy's methods of those names (tableau, RMS
+error norm, step-size controller, initial step, dense output ``P``), so
+each takes SciPy's steps, both stepped by one explicit Runge-Kutta step;
+``Rodas4`` (2), Hairer and Wanner's stiffly accurate Rosenbrock method of
+order 4(3) (``rodas.f``, METH=1) with its 3rd-order dense output, step-size
+rule and Gustafsson's predictive controller, the Jacobian and df/dt by
+one-sided differences, forward or backward per column, whichever is smaller
+(so a restart on a switching surface does not difference across the switch;
 kept across a rejected step), 2 n + 7 rhs calls a step.
 
 Events as ``solve_ivp``'s, all terminal: g_j = probe[j] - levels[j] (an
@@ -37,12 +37,12 @@ so a restart there sees the right-hand side after the switch.
 or to a step's end (its state, so t_end's column is the end state).
 
 With an :class:`Observer`, a segment takes the same steps (the same
-outputs, bit for bit) and also shows each accepted step to it (or, with
-a state layout, carries integrals as states outside the error control
-and shows the steps its screen picks: :func:`solve_observed_segment`,
-:mod:`mrdamper.engine.quadrature`), the outputs sampled on the step's dense output at given
-fractions of it (the step's own states at 0 and 1), for what is
-integrated over a run rather than read off its output times
+outputs, bit for bit) and also shows each accepted step to it (or, with a
+state layout, carries integrals as states outside the error control and
+shows the steps its screen picks: :func:`solve_observed_segment`,
+:mod:`mrdamper.engine.quadrature`), the outputs sampled on the step's dense
+output at given fractions of it (the step's own states at 0 and 1), for
+what is integrated over a run rather than read off its output times
 (:mod:`mrdamper.engine.steps`): nothing of the steps is stored.
 
 A non-finite rhs value rejects the trial step (factor 0.2), as SciPy's NaN
@@ -57,9 +57,9 @@ cache is keyed by every module of the engine
 (:mod:`mrdamper.engine.kernelcache`): editing any of them recompiles
 ``solve`` instead of loading a stale machine code.
 
-The evidence for this choice (compile and call costs, and the speed
-against SciPy's integrators): docs/evidence.md, section "The compiled
-integrator"; ``python3 tests/test_integrator.py`` measures it again.
+The evidence (compile and call costs, the speed against SciPy's): docs/
+evidence.md, "The compiled integrator"; ``python3 tests/test_integrator.py``
+measures it again.
 """
 
 import functools
@@ -73,7 +73,7 @@ from numba import types
 from numba.core.types.function_type import WrapperAddressProtocol
 from numba.core.typing.typeof import typeof_impl
 
-import mrdamper.engine.kernelcache  # noqa: F401  (keys numba's cache)
+from mrdamper.engine.kernelcache import compile_entry_points  # keys the cache
 from mrdamper.engine.events import (brentq_root, crossed_levels, emit_outputs,
                                     event_values, observed_step)
 from mrdamper.engine.restarts import ON_THE_LEVEL
@@ -127,7 +127,6 @@ SLIDE_SPAN_S = 1e-3
 
 
 # -- the loop over the steps ------------------------------------------------
-
 
 @JIT
 def explicit_tableau(method):
@@ -344,7 +343,7 @@ OBSERVED_SIGNATURE = SIGNATURE.return_type(
     types.int64[::1], OBSERVER)
 
 
-@numba.njit(SIGNATURE, cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
                   method, rtol, atol, max_step):
     """Integrate x' = rhs(t, x, p) from (t0, x0) through restarts at each
@@ -387,7 +386,7 @@ def solve_segment(rhs, probe, p, x0, t0, stops, t_eval, levels, directions,
                     np.empty(0, np.int64), rhs)
 
 
-@numba.njit(OBSERVED_SIGNATURE, cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def solve_observed_segment(rhs, probe, p, x0, t0, stops, t_eval, levels,
                            directions, method, rtol, atol, max_step, output,
                            observe, fractions, n_outputs, config, acc,
@@ -397,27 +396,32 @@ def solve_observed_segment(rhs, probe, p, x0, t0, stops, t_eval, levels,
 
     With an empty ``layout`` every step is shown. With ``layout`` = [nc,
     ns, ni] (explicit methods only, 0 < nc <= ns <= ni <= x0.size) the
-    state carries
-    more than the controlled states x0[:nc]: x0[nc:ni] are integrated
-    along, outside the error control (the step-size rule, the first
-    step's size and the finiteness test see x0[:nc] alone, so the steps
-    and the controlled states are those of the plain solve, bit for bit),
-    their stage values formed for x0[nc:ns] (states the rhs reads: a
-    filter) and not for x0[ns:ni] (quadratures, which it does not); the
+    state carries more than the controlled states x0[:nc]: x0[nc:ni] are
+    integrated along, outside the error control (the step-size rule, the
+    first step's size and the finiteness test see x0[:nc] alone, so the
+    steps and the controlled states are those of the plain solve, bit for
+    bit), their stage values formed for x0[nc:ns] (states the rhs reads:
+    a filter) and not for x0[ns:ni] (quadratures, which it does not); the
     rhs's values at x0[ni:] are signals, never integrated. ``y_out`` then
     holds the controlled states alone (nc rows), the dense output is
     formed for the rest only where an event needs it, and ``x_event``
-    holds the whole state. After every
-    accepted step ``screen(t_a, ends, config, acc)`` is called with
-    ``ends`` = [t_b, fresh, h, those signals at t_a, at t_b] (fresh 1.0 on
-    the call's first step; at its later stops the state goes on as it
-    was, and the screen may go on from the steps before): where it sets
-    ``ends[1]`` nonzero, the step is
-    shown to ``observe`` as above; a step stopped by an event always is."""
+    holds the whole state. After every accepted step ``screen(t_a, ends,
+    config, acc)`` is called with ``ends`` = [t_b, fresh, h, those
+    signals at t_a, at t_b] (fresh 1.0 on the call's first step; at its
+    later stops the state goes on as it was, and the screen may go on
+    from the steps before): where it sets ``ends[1]`` nonzero, the step
+    is shown to ``observe`` as above; a step stopped by an event always is."""
     return _through(rhs, probe, p, x0, t0, stops, t_eval, levels,
                     directions, method, rtol, atol, max_step, True, output,
                     observe, fractions, n_outputs, config, acc, layout,
                     screen)
+
+
+#: The entry points, each compiled for its signature alone at import
+#: (:func:`mrdamper.engine.kernelcache.compile_entry_points`).
+ENTRY_POINTS = ((solve_segment, SIGNATURE),
+                (solve_observed_segment, OBSERVED_SIGNATURE))
+compile_entry_points(ENTRY_POINTS)
 
 
 @numba.njit(KERNEL, cache=True)

@@ -11,9 +11,16 @@ them recompiles every kernel of those folders. Importing this module puts
 them first in numba's list; a function of another file (a generated
 diagram module, whose name is already its source's digest) keeps numba's
 own locators.
+
+:func:`compile_entry_points` compiles the integrator's two entry points
+for their signatures at its import: on a cold cache both at once, and
+once however many processes start together.
 """
 
+import contextlib
 import hashlib
+import os
+import threading
 from pathlib import Path
 
 from numba.core import caching
@@ -89,3 +96,76 @@ def install():
 
 
 install()
+
+
+def _in_disk_cache(dispatcher, signature):
+    """Whether numba's disk cache holds ``dispatcher`` compiled for
+    ``signature`` (numba's own lookup, as its ``compile`` makes it; a
+    numba without that lookup counts as holding nothing)."""
+    cache = getattr(dispatcher, "_cache", None)
+    try:
+        return cache.load_overload(signature, dispatcher.targetctx) \
+            is not None
+    except AttributeError:
+        return False
+
+
+@contextlib.contextmanager
+def _compiling(dispatcher):
+    """Hold an exclusive lock (``flock``) on a file beside
+    ``dispatcher``'s disk cache for the block, so that processes started
+    together on a cold cache (a pool's workers, a test suite's) compile
+    the entry points once, the others waiting and then loading them. No
+    lock where there is no ``fcntl`` or the folder cannot be written."""
+    try:
+        import fcntl
+        folder = dispatcher._cache._cache_path
+        os.makedirs(folder, exist_ok=True)
+        held = open(os.path.join(folder, "entry-points.lock"), "a")
+    except (ImportError, AttributeError, OSError):
+        yield
+        return
+    with held:
+        fcntl.flock(held, fcntl.LOCK_EX)
+        yield
+
+
+def compile_entry_points(entries):
+    """Compile each of ``entries`` ((dispatcher, signature) pairs: the
+    integrator's plain and observed forms, :data:`mrdamper.engine.
+    integrator.ENTRY_POINTS`) for its signature alone, or load it from
+    numba's disk cache, as a signature given to ``numba.njit`` would at
+    import (every call is then converted to that signature, and no other
+    is compiled).
+
+    From a cold cache (under a lock: :func:`_compiling`) the two compile
+    at once, on two cores: a forked child compiles the observed form
+    into the disk cache while this process compiles the plain one, then
+    loads the other from the cache (one after the other they take 39 s
+    here, at once 30 s: docs/evidence.md, "The compiled integrator"). A
+    child that fails leaves nothing in the cache, and this process
+    compiles the form itself. One core, a process with other threads
+    (which a fork would leave behind, holding their locks) or no
+    ``fork``: one after the other."""
+    if all(_in_disk_cache(d, signature) for d, signature in entries):
+        for dispatcher, signature in entries:
+            dispatcher.compile(signature)
+            dispatcher.disable_compile()
+        return
+    with _compiling(entries[0][0]):
+        cold = [d for d, signature in entries
+                if not _in_disk_cache(d, signature)]
+        child = None
+        if (len(cold) == 2 and (os.cpu_count() or 1) > 1
+                and hasattr(os, "fork") and threading.active_count() == 1):
+            child = os.fork()
+            if child == 0:     # the child: the observed form into the cache
+                try:
+                    entries[1][0].compile(entries[1][1])
+                finally:
+                    os._exit(0)
+        for k, (dispatcher, signature) in enumerate(entries):
+            if child is not None and k == 1:
+                os.waitpid(child, 0)
+            dispatcher.compile(signature)
+            dispatcher.disable_compile()
