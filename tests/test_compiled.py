@@ -178,6 +178,20 @@ def test_records_of_any_length_share_one_module():
     assert paths[0] == paths[1]
 
 
+@pytest.mark.parametrize("items", [
+    [0.5, 2, -3.0], (1, 2), [], [True, 1.5], [np.float64(1.0), 2],
+    [np.int32(3), 0.25], [np.bool_(True), 1.0], [1.0, "a"], [[1.0], [2.0]],
+    (1.0, None), [np.array(1.0), 2.0], [1.0, 2 ** 80]],
+    ids=lambda items: repr(items)[:24])
+def test_a_list_is_one_array_exactly_when_it_holds_numbers_alone(items):
+    """The packer's fast test (the set of the items' types) gives what
+    the test of every item does: an array where each is an int, a float
+    or a numpy number, else each item packed on its own."""
+    from mrdamper.engine.codegen import _numbers
+    assert _numbers(items) == all(isinstance(v, (int, float, np.number))
+                                  for v in items)
+
+
 #: The Python backend's default (LSODA, rtol = atol = 1e-10) is itself
 #: about 1e-5 N from converged on the quarter car, and 2e-6 N at 1e-12 on
 #: the bump (against LSODA at 1e-13 and the compiled backend at RK45

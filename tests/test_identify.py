@@ -65,6 +65,28 @@ def test_reversals_are_the_zeros_of_the_played_velocity():
     assert np.allclose(np.interp(linear, t, v), 0.0, atol=1e-15)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_the_roots_solved_where_they_can_be_are_scipys(seed):
+    """:func:`spline_roots` against SciPy's ``roots`` of the whole
+    spline: a noisy recorded-like velocity (a random walk on a slow
+    sine, some samples exactly on the level) at levels across its range,
+    at a sample's own value, and where it stays flat (no roots)."""
+    from scipy.interpolate import CubicSpline
+    from mrdamper.blocks.sources import spline_roots
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0.0, 5.0, 3000))
+    v = np.sin(2.0 * t) + np.cumsum(rng.normal(0.0, 0.01, t.size))
+    v[rng.integers(0, t.size, 50)] = 0.25
+    v[:200] = 0.7                       # flat: the level 0.7 there
+    for level in [*rng.uniform(v.min(), v.max(), 10), v[1234], 0.25, 0.7,
+                  v.max() + 1.0]:
+        spline = CubicSpline(t, v - level)
+        expected = spline.roots(extrapolate=False)
+        found = spline_roots(spline)
+        assert np.array_equal(np.unique(found),
+                              np.unique(expected[np.isfinite(expected)]))
+
+
 def test_steps_are_the_kinks_of_a_stepped_current_only():
     t = np.arange(0, 101) / 100.0
     i = np.where(t < 0.305, 0.0, 2.0)

@@ -199,7 +199,7 @@ class _Packer:
                               if value.typecode == "d" else np.array(value),
                               what)
         if isinstance(value, (list, tuple)):
-            if all(isinstance(v, (int, float, np.number)) for v in value):
+            if _numbers(value):
                 return self.array(np.asarray(value, dtype=float), what)
             items = [self.value(v, f"{what}[{k}]", used)
                      for k, v in enumerate(value)]
@@ -224,6 +224,16 @@ class _Packer:
             tails.append(np.ascontiguousarray(values, dtype=float).ravel())
             start += values.size
         return np.concatenate([head, *tails]) if tails else head
+
+
+def _numbers(items):
+    """Whether the list or tuple ``items`` holds numbers alone (ints,
+    floats, numpy's), packed as one array. Plain floats and ints are
+    told by their types' set, in C; the test of each item in Python took
+    a fifth of a simulation of a 52,000-sample record (its playback's
+    times), and is left for the other kinds."""
+    return set(map(type, items)) <= {float, int} or all(
+        isinstance(v, (int, float, np.number)) for v in items)
 
 
 # -- the generated module ------------------------------------------------------
