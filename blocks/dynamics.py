@@ -1,5 +1,7 @@
 """Dynamic blocks: the subsystems of Chapter 3 that hold a state."""
 
+import numpy as np
+
 from mrdamper.blocks import Block, Crossing, leaf
 
 
@@ -112,6 +114,16 @@ def internal_displacement_outputs(y, z, x, xdot, alpha, c0, c1, k0):
     return y, internal_velocity(y, z, x, xdot, alpha, c0, c1, k0)
 
 
+def internal_displacement_many(y, z, x, xdot, alpha, c0, c1, k0):
+    """:func:`internal_displacement_outputs` at many times (rows of
+    values): the same operations element by element, the same numbers."""
+    damping = np.asarray(c0 + c1)
+    held = damping == 0.0
+    rate = (alpha * z + c0 * xdot + k0 * (x - y)) / np.where(held, 1.0,
+                                                             damping)
+    return y, np.where(held, 0.0, rate)
+
+
 def internal_displacement(params=None, name="internal_displacement"):
     """Internal displacement y of the modified Bouc-Wen model, Eq 2.7 (Fig 3.17).
 
@@ -130,7 +142,8 @@ def internal_displacement(params=None, name="internal_displacement"):
         "mrdamper.blocks.dynamics.internal_displacement",
         ("dy/dt = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)   (2.7)",),
         update=internal_velocity, output=internal_displacement_outputs,
-        params=("k0",))
+        params=("k0",), vectorized=True,
+        array_output=internal_displacement_many)
     return leaf(block, inputs=["z", "x", "xdot", "alpha", "c0", "c1"],
                 outputs=["y", "ydot"], states=["y"], params=params, name=name)
 
