@@ -320,3 +320,44 @@ def test_a_run_the_model_cannot_finish_is_reported_and_the_study_goes_on():
     assert run_name("C", "passive 0 A") in names
     assert "skyhook" not in entry["controller_params"]
     assert "hybrid" in entry["controller_params"]
+
+
+def test_the_measured_dampers_runs_start_when_its_fit_ends_not_at_collect():
+    """The measured damper's runs go to the executor as soon as
+    ``measured()`` returns (the car's fit ended), while the caller has
+    not yet asked for the study's result; a failed fit is raised where
+    the result is collected."""
+    import threading
+    from concurrent.futures import Future
+    from mrdamper.studies.measured import car_damper
+    from mrdamper.studies.ridestudy import quarter_car_study
+
+    submitted, fitted = [], threading.Event()
+
+    class Immediate:
+        def submit(self, function, ride):
+            submitted.append(ride.name)
+            future = Future()
+            future.set_result(({"metrics": {}}, None, 0.0))
+            return future
+
+    def measured():
+        fitted.wait(timeout=60)
+        return car_damper()
+    collect = quarter_car_study(Immediate(), duration=2.0, measured=measured)
+    plain = len(submitted)
+    assert not any("measured" in name for name in submitted)
+    fitted.set()
+    for _ in range(600):                 # the thread submits them
+        if len(submitted) > plain:
+            break
+        threading.Event().wait(0.01)
+    more = submitted[plain:]
+    assert more and all("measured" in name for name in more)
+    entry, _ = collect()
+    assert {run["name"] for run in entry["runs"]} == set(submitted)
+
+    def failing():
+        raise RuntimeError("the fit failed")
+    with pytest.raises(RuntimeError, match="the fit failed"):
+        quarter_car_study(Immediate(), duration=2.0, measured=failing)()

@@ -22,7 +22,9 @@ reproduce --ride-duration``, 100 s by default), the bump for its 5 s, the
 sweep for :func:`sweep_duration` (its 60 s unless the study is short).
 """
 
+import threading
 import time
+from concurrent.futures import Future
 
 import numpy as np
 
@@ -276,12 +278,13 @@ def quarter_car_study(executor, duration=DURATIONS_S["random"],
                       finished=None, backend=None, measured=None):
     """Start the runs of Table 3.1's dampers and the linear one on
     ``executor`` (on ``backend``, see
-    :class:`mrdamper.engine.simulation.Scenario`); returns a function
-    that starts the measured damper's runs, once ``measured()`` gives the
-    damper (it may wait for its fit; :func:`study_rides`), waits for
-    every run and gives (the results' ``quarter_car`` entry, the thinned
-    responses by run name). Without ``measured`` the study has no
-    measured damper.
+    :class:`mrdamper.engine.simulation.Scenario`), and the measured
+    damper's runs as soon as ``measured()`` gives the damper (it may wait
+    for its fit: a thread waits for it, so that those runs join the queue
+    when the fit ends rather than when the caller collects;
+    :func:`study_rides`); returns a function that waits for every run and
+    gives (the results' ``quarter_car`` entry, the thinned responses by
+    run name). Without ``measured`` the study has no measured damper.
 
     ``finished(name, seconds)``, if given, is called as each run ends (in
     the executor's thread), for progress lines."""
@@ -300,14 +303,25 @@ def quarter_car_study(executor, duration=DURATIONS_S["random"],
         if not future.cancelled() and future.exception() is None:
             finished(name, future.result()[2])
     start(rides)
+    waiting = Future()
+
+    def start_measured():
+        try:
+            damper = None if measured is None else measured()
+            if damper is not None:
+                more = study_rides(duration, backend, damper)
+                start(more)
+                rides.extend(more)
+        except BaseException as err:     # given to collect(), raised there
+            waiting.set_exception(err)
+        else:
+            waiting.set_result(damper)
+    threading.Thread(target=start_measured, name="measured-rides",
+                     daemon=True).start()
 
     def collect():
         from mrdamper.constants.vehicle import QUARTER_CAR
-        damper = None if measured is None else measured()
-        if damper is not None:
-            more = study_rides(duration, backend, damper)
-            start(more)
-            rides.extend(more)
+        damper = waiting.result()
         order = {(key, label): k for k, (key, label) in enumerate(
             (key, label) for key in ROADS for label in VARIANTS)}
         from mrdamper.engine.restarts import SimulationError
