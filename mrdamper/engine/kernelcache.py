@@ -131,41 +131,44 @@ def _compiling(dispatcher):
 
 
 def compile_entry_points(entries):
-    """Compile each of ``entries`` ((dispatcher, signature) pairs: the
-    integrator's plain and observed forms, :data:`mrdamper.engine.
-    integrator.ENTRY_POINTS`) for its signature alone, or load it from
-    numba's disk cache, as a signature given to ``numba.njit`` would at
-    import (every call is then converted to that signature, and no other
-    is compiled).
+    """Compile the integrator's plain and observed forms (``entries``:
+    two (dispatcher, signature) pairs, :data:`mrdamper.engine.integrator.
+    ENTRY_POINTS`) for their signatures alone, or load them from numba's
+    disk cache, as a signature given to ``numba.njit`` would at import
+    (every call is then converted to that signature, and no other is
+    compiled).
 
-    From a cold cache (under a lock: :func:`_compiling`) the two compile
-    at once, on two cores: a forked child compiles the observed form
-    into the disk cache while this process compiles the plain one, then
-    loads the other from the cache (one after the other they take 39 s
-    here, at once 30 s: docs/evidence.md, "The compiled integrator"). A
-    child that fails leaves nothing in the cache, and this process
-    compiles the form itself. One core, a process with other threads
-    (which a fork would leave behind, holding their locks) or no
-    ``fork``: one after the other."""
-    if all(_in_disk_cache(d, signature) for d, signature in entries):
+    When the cache lacks the observed form (the two are keyed alike, so
+    a cold cache lacks both), under a lock (:func:`_compiling`), the two
+    compile at once, on two cores: a forked child compiles the observed
+    form into the disk cache while this process compiles the plain one,
+    then loads the other from the cache (one after the other they take
+    39 s here, at once 30 s: docs/evidence.md, "The compiled
+    integrator"). A child that fails leaves nothing in the cache, and
+    this process compiles the form itself. One core, a process with other
+    threads (which a fork would leave behind, holding their locks) or no
+    ``fork``: one after the other. A warm cache costs one lookup more
+    than numba's own (0.04 s)."""
+    (plain, plain_signature), (observed, observed_signature) = entries
+    if _in_disk_cache(observed, observed_signature):
         for dispatcher, signature in entries:
             dispatcher.compile(signature)
             dispatcher.disable_compile()
         return
-    with _compiling(entries[0][0]):
-        cold = [d for d, signature in entries
-                if not _in_disk_cache(d, signature)]
+    with _compiling(observed):
         child = None
-        if (len(cold) == 2 and (os.cpu_count() or 1) > 1
-                and hasattr(os, "fork") and threading.active_count() == 1):
+        if (not _in_disk_cache(observed, observed_signature)
+                and (os.cpu_count() or 1) > 1 and hasattr(os, "fork")
+                and threading.active_count() == 1):
             child = os.fork()
             if child == 0:     # the child: the observed form into the cache
                 try:
-                    entries[1][0].compile(entries[1][1])
+                    observed.compile(observed_signature)
                 finally:
                     os._exit(0)
-        for k, (dispatcher, signature) in enumerate(entries):
-            if child is not None and k == 1:
-                os.waitpid(child, 0)
-            dispatcher.compile(signature)
+        plain.compile(plain_signature)
+        if child is not None:
+            os.waitpid(child, 0)
+        observed.compile(observed_signature)
+        for dispatcher, _ in entries:
             dispatcher.disable_compile()
