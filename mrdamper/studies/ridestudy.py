@@ -307,7 +307,7 @@ def quarter_car_study(executor, duration=DURATIONS_S["random"],
 
     def start_measured():
         try:
-            damper = None if measured is None else measured()
+            damper = measured()
             if damper is not None:
                 more = study_rides(duration, backend, damper)
                 start(more)
@@ -316,8 +316,11 @@ def quarter_car_study(executor, duration=DURATIONS_S["random"],
             waiting.set_exception(err)
         else:
             waiting.set_result(damper)
-    threading.Thread(target=start_measured, name="measured-rides",
-                     daemon=True).start()
+    if measured is None:
+        waiting.set_result(None)
+    else:
+        threading.Thread(target=start_measured, name="measured-rides",
+                         daemon=True).start()
 
     def collect():
         from mrdamper.constants.vehicle import QUARTER_CAR
