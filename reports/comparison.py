@@ -293,9 +293,10 @@ def context(comparison, figures, title):
             "max_marks": MAX_MARKS, "slices": SLICES}
 
 
-def render_html(ctx):
-    """The comparison page as one HTML string (CSS and SVG inline)."""
-    return environment().get_template("compare.html.j2").render(**ctx)
+def render_html(ctx, figures="inline"):
+    """The comparison page as one HTML string (CSS inline, the SVG figures
+    ``figures``: a key of :data:`mrdamper.reports.report.FIGURE_FORMS`)."""
+    return environment(figures).get_template("compare.html.j2").render(**ctx)
 
 
 def entity(*parts):
@@ -425,11 +426,11 @@ def write_comparison(out_dir, comparison, title=None, json_only=False):
                                stem)
         paths += [svg, png]
         figures.append((stem, svg.read_text(encoding="utf-8")))
-    html = render_html(context(comparison, figures, title))
+    ctx = context(comparison, figures, title)
     paths.append(out_dir / "compare.html")
-    write_text(paths[-1], html)
+    write_text(paths[-1], render_html(ctx))
     paths.append(out_dir / "compare.pdf")
-    write_pdf(html, paths[-1])
+    write_pdf(render_html(ctx, figures="image"), paths[-1])
     paths.append(out_dir / "compare.rrd")
     write_rrd(paths[-1], comparison, title)
     return paths

@@ -410,7 +410,29 @@ def _number(value, digits=None):
     return f"{value:.6g}"
 
 
-def environment():
+def figure_image(svg):
+    """An inline SVG figure as an image of it (``<img>`` of a data URI),
+    as the PDF lays it out. WeasyPrint takes every element of an inline
+    SVG through the page's HTML parser and CSS cascade, and an image's SVG
+    through its own parser alone: the report's 30 figures typeset in 4 s
+    as images against 9.5 s inline, on pages that look the same
+    (docs/evidence.md, "The report's tail")."""
+    import base64
+    data = base64.b64encode(str(svg).encode("utf-8")).decode("ascii")
+    return jinja2.utils.markupsafe.Markup(
+        f'<img class="figure" alt="" src="data:image/svg+xml;base64,{data}">')
+
+
+#: How :func:`environment`'s ``safe_svg`` filter puts a figure's SVG in the
+#: page: inline (the HTML file: its text selectable, its ids linked) or as
+#: an image (the page the PDF is typeset from, :func:`figure_image`).
+FIGURE_FORMS = {"inline": jinja2.utils.markupsafe.Markup,
+                "image": figure_image}
+
+
+def environment(figures="inline"):
+    """The templates' environment; ``figures``, a key of
+    :data:`FIGURE_FORMS`."""
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         autoescape=jinja2.select_autoescape(["html", "j2"]),
@@ -418,13 +440,14 @@ def environment():
         lstrip_blocks=True)
     env.filters["num"] = _number
     env.filters["md"] = inline_markdown
-    env.filters["safe_svg"] = jinja2.utils.markupsafe.Markup
+    env.filters["safe_svg"] = FIGURE_FORMS[figures]
     return env
 
 
-def render_html(ctx):
-    """The report page as one HTML string (CSS and SVG inline)."""
-    return environment().get_template("report.html.j2").render(**ctx)
+def render_html(ctx, figures="inline"):
+    """The report page as one HTML string (CSS inline, the SVG figures
+    ``figures``: a key of :data:`FIGURE_FORMS`)."""
+    return environment(figures).get_template("report.html.j2").render(**ctx)
 
 
 def write_pdf(html, path):
@@ -457,14 +480,25 @@ def write_report(out_dir, results, stream=None, timings=None):
     ctx = context(out_dir, results)
     ctx["timings"].update(timings or {})
     html = render_html(ctx)
+    typeset = render_html(ctx, figures="image")
     with atomic_path(out_dir / "report.html") as tmp:
         tmp.write_text(html, encoding="utf-8")
     if stream:
         print(f"report: report.html in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
     started = time.perf_counter()
-    write_pdf(html, out_dir / "report.pdf")
+    write_pdf(typeset, out_dir / "report.pdf")
     if stream:
         print(f"report: report.pdf in {time.perf_counter() - started:.1f} s",
               file=stream, flush=True)
     return out_dir / "report.html", out_dir / "report.pdf"
+
+
+def report_lines(out_dir, results, timings):
+    """:func:`write_report` into ``out_dir``; its progress lines (for a
+    process of its own: ``mrdamper reproduce`` lays the report out in one,
+    :func:`mrdamper.pipelines.reproduce.report_apart`)."""
+    import io
+    said = io.StringIO()
+    write_report(Path(out_dir), results, stream=said, timings=timings)
+    return said.getvalue().splitlines()

@@ -525,6 +525,50 @@ def test_pdf_figures_are_vectors(built):
         assert "Displacement (m)" in text and "measured" in text, page
 
 
+FIGURE_IMAGE = re.compile(
+    r'<img class="figure" alt="" src="data:image/svg\+xml;base64,([^"]+)">')
+
+
+def _page_images(pdf, folder):
+    done = subprocess.run([tool("pdftoppm"), "-r", "50", "-png", str(pdf),
+                           str(folder / "page")], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return [np.asarray(Image.open(p).convert("L"), float)
+            for p in sorted(folder.glob("page-*.png"))]
+
+
+def test_the_pdf_typesets_the_figures_the_page_inlines(built, tmp_path):
+    """The PDF is typeset from the page with each inline SVG figure given
+    as an image of the same SVG (mrdamper.reports.report.figure_image):
+    the two pages are the same HTML but for that, and a page of a Chapter
+    3 drawing and a Chapter 4 figure prints the same either way."""
+    import base64
+    from mrdamper.reports.report import (context, figure_image,
+                                         render_html, write_pdf)
+    ctx = context(built["out"], built["results"])
+    inline, image = render_html(ctx), render_html(ctx, figures="image")
+    svgs = [base64.b64decode(m).decode() for m in
+            FIGURE_IMAGE.findall(image)]
+    assert len(svgs) >= 20
+    assert FIGURE_IMAGE.sub(lambda m: base64.b64decode(m.group(1)).decode(),
+                            image) == inline
+    head = inline[:inline.index("<body")]
+    chosen = [svgs[0], next(s for s in svgs if "matplotlib" in s[:2000])]
+    pages = {}
+    for form, put in (("inline", str), ("image", figure_image)):
+        body = "".join(f"<figure>{put(svg)}</figure>" for svg in chosen)
+        folder = tmp_path / form
+        folder.mkdir()
+        write_pdf(f"{head}<body>{body}</body></html>", folder / "x.pdf")
+        pages[form] = _page_images(folder / "x.pdf", folder)
+    assert len(pages["inline"]) == len(pages["image"]) >= 1
+    for a, b in zip(pages["inline"], pages["image"]):
+        assert a.shape == b.shape
+        assert (a < 160).mean() > 0.01                  # not blank
+        assert np.abs(a - b).max() <= 8
+
+
 def test_pdf_text_holds_every_table(pdf_text, tracking_peaks):
     text = " ".join(pdf_text.split())
     for current, thesis in TABLE_4_1_PEAK_N.items():
