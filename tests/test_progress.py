@@ -4,7 +4,7 @@ a clock the test sets."""
 import io
 import threading
 
-from mrdamper.studies.progress import WIDTH, Progress
+from mrdamper.studies.progress import WIDTH, LineStream, Progress
 
 
 class Clock:
@@ -90,3 +90,31 @@ def test_the_busy_time_is_the_union_of_the_spans():
     from mrdamper.studies.progress import busy_time
     assert busy_time([(0, 2), (1, 3), (5, 6), (5.5, 5.7)]) == 4.0
     assert busy_time([(3, 4)]) == 1.0
+
+
+def test_a_line_printed_by_one_thread_is_not_cut_by_another():
+    """``print`` writes its text, then its newline: a second thread's line
+    between the two stays out of the first one's (the reproduce's
+    identification and quarter-car threads once printed one line)."""
+    out = io.StringIO()
+    stream = LineStream(out)
+    first, second = threading.Event(), threading.Event()
+
+    def other():
+        first.wait()
+        print("quarter car: 8/33 runs", file=stream, flush=True)
+        second.set()
+    thread = threading.Thread(target=other)
+    thread.start()
+    stream.write("identification: 47 runs in 4.6 s")   # print's first write
+    first.set()
+    second.wait()
+    stream.write("\n")                                  # and its second
+    thread.join()
+    assert out.getvalue() == ("quarter car: 8/33 runs\n"
+                              "identification: 47 runs in 4.6 s\n")
+    # a line without its newline yet is held; several lines at once pass
+    stream.write("a\nb\nc")
+    assert out.getvalue().endswith("a\nb\n")
+    stream.write("\n")
+    assert out.getvalue().endswith("a\nb\nc\n")

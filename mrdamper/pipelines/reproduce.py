@@ -19,7 +19,7 @@ from mrdamper.studies.identification.study import identification_results
 from mrdamper.studies.measured import CAR_MODEL, car_damper
 from mrdamper.studies.measured import MODELS as MEASURED_MODELS
 from mrdamper.studies.measured import submit as submit_measured
-from mrdamper.studies.progress import Progress
+from mrdamper.studies.progress import LineStream, Progress
 from mrdamper.studies.ridestudy import (ROADS, VARIANTS, prepare_study,
                                         quarter_car_study)
 from mrdamper.engine.simulation import DEFAULT_SOLVER
@@ -154,7 +154,8 @@ def run_sections(todo, done, finished, stream=sys.stderr,
                  ride_duration=DURATIONS_S["random"], backend=None,
                  measured_models=MEASURED_MODELS):
     """Run the sections ``todo`` on one pool, each given to
-    ``finished(name, result)`` as it ends (``done`` holds the sections
+    ``finished(name, result, pool)`` as it ends, with the pool for what
+    follows from it (``done`` holds the sections
     taken from the cache: the quarter car takes its measured damper from
     ``done["measured"]`` when that section does not run).
 
@@ -202,14 +203,15 @@ def run_sections(todo, done, finished, stream=sys.stderr,
             entries, responses = thesis.thesis_results(
                 responses, progress, stream, executor=pool,
                 tunings=tunings, backend=backend)
-            finished("thesis", {"entries": entries, "responses": responses})
+            finished("thesis", {"entries": entries, "responses": responses},
+                     pool)
         if "identification" in todo:
             finished("identification", {"entries": {
-                "identification": identification.result()}})
+                "identification": identification.result()}}, pool)
         if "quarter-car" in todo:
             entry, ride_responses = study()
             finished("quarter-car", {"entries": {"quarter_car": entry},
-                                     "responses": ride_responses})
+                                     "responses": ride_responses}, pool)
         if "measured" in todo:
             measured_damper, overlays = measured()
             # the fit times are the report's, not results.json's (two runs
@@ -219,7 +221,7 @@ def run_sections(todo, done, finished, stream=sys.stderr,
             finished("measured", {
                 "entries": {"measured_damper": measured_damper},
                 "overlays": overlays, "fit_times": fit_times,
-                "car_damper": measured.car_damper()})
+                "car_damper": measured.car_damper()}, pool)
         for future in prepared:   # a failure to prepare is a failure
             future.result()
 
@@ -240,21 +242,40 @@ def draw_figures(out_dir, name, result):
                                   result["overlays"])
 
 
-def section_figures(out_dir, name, result, key, fresh=False):
-    """:func:`draw_figures`, or the files it wrote for the same result and
-    the same drawing code copied from the cache
-    (:func:`mrdamper.pipelines.sections.figures_digest`; ``fresh``: drawn
-    again, and cached anew)."""
+def figure_files(out_dir, name, result):
+    """Section ``name``'s figures drawn from its ``result``
+    (:func:`draw_figures`) in a temporary folder inside ``out_dir``: what
+    :func:`section_figures` caches, ``{"said": what results.json says of
+    them, "files": {path relative to out_dir: bytes}}``. Module-level, so
+    that a worker process draws them."""
+    with tempfile.TemporaryDirectory(dir=out_dir) as drawn:
+        drawn = Path(drawn)
+        said = draw_figures(drawn, name, result)
+        return {"said": said, "files": {
+            str(p.relative_to(drawn)): p.read_bytes()
+            for p in sorted(drawn.rglob("*")) if p.is_file()}}
+
+
+def figures_cached(name, key):
+    """Whether the cache holds section ``name``'s figures for the result
+    under the digest ``key`` (:func:`section_figures` reads them)."""
+    return sections.path(f"{name}.figures",
+                         sections.figures_digest(name, key)).exists()
+
+
+def section_figures(out_dir, name, result, key, fresh=False, drawn=None):
+    """Section ``name``'s figures written into ``out_dir``: ``drawn`` (what
+    :func:`figure_files` gave, drawn in a worker while other sections
+    ran), else the files drawn for the same result and the same drawing
+    code copied from the cache
+    (:func:`mrdamper.pipelines.sections.figures_digest`), else drawn here
+    (``fresh``: never from the cache); what is drawn is cached anew."""
     figures_key = sections.figures_digest(name, key)
     label = f"{name}.figures"
-    found = None if fresh else sections.load(label, figures_key)
-    if found is None:
-        with tempfile.TemporaryDirectory(dir=out_dir) as drawn:
-            drawn = Path(drawn)
-            said = draw_figures(drawn, name, result)
-            found = {"said": said, "files": {
-                str(p.relative_to(drawn)): p.read_bytes()
-                for p in sorted(drawn.rglob("*")) if p.is_file()}}
+    cached = None if drawn is not None or fresh else \
+        sections.load(label, figures_key)
+    found = drawn or cached or figure_files(out_dir, name, result)
+    if cached is None:
         sections.store(label, figures_key, found)
     for relative, content in found["files"].items():
         target = out_dir / relative
@@ -264,15 +285,15 @@ def section_figures(out_dir, name, result, key, fresh=False):
 
 
 def section_outputs(out_dir, name, result, key, stream=sys.stderr,
-                    fresh=False):
+                    fresh=False, drawn=None):
     """What the report needs of section ``name``'s ``result`` (under the
     digest ``key``) written into ``out_dir``: its figures
-    (:func:`section_figures`) and the thesis's MATLAB folder. Returns (the
-    section's entries of ``results.json``, its entries of
-    ``results["figures"]``)."""
+    (:func:`section_figures`, ``drawn`` already or not) and the thesis's
+    MATLAB folder. Returns (the section's entries of ``results.json``, its
+    entries of ``results["figures"]``)."""
     entries, figures = dict(result["entries"]), {}
     if name in sections.FIGURES:
-        figures = section_figures(out_dir, name, result, key, fresh)
+        figures = section_figures(out_dir, name, result, key, fresh, drawn)
     if name == "thesis":
         started = time.perf_counter()
         written = write_matlab_folder(out_dir / "matlab", result["responses"])
@@ -327,11 +348,18 @@ def write_results(out_dir, stream=sys.stderr,
         print(f"section {name}: running ({keys[name][:12]})", file=stream,
               flush=True)
 
-    def finished(name, result):
+    drawing = {}
+
+    def finished(name, result, pool):
         done[name] = result
         kept = sections.store(name, keys[name], result)
         print(f"section {name}: done, cached as {kept.name}", file=stream,
               flush=True)
+        # its figures drawn by a worker while the other sections run
+        if name in sections.FIGURES and (
+                fresh or not figures_cached(name, keys[name])):
+            drawing[name] = pool.submit(figure_files, str(out_dir), name,
+                                        result)
     if todo:
         run_sections(todo, done, finished, stream, ride_duration, backend,
                      measured_models)
@@ -343,8 +371,9 @@ def write_results(out_dir, stream=sys.stderr,
                        "+-Imin/B, +-Imax/B)"}}
     figures = {}
     for name in (n for n in SECTIONS if n in chosen):
+        drawn = drawing[name].result() if name in drawing else None
         entries, more = section_outputs(out_dir, name, done[name],
-                                        keys[name], stream, fresh)
+                                        keys[name], stream, fresh, drawn)
         results.update(entries)
         figures.update(more)
     results["figures"] = figures
@@ -370,29 +399,34 @@ def release_memory():
         pass
 
 
-def report_lines(out_dir, results, timings):
-    """:func:`mrdamper.reports.report.write_report` into ``out_dir``; its
-    progress lines (run in :func:`report_apart`'s process)."""
-    import io
-    from mrdamper.reports.report import write_report
-    said = io.StringIO()
-    write_report(Path(out_dir), results, stream=said, timings=timings)
-    return said.getvalue().splitlines()
+#: What the report's process imports as it starts, while the sections
+#: run (:func:`report_process`).
+REPORT_MODULES = ("mrdamper.reports.report", "weasyprint")
 
 
-def report_apart(out_dir, results, stream=sys.stderr, timings=None):
-    """Write the report (:func:`report_lines`) in a new process, started
-    afresh (``spawn``), and print its progress lines on ``stream``. Laying
-    out the PDF takes a few hundred MB; in this process they would come on
-    top of everything the sections left (the largest process of a first
+def report_process():
+    """A pool of one process started afresh (``spawn``) for the report
+    (:func:`report_apart`), importing :data:`REPORT_MODULES` at once: 3 s
+    of imports that the sections' run then hides."""
+    import multiprocessing
+    return process_pool(1, context=multiprocessing.get_context("spawn"),
+                        preload=REPORT_MODULES)
+
+
+def report_apart(out_dir, results, stream=sys.stderr, timings=None,
+                 pool=None):
+    """Write the report (:func:`mrdamper.reports.report.report_lines`) in
+    the process of ``pool`` (:func:`report_process`; None: one started
+    now), and print its progress lines on ``stream``. Laying out the PDF
+    takes a few hundred MB; in this process they would come on top of
+    everything the sections left (the largest process of a first
     ``reproduce`` reached 1.07 GiB so), in a new one on top of its imports
     alone."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-    with ProcessPoolExecutor(
-            1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        lines = pool.submit(report_lines, str(out_dir), results,
-                            timings).result()
+    from mrdamper.reports.report import report_lines
+    if pool is None:
+        with report_process() as pool:
+            return report_apart(out_dir, results, stream, timings, pool)
+    lines = pool.submit(report_lines, str(out_dir), results, timings).result()
     for line in lines:
         print(line, file=stream, flush=True)
 
@@ -482,10 +516,13 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
     """
     from mrdamper.reports.traces.writer import write_reproduction_traces
 
+    # its sections' threads print progress at once
+    stream = LineStream(stream)
     out_dir = Path(out_dir)
     references, unmatched = ({}, []) if reference is None \
         else reference_files(reference)
-    with staged_directory(out_dir, OUTPUTS) as build:
+    with report_process() as reporter, \
+            staged_directory(out_dir, OUTPUTS) as build:
         results, responses, ride_responses, timings = write_results(
             build, stream, ride_duration=ride_duration, backend=backend,
             measured_models=measured_models, chosen=chosen, fresh=fresh)
@@ -504,7 +541,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
         # process of its own
         del responses, ride_responses
         release_memory()
-        report_apart(build, results, stream, timings)
+        report_apart(build, results, stream, timings, reporter)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)
     return results

@@ -18,6 +18,35 @@ import time
 WIDTH = 30
 
 
+class LineStream:
+    """``stream`` written a whole line at a time, whichever thread writes:
+    ``print`` writes its text and its newline in two calls, so that two
+    threads printing at once could put one's line inside the other's.
+    Each thread's text is held until its newline, then the line is written
+    and flushed under one lock."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self._lock = threading.Lock()
+        self._held = threading.local()
+
+    def write(self, text):
+        held = getattr(self._held, "text", "") + text
+        *lines, self._held.text = held.split("\n")
+        if lines:
+            with self._lock:
+                self.stream.write("".join(line + "\n" for line in lines))
+                self.stream.flush()
+        return len(text)
+
+    def flush(self):
+        with self._lock:
+            self.stream.flush()
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
 class Progress:
     """Progress of ``total`` units of work (``unit``: "points", "runs",
     "s simulated"), reported under ``label``.
