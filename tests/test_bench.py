@@ -22,12 +22,18 @@ from cli_runner import mrdamper, mrdamper_here
 ROOT = Path(__file__).resolve().parents[1]
 
 
+#: The cases' duration of the bench the tests run (s; the quarter car's
+#: ride is ``mrdamper.bench.suite.QUARTER_CAR_SCALE`` times longer): the tests check what
+#: it prints and writes, not its timings.
+DURATION_S = 0.6
+
+
 def test_bench_prints_and_writes_every_case(tmp_path):
     path = tmp_path / "bench.json"
     page = tmp_path / "evidence.md"
     original = (ROOT / "docs" / "evidence.md").read_text(encoding="utf-8")
     page.write_text(original, encoding="utf-8")
-    done = mrdamper("bench", "--repeat", "1", "--duration", "1.5",
+    done = mrdamper("bench", "--repeat", "1", "--duration", str(DURATION_S),
                     "--no-compile-cost", "--json", str(path),
                     "--evidence", str(page))
     assert done.returncode == 0, done.stderr
@@ -60,7 +66,7 @@ def test_bench_prints_and_writes_every_case(tmp_path):
         calls = case["rhs_calls"]
         assert calls["compiled"] == calls["reference"] > 1000
         assert np.isfinite(list(case["per_rhs_call_us"].values())).all()
-        assert case["samples"] == 1501
+        assert case["samples"] == round(1000 * DURATION_S) + 1
         # The ways integrate the same equations with the same solver (the
         # compiled ones with theirs).
         assert max(case["max_abs_force_difference_N"].values()) < 1e-6
@@ -68,10 +74,16 @@ def test_bench_prints_and_writes_every_case(tmp_path):
     assert "compiled/reference" in done.stdout
     assert "python/compiled" in done.stdout
     ride = results["quarter_car"]
-    # 20 samples per period of the road's fastest harmonic, ISO 8608's
-    # 2.83 cycles/m at 20 m/s
-    assert ride["simulated_s"] == 15.0
-    assert ride["samples"] == round(15.0 * 20 * 2.83 * 20.0) + 1
+    # 20 samples per period of the road's fastest harmonic (ISO 8608's
+    # band to 2.83 cycles/m at 20 m/s, on the spectral lines of a road this
+    # long)
+    from mrdamper.studies.roads import Road
+    ride_s = bench.QUARTER_CAR_SCALE * DURATION_S
+    fastest_hz = Road(kind="random", road_class="C",
+                      duration=ride_s).fastest_hz()
+    assert fastest_hz == pytest.approx(2.83 * 20.0, rel=0.01)
+    assert ride["simulated_s"] == pytest.approx(ride_s)
+    assert ride["samples"] == round(ride_s * 20 * fastest_hz) + 1
     assert ride["wall_s"] > 0 and ride["compiled"]["wall_s"] > 0
     assert ride["located_crossings"] > 100     # reversals and switchings
     assert ride["compiled"]["located_crossings"] > 100
