@@ -485,3 +485,31 @@ def test_every_reversal_is_a_restart_when_crossings_coincide(monkeypatch):
                          start, backend="python")
     assert np.max(np.abs(run.outputs["F"] - converged.outputs["F"])) <= \
         AGREEMENT
+
+
+def test_diagrams_that_read_one_kind_of_record_compile_its_kernel_once(
+        tmp_path, monkeypatch):
+    """Two quarter cars of different structure, generated afresh (an empty
+    cache), each pack the road (a ``PeriodicQuintic``) into a record: the
+    two modules' record classes are one class, so the road's kernel is
+    compiled for it once, not once a module (numba types a named tuple by
+    its class)."""
+    import sys
+    from mrdamper.blocks.roads import periodic_quintic
+    from mrdamper.engine import codegen
+    from mrdamper.studies.roads import Road
+    from mrdamper.studies.suspension import Ride, prepare_ride
+    monkeypatch.setenv(codegen.CACHE_VARIABLE, str(tmp_path))
+    before = set(sys.modules)
+    for controller in ("passive", "skyhook"):
+        assert prepare_ride(Ride(Road(kind="random", road_class="C",
+                                      duration=1.0), controller=controller))
+    modules = [sys.modules[name] for name in set(sys.modules) - before
+               if name.startswith("mrdamper_native")]
+    assert len(modules) == 2
+    classes = {id(value) for module in modules
+               for value in vars(module).values()
+               if isinstance(value, type) and issubclass(value, tuple)
+               and value.__name__ == "PeriodicQuintic"}
+    assert len(classes) == 1
+    assert len(codegen.kernel(periodic_quintic).overloads) == 1

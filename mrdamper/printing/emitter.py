@@ -226,10 +226,10 @@ class Numba(Python):
 
     @staticmethod
     def records(records):
-        """The lines defining the records (named tuples)."""
-        return [f"{name} = collections.namedtuple({type_name!r}, "
-                f"{fields!r})" for name, (type_name, fields)
-                in records.items()]
+        """The lines defining the records (named tuples, one class per
+        process: :func:`mrdamper.engine.codegen.record_class`)."""
+        return [f"{name} = record_class({type_name!r}, {tuple(fields)!r})"
+                for name, (type_name, fields) in records.items()]
 
 
 class C(_Reads):
