@@ -487,29 +487,43 @@ def test_every_reversal_is_a_restart_when_crossings_coincide(monkeypatch):
         AGREEMENT
 
 
+#: Two quarter cars of different structure prepared in a process of its
+#: own: how many modules it generated, how many classes their roads'
+#: records are, how many forms of the road's kernel it compiled.
+ONE_RECORD_CLASS = """
+import json, sys
+from mrdamper.blocks.roads import periodic_quintic
+from mrdamper.engine import codegen
+from mrdamper.studies.roads import Road
+from mrdamper.studies.suspension import Ride, prepare_ride
+for controller in ("passive", "skyhook"):
+    assert prepare_ride(Ride(Road(kind="random", road_class="C",
+                                  duration=1.0), controller=controller))
+modules = [m for n, m in sys.modules.items() if n.startswith("mrdamper_native")]
+classes = {id(v) for m in modules for v in vars(m).values()
+           if isinstance(v, type) and issubclass(v, tuple)
+           and v.__name__ == "PeriodicQuintic"}
+print(json.dumps([len(modules), len(classes),
+                  len(codegen.kernel(periodic_quintic).overloads)]))
+"""
+
+
 def test_diagrams_that_read_one_kind_of_record_compile_its_kernel_once(
-        tmp_path, monkeypatch):
+        tmp_path):
     """Two quarter cars of different structure, generated afresh (an empty
-    cache), each pack the road (a ``PeriodicQuintic``) into a record: the
-    two modules' record classes are one class, so the road's kernel is
-    compiled for it once, not once a module (numba types a named tuple by
-    its class)."""
+    cache, a process of their own), each pack the road (a
+    ``PeriodicQuintic``) into a record: the two modules' record classes
+    are one class, so the road's kernel is compiled for it once, not once
+    a module (numba types a named tuple by its class)."""
+    import json
+    import os
+    import subprocess
     import sys
-    from mrdamper.blocks.roads import periodic_quintic
     from mrdamper.engine import codegen
-    from mrdamper.studies.roads import Road
-    from mrdamper.studies.suspension import Ride, prepare_ride
-    monkeypatch.setenv(codegen.CACHE_VARIABLE, str(tmp_path))
-    before = set(sys.modules)
-    for controller in ("passive", "skyhook"):
-        assert prepare_ride(Ride(Road(kind="random", road_class="C",
-                                      duration=1.0), controller=controller))
-    modules = [sys.modules[name] for name in set(sys.modules) - before
-               if name.startswith("mrdamper_native")]
-    assert len(modules) == 2
-    classes = {id(value) for module in modules
-               for value in vars(module).values()
-               if isinstance(value, type) and issubclass(value, tuple)
-               and value.__name__ == "PeriodicQuintic"}
-    assert len(classes) == 1
-    assert len(codegen.kernel(periodic_quintic).overloads) == 1
+    done = subprocess.run(
+        [sys.executable, "-c", ONE_RECORD_CLASS], capture_output=True,
+        text=True, timeout=600,
+        env={**os.environ, codegen.CACHE_VARIABLE: str(tmp_path)})
+    assert done.returncode == 0, done.stderr
+    modules, classes, forms = json.loads(done.stdout.strip().splitlines()[-1])
+    assert (modules, classes, forms) == (2, 1, 1)
