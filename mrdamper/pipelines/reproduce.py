@@ -413,19 +413,15 @@ def report_process():
                         preload=REPORT_MODULES)
 
 
-def report_apart(out_dir, results, stream=sys.stderr, timings=None,
-                 pool=None):
+def report_apart(out_dir, results, pool, stream=sys.stderr, timings=None):
     """Write the report (:func:`mrdamper.reports.report.report_lines`) in
-    the process of ``pool`` (:func:`report_process`; None: one started
-    now), and print its progress lines on ``stream``. Laying out the PDF
+    the process of ``pool`` (:func:`report_process`), and print its
+    progress lines on ``stream``. Laying out the PDF
     takes a few hundred MB; in this process they would come on top of
     everything the sections left (the largest process of a first
     ``reproduce`` reached 1.07 GiB so), in a new one on top of its imports
     alone."""
     from mrdamper.reports.report import report_lines
-    if pool is None:
-        with report_process() as pool:
-            return report_apart(out_dir, results, stream, timings, pool)
     lines = pool.submit(report_lines, str(out_dir), results, timings).result()
     for line in lines:
         print(line, file=stream, flush=True)
@@ -541,7 +537,7 @@ def reproduce(out_dir, stream=sys.stderr, reference=None,
         # process of its own
         del responses, ride_responses
         release_memory()
-        report_apart(build, results, stream, timings, reporter)
+        report_apart(build, results, reporter, stream, timings)
     print(f"reproduce: wrote {', '.join(OUTPUTS)} in {out_dir}", file=stream,
           flush=True)
     return results
