@@ -527,3 +527,44 @@ def test_diagrams_that_read_one_kind_of_record_compile_its_kernel_once(
     assert done.returncode == 0, done.stderr
     modules, classes, forms = json.loads(done.stdout.strip().splitlines()[-1])
     assert (modules, classes, forms) == (2, 1, 1)
+
+
+PLAIN_RHS_UNUSED = """
+import json, sys
+from mrdamper.studies.roads import Road
+from mrdamper.studies.suspension import Ride, ride_statistics, run_ride
+ride = Ride(Road(kind="random", road_class="C", duration=0.5))
+diagram = ride.diagram()
+statistics = ride_statistics(ride, diagram)
+run_ride(ride, diagram=diagram, statistics=statistics)
+carried = statistics.quadrature is not None
+def forms(prefix):
+    return sorted(len(m.rhs.overloads) for n, m in sys.modules.items()
+                  if n.startswith(prefix))
+with_integrals = [forms("mrdamper_native"), forms("mrdamper_quadrature")]
+run_ride(ride, diagram=diagram)
+print(json.dumps([carried, with_integrals, forms("mrdamper_native")]))
+"""
+
+
+def test_a_ride_with_its_integrals_carried_compiles_no_plain_rhs(tmp_path):
+    """A compiled RK45 ride whose metrics ride along as states (a process
+    of its own, an empty cache) compiles its diagram's rhs with the
+    integrals alone; the plain rhs is compiled when a run without them
+    first takes it (a first ``reproduce`` compiled 28 plain ones, 13
+    CPU-s, that it never called)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from mrdamper.engine import codegen
+    done = subprocess.run(
+        [sys.executable, "-c", PLAIN_RHS_UNUSED], capture_output=True,
+        text=True, timeout=600,
+        env={**os.environ, codegen.CACHE_VARIABLE: str(tmp_path)})
+    assert done.returncode == 0, done.stderr
+    carried, with_integrals, plain = json.loads(
+        done.stdout.strip().splitlines()[-1])
+    assert carried
+    assert with_integrals == [[0], [1]]
+    assert plain == [1]

@@ -166,8 +166,10 @@ def native_pieces(native, p, state, scenario, breakpoints, crossings,
     values = np.zeros(len(crossings))
     # the observer of every solve's steps, made once for the run; with
     # integrals carried as states (mrdamper.engine.quadrature), their rhs
-    rhs, carry = native.rhs, None
+    # (the diagram's plain one is then never compiled)
+    carry = None
     quadrature = getattr(observer, "quadrature", None)
+    rhs = native.rhs if quadrature is None else None
     shown_to = None if observer is None else integrator.Observer(
         native.output, observe, FRACTIONS, native.compiled.noutputs,
         observer.config, observer.acc)

@@ -116,6 +116,18 @@ def kernel(function):
     return found
 
 
+def compiled_kernel(dispatcher):
+    """A generated function (a lazy numba dispatcher, printed by
+    :class:`mrdamper.printing.emitter.Numba`) compiled for its module's
+    ``SIGNATURE``, loaded from numba's cache where it is there, and then
+    closed to other signatures, as a dispatcher compiled on import is."""
+    signature = dispatcher.py_func.__globals__["SIGNATURE"]
+    if tuple(signature.args) not in dispatcher.overloads:
+        dispatcher.compile(signature)
+        dispatcher.disable_compile()
+    return dispatcher
+
+
 _RECORDS = {}
 
 
@@ -325,16 +337,40 @@ class NativeSystem:
         #: the exceptions those functions raised in this run (see
         #: :func:`mrdamper.engine.userleaves.python_call`)
         self.python_errors = []
+        # probe and output compiled now (a diagram whose code does not
+        # compile is refused before its run), rhs when first taken
+        self.probe_values = compiled_kernel(module.probe)
+        self.output_values = compiled_kernel(module.output)
+
+    @functools.cached_property
+    def rhs_values(self):
+        """The compiled ``rhs``, callable from Python (compiled when first
+        taken: a ride whose integrals ride along as states runs
+        :func:`mrdamper.engine.quadrature.quadrature_rhs` instead, and a
+        first ``reproduce`` compiled 21 plain ones it never called)."""
+        try:
+            return compiled_kernel(self._module.rhs)
+        except Exception as err:
+            raise NotCompilable(f"{self.compiled.name}: its generated rhs "
+                                f"does not compile: "
+                                f"{userleaves.numba_reason(err)}") from None
+
+    @functools.cached_property
+    def rhs(self):
+        """``rhs`` as the integrator takes it fastest (its address looked
+        up once: :func:`mrdamper.engine.integrator.kernel`)."""
         from mrdamper.engine.integrator import kernel as first_class
-        # held as the integrator takes them fastest (their addresses
-        # looked up once)
-        self.rhs = first_class(module.rhs)
-        self.probe = first_class(module.probe)
-        self.output = first_class(module.output)
-        #: the three, callable from Python
-        self.rhs_values = module.rhs
-        self.probe_values = module.probe
-        self.output_values = module.output
+        return first_class(self.rhs_values)
+
+    @functools.cached_property
+    def probe(self):
+        from mrdamper.engine.integrator import kernel as first_class
+        return first_class(self.probe_values)
+
+    @functools.cached_property
+    def output(self):
+        from mrdamper.engine.integrator import kernel as first_class
+        return first_class(self.output_values)
 
     def pack(self, params, inputs):
         """The vector ``p`` for one run: each leaf's resolved parameters

@@ -166,12 +166,14 @@ def quadrature_rhs(native, quadrature):
     """``native``'s right-hand side with ``quadrature``'s entries (the
     module docstring), compiled (a numba dispatcher of
     :data:`mrdamper.engine.integrator.KERNEL`'s type), one per source."""
-    from mrdamper.engine.codegen import NotCompilable, compiled_module
+    from mrdamper.engine.codegen import (NotCompilable, compiled_kernel,
+                                         compiled_module)
     source = quadrature_source(native, quadrature)
     if source not in _RHS:
         try:
             _, module = compiled_module(source, native.printer.kernels,
                                         prefix="mrdamper_quadrature")
+            compiled_kernel(module.rhs)
         except Exception as err:
             raise NotCompilable(f"its generated code with integrals does "
                                 f"not compile: {err}") from None

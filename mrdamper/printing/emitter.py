@@ -202,9 +202,9 @@ class Python(_Reads):
 
 class Numba(Python):
     """The compiled backend's Python: each function of a diagram compiled
-    by numba (``SIGNATURE`` of the module), a user's compiled function
-    read from the registry (its line added to ``imports``), a user's leaf
-    run in Python called in ``objmode``."""
+    by numba (for ``SIGNATURE`` of the module, when first taken), a user's
+    compiled function read from the registry (its line added to
+    ``imports``), a user's leaf run in Python called in ``objmode``."""
 
     def __init__(self, kernel, imports):
         super().__init__(kernel)
@@ -222,7 +222,10 @@ class Numba(Python):
                 f"    {result} = {call}"]
 
     def function(self, f):
-        return ["@numba.njit(SIGNATURE, cache=True)"] + super().function(f)
+        # compiled for SIGNATURE when first taken
+        # (mrdamper.engine.codegen.compiled_kernel), not on import: a ride
+        # whose integrals ride along never calls its diagram's plain rhs
+        return ["@numba.njit(cache=True)"] + super().function(f)
 
     @staticmethod
     def records(records):
