@@ -114,6 +114,40 @@ def test_generated_rhs_probe_and_outputs_are_the_python_backends(diagram):
                                atol=1e-9)
 
 
+def test_the_probe_runs_the_steps_of_its_signals_alone():
+    """``probe`` runs the output steps its located signals depend on, in
+    the outputs' order, and none where nothing is located (it compiled
+    every output step before: 13 of a first ``reproduce``'s 43 diagrams
+    probe nothing). Each step it runs writes a signal that a probed sum or
+    a later step of it reads; its values are the Python backend's
+    (:func:`test_generated_rhs_probe_and_outputs_are_the_python_backends`)."""
+    from mrdamper.engine.schedules import function_steps
+    pruned = 0
+    for diagram in _diagrams():
+        compiled = flatten(diagram)
+        bound = bind(compiled, Scenario("steps", inputs={
+            label: 1.5 for label in diagram.input_labels}))
+        combos = [c.combo for c in gather(compiled, bound.params,
+                                          2.0).crossings]
+        steps = function_steps(compiled, combos)
+        probe, output = list(steps["probe"]), list(steps["output"])
+        assert probe == [s for s in output if s in probe], diagram.name
+        if not combos:
+            assert probe == [], diagram.name
+        read = {i for c in combos for i in c}
+        for step in reversed(probe):
+            written = set(compiled.leaves[step.leaf].outputs)
+            assert written & read, (diagram.name, step)
+            read |= {i for c in compiled.input_combos[step.leaf] for i in c}
+        pruned += 0 < len(probe) < len(output)
+    assert pruned > 0
+    car = flatten(_quarter_cars()[0])          # nothing located
+    source = native_system(car, [], bind(car, Scenario("none")).params,
+                           np.zeros(0)).source
+    body = source.split("def probe(t, x, p, g):\n", 1)[1].split("\n\n", 1)[0]
+    assert body.strip() == "return", body
+
+
 def test_a_diagram_compiles_once_for_all_its_parameters():
     """Parameters and inputs are data (the vector p), not code: another
     current or another Table 3.1 gives the same module; another wiring a

@@ -87,18 +87,10 @@ class Quadrature:
 def _needed_steps(compiled, combos):
     """The output steps of ``compiled`` that the sums ``combos`` need and
     its rhs does not run, in schedule order."""
-    n_in, n_x = compiled.ninputs, compiled.nstates
+    from mrdamper.engine.schedules import needed_steps
     written = {int(i) for step in compiled.rhs_steps if step.kind == "output"
                for i in compiled.leaves[step.leaf].outputs}
-    needed = {i for c in combos for i in c if i >= n_in + n_x} - written
-    chosen = []
-    for step in reversed(compiled.output_steps):
-        outputs = {int(i) for i in compiled.leaves[step.leaf].outputs}
-        if outputs & needed:
-            chosen.append(step)
-            needed |= {i for c in compiled.input_combos[step.leaf]
-                       for i in c if i >= n_in + n_x} - written
-    return chosen[::-1]
+    return needed_steps(compiled, combos, written)
 
 
 def quadrature_source(native, quadrature):

@@ -19,8 +19,9 @@ a user's leaf is compiled (:mod:`mrdamper.engine.userleaves`). Here:
   gives;
 - a signal a step reads before any step writes it starts at 0 (a block
   that does not feed that input through, its value then unused);
-- ``probe`` and ``output`` run the output steps, then write each probed
-  signal (``g[j]``) or diagram output (``y[j]``) as a sum.
+- ``output`` runs the output steps, ``probe`` those its probed signals
+  need (none where there are none), then each writes its diagram
+  outputs (``y[j]``) or probed signals (``g[j]``) as sums.
 
 :class:`PrintedSchedule` is the schedule with the numbers of one run, and
 :class:`SchedulePrinter` what prints steps of it for another function of
@@ -34,14 +35,33 @@ from mrdamper.engine import userleaves
 from mrdamper.printing import schedule as s
 
 
-def function_steps(compiled):
+def function_steps(compiled, probes=()):
     """The leaf steps of ``rhs``, ``probe`` and ``output`` of a flattened
     diagram, by name: the state derivative's
-    (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`), and every
-    output's, in dependency order, for the other two."""
+    (:attr:`mrdamper.engine.fastpath.FlatSystem.rhs_steps`), those of the
+    probed signals ``probes`` ({signal index: gain} each) alone
+    (:func:`needed_steps`: none where nothing is probed), and every
+    output's, in dependency order."""
     return {"rhs": tuple(compiled.rhs_steps),
-            "probe": tuple(compiled.output_steps),
+            "probe": tuple(needed_steps(compiled, probes)),
             "output": tuple(compiled.output_steps)}
+
+
+def needed_steps(compiled, combos, written=frozenset()):
+    """The output steps of ``compiled`` that the sums ``combos`` ({signal
+    index: gain} each) need, in schedule order, but for those of the
+    signals ``written`` (computed already: the rhs's, for a function that
+    runs it first)."""
+    n_in, n_x = compiled.ninputs, compiled.nstates
+    needed = {i for c in combos for i in c if i >= n_in + n_x} - written
+    chosen = []
+    for step in reversed(compiled.output_steps):
+        outputs = {int(i) for i in compiled.leaves[step.leaf].outputs}
+        if outputs & needed:
+            chosen.append(step)
+            needed |= {i for c in compiled.input_combos[step.leaf]
+                       for i in c if i >= n_in + n_x} - written
+    return chosen[::-1]
 
 
 def output_combos(compiled):
@@ -159,7 +179,7 @@ class Lowering:
     def schedule(self, probes, records):
         """The diagram's :class:`schedule.Schedule`: ``rhs``, ``probe`` of
         the signals ``probes`` and ``output``."""
-        steps = function_steps(self.compiled)
+        steps = function_steps(self.compiled, probes)
         return s.Schedule((
             self.function("rhs", steps["rhs"], "dx"),
             self.function("probe", steps["probe"], "g", probes),
