@@ -120,10 +120,15 @@ def compiled_kernel(dispatcher):
     """A generated function (a lazy numba dispatcher, printed by
     :class:`mrdamper.printing.emitter.Numba`) compiled for its module's
     ``SIGNATURE``, loaded from numba's cache where it is there, and then
-    closed to other signatures, as a dispatcher compiled on import is."""
+    closed to other signatures, as a dispatcher compiled on import is.
+    Processes that take one module's function at once (a pool's workers,
+    a test suite's) compile it once, under a lock on the module's file
+    (:func:`mrdamper.engine.kernelcache.held`); the others load it."""
+    from mrdamper.engine.kernelcache import held
     signature = dispatcher.py_func.__globals__["SIGNATURE"]
     if tuple(signature.args) not in dispatcher.overloads:
-        dispatcher.compile(signature)
+        with held(dispatcher.py_func.__code__.co_filename):
+            dispatcher.compile(signature)
         dispatcher.disable_compile()
     return dispatcher
 

@@ -118,16 +118,35 @@ def _compiling(dispatcher):
     the entry points once, the others waiting and then loading them. No
     lock where there is no ``fcntl`` or the folder cannot be written."""
     try:
-        import fcntl
         folder = dispatcher._cache._cache_path
         os.makedirs(folder, exist_ok=True)
-        held = open(os.path.join(folder, "entry-points.lock"), "a")
-    except (ImportError, AttributeError, OSError):
+    except (AttributeError, OSError):
         yield
         return
-    with held:
-        fcntl.flock(held, fcntl.LOCK_EX)
+    with held(os.path.join(folder, "entry-points.lock")):
         yield
+
+
+@contextlib.contextmanager
+def held(path):
+    """An exclusive lock (``flock``) on the file ``path`` (made if
+    missing) for the block: processes that compile the same code at once
+    take turns, and the later ones load what the first put in numba's
+    disk cache. No lock where there is no ``fcntl`` or the file cannot be
+    opened."""
+    try:
+        import fcntl
+        # read-only: a module's own file is locked without touching it
+        # (numba's cache checks its modification time)
+        handle = os.open(path, os.O_RDONLY | os.O_CREAT, 0o644)
+    except (ImportError, OSError):
+        yield
+        return
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(handle)
 
 
 def compile_entry_points(entries):
