@@ -123,14 +123,12 @@ def compiled_kernel(dispatcher):
     closed to other signatures, as a dispatcher compiled on import is.
     Processes that take one module's function at once (a pool's workers,
     a test suite's) compile it once, under a lock on the module's file
-    (:func:`mrdamper.engine.kernelcache.held`); the others load it."""
-    from mrdamper.engine.kernelcache import held
-    signature = dispatcher.py_func.__globals__["SIGNATURE"]
-    if tuple(signature.args) not in dispatcher.overloads:
-        with held(dispatcher.py_func.__code__.co_filename):
-            dispatcher.compile(signature)
-        dispatcher.disable_compile()
-    return dispatcher
+    (:func:`mrdamper.engine.kernelcache.compiled_alone`); the others load
+    it."""
+    from mrdamper.engine.kernelcache import compiled_alone
+    return compiled_alone(dispatcher,
+                          dispatcher.py_func.__globals__["SIGNATURE"],
+                          lock=dispatcher.py_func.__code__.co_filename)
 
 
 _RECORDS = {}

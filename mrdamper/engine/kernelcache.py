@@ -149,6 +149,30 @@ def held(path):
         os.close(handle)
 
 
+def compiled_alone(dispatcher, signature, lock=None):
+    """``dispatcher`` (a lazy one: ``numba.njit`` without a signature)
+    compiled for ``signature``, or loaded from numba's disk cache, and
+    then closed to other signatures, as a signature given to ``numba.njit``
+    would make it; on a cold cache one process at a time (:func:`held` on
+    ``lock``, by default a file named after the function beside its disk
+    cache), so that processes that start together (a pool's workers, a
+    test suite's) compile it once and the others load it."""
+    if tuple(signature.args) in dispatcher.overloads:
+        return dispatcher
+    if lock is None:
+        try:
+            folder = dispatcher._cache._cache_path
+            os.makedirs(folder, exist_ok=True)
+            lock = os.path.join(
+                folder, f"{dispatcher.py_func.__qualname__}.lock")
+        except (AttributeError, OSError):
+            lock = None
+    with (held(lock) if lock else contextlib.nullcontext()):
+        dispatcher.compile(signature)
+    dispatcher.disable_compile()
+    return dispatcher
+
+
 def compile_entry_points(entries):
     """Compile the integrator's plain and observed forms (``entries``:
     two (dispatcher, signature) pairs, :data:`mrdamper.engine.integrator.

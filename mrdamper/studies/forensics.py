@@ -37,6 +37,7 @@ import numpy as np
 from mrdamper.constants.thesis import (EXCITATION, ONE_NUMBER_FOR_TWO,
                                        TABLE_4_1_PEAK_N, TRACKING)
 from mrdamper.engine.integrator import KERNEL
+from mrdamper.engine.kernelcache import compiled_alone
 from mrdamper.engine.restarts import SimulationError
 from mrdamper.engine.runs import scenario_diagram
 from mrdamper.engine.simulation import simulate
@@ -116,7 +117,7 @@ def tracking_run(waveform, setup, name=None):
 MAX_STEP_ENDS = 1_000_000
 
 
-@numba.njit(KERNEL, cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def _keep_step_end(t_a, row, config, acc):
     """The compiled observer's kernel: ``acc[0]`` counts the steps,
     ``acc[1:]`` holds their end times ``row[0]`` (a count past the room
@@ -125,6 +126,10 @@ def _keep_step_end(t_a, row, config, acc):
     if n + 1 < acc.size:
         acc[n + 1] = row[0]
     acc[0] = n + 1
+
+
+# compiled now, once however many processes import this at once
+_keep_step_end = compiled_alone(_keep_step_end, KERNEL)
 
 
 class StepEnds:

@@ -30,6 +30,7 @@ integrated outside the error control, are checked against
 import numba
 
 from mrdamper.engine.integrator import KERNEL
+from mrdamper.engine.kernelcache import compiled_alone
 from mrdamper.studies.stepkernel import ACC_HEAD, ACC_PART, ACC_SIGNAL
 
 #: The widening of a step's ends, in excesses of the parabola through the
@@ -57,7 +58,7 @@ def _end_extremes(acc, at, top, t_top, low, t_low, in_window):
             acc[base + 4], acc[base + 5] = -low, t_low
 
 
-@numba.njit(KERNEL, cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def screen_step(t_a, ends, config, acc):
     """The screen of the step [t_a, ends[0]]: ``ends`` = [t_b, fresh, h,
     the signals at t_a, at t_b] (the signals in the observer's order);
@@ -115,3 +116,7 @@ def screen_step(t_a, ends, config, acc):
             acc[4] += h
         acc[1] = t_b
         acc[2] += 1.0
+
+
+# compiled now, once however many processes import this at once
+screen_step = compiled_alone(screen_step, KERNEL)

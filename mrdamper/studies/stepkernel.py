@@ -46,6 +46,7 @@ import numba
 import numpy as np
 
 from mrdamper.engine.integrator import KERNEL
+from mrdamper.engine.kernelcache import compiled_alone
 from mrdamper.engine.steps import FRACTIONS, GAUSS_NODES, GAUSS_WEIGHTS
 
 _jit = numba.njit(cache=True, error_model="numpy")
@@ -416,7 +417,7 @@ def _weighted(t_a, h, ca, config, acc, offset, points, y, combined, b_re,
     return (1.0 - s0) * h * square
 
 
-@numba.njit(KERNEL, cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def observe_step(t_a, row, config, acc):
     """Add the step [t_a, row[0]] to ``acc`` (:class:`RunStatistics`'
     layout), ``row[1:]`` the outputs at :data:`FRACTIONS` of it, one
@@ -471,6 +472,10 @@ def observe_step(t_a, row, config, acc):
                          config[4])
     acc[1] = t_b
     acc[2] += 1.0
+
+
+# compiled now, once however many processes import this at once
+observe_step = compiled_alone(observe_step, KERNEL)
 
 
 @_jit
