@@ -604,8 +604,8 @@ def test_a_ride_with_its_integrals_carried_compiles_no_plain_rhs(tmp_path):
     assert plain == [1]
 
 
-TWO_AT_ONCE = """
-import json, multiprocessing, sys
+#: A quarter car whose module is new to an empty cache.
+NEW_MODULE = """
 import numpy as np
 from mrdamper.engine.codegen import native_system
 from mrdamper.engine.fastpath import flatten
@@ -615,20 +615,6 @@ from mrdamper.studies.suspension import Ride
 car = flatten(Ride(Road(kind="bump", duration=1.0),
                    controller="skyhook").diagram())
 params = bind(car, Scenario("none")).params
-context = multiprocessing.get_context("fork")
-barrier, results = context.Barrier(2), context.Queue()
-
-def take():
-    barrier.wait()               # both ask for the new module at once
-    native = native_system(car, [], params, np.zeros(0))
-    results.put(sum(native.output_values._cache_hits.values()))
-
-workers = [context.Process(target=take) for _ in range(2)]
-for w in workers:
-    w.start()
-for w in workers:
-    w.join()
-print(json.dumps(sorted(results.get() for _ in workers)))
 """
 
 
@@ -638,13 +624,10 @@ def test_processes_taking_one_new_module_at_once_compile_it_once(tmp_path):
     compiles it, the other waits on the module's lock and loads it from
     numba's disk cache (without the lock both compile it: no cache
     hit)."""
-    import json
     import os
-    import subprocess
-    import sys
     from mrdamper.engine import codegen
-    done = subprocess.run(
-        [sys.executable, "-c", TWO_AT_ONCE], capture_output=True, text=True,
-        timeout=600, env={**os.environ, codegen.CACHE_VARIABLE: str(tmp_path)})
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout.strip().splitlines()[-1]) == [0, 1]
+    from together import cache_hits_of_two_at_once
+    assert cache_hits_of_two_at_once(
+        NEW_MODULE, "native_system(car, [], params, np.zeros(0))"
+        ".output_values",
+        env={**os.environ, codegen.CACHE_VARIABLE: str(tmp_path)}) == [0, 1]

@@ -77,45 +77,23 @@ def test_the_engines_kernels_take_the_keyed_locator():
         assert locator.get_source_stamp()[1] == kernelcache.kernel_digest()
 
 
-TOGETHER = textwrap.dedent("""
-    import json, multiprocessing, sys
-    sys.path.insert(0, sys.argv[1])
-    import numba
-    from numba import types
-    from mrdamper.engine.kernelcache import compiled_alone
-    import lazy
-    context = multiprocessing.get_context("fork")
-    barrier, hits = context.Barrier(2), context.Queue()
-
-    def take():
-        barrier.wait()                 # both compile it at once
-        compiled_alone(lazy.step, types.float64(types.float64))
-        hits.put(sum(lazy.step._cache_hits.values()))
-
-    workers = [context.Process(target=take) for _ in range(2)]
-    for w in workers:
-        w.start()
-    for w in workers:
-        w.join()
-    print(json.dumps(sorted(hits.get() for _ in workers)))
-""")
-
-
 def test_processes_compiling_one_kernel_at_once_compile_it_once(tmp_path):
     """``compiled_alone`` in two processes released together on an empty
     cache: one compiles the kernel, the other waits on its lock and loads
     it from numba's disk cache (a cache hit; without the lock, none)."""
-    import json
+    from together import cache_hits_of_two_at_once
     # long enough to compile (about a second) that the two overlap
     body = "".join(f"    s = s * 0.5 + math.sin(v * {k} + s)\n"
                    for k in range(400))
     (tmp_path / "lazy.py").write_text(
         "import math\nimport numba\n\n@numba.njit(cache=True)\n"
         "def step(v):\n    s = 0.0\n" + body + "    return s\n")
-    done = subprocess.run([sys.executable, "-c", TOGETHER, str(tmp_path)],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout.split("\n")[-2]) == [0, 1]
+    assert cache_hits_of_two_at_once(
+        f"import sys\nsys.path.insert(0, {str(tmp_path)!r})\n"
+        "from numba import types\n"
+        "from mrdamper.engine.kernelcache import compiled_alone\n"
+        "import lazy",
+        "compiled_alone(lazy.step, types.float64(types.float64))") == [0, 1]
 
 
 def test_the_step_observers_are_closed_to_other_signatures():
