@@ -350,7 +350,7 @@ class NativeSystem:
         """The compiled ``rhs``, callable from Python (compiled when first
         taken: a ride whose integrals ride along as states runs
         :func:`mrdamper.engine.quadrature.quadrature_rhs` instead, and a
-        first ``reproduce`` compiled 21 plain ones it never called)."""
+        first ``reproduce`` compiled 28 plain ones it never called)."""
         try:
             return compiled_kernel(self._module.rhs)
         except Exception as err:

@@ -110,21 +110,23 @@ def _in_disk_cache(dispatcher, signature):
         return False
 
 
-@contextlib.contextmanager
-def _compiling(dispatcher):
-    """Hold an exclusive lock (``flock``) on a file beside
-    ``dispatcher``'s disk cache for the block, so that processes started
-    together on a cold cache (a pool's workers, a test suite's) compile
-    the entry points once, the others waiting and then loading them. No
-    lock where there is no ``fcntl`` or the folder cannot be written."""
+def _beside_cache(dispatcher, name):
+    """A file ``name`` in ``dispatcher``'s disk-cache folder (made if
+    missing), or None where it has none or it cannot be made."""
     try:
         folder = dispatcher._cache._cache_path
         os.makedirs(folder, exist_ok=True)
     except (AttributeError, OSError):
-        yield
-        return
-    with held(os.path.join(folder, "entry-points.lock")):
-        yield
+        return None
+    return os.path.join(folder, name)
+
+
+def _compiling(dispatcher):
+    """An exclusive lock (:func:`held`) on a file beside ``dispatcher``'s
+    disk cache, so that processes started together on a cold cache (a
+    pool's workers, a test suite's) compile the entry points once, the
+    others waiting and then loading them."""
+    return held(_beside_cache(dispatcher, "entry-points.lock"))
 
 
 @contextlib.contextmanager
@@ -132,8 +134,11 @@ def held(path):
     """An exclusive lock (``flock``) on the file ``path`` (made if
     missing) for the block: processes that compile the same code at once
     take turns, and the later ones load what the first put in numba's
-    disk cache. No lock where there is no ``fcntl`` or the file cannot be
-    opened."""
+    disk cache. No lock where ``path`` is None, there is no ``fcntl`` or
+    the file cannot be opened."""
+    if path is None:
+        yield
+        return
     try:
         import fcntl
         # read-only: a module's own file is locked without touching it
@@ -160,14 +165,9 @@ def compiled_alone(dispatcher, signature, lock=None):
     if tuple(signature.args) in dispatcher.overloads:
         return dispatcher
     if lock is None:
-        try:
-            folder = dispatcher._cache._cache_path
-            os.makedirs(folder, exist_ok=True)
-            lock = os.path.join(
-                folder, f"{dispatcher.py_func.__qualname__}.lock")
-        except (AttributeError, OSError):
-            lock = None
-    with (held(lock) if lock else contextlib.nullcontext()):
+        lock = _beside_cache(dispatcher,
+                             f"{dispatcher.py_func.__qualname__}.lock")
+    with held(lock):
         dispatcher.compile(signature)
     dispatcher.disable_compile()
     return dispatcher
